@@ -1,0 +1,43 @@
+//! Steady vortex-lattice aerodynamics (DESIGN.md §4, paper §2.1, Eqs. 1-3).
+//!
+//! This module owns the lattice (panels with l, j, k points), the horseshoe-vortex influence
+//! matrix with Prandtl-Glauert compressibility and symmetric or antisymmetric images, its
+//! factorisation (`Qjj = -(D diag(c/2))^-1`, applied, never formed), and the integration of
+//! pressures to panel forces, resultants, coefficients and span loads. It knows nothing about the
+//! structure or optimisation.
+//!
+//! Symbols: `w` normalwash (downwash) at the collocation points `j`, positive for flow from below;
+//! `dcp` the pressure coefficient jump, positive for a force along the panel normal; `Gamma` the
+//! horseshoe circulation, `Gamma = dcp U c / 2`; `D` the normalwash of unit circulations.
+
+pub mod aic;
+pub mod analysis;
+pub mod lattice;
+pub mod loads;
+pub mod steady;
+pub mod vec3;
+pub mod vortex;
+
+pub use analysis::{SteadyAnalysis, steady_analysis};
+pub use lattice::{Lattice, LatticeModel, NotMirrored, Panel, Side, Strip};
+pub use steady::{Influence, SteadyVlm};
+pub use vec3::Vec3;
+
+/// The symmetry of a flow about the aircraft's plane `y = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Symmetry {
+    /// Mirror-image loads on both halves (pull-up, push-over, angle of attack).
+    Symmetric,
+    /// Opposite loads on the two halves (roll).
+    Antisymmetric,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AeroError {
+    #[error("Mach number {0} is outside the subsonic range 0 <= M < 1 of this VLM")]
+    Mach(f64),
+    #[error(
+        "the influence matrix is singular (zero pivot at panel {index}): are two panels coincident?"
+    )]
+    Singular { index: usize },
+}

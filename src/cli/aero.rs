@@ -1,0 +1,76 @@
+//! `downwash aero`: CL, CL_alpha, Cm, centre of pressure and span loads of the rigid aircraft.
+
+use super::{finite_flag, load_lattice, mach_flag};
+use crate::aero::{LatticeModel, steady_analysis};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct AeroArgs {
+    /// Aircraft model (TOML).
+    pub model: PathBuf,
+    /// Free-stream Mach number, 0 <= M < 1.
+    #[arg(long)]
+    pub mach: f64,
+    /// Angle of attack [deg].
+    #[arg(long, allow_negative_numbers = true)]
+    pub alpha_deg: f64,
+    /// Solve the explicit full model instead of the half model with images.
+    #[arg(long)]
+    pub full: bool,
+    /// Print one JSON object instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let mach = mach_flag(args.mach)?;
+    let alpha_deg = finite_flag("--alpha-deg", args.alpha_deg)?;
+    let (aircraft, lattice) = load_lattice(&args.model, args.full)?;
+    let result = steady_analysis(&aircraft, &lattice, mach, alpha_deg)?;
+    if args.json {
+        let mut value = serde_json::to_value(&result)?;
+        value["model"] = serde_json::to_value(lattice.model)?;
+        value["n_panels"] = lattice.len().into();
+        writeln!(out, "{}", serde_json::to_string(&value)?)?;
+        return Ok(());
+    }
+    let model = match lattice.model {
+        LatticeModel::Half => "half model with symmetric images",
+        LatticeModel::Full => "explicit full model",
+    };
+    writeln!(
+        out,
+        "{}: {} panels, {model}",
+        args.model.display(),
+        lattice.len()
+    )?;
+    writeln!(out, "Mach {mach:.3}, alpha {alpha_deg:.3} deg")?;
+    let c = &result.coefficients;
+    writeln!(out, "  CL        {:>10.5}", c.cl)?;
+    writeln!(out, "  CL_alpha  {:>10.5} per rad", result.cl_alpha)?;
+    writeln!(
+        out,
+        "  Cm        {:>10.5}   about x = {:.3} m",
+        c.cm, aircraft.reference.moment_point[0]
+    )?;
+    writeln!(out, "  x_cp      {:>10.4} m", c.x_cp)?;
+    writeln!(out, "span load:")?;
+    writeln!(
+        out,
+        "  {:<10} {:>5} {:>9} {:>9} {:>11}",
+        "surface", "side", "y [m]", "c_l", "c_l c/c_ref"
+    )?;
+    for s in &result.span_load {
+        let side = match s.side {
+            crate::aero::Side::Right => "right",
+            crate::aero::Side::Left => "left",
+        };
+        writeln!(
+            out,
+            "  {:<10} {:>5} {:>9.4} {:>9.5} {:>11.5}",
+            s.surface, side, s.y, s.cl, s.cl_c_cref
+        )?;
+    }
+    Ok(())
+}

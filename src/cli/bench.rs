@@ -1,0 +1,137 @@
+//! `downwash bench`: wall-clock timings of the stages, printed as a table. Speed is measured
+//! here and in `cargo bench`, never asserted in tests.
+//!
+//! `bench aero`: influence-matrix assembly, LU factorisation and one pressure solve on the
+//! reference aircraft re-panelled to 920, 1840 and 4000 panels, as the half model with images
+//! (half the unknowns, two horseshoes per entry) and as the explicit full model. Each time is
+//! the median of `--repeats` runs on the global rayon pool.
+
+use crate::aero::{Influence, Lattice, Symmetry};
+use crate::model::{InputError, reference_aircraft_with_panels};
+use clap::{Args, ValueEnum};
+use faer::Par;
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Which stage to measure.
+    pub stage: Stage,
+    /// Runs per measurement; the median is printed.
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Mach number of the influence matrices.
+    #[arg(long, default_value_t = 0.78)]
+    pub mach: f64,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Stage {
+    /// AIC assembly, factorisation and a solve.
+    Aero,
+}
+
+/// One row of the `bench aero` table, times in seconds.
+#[derive(Debug, Clone)]
+pub struct AeroTiming {
+    pub panels: usize,
+    pub full: bool,
+    pub unknowns: usize,
+    pub assemble_s: f64,
+    pub factor_s: f64,
+    pub solve_s: f64,
+}
+
+fn median(mut samples: Vec<f64>) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// Times assembly, factorisation and one solve for one lattice size and model.
+pub fn time_aero(
+    panels: usize,
+    full: bool,
+    mach: f64,
+    repeats: usize,
+) -> anyhow::Result<AeroTiming> {
+    let aircraft = reference_aircraft_with_panels(panels).ok_or_else(|| {
+        InputError::flag(
+            "panels",
+            panels,
+            "benchmarks exist for 920, 1840 and 4000 panels",
+        )
+    })?;
+    let lattice = Lattice::new(&aircraft, full)?;
+    let w: Vec<f64> = lattice.panels.iter().map(|p| p.normal.z).collect();
+    let (mut assemble, mut factor, mut solve) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        let influence = Influence::assemble(&lattice, mach, Symmetry::Symmetric)?;
+        assemble.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let vlm = influence.factor(Par::rayon(0))?;
+        factor.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let dcp = vlm.dcp(&w);
+        solve.push(start.elapsed().as_secs_f64());
+        std::hint::black_box(dcp);
+    }
+    Ok(AeroTiming {
+        panels,
+        full,
+        unknowns: lattice.len(),
+        assemble_s: median(assemble),
+        factor_s: median(factor),
+        solve_s: median(solve),
+    })
+}
+
+pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let mach = super::mach_flag(args.mach)?;
+    if args.repeats == 0 {
+        return Err(InputError::flag("--repeats", 0, "needs at least one run").into());
+    }
+    match args.stage {
+        Stage::Aero => {
+            writeln!(
+                out,
+                "bench aero: reference aircraft, Mach {mach}, median of {} runs, {} rayon threads",
+                args.repeats,
+                rayon::current_num_threads()
+            )?;
+            writeln!(
+                out,
+                "{:>7} {:<5} {:>8} {:>12} {:>10} {:>9} {:>14} {:>10}",
+                "panels",
+                "model",
+                "unknowns",
+                "assemble ms",
+                "factor ms",
+                "solve ms",
+                "assemble+LU ms",
+                "matrix MB"
+            )?;
+            for panels in [920, 1840, 4000] {
+                for full in [false, true] {
+                    let t = time_aero(panels, full, mach, args.repeats)?;
+                    writeln!(
+                        out,
+                        "{:>7} {:<5} {:>8} {:>12.2} {:>10.2} {:>9.3} {:>14.2} {:>10.1}",
+                        t.panels,
+                        if t.full { "full" } else { "half" },
+                        t.unknowns,
+                        1e3 * t.assemble_s,
+                        1e3 * t.factor_s,
+                        1e3 * t.solve_s,
+                        1e3 * (t.assemble_s + t.factor_s),
+                        (t.unknowns * t.unknowns * 8) as f64 / 1e6
+                    )?;
+                }
+            }
+            writeln!(
+                out,
+                "goals: 1840 half <= 50 ms, 4000 full <= 1500 ms (assemble + LU)"
+            )?;
+        }
+    }
+    Ok(())
+}

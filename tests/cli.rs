@@ -1,0 +1,326 @@
+//! The command line as a user meets it: outputs with the documented keys and shapes, and one-line
+//! errors with exit code 2 for bad input, naming the file, the key and the value.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/aircraft/uharw.toml");
+
+fn downwash(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_downwash"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let output = downwash(args);
+    assert!(
+        output.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("valid JSON")
+}
+
+/// A scratch directory per test, removed on success.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("downwash-cli-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        Self(dir)
+    }
+
+    fn file(&self, name: &str, text: &str) -> String {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+const SMALL_WING: &str = r#"
+[reference]
+area = 8.0
+chord = 1.0
+span = 8.0
+moment_point = [0.25, 0.0, 0.0]
+
+[[surface]]
+name = "wing"
+mirror = true
+n_chord = 4
+
+[[surface.section]]
+leading_edge = [0.0, 0.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+n_span = 8
+
+[[surface.section]]
+leading_edge = [0.0, 4.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+"#;
+
+/// Runs `args` and checks the failure: exit code 2, one line on stderr containing every needle.
+fn assert_input_error(args: &[&str], needles: &[&str]) {
+    let output = downwash(args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "{args:?}: expected exit code 2, stderr: {stderr}"
+    );
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "{args:?}: expected one line, got: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for needle in needles {
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: '{needle}' not in: {stderr}"
+        );
+    }
+}
+
+fn assert_model_error(name: &str, text: &str, needles: &[&str]) {
+    let scratch = Scratch::new(name);
+    let path = scratch.file("model.toml", text);
+    let mut all = vec![path.as_str()];
+    all.extend_from_slice(needles);
+    assert_input_error(&["aero", &path, "--mach", "0.5", "--alpha-deg", "2"], &all);
+}
+
+#[test]
+fn malformed_toml_names_the_file_and_line() {
+    assert_model_error(
+        "malformed",
+        "[reference\narea = 1",
+        &["not valid TOML", "line 1"],
+    );
+}
+
+#[test]
+fn unknown_key_is_rejected_by_name() {
+    let text = SMALL_WING.replace("n_chord = 4", "n_chord = 4\nwingspan = 3.0");
+    assert_model_error("unknown", &text, &["surface[0]", "wingspan"]);
+}
+
+#[test]
+fn wrong_type_names_key_and_value() {
+    let text = SMALL_WING.replacen("chord = 1.0\ntwist_deg", "chord = \"wide\"\ntwist_deg", 1);
+    assert_model_error("type", &text, &["surface[0].section[0].chord", "\"wide\""]);
+}
+
+#[test]
+fn zero_and_negative_chords_are_rejected() {
+    let zero = SMALL_WING.replacen("chord = 1.0\ntwist_deg", "chord = 0.0\ntwist_deg", 1);
+    assert_model_error(
+        "zero-chord",
+        &zero,
+        &["surface[0].section[0].chord = 0", "positive"],
+    );
+    // The tip section: the second `chord = 1.0` followed by a twist.
+    let tip = SMALL_WING.rfind("chord = 1.0\ntwist_deg").unwrap();
+    let negative = format!(
+        "{}chord = -2.5{}",
+        &SMALL_WING[..tip],
+        &SMALL_WING[tip + "chord = 1.0".len()..]
+    );
+    assert_model_error(
+        "negative-chord",
+        &negative,
+        &["surface[0].section[1].chord = -2.5", "positive"],
+    );
+}
+
+#[test]
+fn zero_panels_are_rejected() {
+    let no_chordwise = SMALL_WING.replace("n_chord = 4", "n_chord = 0");
+    assert_model_error("n-chord", &no_chordwise, &["surface[0].n_chord = 0"]);
+    let no_spanwise = SMALL_WING.replace("n_span = 8", "n_span = 0");
+    assert_model_error(
+        "n-span",
+        &no_spanwise,
+        &["surface[0].section[0].n_span = 0"],
+    );
+}
+
+#[test]
+fn sections_must_increase_in_span() {
+    let text = SMALL_WING.replace(
+        "leading_edge = [0.0, 4.0, 0.0]",
+        "leading_edge = [0.0, -1.0, 0.0]",
+    );
+    assert_model_error(
+        "order",
+        &text,
+        &[
+            "surface[0].section[1].leading_edge[1] = -1",
+            "increase in span",
+        ],
+    );
+}
+
+#[test]
+fn nan_is_rejected() {
+    let text = SMALL_WING.replace("area = 8.0", "area = nan");
+    assert_model_error("nan", &text, &["reference.area = NaN", "finite"]);
+}
+
+#[test]
+fn supersonic_mach_is_rejected() {
+    assert_input_error(
+        &["aero", REFERENCE, "--mach", "1.2", "--alpha-deg", "2"],
+        &["--mach = 1.2", "subsonic"],
+    );
+    assert_input_error(
+        &["aero", REFERENCE, "--mach", "1", "--alpha-deg", "2"],
+        &["--mach = 1"],
+    );
+}
+
+#[test]
+fn missing_file_is_named() {
+    assert_input_error(
+        &[
+            "aero",
+            "no/such/model.toml",
+            "--mach",
+            "0.5",
+            "--alpha-deg",
+            "2",
+        ],
+        &["no/such/model.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn unmirrored_surface_needs_the_full_model() {
+    let scratch = Scratch::new("mirror");
+    let path = scratch.file(
+        "model.toml",
+        &SMALL_WING.replace("mirror = true", "mirror = false"),
+    );
+    assert_input_error(&["mesh", &path], &["surface[0].mirror = false", "--full"]);
+    let mesh = json(&["mesh", &path, "--full"]);
+    assert_eq!(
+        mesh["panels"].as_array().unwrap().len(),
+        32,
+        "an unmirrored surface appears once"
+    );
+}
+
+#[test]
+fn mesh_lists_panels_in_solver_order_with_the_documented_keys() {
+    let half = json(&["mesh", REFERENCE]);
+    let full = json(&["mesh", REFERENCE, "--full"]);
+    let (half, full) = (
+        half["panels"].as_array().unwrap(),
+        full["panels"].as_array().unwrap(),
+    );
+    // Table 1: 1840 panels on wing and tail together; the half model solves half of them.
+    assert_eq!(full.len(), 1840);
+    assert_eq!(half.len(), 920);
+    for key in ["surface", "corners", "l", "j", "k", "normal", "area"] {
+        assert!(half[0].get(key).is_some(), "key {key} missing");
+    }
+    assert_eq!(
+        half[..],
+        full[..920],
+        "the full model starts with the half model"
+    );
+    for (right, left) in half.iter().zip(&full[920..]) {
+        let (r, l) = (
+            right["j"].as_array().unwrap(),
+            left["j"].as_array().unwrap(),
+        );
+        assert_eq!(
+            l[1].as_f64().unwrap(),
+            -r[1].as_f64().unwrap(),
+            "port twin is the mirror image"
+        );
+        assert!(
+            left["normal"][2].as_f64().unwrap() > 0.0,
+            "normals point up on both halves"
+        );
+    }
+    // Corners: 1 inboard LE, 2 inboard TE, 3 outboard TE, 4 outboard LE.
+    let c = half[0]["corners"].as_array().unwrap();
+    let x = |i: usize| c[i][0].as_f64().unwrap();
+    let y = |i: usize| c[i][1].as_f64().unwrap();
+    assert!(x(1) > x(0) && x(2) > x(3) && y(3) > y(0) && y(2) > y(1));
+}
+
+#[test]
+fn mesh_writes_to_a_file() {
+    let scratch = Scratch::new("out");
+    let out = scratch.0.join("mesh.json");
+    let output = downwash(&["mesh", REFERENCE, "--out", out.to_str().unwrap()]);
+    assert!(output.status.success());
+    let mesh: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(mesh["panels"].as_array().unwrap().len(), 920);
+}
+
+#[test]
+fn aero_json_has_the_documented_keys_and_half_equals_full() {
+    let half = json(&[
+        "aero",
+        REFERENCE,
+        "--mach",
+        "0.78",
+        "--alpha-deg",
+        "2",
+        "--json",
+    ]);
+    let full = json(&[
+        "aero",
+        REFERENCE,
+        "--mach",
+        "0.78",
+        "--alpha-deg",
+        "2",
+        "--json",
+        "--full",
+    ]);
+    for key in ["CL", "CL_alpha", "Cm", "x_cp", "span_load", "dcp"] {
+        assert!(half.get(key).is_some(), "key {key} missing");
+    }
+    assert_eq!(half["dcp"].as_array().unwrap().len(), 920);
+    assert_eq!(full["dcp"].as_array().unwrap().len(), 1840);
+    let strip = &half["span_load"][0];
+    for key in ["y", "cl", "cl_c_cref"] {
+        assert!(strip.get(key).is_some(), "span_load key {key} missing");
+    }
+    for key in ["CL", "CL_alpha", "Cm", "x_cp"] {
+        let (h, f) = (half[key].as_f64().unwrap(), full[key].as_f64().unwrap());
+        assert!((h - f).abs() <= 1e-10 * h.abs(), "{key}: half {h} full {f}");
+    }
+    // Linear theory with an untwisted lattice: CL = CL_alpha alpha.
+    let (cl, cl_alpha) = (
+        half["CL"].as_f64().unwrap(),
+        half["CL_alpha"].as_f64().unwrap(),
+    );
+    assert!((cl - cl_alpha * 2f64.to_radians()).abs() <= 1e-12 * cl);
+}
+
+#[test]
+fn aero_text_report_names_the_quantities() {
+    let output = downwash(&["aero", REFERENCE, "--mach", "0.78", "--alpha-deg", "2"]);
+    assert!(output.status.success());
+    let text = String::from_utf8(output.stdout).unwrap();
+    for needle in ["CL ", "CL_alpha", "Cm", "x_cp", "span load"] {
+        assert!(text.contains(needle), "'{needle}' missing from:\n{text}");
+    }
+}

@@ -1,0 +1,287 @@
+//! The steady VLM against independent references: closed forms, a textbook example and
+//! PanelAero's VLM (DLR, PyPI `panelaero` 2025.8) on identical lattices.
+
+use downwash::aero::aic::normalwash_influence;
+use downwash::aero::analysis::{alpha_downwash, lift_slope};
+use downwash::aero::{Lattice, SteadyVlm, Symmetry};
+use downwash::model::Aircraft;
+use std::f64::consts::PI;
+
+/// One mirrored trapezoidal wing from two sections.
+#[allow(clippy::too_many_arguments)]
+fn trapezoid(
+    area: f64,
+    root_le: [f64; 3],
+    root_chord: f64,
+    tip_le: [f64; 3],
+    tip_chord: f64,
+    n_chord: usize,
+    n_span: usize,
+) -> Aircraft {
+    let text = format!(
+        r#"
+        [reference]
+        area = {area}
+        chord = 1.0
+        span = {span}
+        moment_point = [0.0, 0.0, 0.0]
+        [[surface]]
+        name = "wing"
+        n_chord = {n_chord}
+        [[surface.section]]
+        leading_edge = {root_le:?}
+        chord = {root_chord}
+        n_span = {n_span}
+        [[surface.section]]
+        leading_edge = {tip_le:?}
+        chord = {tip_chord}
+        "#,
+        span = 2.0 * tip_le[1],
+    );
+    Aircraft::from_toml(&text, "test").expect("valid test model")
+}
+
+fn cl_alpha(aircraft: &Aircraft, mach: f64) -> f64 {
+    let lattice = Lattice::half(aircraft).unwrap();
+    let vlm = SteadyVlm::new(&lattice, mach, Symmetry::Symmetric).unwrap();
+    lift_slope(aircraft, &lattice, &vlm)
+}
+
+fn assert_close(value: f64, reference: f64, relative: f64, what: &str) {
+    let error = (value - reference).abs() / reference.abs();
+    eprintln!("{what}: {value:.6} (reference {reference:.6}, relative error {error:.1e})");
+    assert!(
+        error <= relative,
+        "{what}: {value} vs reference {reference} (relative error {error:.2e} > {relative:.0e})"
+    );
+}
+
+#[test]
+fn rectangular_wing_matches_panelaero() {
+    // Chord 1, span 8, 8 x 32 panels per half, Mach 0. PanelAero VLM on this lattice: 4.6300.
+    let wing = trapezoid(8.0, [0.0, 0.0, 0.0], 1.0, [0.0, 4.0, 0.0], 1.0, 8, 32);
+    assert_close(cl_alpha(&wing, 0.0), 4.630, 5e-3, "CL_alpha");
+}
+
+fn swept_tapered() -> Aircraft {
+    // Semi-span 31 m, root chord 3 m, tip chord 1 m, quarter-chord sweep 26.2 deg, 10 x 60 per half.
+    let tip_x = 31.0 * 26.2_f64.to_radians().tan() + 0.25 * (3.0 - 1.0);
+    trapezoid(124.0, [0.0, 0.0, 0.0], 3.0, [tip_x, 31.0, 0.0], 1.0, 10, 60)
+}
+
+#[test]
+fn swept_tapered_wing_matches_panelaero_incompressible() {
+    // PanelAero VLM on this lattice: 5.3094 per rad.
+    assert_close(
+        cl_alpha(&swept_tapered(), 0.0),
+        5.309,
+        5e-3,
+        "CL_alpha at M 0",
+    );
+}
+
+#[test]
+fn swept_tapered_wing_matches_panelaero_at_mach_078() {
+    // PanelAero VLM on this lattice (Prandtl-Glauert, Göthert's rule): 7.2855 per rad.
+    assert_close(
+        cl_alpha(&swept_tapered(), 0.78),
+        7.286,
+        5e-3,
+        "CL_alpha at M 0.78",
+    );
+}
+
+#[test]
+fn bertin_cummings_example_7_2() {
+    // Bertin & Cummings, Aerodynamics for Engineers, Example 7.2: aspect ratio 5, 45 deg sweep,
+    // taper 1, four horseshoes on the half span, one chordwise: CL = 0.0601 alpha (alpha in deg).
+    let wing = trapezoid(5.0, [0.0, 0.0, 0.0], 1.0, [2.5, 2.5, 0.0], 1.0, 1, 4);
+    let per_degree = cl_alpha(&wing, 0.0) * PI / 180.0;
+    assert_close(per_degree, 0.0601, 1e-2, "CL_alpha per degree");
+}
+
+/// An elliptic planform of span `b = 10` and aspect ratio 10 with a straight quarter-chord line,
+/// its sections at cosine-spaced stations (denser at the tip), one strip between each pair.
+fn elliptic_wing(n_strips: usize, n_chord: usize) -> Aircraft {
+    let (semi_span, root_chord) = (5.0, 4.0 / PI);
+    let mut text = String::from(
+        "[reference]\narea = 10.0\nchord = 1.0\nspan = 10.0\nmoment_point = [0.0, 0.0, 0.0]\n\
+         [[surface]]\nname = \"wing\"\n",
+    );
+    text += &format!("n_chord = {n_chord}\n");
+    for m in 0..=n_strips {
+        let y = semi_span * (0.5 * PI * m as f64 / n_strips as f64).sin();
+        // The tip chord is zero on the ellipse; a sliver keeps the model valid (chord > 0) and
+        // changes the area by less than 1e-5.
+        let chord = (root_chord * (1.0 - (y / semi_span).powi(2)).max(0.0).sqrt()).max(1e-4);
+        let le_x = 0.25 * (root_chord - chord);
+        text +=
+            &format!("[[surface.section]]\nleading_edge = [{le_x}, {y}, 0.0]\nchord = {chord}\n");
+        if m < n_strips {
+            text += "n_span = 1\n";
+        }
+    }
+    Aircraft::from_toml(&text, "elliptic").unwrap()
+}
+
+#[test]
+fn elliptic_wing_matches_helmbold() {
+    let mut wing = elliptic_wing(60, 10);
+    let area = 2.0 * wing.surfaces[0].projected_area();
+    wing.reference.area = area;
+    let aspect_ratio = 100.0 / area;
+    // Helmbold's equation for elliptic wings: CL_alpha = 2 pi A / (2 + sqrt(A^2 + 4)) = 5.15.
+    let helmbold = 2.0 * PI * aspect_ratio / (2.0 + (aspect_ratio * aspect_ratio + 4.0).sqrt());
+    let value = cl_alpha(&wing, 0.0);
+    assert_close(value, helmbold, 3e-2, "CL_alpha against Helmbold");
+    // PanelAero's VLM on a near-identical lattice (triangular tips) gives 5.0702.
+    assert_close(value, 5.0702, 5e-3, "CL_alpha against PanelAero");
+}
+
+/// Half model with images against the explicit full model, for `w` given as a function of the
+/// panel's collocation point and normal; `parity` is +1 for symmetric and -1 for antisymmetric.
+fn assert_half_equals_full(
+    aircraft: &Aircraft,
+    mach: f64,
+    symmetry: Symmetry,
+    w: impl Fn(&downwash::aero::Panel) -> f64,
+) {
+    let half = Lattice::half(aircraft).unwrap();
+    let full = Lattice::full(aircraft);
+    let n = half.len();
+    assert_eq!(full.len(), 2 * n);
+    let dcp_half = SteadyVlm::new(&half, mach, symmetry)
+        .unwrap()
+        .dcp(&half.panels.iter().map(&w).collect::<Vec<_>>());
+    let dcp_full = SteadyVlm::new(&full, mach, symmetry)
+        .unwrap()
+        .dcp(&full.panels.iter().map(&w).collect::<Vec<_>>());
+    let parity = if symmetry == Symmetry::Symmetric {
+        1.0
+    } else {
+        -1.0
+    };
+    let scale = dcp_half.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0);
+    for i in 0..n {
+        let right = (dcp_full[i] - dcp_half[i]).abs() / scale;
+        let left = (dcp_full[n + i] - parity * dcp_half[i]).abs() / scale;
+        assert!(
+            right <= 1e-10 && left <= 1e-10,
+            "panel {i}: half {} full {} / {} (relative {right:.1e}, {left:.1e})",
+            dcp_half[i],
+            dcp_full[i],
+            dcp_full[n + i]
+        );
+    }
+}
+
+/// Roll-rate normalwash `N . (0, z, -y)`: antisymmetric about y = 0, dihedral included.
+fn roll_downwash(p: &downwash::aero::Panel) -> f64 {
+    p.normal.y * p.j.z - p.normal.z * p.j.y
+}
+
+fn dihedral_wing() -> Aircraft {
+    let (s, d) = (4.0, 10.0_f64.to_radians());
+    trapezoid(
+        8.0,
+        [0.0, 0.0, 0.0],
+        1.2,
+        [1.0, s * d.cos(), s * d.sin()],
+        0.6,
+        6,
+        20,
+    )
+}
+
+#[test]
+fn half_model_equals_full_model_with_dihedral() {
+    let wing = dihedral_wing();
+    assert_half_equals_full(&wing, 0.5, Symmetry::Symmetric, |p| p.normal.z);
+    assert_half_equals_full(&wing, 0.5, Symmetry::Antisymmetric, roll_downwash);
+}
+
+#[test]
+fn half_model_equals_full_model_on_the_reference_aircraft() {
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    assert_half_equals_full(&aircraft, 0.78, Symmetry::Symmetric, |p| p.normal.z);
+    assert_half_equals_full(&aircraft, 0.78, Symmetry::Antisymmetric, roll_downwash);
+}
+
+#[test]
+fn coplanar_tail_on_the_wing_wake_keeps_every_self_influence() {
+    // The tail lies in the wing's plane and its collocation points sit exactly on the wing's
+    // trailing legs (wing strip edges every 0.5 m, tail strip mid-points at 0.5, 1.5, ...).
+    let text = r#"
+        [reference]
+        area = 10.0
+        chord = 1.0
+        span = 5.0
+        moment_point = [0.0, 0.0, 0.0]
+        [[surface]]
+        name = "wing"
+        n_chord = 2
+        [[surface.section]]
+        leading_edge = [0.0, 0.0, 0.0]
+        chord = 1.0
+        n_span = 10
+        [[surface.section]]
+        leading_edge = [0.0, 5.0, 0.0]
+        chord = 1.0
+        [[surface]]
+        name = "tail"
+        n_chord = 2
+        [[surface.section]]
+        leading_edge = [4.0, 0.0, 0.0]
+        chord = 0.8
+        n_span = 2
+        [[surface.section]]
+        leading_edge = [4.0, 2.0, 0.0]
+        chord = 0.8
+    "#;
+    let aircraft = Aircraft::from_toml(text, "coplanar").unwrap();
+    let lattice = Lattice::full(&aircraft);
+    let n = lattice.len();
+    let d = normalwash_influence(&lattice, 0.0, Symmetry::Symmetric).unwrap();
+    assert!(d.iter().all(|v| v.is_finite()));
+    // Closed form of a rectangular panel's own horseshoe at its collocation point, half a chord
+    // behind the middle of the bound vortex (Katz & Plotkin §10.4 with unit circulation).
+    for (i, p) in lattice.panels.iter().enumerate() {
+        let (h, dist) = (0.5 * (p.vortex[1] - p.vortex[0]).norm(), 0.5 * p.chord);
+        let bound = 2.0 * h / (4.0 * PI * dist * (dist * dist + h * h).sqrt());
+        let legs = 2.0 * (1.0 + dist / (dist * dist + h * h).sqrt()) / (4.0 * PI * h);
+        let own = -(bound + legs);
+        // The diagonal holds only the panel's own horseshoe in the full model.
+        assert_close(d[i * n + i], own, 1e-12, "self-influence");
+    }
+    let vlm = SteadyVlm::new(&lattice, 0.0, Symmetry::Symmetric).unwrap();
+    let dcp = vlm.dcp(&alpha_downwash(&lattice));
+    assert!(dcp.iter().all(|v| v.is_finite() && *v > 0.0));
+}
+
+#[test]
+fn mach_one_is_refused() {
+    let wing = trapezoid(8.0, [0.0, 0.0, 0.0], 1.0, [0.0, 4.0, 0.0], 1.0, 2, 4);
+    let lattice = Lattice::half(&wing).unwrap();
+    assert!(SteadyVlm::new(&lattice, 1.0, Symmetry::Symmetric).is_err());
+}
+
+#[test]
+fn reference_aircraft_matches_panelaero() {
+    // PanelAero 2025.8 `VLM.calc_Qjj` on the lattice of `downwash mesh --full` of the built-in
+    // aircraft (wing and tail, 1840 panels), w = N_z, CL_alpha = sum(dcp A N_z) / S_ref, via
+    // `benches/peers/panelaero_vlm.py`: 5.647381205 at Mach 0 and 7.642731626 at Mach 0.78.
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    assert_close(
+        cl_alpha(&aircraft, 0.0),
+        5.647381205,
+        1e-8,
+        "reference aircraft CL_alpha at M 0",
+    );
+    assert_close(
+        cl_alpha(&aircraft, 0.78),
+        7.642731626,
+        1e-8,
+        "reference aircraft CL_alpha at M 0.78",
+    );
+}
