@@ -5,5 +5,9 @@
 //! layer that prints). Lower layers never import higher ones.
 
 pub mod aero;
+pub mod aeroelastic;
 pub mod cli;
+pub mod geometry;
 pub mod model;
+pub mod structure;
+pub mod trim;

@@ -16,9 +16,9 @@
 //! horseshoe), in the one buffer that the LU factorisation then overwrites.
 
 use super::lattice::{Lattice, LatticeModel};
-use super::vec3::Vec3;
 use super::vortex::horseshoe;
 use super::{AeroError, Symmetry};
+use crate::geometry::Vec3;
 use rayon::prelude::*;
 
 /// `1 / beta` for a subsonic Mach number, or an error.

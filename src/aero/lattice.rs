@@ -18,19 +18,9 @@
 //! outboard on the starboard side, outboard to inboard on the port side. The trailing legs run
 //! from its ends to infinity along +x, parallel to the free stream.
 
-use super::vec3::Vec3;
+use crate::geometry::{Side, Vec3};
 use crate::model::{Aircraft, Surface};
 use serde::Serialize;
-
-/// Which half a panel lies on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Side {
-    /// Starboard, `y >= 0`: the half that is written in the model and solved in the half model.
-    Right,
-    /// Port, the mirror image of a mirrored surface.
-    Left,
-}
 
 /// Whether the lattice is one half with vortex images or both halves explicitly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -65,6 +55,10 @@ pub struct Panel {
     pub vortex: [Vec3; 2],
     /// Incidence of the section at the panel's mid-span [rad].
     pub twist_rad: f64,
+    /// Spanwise extent as fractions of the surface's span, from root (0) to tip (1).
+    pub eta: [f64; 2],
+    /// Chordwise extent as fractions of the local chord, leading edge 0, trailing edge 1.
+    pub chord_fraction: [f64; 2],
 }
 
 /// A chordwise row of panels, the unit of span loads and (later) hinge moments.
@@ -158,6 +152,8 @@ impl Lattice {
     }
 
     fn add_surface(&mut self, surface_index: usize, surface: &Surface) {
+        let (root, tip) = surface.span_range();
+        let eta_of = |y: f64| (y - root) / (tip - root);
         for pair in surface.sections.windows(2) {
             let (inner, outer) = (&pair[0], &pair[1]);
             let n_span = inner.n_span.unwrap_or(1);
@@ -187,13 +183,15 @@ impl Lattice {
                         at(le_out, c_out, f1),
                         at(le_out, c_out, f0),
                     ];
-                    let panel = Panel::from_corners(
+                    let mut panel = Panel::from_corners(
                         surface_index,
                         self.strips.len(),
                         Side::Right,
                         corners,
                         twist(0.5 * (t0 + t1)),
                     );
+                    panel.eta = [eta_of(le_in.y), eta_of(le_out.y)];
+                    panel.chord_fraction = [f0, f1];
                     self.panels.push(panel);
                 }
                 let mid = &self.panels[first];
@@ -227,6 +225,14 @@ impl Lattice {
 }
 
 impl Panel {
+    /// The fraction of the panel inside a region given as a spanwise extent `eta` and a chordwise
+    /// extent `chord_fraction` of the surface's parameter space (where the panel is a rectangle).
+    pub fn coverage(&self, eta: [f64; 2], chord_fraction: [f64; 2]) -> f64 {
+        let overlap =
+            |a: [f64; 2], b: [f64; 2]| ((a[1].min(b[1]) - a[0].max(b[0])) / (a[1] - a[0])).max(0.0);
+        overlap(self.eta, eta) * overlap(self.chord_fraction, chord_fraction)
+    }
+
     fn from_corners(
         surface: usize,
         strip: usize,
@@ -263,6 +269,8 @@ impl Panel {
             chord: area / width,
             vortex,
             twist_rad,
+            eta: [0.0, 1.0],
+            chord_fraction: [0.0, 1.0],
         }
     }
 
@@ -270,6 +278,8 @@ impl Panel {
     fn mirrored(&self, strip: usize) -> Self {
         let corners = self.corners.map(Vec3::mirrored);
         let mut twin = Self::from_corners(self.surface, strip, Side::Left, corners, self.twist_rad);
+        twin.eta = self.eta;
+        twin.chord_fraction = self.chord_fraction;
         // Exact mirror of the normal, not a recomputation, so that the full model is the half
         // model's image to the last bit.
         twin.normal = self.normal.mirrored();

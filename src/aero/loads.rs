@@ -9,8 +9,9 @@
 //! panel: the same force mirrored for symmetric flow, its negative for antisymmetric flow.
 
 use super::Symmetry;
-use super::lattice::{Lattice, LatticeModel, Side};
-use super::vec3::Vec3;
+use super::lattice::{Lattice, LatticeModel};
+use crate::geometry::Side;
+use crate::geometry::Vec3;
 use crate::model::Reference;
 use serde::Serialize;
 

@@ -15,13 +15,12 @@ pub mod analysis;
 pub mod lattice;
 pub mod loads;
 pub mod steady;
-pub mod vec3;
 pub mod vortex;
 
+pub use crate::geometry::{Side, Vec3};
 pub use analysis::{SteadyAnalysis, steady_analysis};
-pub use lattice::{Lattice, LatticeModel, NotMirrored, Panel, Side, Strip};
+pub use lattice::{Lattice, LatticeModel, NotMirrored, Panel, Strip};
 pub use steady::{Influence, SteadyVlm};
-pub use vec3::Vec3;
 
 /// The symmetry of a flow about the aircraft's plane `y = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

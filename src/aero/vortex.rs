@@ -6,7 +6,7 @@
 //! included; this code never does.) The tolerance is relative to the horseshoe's bound length so
 //! that it is independent of the model's scale.
 
-use super::vec3::Vec3;
+use crate::geometry::Vec3;
 use std::f64::consts::PI;
 
 /// Radius of the cut-off around a vortex line, as a fraction of the bound segment's length.

@@ -7,6 +7,7 @@
 pub mod aero;
 pub mod bench;
 pub mod mesh;
+pub mod trim;
 
 use crate::aero::Lattice;
 use crate::model::{Aircraft, InputError};
@@ -26,6 +27,14 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Steady rigid aerodynamics at one Mach number and angle of attack.
     Aero(aero::AeroArgs),
+    /// Trim the flexible aircraft in a manoeuvre at a flight point; section loads.
+    Trim(trim::TrimArgs),
+    /// Write the limit-load envelope over the paper's Table 5 manoeuvres and all flight points.
+    Loads(trim::LoadsArgs),
+    /// The static divergence dynamic pressure at a Mach number.
+    Divergence(trim::DivergenceArgs),
+    /// Control effectiveness along the span (paper Eq. 17).
+    Effectiveness(trim::EffectivenessArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
 }
@@ -35,6 +44,10 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     match cli.command {
         Command::Mesh(args) => mesh::run(&args, out),
         Command::Aero(args) => aero::run(&args, out),
+        Command::Trim(args) => trim::run_trim(&args, out),
+        Command::Loads(args) => trim::run_loads(&args, out),
+        Command::Divergence(args) => trim::run_divergence(&args, out),
+        Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
         Command::Bench(args) => bench::run(&args, out),
     }
 }

@@ -20,6 +20,9 @@ mod reference;
 mod validate;
 
 pub use error::InputError;
+/// Standard gravity [m/s^2].
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
 pub use reference::{REFERENCE_AIRCRAFT_TOML, reference_aircraft, reference_aircraft_with_panels};
 
 use serde::{Deserialize, Serialize};
@@ -32,6 +35,112 @@ pub struct Aircraft {
     pub reference: Reference,
     #[serde(rename = "surface")]
     pub surfaces: Vec<Surface>,
+    /// The rigid fuselage the wing and strut are clamped to; needed with a strut.
+    #[serde(default)]
+    pub fuselage: Option<Fuselage>,
+    /// The wing's beam; without it the aircraft is rigid.
+    #[serde(default)]
+    pub structure: Option<Structure>,
+    #[serde(default)]
+    pub mass: Option<Mass>,
+    #[serde(default, rename = "flight_point")]
+    pub flight_points: Vec<FlightPoint>,
+    /// Rigid control surfaces of the clean aircraft (elevator, reference aileron).
+    #[serde(default, rename = "control")]
+    pub controls: Vec<Control>,
+}
+
+/// The rigid fuselage as a box: `0 <= x <= length`, `|y| <= width / 2`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fuselage {
+    pub length: f64,
+    pub width: f64,
+}
+
+/// The wing's elastic beam (DESIGN.md §4, Structure), clamped at the surface's root.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Structure {
+    /// The lifting surface the beam carries.
+    #[serde(default = "default_structural_surface")]
+    pub surface: String,
+    /// Chord fraction of the elastic axis.
+    pub elastic_axis: f64,
+    /// Uniform beam elements from root to tip (a node is added at the strut attachment).
+    pub n_elements: usize,
+    #[serde(rename = "station")]
+    pub stations: Vec<BeamStation>,
+    #[serde(default)]
+    pub strut: Option<Strut>,
+}
+
+fn default_structural_surface() -> String {
+    "wing".to_string()
+}
+
+/// Beam properties at a spanwise station, interpolated linearly between stations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeamStation {
+    /// Fraction of the semi-span.
+    pub eta: f64,
+    /// Bending stiffness out of the wing plane [N m^2].
+    pub ei_flap: f64,
+    /// Bending stiffness in the wing plane [N m^2].
+    pub ei_chord: f64,
+    /// Torsional stiffness [N m^2].
+    pub gj: f64,
+    /// Axial stiffness [N].
+    pub ea: f64,
+    /// Mass per unit length of the beam, on the elastic axis [kg/m].
+    pub mass_per_length: f64,
+}
+
+/// A strut (bar, axial stiffness only) from a foot on the fuselage to a point on the wing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Strut {
+    /// Attachment on the wing, fraction of the semi-span.
+    pub wing_eta: f64,
+    /// Attachment on the wing, chord fraction (tied to the elastic axis by a rigid arm).
+    pub wing_chord_fraction: f64,
+    /// Foot on the fuselage, starboard side [m].
+    pub foot: [f64; 3],
+    /// Axial stiffness [N].
+    pub ea: f64,
+}
+
+/// The aircraft's mass (maximum take-off mass for all flight points, as the paper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mass {
+    pub total: f64,
+    pub cg: [f64; 3],
+}
+
+/// A flight point of the paper's Table 2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlightPoint {
+    pub mach: f64,
+    pub altitude_m: f64,
+    /// Dynamic pressure [Pa], used as given.
+    pub q_pa: f64,
+}
+
+/// A rigid control surface: the part of `surface` aft of its hinge line between two spanwise
+/// fractions of the surface's semi-span.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Control {
+    pub name: String,
+    pub surface: String,
+    /// Spanwise extent, fractions of the surface's semi-span.
+    pub eta: [f64; 2],
+    /// Chord fraction aft of the hinge line.
+    pub chord_fraction: f64,
+    pub max_deflection_deg: f64,
 }
 
 /// Reference quantities for coefficients.
@@ -106,6 +215,11 @@ impl Aircraft {
     pub fn surface(&self, name: &str) -> Option<&Surface> {
         self.surfaces.iter().find(|s| s.name == name)
     }
+
+    /// Finds a control surface by name.
+    pub fn control(&self, name: &str) -> Option<&Control> {
+        self.controls.iter().find(|c| c.name == name)
+    }
 }
 
 impl Surface {
@@ -119,6 +233,31 @@ impl Surface {
         self.n_span_total() * self.n_chord
     }
 
+    /// Spanwise position of the root and the tip [m].
+    pub fn span_range(&self) -> (f64, f64) {
+        let first = self.sections.first().map_or(0.0, |s| s.leading_edge[1]);
+        let last = self.sections.last().map_or(0.0, |s| s.leading_edge[1]);
+        (first, last)
+    }
+
+    /// Leading edge and chord at a fraction `eta` of the span from root to tip, interpolated
+    /// linearly in y between sections.
+    pub fn planform_at(&self, eta: f64) -> ([f64; 3], f64) {
+        let (root, tip) = self.span_range();
+        let y = root + eta.clamp(0.0, 1.0) * (tip - root);
+        let pair = self
+            .sections
+            .windows(2)
+            .find(|pair| y <= pair[1].leading_edge[1])
+            .unwrap_or(&self.sections[self.sections.len() - 2..]);
+        let (a, b) = (&pair[0], &pair[1]);
+        let t = ((y - a.leading_edge[1]) / (b.leading_edge[1] - a.leading_edge[1])).clamp(0.0, 1.0);
+        let le = std::array::from_fn(|i| {
+            a.leading_edge[i] + t * (b.leading_edge[i] - a.leading_edge[i])
+        });
+        (le, a.chord + t * (b.chord - a.chord))
+    }
+
     /// Planform area projected on the x-y plane, one half when mirrored [m^2].
     pub fn projected_area(&self) -> f64 {
         self.sections
@@ -128,5 +267,25 @@ impl Surface {
                 0.5 * (pair[0].chord + pair[1].chord) * dy
             })
             .sum()
+    }
+}
+
+impl FlightPoint {
+    /// Speed of sound of the ISA atmosphere at the flight point's altitude [m/s]: temperature
+    /// 288.15 K - 6.5 K/km up to 11 km, 216.65 K above (ICAO Doc 7488).
+    pub fn speed_of_sound_m_s(&self) -> f64 {
+        const GAMMA: f64 = 1.4;
+        const GAS_CONSTANT: f64 = 287.052_87; // J / (kg K), dry air
+        let temperature = if self.altitude_m <= 11_000.0 {
+            288.15 - 0.0065 * self.altitude_m
+        } else {
+            216.65
+        };
+        (GAMMA * GAS_CONSTANT * temperature).sqrt()
+    }
+
+    /// True airspeed `U = M a` [m/s]; the dynamic pressure `q_pa` is used as given.
+    pub fn speed_m_s(&self) -> f64 {
+        self.mach * self.speed_of_sound_m_s()
     }
 }

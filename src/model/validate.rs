@@ -2,6 +2,7 @@
 //! sections in increasing span, at least one panel.
 
 use super::{Aircraft, InputError, Section, Surface};
+use std::fmt::Display;
 
 pub(super) fn aircraft(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
     let bad = |key: String, value: &dyn std::fmt::Display, reason: &str| {
@@ -40,7 +41,215 @@ pub(super) fn aircraft(aircraft: &Aircraft, source: &str) -> Result<(), InputErr
         }
         self::surface(surface, &key, source)?;
     }
+    rest(aircraft, source)
+}
+
+/// Fuselage, structure, mass, flight points and controls.
+fn rest(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
+    let bad =
+        |key: &str, value: &dyn Display, reason: &str| InputError::new(source, key, value, reason);
+    let check = |key: &str, value: f64, rule: fn(f64) -> Result<(), &'static str>| {
+        rule(value).map_err(|reason| bad(key, &value, reason))
+    };
+    if let Some(fuselage) = &aircraft.fuselage {
+        check("fuselage.length", fuselage.length, positive)?;
+        check("fuselage.width", fuselage.width, positive)?;
+    }
+    if let Some(structure) = &aircraft.structure {
+        if aircraft.surface(&structure.surface).is_none() {
+            return Err(bad(
+                "structure.surface",
+                &structure.surface,
+                "no surface has this name",
+            ));
+        }
+        check(
+            "structure.elastic_axis",
+            structure.elastic_axis,
+            fraction_open,
+        )?;
+        if structure.n_elements == 0 {
+            return Err(bad(
+                "structure.n_elements",
+                &0,
+                "needs at least one beam element",
+            ));
+        }
+        if structure.stations.is_empty() {
+            return Err(bad(
+                "structure.station",
+                &"[]",
+                "needs beam properties at eta = 0 and eta = 1",
+            ));
+        }
+        for (i, station) in structure.stations.iter().enumerate() {
+            let key = |name: &str| format!("structure.station[{i}].{name}");
+            check(&key("eta"), station.eta, fraction_closed)?;
+            for (name, value) in [
+                ("ei_flap", station.ei_flap),
+                ("ei_chord", station.ei_chord),
+                ("gj", station.gj),
+                ("ea", station.ea),
+            ] {
+                check(&key(name), value, positive)?;
+            }
+            check(
+                &key("mass_per_length"),
+                station.mass_per_length,
+                non_negative,
+            )?;
+            if i > 0 && station.eta <= structure.stations[i - 1].eta {
+                return Err(bad(
+                    &key("eta"),
+                    &station.eta,
+                    "stations must increase in eta",
+                ));
+            }
+        }
+        let (first, last) = (
+            &structure.stations[0],
+            &structure.stations[structure.stations.len() - 1],
+        );
+        if first.eta != 0.0 {
+            return Err(bad(
+                "structure.station[0].eta",
+                &first.eta,
+                "the first station must be at eta = 0",
+            ));
+        }
+        if last.eta != 1.0 {
+            let key = format!("structure.station[{}].eta", structure.stations.len() - 1);
+            return Err(bad(&key, &last.eta, "the last station must be at eta = 1"));
+        }
+        if let Some(strut) = &structure.strut {
+            check("structure.strut.wing_eta", strut.wing_eta, fraction_open)?;
+            check(
+                "structure.strut.wing_chord_fraction",
+                strut.wing_chord_fraction,
+                fraction_closed,
+            )?;
+            check("structure.strut.ea", strut.ea, positive)?;
+            for (axis, value) in strut.foot.iter().enumerate() {
+                check(&format!("structure.strut.foot[{axis}]"), *value, finite)?;
+            }
+            let foot = format!("[{}, {}, {}]", strut.foot[0], strut.foot[1], strut.foot[2]);
+            let Some(fuselage) = &aircraft.fuselage else {
+                return Err(bad(
+                    "structure.strut.foot",
+                    &foot,
+                    "a strut needs a [fuselage] to stand on",
+                ));
+            };
+            let inside = (0.0..=fuselage.length).contains(&strut.foot[0])
+                && strut.foot[1].abs() <= 0.5 * fuselage.width;
+            if !inside {
+                return Err(bad(
+                    "structure.strut.foot",
+                    &foot,
+                    &format!(
+                        "the strut foot lies outside the fuselage (0 <= x <= {}, |y| <= {})",
+                        fuselage.length,
+                        0.5 * fuselage.width
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(mass) = &aircraft.mass {
+        check("mass.total", mass.total, positive)?;
+        for (axis, value) in mass.cg.iter().enumerate() {
+            check(&format!("mass.cg[{axis}]"), *value, finite)?;
+        }
+    }
+    for (i, point) in aircraft.flight_points.iter().enumerate() {
+        let key = |name: &str| format!("flight_point[{i}].{name}");
+        check(&key("mach"), point.mach, finite)?;
+        if !(0.0..1.0).contains(&point.mach) {
+            return Err(bad(
+                &key("mach"),
+                &point.mach,
+                "must be subsonic, 0 <= M < 1",
+            ));
+        }
+        check(&key("q_pa"), point.q_pa, positive)?;
+        check(&key("altitude_m"), point.altitude_m, finite)?;
+        if !(-1000.0..=20000.0).contains(&point.altitude_m) {
+            return Err(bad(
+                &key("altitude_m"),
+                &point.altitude_m,
+                "outside the ISA troposphere and lower stratosphere (-1000 to 20000 m)",
+            ));
+        }
+    }
+    for (i, control) in aircraft.controls.iter().enumerate() {
+        let key = |name: &str| format!("control[{i}].{name}");
+        if aircraft.controls[..i]
+            .iter()
+            .any(|c| c.name == control.name)
+        {
+            return Err(bad(
+                &key("name"),
+                &control.name,
+                "two controls share this name",
+            ));
+        }
+        if aircraft.surface(&control.surface).is_none() {
+            return Err(bad(
+                &key("surface"),
+                &control.surface,
+                "no surface has this name",
+            ));
+        }
+        let [from, to] = control.eta;
+        check(&format!("control[{i}].eta[0]"), from, fraction_closed)?;
+        check(&format!("control[{i}].eta[1]"), to, fraction_closed)?;
+        if from >= to {
+            return Err(bad(
+                &key("eta"),
+                &format!("[{from}, {to}]"),
+                "the extent must go from inboard to outboard",
+            ));
+        }
+        check(
+            &key("chord_fraction"),
+            control.chord_fraction,
+            fraction_open,
+        )?;
+        check(
+            &key("max_deflection_deg"),
+            control.max_deflection_deg,
+            positive,
+        )?;
+    }
     Ok(())
+}
+
+fn non_negative(value: f64) -> Result<(), &'static str> {
+    finite(value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err("must not be negative")
+    }
+}
+
+/// Strictly between 0 and 1.
+fn fraction_open(value: f64) -> Result<(), &'static str> {
+    finite(value)?;
+    if value > 0.0 && value < 1.0 {
+        Ok(())
+    } else {
+        Err("must lie strictly between 0 and 1")
+    }
+}
+
+fn fraction_closed(value: f64) -> Result<(), &'static str> {
+    finite(value)?;
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err("must lie between 0 and 1")
+    }
 }
 
 fn surface(surface: &Surface, key: &str, source: &str) -> Result<(), InputError> {

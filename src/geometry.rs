@@ -1,6 +1,34 @@
-//! A small 3-vector for geometry; the heavy numerics live in faer matrices.
+//! Geometry shared by the aerodynamic and structural layers: a small 3-vector (the heavy
+//! numerics live in faer matrices) and the side of the aircraft a part lies on.
 
 use serde::{Deserialize, Serialize};
+
+/// Which half of the aircraft a panel or a beam lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// Starboard, `y >= 0`: the half that is written in the model and solved in the half model.
+    Right,
+    /// Port, the mirror image of a mirrored surface.
+    Left,
+}
+
+impl Side {
+    /// +1 on the right, -1 on the left: the parity of antisymmetric quantities.
+    pub fn parity(self) -> f64 {
+        match self {
+            Side::Right => 1.0,
+            Side::Left => -1.0,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+}
 use std::ops::{Add, Mul, Neg, Sub};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -34,6 +62,22 @@ impl Vec3 {
 
     pub fn norm(self) -> f64 {
         self.norm_squared().sqrt()
+    }
+
+    pub fn normalized(self) -> Self {
+        self * (1.0 / self.norm())
+    }
+
+    /// Component `axis` (0 x, 1 y, 2 z).
+    pub fn component(self, axis: usize) -> f64 {
+        [self.x, self.y, self.z][axis]
+    }
+
+    /// The unit vector along axis `axis`.
+    pub fn unit(axis: usize) -> Self {
+        let mut e = [0.0; 3];
+        e[axis] = 1.0;
+        e.into()
     }
 
     /// The mirror image about the symmetry plane `y = 0`.

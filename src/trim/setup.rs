@@ -1,0 +1,337 @@
+//! The per-aircraft and per-flight-point set-up of the trim: lattice, structure, coupling and
+//! section-load operator once per aircraft; per flight point the factored flexible operators
+//! (symmetric and antisymmetric in the half model, one in the full model) and the responses to
+//! a unit value of every trim variable. A trim is then a 2 x 2 solve and a linear combination.
+
+use super::TrimError;
+use super::downwash;
+use crate::aero::loads::resultants;
+use crate::aero::{Lattice, LatticeModel, SteadyVlm, Symmetry};
+use crate::aeroelastic::{Coupling, FlexibleOperator};
+use crate::geometry::{Side, Vec3};
+use crate::model::{Aircraft, FlightPoint, InputError, Mass};
+use crate::structure::{SectionLoad, SectionLoadOperator, Station, Structure};
+use faer::Mat;
+
+/// An aircraft ready to be trimmed.
+pub struct TrimSetup {
+    pub aircraft: Aircraft,
+    pub mass: Mass,
+    pub lattice: Lattice,
+    pub structure: Option<Structure>,
+    coupling: Option<Coupling>,
+    sections: Option<SectionLoadOperator>,
+    unit_inertia: Vec<f64>,
+    /// Aerodynamics feel the deformation (false with `--rigid`).
+    pub coupled: bool,
+    elevator: (usize, crate::model::Control),
+    aileron: Option<(usize, crate::model::Control)>,
+}
+
+/// Section loads at one station of one wing.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StationLoad {
+    pub side: Side,
+    pub eta: f64,
+    pub y: f64,
+    pub fz: f64,
+    pub mx: f64,
+    pub my: f64,
+}
+
+/// Outputs of one unit trim variable, or of a trimmed state (a linear combination of them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outputs {
+    /// Body-z force [N].
+    pub fz_n: f64,
+    /// Pitching moment about the CG, nose up positive [N m].
+    pub pitch_moment_nm: f64,
+    /// Rolling moment about the x axis through the CG, starboard wing down positive [N m].
+    pub roll_moment_nm: f64,
+    /// Both wings, starboard stations first.
+    pub loads: Vec<StationLoad>,
+    pub tip_deflection_m: f64,
+    /// Nose up positive [rad].
+    pub tip_twist_rad: f64,
+    /// Pressure coefficients of the solved lattice (the starboard half in the half model).
+    pub dcp: Vec<f64>,
+}
+
+impl Outputs {
+    /// `sum c_i outputs_i`.
+    pub fn combine(terms: &[(f64, &Outputs)]) -> Outputs {
+        let first = terms[0].1;
+        let mut out = Outputs {
+            fz_n: 0.0,
+            pitch_moment_nm: 0.0,
+            roll_moment_nm: 0.0,
+            loads: first
+                .loads
+                .iter()
+                .map(|l| StationLoad {
+                    fz: 0.0,
+                    mx: 0.0,
+                    my: 0.0,
+                    ..*l
+                })
+                .collect(),
+            tip_deflection_m: 0.0,
+            tip_twist_rad: 0.0,
+            dcp: vec![0.0; first.dcp.len()],
+        };
+        for &(c, o) in terms {
+            out.fz_n += c * o.fz_n;
+            out.pitch_moment_nm += c * o.pitch_moment_nm;
+            out.roll_moment_nm += c * o.roll_moment_nm;
+            out.tip_deflection_m += c * o.tip_deflection_m;
+            out.tip_twist_rad += c * o.tip_twist_rad;
+            for (a, b) in out.loads.iter_mut().zip(&o.loads) {
+                a.fz += c * b.fz;
+                a.mx += c * b.mx;
+                a.my += c * b.my;
+            }
+            for (a, b) in out.dcp.iter_mut().zip(&o.dcp) {
+                *a += c * b;
+            }
+        }
+        out
+    }
+}
+
+/// Unit responses of one flight point.
+pub struct FlightPointSetup {
+    pub index: usize,
+    pub flight: FlightPoint,
+    pub speed_m_s: f64,
+    /// Per unit alpha [rad], elevator [rad], pitch rate [rad/s], the twist as built, and n_z = 1.
+    pub symmetric: [Outputs; 5],
+    /// Per unit aileron [rad] and roll rate [rad/s]; `None` without an aileron.
+    pub antisymmetric: Option<[Outputs; 2]>,
+}
+
+pub const ALPHA: usize = 0;
+pub const ELEVATOR: usize = 1;
+pub const PITCH_RATE: usize = 2;
+pub const TWIST: usize = 3;
+pub const INERTIA: usize = 4;
+
+impl TrimSetup {
+    /// `source` names the model in errors. `full` solves the explicit full model; `rigid` keeps
+    /// the aerodynamics rigid.
+    pub fn new(
+        aircraft: &Aircraft,
+        source: &str,
+        full: bool,
+        rigid: bool,
+    ) -> Result<Self, InputError> {
+        let mass = aircraft.mass.clone().ok_or_else(|| {
+            InputError::new(
+                source,
+                "mass",
+                "(missing)",
+                "trim needs [mass] with total and cg",
+            )
+        })?;
+        let lattice = Lattice::new(aircraft, full).map_err(|e| {
+            InputError::new(
+                source,
+                format!("surface[{}].mirror", e.index),
+                "false",
+                format!("{e}; pass --full"),
+            )
+        })?;
+        let find_control = |name: &str| -> Option<(usize, crate::model::Control)> {
+            let control = aircraft.control(name)?.clone();
+            let surface = aircraft
+                .surfaces
+                .iter()
+                .position(|s| s.name == control.surface)?;
+            Some((surface, control))
+        };
+        let elevator = find_control("elevator").ok_or_else(|| {
+            InputError::new(
+                source,
+                "control",
+                "(no elevator)",
+                "trim needs a [[control]] named \"elevator\"",
+            )
+        })?;
+        let aileron = find_control("aileron");
+        let structure = Structure::new(aircraft, full);
+        let coupling = structure.as_ref().map(|s| Coupling::new(&lattice, s));
+        let sections = structure.as_ref().map(SectionLoadOperator::new);
+        let unit_inertia = structure
+            .as_ref()
+            .map(|s| s.unit_inertia_load())
+            .unwrap_or_default();
+        Ok(Self {
+            aircraft: aircraft.clone(),
+            mass,
+            lattice,
+            structure,
+            coupling,
+            sections,
+            unit_inertia,
+            coupled: !rigid,
+            elevator,
+            aileron,
+        })
+    }
+
+    pub fn aileron(&self) -> Option<&crate::model::Control> {
+        self.aileron.as_ref().map(|(_, c)| c)
+    }
+
+    fn operator(
+        &self,
+        mach: f64,
+        q_pa: f64,
+        symmetry: Symmetry,
+    ) -> Result<FlexibleOperator, TrimError> {
+        let vlm = SteadyVlm::new(&self.lattice, mach, symmetry)?;
+        Ok(match (&self.structure, &self.coupling) {
+            (Some(structure), Some(coupling)) => {
+                FlexibleOperator::new(vlm, structure, coupling, q_pa, self.coupled)?
+            }
+            _ => FlexibleOperator::rigid(vlm, q_pa),
+        })
+    }
+
+    /// Factors the operators of flight point `index` (0-based) and computes the unit responses.
+    pub fn flight_point(&self, index: usize) -> Result<FlightPointSetup, TrimError> {
+        let flight = self
+            .aircraft
+            .flight_points
+            .get(index)
+            .cloned()
+            .ok_or(TrimError::NoFlightPoint(index))?;
+        let speed = flight.speed_m_s();
+        if speed <= 0.0 {
+            return Err(TrimError::ZeroSpeed(index));
+        }
+        let cg = Vec3::from(self.mass.cg);
+        let lattice = &self.lattice;
+        let (elevator_surface, elevator) = &self.elevator;
+        let symmetric_w = [
+            downwash::alpha(lattice),
+            downwash::control(lattice, elevator, *elevator_surface, false),
+            downwash::pitch_rate(lattice, cg, speed),
+            downwash::twist(lattice),
+            vec![0.0; lattice.len()],
+        ];
+        let symmetric_op = self.operator(flight.mach, flight.q_pa, Symmetry::Symmetric)?;
+        let symmetric = self.unit_outputs(
+            &symmetric_op,
+            &symmetric_w,
+            Symmetry::Symmetric,
+            Some(INERTIA),
+        );
+        let antisymmetric = match &self.aileron {
+            None => None,
+            Some((surface, aileron)) => {
+                let w = [
+                    downwash::control(lattice, aileron, *surface, true),
+                    downwash::roll_rate(lattice, cg, speed),
+                ];
+                let outputs = if lattice.model == LatticeModel::Full {
+                    self.unit_outputs(&symmetric_op, &w, Symmetry::Antisymmetric, None)
+                } else {
+                    let op = self.operator(flight.mach, flight.q_pa, Symmetry::Antisymmetric)?;
+                    self.unit_outputs(&op, &w, Symmetry::Antisymmetric, None)
+                };
+                Some(outputs)
+            }
+        };
+        Ok(FlightPointSetup {
+            index,
+            flight,
+            speed_m_s: speed,
+            symmetric,
+            antisymmetric,
+        })
+    }
+
+    /// Outputs for each downwash column; `inertia_case` also carries the unit inertia load.
+    fn unit_outputs<const N: usize>(
+        &self,
+        operator: &FlexibleOperator,
+        w: &[Vec<f64>; N],
+        symmetry: Symmetry,
+        inertia_case: Option<usize>,
+    ) -> [Outputs; N] {
+        let n = self.lattice.len();
+        let w_mat = Mat::from_fn(n, N, |i, c| w[c][i]);
+        let n_dof = operator.n_dof();
+        let loads = Mat::from_fn(n_dof, N, |d, c| {
+            if Some(c) == inertia_case {
+                self.unit_inertia[d]
+            } else {
+                0.0
+            }
+        });
+        let response = operator.respond(w_mat.as_ref(), loads.as_ref());
+        std::array::from_fn(|c| {
+            let dcp: Vec<f64> = (0..n).map(|i| response.dcp[(i, c)]).collect();
+            let u: Vec<f64> = (0..response.u.nrows())
+                .map(|d| response.u[(d, c)])
+                .collect();
+            self.outputs(&dcp, &u, operator.q_pa, symmetry)
+        })
+    }
+
+    fn outputs(&self, dcp: &[f64], u: &[f64], q_pa: f64, symmetry: Symmetry) -> Outputs {
+        let r = resultants(&self.lattice, dcp, Vec3::from(self.mass.cg), symmetry);
+        let mut out = Outputs {
+            fz_n: q_pa * r.force.z,
+            pitch_moment_nm: q_pa * r.moment.y,
+            roll_moment_nm: -q_pa * r.moment.x,
+            loads: Vec::new(),
+            tip_deflection_m: 0.0,
+            tip_twist_rad: 0.0,
+            dcp: dcp.to_vec(),
+        };
+        if let (Some(structure), Some(sections)) = (&self.structure, &self.sections) {
+            let station_loads = sections.loads(u);
+            let as_load = |s: &Station, l: &SectionLoad, parity: f64| StationLoad {
+                side: s.side,
+                eta: s.eta,
+                y: s.y,
+                fz: parity * l.fz,
+                mx: parity * l.mx,
+                my: parity * l.my,
+            };
+            out.loads = sections
+                .stations
+                .iter()
+                .zip(&station_loads)
+                .map(|(s, l)| as_load(s, l, 1.0))
+                .collect();
+            if structure.beams.len() == 1 {
+                // The half model: the port wing is the image, alike or opposite.
+                let parity = if symmetry == Symmetry::Symmetric {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let port: Vec<StationLoad> = out
+                    .loads
+                    .iter()
+                    .map(|l| StationLoad {
+                        side: Side::Left,
+                        y: -l.y,
+                        fz: parity * l.fz,
+                        mx: parity * l.mx,
+                        my: parity * l.my,
+                        ..*l
+                    })
+                    .collect();
+                out.loads.extend(port);
+            }
+            let beam = &structure.beams[0];
+            let (translation, rotation) = beam.node_motion(beam.tip(), u);
+            out.tip_deflection_m = translation.z;
+            out.tip_twist_rad = rotation.dot(beam.elements[beam.elements.len() - 1].axes.e1);
+        }
+        out
+    }
+}
