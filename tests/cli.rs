@@ -324,3 +324,177 @@ fn aero_text_report_names_the_quantities() {
         assert!(text.contains(needle), "'{needle}' missing from:\n{text}");
     }
 }
+
+fn reference_with(from: &str, to: &str, name: &str) -> (Scratch, String) {
+    let text = std::fs::read_to_string(REFERENCE).unwrap();
+    assert!(text.contains(from), "'{from}' not in the reference model");
+    let scratch = Scratch::new(name);
+    let path = scratch.file("model.toml", &text.replacen(from, to, 1));
+    (scratch, path)
+}
+
+#[test]
+fn trim_json_has_the_documented_keys() {
+    let r = json(&[
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--json",
+    ]);
+    for key in [
+        "alpha_deg",
+        "eta_deg",
+        "n_z",
+        "lift_n",
+        "residuals",
+        "tip_deflection_m",
+        "tip_twist_deg",
+        "section_loads",
+    ] {
+        assert!(r.get(key).is_some(), "key {key} missing");
+    }
+    assert_eq!(r["n_z"].as_f64().unwrap(), 2.5);
+    let loads = r["section_loads"].as_array().unwrap();
+    assert_eq!(loads.len(), 62, "31 stations on each wing");
+    for key in ["y", "fz", "mx", "my"] {
+        assert!(
+            loads[0].get(key).is_some(),
+            "section load key {key} missing"
+        );
+    }
+    // Lift equals n_z m g (MTOW 110 t in the reference model).
+    let lift = r["lift_n"].as_f64().unwrap();
+    assert!((lift - 2.5 * 110000.0 * 9.80665).abs() <= 1e-6 * lift);
+}
+
+#[test]
+fn loads_writes_the_envelope_csv() {
+    let scratch = Scratch::new("loads");
+    let out = scratch.0.join("envelope.csv");
+    let output = downwash(&["loads", REFERENCE, "--out", out.to_str().unwrap()]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..8],
+        &[
+            "eta",
+            "y_m",
+            "fz_min_n",
+            "fz_max_n",
+            "mx_min_nm",
+            "mx_max_nm",
+            "my_min_nm",
+            "my_max_nm"
+        ]
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 31);
+    for row in &rows {
+        let v: Vec<f64> = row[..8].iter().map(|s| s.parse().unwrap()).collect();
+        assert!(
+            v[2] <= v[3] && v[4] <= v[5] && v[6] <= v[7],
+            "min <= max in {row:?}"
+        );
+    }
+    // The root bending moment's maximum comes from the 2.5 g pull-up.
+    assert!(
+        rows[0][11].starts_with("M1b@"),
+        "root Mx max from {}",
+        rows[0][11]
+    );
+}
+
+#[test]
+fn effectiveness_and_divergence_json() {
+    let e = json(&["effectiveness", REFERENCE, "--flight-point", "8", "--json"]);
+    let (y, eps) = (e["y"].as_array().unwrap(), e["epsilon"].as_array().unwrap());
+    assert_eq!(y.len(), eps.len());
+    assert_eq!(y.len(), 72, "one value per wing strip");
+    let d = json(&["divergence", REFERENCE, "--mach", "0.78", "--json"]);
+    let q = d["q_divergence_pa"].as_f64().unwrap();
+    assert!(
+        q > 12800.0,
+        "the reference aircraft flies below divergence, q_D = {q}"
+    );
+}
+
+#[test]
+fn flexible_aircraft_bad_input_is_named() {
+    let trim_args = |path: &str| {
+        vec![
+            "trim".to_string(),
+            path.to_string(),
+            "--flight-point".into(),
+            "8".into(),
+            "--manoeuvre".into(),
+            "M0".into(),
+        ]
+    };
+    let run = |path: &str, needles: &[&str]| {
+        let args = trim_args(path);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_input_error(&args, needles);
+    };
+    let (_s1, p) = reference_with("gj = 1.1716e+08", "gj = -1.1716e+08", "negative-gj");
+    run(&p, &["structure.station[0].gj = -117160000", "positive"]);
+    let (_s2, p) = reference_with("total = 110000.0", "total = 0.0", "zero-mass");
+    run(&p, &["mass.total = 0", "positive"]);
+    let (_s3, p) = reference_with(
+        "foot = [23.07, 1.5, -3.5]",
+        "foot = [23.07, 6.5, -3.5]",
+        "foot",
+    );
+    run(
+        &p,
+        &[
+            "structure.strut.foot = [23.07, 6.5, -3.5]",
+            "outside the fuselage",
+        ],
+    );
+    let text = std::fs::read_to_string(REFERENCE).unwrap();
+    // Every torsional stiffness a thousand times lower: divergence far below the flight points.
+    let soft: String = text
+        .lines()
+        .map(|l| match l.strip_prefix("gj = ") {
+            Some(v) => format!("gj = {}", v.parse::<f64>().unwrap() * 1e-3),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let scratch = Scratch::new("divergent");
+    let p = scratch.file("model.toml", &soft);
+    run(&p, &["flight_point[7].q_pa = 12800", "divergence"]);
+    assert_input_error(
+        &[
+            "trim",
+            REFERENCE,
+            "--flight-point",
+            "8",
+            "--manoeuvre",
+            "M9",
+        ],
+        &["--manoeuvre = M9", "unknown manoeuvre"],
+    );
+    assert_input_error(
+        &[
+            "trim",
+            REFERENCE,
+            "--flight-point",
+            "10",
+            "--manoeuvre",
+            "M0",
+        ],
+        &["--flight-point = 10"],
+    );
+}

@@ -7,7 +7,8 @@
 //! the median of `--repeats` runs on the global rayon pool.
 
 use crate::aero::{Influence, Lattice, Symmetry};
-use crate::model::{InputError, reference_aircraft_with_panels};
+use crate::model::{InputError, reference_aircraft, reference_aircraft_with_panels};
+use crate::trim::{Manoeuvre, TrimSetup, trim};
 use clap::{Args, ValueEnum};
 use faer::Par;
 use std::time::Instant;
@@ -28,6 +29,8 @@ pub struct BenchArgs {
 pub enum Stage {
     /// AIC assembly, factorisation and a solve.
     Aero,
+    /// Flight-point set-up beyond the AIC, and one trim.
+    Trim,
 }
 
 /// One row of the `bench aero` table, times in seconds.
@@ -132,6 +135,74 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 "goals: 1840 half <= 50 ms, 4000 full <= 1500 ms (assemble + LU)"
             )?;
         }
+        Stage::Trim => bench_trim(args.repeats, out)?,
     }
+    Ok(())
+}
+
+/// Median wall time of `repeats` runs of `f` [s].
+fn time_median<T>(repeats: usize, mut f: impl FnMut() -> T) -> f64 {
+    let samples = (0..repeats)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    median(samples)
+}
+
+fn bench_trim(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let aircraft = reference_aircraft()?;
+    let setup = TrimSetup::new(&aircraft, "reference aircraft", false, false)?;
+    let point_index = 7; // Table 2's Mach 0.78, q 12.8 kPa
+    let aero = time_median(repeats, || setup.aerodynamics(point_index).map(|_| ()));
+    let mut beyond = Vec::new();
+    for _ in 0..repeats {
+        let vlms = setup.aerodynamics(point_index)?;
+        let start = Instant::now();
+        std::hint::black_box(setup.flight_point_with(point_index, vlms)?);
+        beyond.push(start.elapsed().as_secs_f64());
+    }
+    let beyond = median(beyond);
+    let point = setup.flight_point(point_index)?;
+    let trims = 1000;
+    let per_trim = |m: Manoeuvre| {
+        let batch = || {
+            for _ in 0..trims {
+                std::hint::black_box(trim(&setup, &point, m).map(|r| r.alpha_deg).ok());
+            }
+        };
+        time_median(repeats, batch) / trims as f64
+    };
+    let pull_up = per_trim(Manoeuvre::PullUp);
+    let roll_pull = per_trim(Manoeuvre::RollAndPull);
+    let envelope = time_median(repeats.min(3), || {
+        crate::trim::limit_loads(&setup, |_, _| {}).map(|e| e.len())
+    });
+    writeln!(
+        out,
+        "bench trim: reference aircraft ({} panels, half model, {} structural DOFs), flight point 8, median of {repeats} runs, {} rayon threads",
+        2 * setup.lattice.len(),
+        setup.structure.as_ref().map_or(0, |s| s.n_dof),
+        rayon::current_num_threads()
+    )?;
+    writeln!(out, "{:<56} {:>12}", "stage", "time")?;
+    let row = |out: &mut dyn std::io::Write, name: &str, seconds: f64| {
+        writeln!(out, "{name:<56} {:>9.3} ms", 1e3 * seconds)
+    };
+    row(out, "AIC assembly + LU, symmetric and antisymmetric", aero)?;
+    row(
+        out,
+        "flight-point set-up beyond the AIC (goal <= 50 ms)",
+        beyond,
+    )?;
+    row(out, "one trim, M1b pull-up (goal <= 1 ms)", pull_up)?;
+    row(out, "one trim, M2b roll and pull (goal <= 1 ms)", roll_pull)?;
+    row(
+        out,
+        "limit-load envelope, 9 flight points x 5 manoeuvres",
+        envelope,
+    )?;
     Ok(())
 }

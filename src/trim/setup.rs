@@ -182,13 +182,7 @@ impl TrimSetup {
         self.aileron.as_ref().map(|(_, c)| c)
     }
 
-    fn operator(
-        &self,
-        mach: f64,
-        q_pa: f64,
-        symmetry: Symmetry,
-    ) -> Result<FlexibleOperator, TrimError> {
-        let vlm = SteadyVlm::new(&self.lattice, mach, symmetry)?;
+    fn operator(&self, vlm: SteadyVlm, q_pa: f64) -> Result<FlexibleOperator, TrimError> {
         Ok(match (&self.structure, &self.coupling) {
             (Some(structure), Some(coupling)) => {
                 FlexibleOperator::new(vlm, structure, coupling, q_pa, self.coupled)?
@@ -197,14 +191,44 @@ impl TrimSetup {
         })
     }
 
-    /// Factors the operators of flight point `index` (0-based) and computes the unit responses.
-    pub fn flight_point(&self, index: usize) -> Result<FlightPointSetup, TrimError> {
-        let flight = self
-            .aircraft
+    fn flight(&self, index: usize) -> Result<FlightPoint, TrimError> {
+        self.aircraft
             .flight_points
             .get(index)
             .cloned()
-            .ok_or(TrimError::NoFlightPoint(index))?;
+            .ok_or(TrimError::NoFlightPoint(index))
+    }
+
+    /// The factored steady VLMs of flight point `index` (0-based): symmetric, and antisymmetric
+    /// where the half model needs a second one for roll.
+    pub fn aerodynamics(&self, index: usize) -> Result<(SteadyVlm, Option<SteadyVlm>), TrimError> {
+        let flight = self.flight(index)?;
+        let symmetric = SteadyVlm::new(&self.lattice, flight.mach, Symmetry::Symmetric)?;
+        let antisymmetric = if self.aileron.is_some() && self.lattice.model == LatticeModel::Half {
+            Some(SteadyVlm::new(
+                &self.lattice,
+                flight.mach,
+                Symmetry::Antisymmetric,
+            )?)
+        } else {
+            None
+        };
+        Ok((symmetric, antisymmetric))
+    }
+
+    /// Factors the operators of flight point `index` (0-based) and computes the unit responses.
+    pub fn flight_point(&self, index: usize) -> Result<FlightPointSetup, TrimError> {
+        let aerodynamics = self.aerodynamics(index)?;
+        self.flight_point_with(index, aerodynamics)
+    }
+
+    /// As [`Self::flight_point`], on VLMs from [`Self::aerodynamics`].
+    pub fn flight_point_with(
+        &self,
+        index: usize,
+        (symmetric_vlm, antisymmetric_vlm): (SteadyVlm, Option<SteadyVlm>),
+    ) -> Result<FlightPointSetup, TrimError> {
+        let flight = self.flight(index)?;
         let speed = flight.speed_m_s();
         if speed <= 0.0 {
             return Err(TrimError::ZeroSpeed(index));
@@ -219,7 +243,7 @@ impl TrimSetup {
             downwash::twist(lattice),
             vec![0.0; lattice.len()],
         ];
-        let symmetric_op = self.operator(flight.mach, flight.q_pa, Symmetry::Symmetric)?;
+        let symmetric_op = self.operator(symmetric_vlm, flight.q_pa)?;
         let symmetric = self.unit_outputs(
             &symmetric_op,
             &symmetric_w,
@@ -233,11 +257,13 @@ impl TrimSetup {
                     downwash::control(lattice, aileron, *surface, true),
                     downwash::roll_rate(lattice, cg, speed),
                 ];
-                let outputs = if lattice.model == LatticeModel::Full {
-                    self.unit_outputs(&symmetric_op, &w, Symmetry::Antisymmetric, None)
-                } else {
-                    let op = self.operator(flight.mach, flight.q_pa, Symmetry::Antisymmetric)?;
-                    self.unit_outputs(&op, &w, Symmetry::Antisymmetric, None)
+                let outputs = match antisymmetric_vlm {
+                    // The full model solves both symmetries with one operator.
+                    None => self.unit_outputs(&symmetric_op, &w, Symmetry::Antisymmetric, None),
+                    Some(vlm) => {
+                        let op = self.operator(vlm, flight.q_pa)?;
+                        self.unit_outputs(&op, &w, Symmetry::Antisymmetric, None)
+                    }
                 };
                 Some(outputs)
             }
