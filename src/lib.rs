@@ -9,5 +9,6 @@ pub mod aeroelastic;
 pub mod cli;
 pub mod geometry;
 pub mod model;
+pub mod movables;
 pub mod structure;
 pub mod trim;

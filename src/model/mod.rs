@@ -48,6 +48,18 @@ pub struct Aircraft {
     /// Rigid control surfaces of the clean aircraft (elevator, reference aileron).
     #[serde(default, rename = "control")]
     pub controls: Vec<Control>,
+    /// Downwash limits of the continuous movables (paper Table 4, `C_defl`).
+    #[serde(default)]
+    pub movable_limits: Option<MovableLimits>,
+}
+
+/// Downwash limits `[min, max]` of the flap, aileron and flaperon surfaces (paper Table 4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovableLimits {
+    pub flap: [f64; 2],
+    pub aileron: [f64; 2],
+    pub flaperon: [f64; 2],
 }
 
 /// The rigid fuselage as a box: `0 <= x <= length`, `|y| <= width / 2`.

@@ -9,8 +9,8 @@ pub mod solve;
 
 pub use envelope::{EnvelopeStation, limit_loads};
 pub use manoeuvre::Manoeuvre;
-pub use setup::{FlightPointSetup, Outputs, StationLoad, TrimSetup};
-pub use solve::{TrimResult, roll_performance, trim};
+pub use setup::{ExtraOutputs, FlightPointSetup, Outputs, StationLoad, TrimSetup};
+pub use solve::{TrimResult, roll_performance, trim, trim_with};
 
 use crate::aero::AeroError;
 use crate::aeroelastic::AeroelasticError;

@@ -107,6 +107,17 @@ pub struct FlightPointSetup {
     pub symmetric: [Outputs; 5],
     /// Per unit aileron [rad] and roll rate [rad/s]; `None` without an aileron.
     pub antisymmetric: Option<[Outputs; 2]>,
+    symmetric_operator: FlexibleOperator,
+    /// The half model's antisymmetric operator (the full model uses the symmetric one).
+    antisymmetric_operator: Option<FlexibleOperator>,
+}
+
+/// Outputs of an additional downwash (a movable's), split into its symmetric part and the
+/// antisymmetric part.
+#[derive(Debug, Clone)]
+pub struct ExtraOutputs {
+    pub symmetric: Outputs,
+    pub antisymmetric: Option<Outputs>,
 }
 
 pub const ALPHA: usize = 0;
@@ -250,31 +261,34 @@ impl TrimSetup {
             Symmetry::Symmetric,
             Some(INERTIA),
         );
-        let antisymmetric = match &self.aileron {
-            None => None,
-            Some((surface, aileron)) => {
-                let w = [
-                    downwash::control(lattice, aileron, *surface, true),
-                    downwash::roll_rate(lattice, cg, speed),
-                ];
-                let outputs = match antisymmetric_vlm {
-                    // The full model solves both symmetries with one operator.
-                    None => self.unit_outputs(&symmetric_op, &w, Symmetry::Antisymmetric, None),
-                    Some(vlm) => {
-                        let op = self.operator(vlm, flight.q_pa)?;
-                        self.unit_outputs(&op, &w, Symmetry::Antisymmetric, None)
-                    }
-                };
-                Some(outputs)
-            }
-        };
+        let antisymmetric_operator = antisymmetric_vlm.map(|vlm| self.operator(vlm, flight.q_pa)).transpose()?;
+        let antisymmetric = self.aileron.as_ref().map(|(surface, aileron)| {
+            let w = [downwash::control(lattice, aileron, *surface, true), downwash::roll_rate(lattice, cg, speed)];
+            // The full model solves both symmetries with one operator.
+            let op = antisymmetric_operator.as_ref().unwrap_or(&symmetric_op);
+            self.unit_outputs(op, &w, Symmetry::Antisymmetric, None)
+        });
         Ok(FlightPointSetup {
             index,
             flight,
             speed_m_s: speed,
             symmetric,
             antisymmetric,
+            symmetric_operator: symmetric_op,
+            antisymmetric_operator,
         })
+    }
+
+    /// Outputs of an additional downwash at a flight point: `symmetric` alike on both wings,
+    /// `antisymmetric` opposite (in the full model its port entries already carry the sign).
+    pub fn extra_outputs(&self, point: &FlightPointSetup, symmetric: &[f64], antisymmetric: Option<&[f64]>) -> ExtraOutputs {
+        let [symmetric] = self.unit_outputs(&point.symmetric_operator, &[symmetric.to_vec()], Symmetry::Symmetric, None);
+        let antisymmetric = antisymmetric.map(|w| {
+            let op = point.antisymmetric_operator.as_ref().unwrap_or(&point.symmetric_operator);
+            let [out] = self.unit_outputs(op, &[w.to_vec()], Symmetry::Antisymmetric, None);
+            out
+        });
+        ExtraOutputs { symmetric, antisymmetric }
     }
 
     /// Outputs for each downwash column; `inertia_case` also carries the unit inertia load.

@@ -7,7 +7,7 @@
 use super::TrimError;
 use super::manoeuvre::{Manoeuvre, Roll};
 use super::setup::{
-    ALPHA, ELEVATOR, FlightPointSetup, INERTIA, Outputs, PITCH_RATE, StationLoad, TWIST, TrimSetup,
+    ALPHA, ELEVATOR, ExtraOutputs, FlightPointSetup, INERTIA, Outputs, PITCH_RATE, StationLoad, TWIST, TrimSetup,
 };
 use crate::model::STANDARD_GRAVITY;
 use serde::Serialize;
@@ -60,10 +60,19 @@ pub fn roll_performance(setup: &TrimSetup, point: &FlightPointSetup) -> Option<(
     Some((xi_max / xi_per_p.abs(), xi_per_p))
 }
 
-pub fn trim(
+pub fn trim(setup: &TrimSetup, point: &FlightPointSetup, manoeuvre: Manoeuvre) -> Result<TrimResult, TrimError> {
+    trim_with(setup, point, manoeuvre, None)
+}
+
+/// The trim with an additional fixed downwash (a movable's). Its symmetric part joins the fixed
+/// terms of the pitch trim. Its antisymmetric part rolls the aircraft: in a manoeuvre without a
+/// prescribed roll the roll rate is solved from the rolling moment with the reference aileron at
+/// zero; with a prescribed roll rate the reference aileron is solved as usual.
+pub fn trim_with(
     setup: &TrimSetup,
     point: &FlightPointSetup,
     manoeuvre: Manoeuvre,
+    extra: Option<&ExtraOutputs>,
 ) -> Result<TrimResult, TrimError> {
     let n_z = manoeuvre.load_factor();
     let g = STANDARD_GRAVITY;
@@ -75,11 +84,11 @@ pub fn trim(
         [s[ALPHA].fz_n, s[ELEVATOR].fz_n],
         [s[ALPHA].pitch_moment_nm, s[ELEVATOR].pitch_moment_nm],
     ];
-    let fixed = Outputs::combine(&[
-        (q_rate, &s[PITCH_RATE]),
-        (1.0, &s[TWIST]),
-        (n_z, &s[INERTIA]),
-    ]);
+    let mut fixed_terms = vec![(q_rate, &s[PITCH_RATE]), (1.0, &s[TWIST]), (n_z, &s[INERTIA])];
+    if let Some(extra) = extra {
+        fixed_terms.push((1.0, &extra.symmetric));
+    }
+    let fixed = Outputs::combine(&fixed_terms);
     let b = [n_z * weight - fixed.fz_n, -fixed.pitch_moment_nm];
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     if det == 0.0 || !det.is_finite() {
@@ -89,22 +98,29 @@ pub fn trim(
     let eta = (a[0][0] * b[1] - a[1][0] * b[0]) / det;
     let symmetric = Outputs::combine(&[(alpha, &s[ALPHA]), (eta, &s[ELEVATOR]), (1.0, &fixed)]);
 
-    let (xi, p, antisymmetric) = match manoeuvre.roll() {
-        Roll::None => (0.0, 0.0, None),
-        roll => {
+    let extra_antisymmetric = extra.and_then(|e| e.antisymmetric.as_ref());
+    let (xi, p, antisymmetric) = match (manoeuvre.roll(), extra_antisymmetric) {
+        (Roll::None, None) => (0.0, 0.0, None),
+        (Roll::None, Some(movable)) => {
+            let [_, rate] = point.antisymmetric.as_ref().ok_or(TrimError::NoAileron)?;
+            let p = -movable.roll_moment_nm / rate.roll_moment_nm;
+            (0.0, p, Some(Outputs::combine(&[(p, rate), (1.0, movable)])))
+        }
+        (roll, movable) => {
             let anti = point.antisymmetric.as_ref().ok_or(TrimError::NoAileron)?;
-            let (p_max, xi_per_p) = roll_performance(setup, point).ok_or(TrimError::NoAileron)?;
+            let (p_max, _) = roll_performance(setup, point).ok_or(TrimError::NoAileron)?;
             let p = match roll {
                 Roll::FullAileron => p_max,
                 Roll::Rate(p) => p,
-                Roll::None => unreachable!(),
+                Roll::None => unreachable!("handled above"),
             };
-            let xi = xi_per_p * p;
-            (
-                xi,
-                p,
-                Some(Outputs::combine(&[(xi, &anti[0]), (p, &anti[1])])),
-            )
+            let movable_moment = movable.map_or(0.0, |m| m.roll_moment_nm);
+            let xi = -(anti[1].roll_moment_nm * p + movable_moment) / anti[0].roll_moment_nm;
+            let mut terms = vec![(xi, &anti[0]), (p, &anti[1])];
+            if let Some(m) = movable {
+                terms.push((1.0, m));
+            }
+            (xi, p, Some(Outputs::combine(&terms)))
         }
     };
     let total = match &antisymmetric {

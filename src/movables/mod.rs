@@ -1,0 +1,37 @@
+//! Continuous movables (paper §2.2-2.3, Eqs. 8-12; DESIGN.md §4, B-spline downwash): movable
+//! regions, clamped knot vectors and the Cox-de Boor basis, the sparse basis matrix on the
+//! panels, flap / aileron / flaperon surfaces, hinge moments, and the step back from a
+//! continuous solution to K rigid movables. It knows nothing about solvers: it turns control
+//! nets into downwash and panel forces into hinge moments.
+
+pub mod basis;
+pub mod discrete;
+pub mod hinge;
+pub mod knots;
+pub mod region;
+pub mod surfaces;
+
+pub use basis::{BasisMatrix, SurfacePanels};
+pub use knots::KnotVector;
+pub use region::{Region, SplineSurface, SurfaceSpec};
+pub use surfaces::{ControlNets, MovableDownwash, MovableKind, within_limits};
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MovableError {
+    #[error("'{0}' is not of the form key=value")]
+    RegionSyntax(String),
+    #[error("unknown region key '{0}'; expected y1, y2, c_mov, dy_cp")]
+    RegionKey(String),
+    #[error("region key {key} = '{value}' is not a number")]
+    RegionValue { key: &'static str, value: String },
+    #[error("the region needs {0}")]
+    RegionMissing(&'static str),
+    #[error("region {key} = {value}: {reason}")]
+    Region { key: &'static str, value: f64, reason: &'static str },
+    #[error("degree {0} is outside 1..=7")]
+    Degree(usize),
+    #[error("dy_cp = {dy_cp} leaves {n} control points, fewer than degree + 1 = {}", .degree + 1)]
+    TooFewControlPoints { n: usize, degree: usize, dy_cp: f64 },
+    #[error("the region y1 = {}, y2 = {}, c_mov = {} covers no panel", .0.y1, .0.y2, .0.c_mov)]
+    EmptyRegion(Region),
+}
