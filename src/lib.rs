@@ -10,5 +10,6 @@ pub mod cli;
 pub mod geometry;
 pub mod model;
 pub mod movables;
+pub mod report;
 pub mod structure;
 pub mod trim;

@@ -498,3 +498,172 @@ fn flexible_aircraft_bad_input_is_named() {
         &["--flight-point = 10"],
     );
 }
+
+/// A control net for the paper's region (Table 3: y1 0, y2 1, c_mov 0.2, dy_cp 3 m: 4 x 11 points).
+fn paper_net(scratch: &Scratch, header: &str, value: impl Fn(usize, usize) -> String) -> String {
+    let mut text = format!("{header}\n");
+    for l in 0..11 {
+        for i in 0..4 {
+            text += &format!("{i},{l},{}\n", value(i, l));
+        }
+    }
+    scratch.file("net.csv", &text)
+}
+
+const PAPER_REGION: &str = "y1=0,y2=1,c_mov=0.2,dy_cp=3";
+
+#[test]
+fn field_json_has_the_documented_keys_and_plots() {
+    let scratch = Scratch::new("field");
+    let net = paper_net(&scratch, "i,l,value", |_, _| "0.2".into());
+    let plot = scratch.0.join("field.svg");
+    let f = json(&[
+        "field",
+        REFERENCE,
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    for key in [
+        "degree_u", "degree_v", "n_ctrl_u", "n_ctrl_v", "knots_u", "knots_v", "panels",
+    ] {
+        assert!(f.get(key).is_some(), "key {key} missing");
+    }
+    assert_eq!(
+        (f["n_ctrl_u"].as_u64(), f["n_ctrl_v"].as_u64()),
+        (Some(4), Some(11))
+    );
+    assert_eq!(f["knots_u"].as_array().unwrap().len(), 4 + 2 + 1);
+    let panels = f["panels"].as_array().unwrap();
+    // 72 strips x 2 panels aft of 80 % chord on the reference wing's 10 chordwise panels.
+    assert_eq!(panels.len(), 144);
+    for p in panels {
+        let (coverage, w) = (p["coverage"].as_f64().unwrap(), p["w"].as_f64().unwrap());
+        assert!(coverage > 0.0 && (w - 0.2 * coverage).abs() < 1e-12);
+    }
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg") && svg.matches("<polygon").count() >= 144);
+}
+
+#[test]
+fn trim_with_a_region_reports_hinge_moments_and_discretises() {
+    let scratch = Scratch::new("trim-region");
+    // Upward downwash outboard, downward inboard: a load-alleviating flap (paper Fig. 13).
+    let net = paper_net(&scratch, "i,l,value", |_, l| {
+        if l < 5 { "0.1".into() } else { "0.0".into() }
+    });
+    let args = [
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--json",
+    ];
+    let r = json(&args);
+    let total = r["hinge_moment_total"].as_f64().unwrap();
+    let strips = r["hinge_moment_strips"].as_array().unwrap();
+    let sum: f64 = strips.iter().map(|s| s["m"].as_f64().unwrap().abs()).sum();
+    assert!(
+        total > 0.0 && (total - sum).abs() <= 1e-9 * total,
+        "total {total} vs sum {sum}"
+    );
+    assert!(strips[0].get("y").is_some());
+    let result = scratch.file("result.json", &serde_json::to_string(&r).unwrap());
+    let d = json(&["discretise", &result, "--movables", "4", "--json"]);
+    let rows = d["discrete"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    let errors: Vec<f64> = rows
+        .iter()
+        .map(|r| r["fit_squared_error"].as_f64().unwrap())
+        .collect();
+    assert!(
+        errors.windows(2).all(|p| p[1] <= p[0] + 1e-15),
+        "{errors:?}"
+    );
+    // Two spanwise levels in the net: two movables already fit the distribution closely.
+    assert!(errors[1] < 0.2 * errors[0], "{errors:?}");
+    assert_eq!(rows[1]["movables"]["flap"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn aileron_net_rolls_the_aircraft_and_counts_both_wings() {
+    let scratch = Scratch::new("aileron");
+    let net = paper_net(&scratch, "i,l,value", |_, l| {
+        if l >= 7 { "0.1".into() } else { "0.0".into() }
+    });
+    let r = json(&[
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M0",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--surface",
+        "aileron",
+        "--json",
+    ]);
+    assert!(
+        r["p_deg_s"].as_f64().unwrap() < 0.0,
+        "a starboard-down aileron rolls to port"
+    );
+    let strips = r["hinge_moment_strips"].as_array().unwrap();
+    assert!(
+        strips.iter().any(|s| s["side"] == "left") && strips.iter().any(|s| s["side"] == "right")
+    );
+    assert!(r["residuals"]["roll_moment_nm"].as_f64().unwrap().abs() < 1e-6);
+}
+
+#[test]
+fn movable_bad_input_is_named() {
+    let scratch = Scratch::new("movable-errors");
+    let net = paper_net(&scratch, "i,l,value", |_, _| "0.1".into());
+    let field = |region: &str, net: &str| {
+        vec![
+            "field".to_string(),
+            REFERENCE.into(),
+            "--region".into(),
+            region.into(),
+            "--control-points".into(),
+            net.into(),
+        ]
+    };
+    let check = |args: Vec<String>, needles: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_input_error(&args, needles);
+    };
+    check(
+        field("y1=0.6,y2=0.4,c_mov=0.2,dy_cp=3", &net),
+        &["--region", "y2 = 0.4"],
+    );
+    check(field("y1=0,y2=1,c_mov=1.5,dy_cp=3", &net), &["c_mov = 1.5"]);
+    check(field("y1=0,y2=1,c_mov=0,dy_cp=3", &net), &["c_mov = 0"]);
+    let mut cubic = field("y1=0,y2=1,c_mov=0.2,dy_cp=80", &net);
+    cubic.extend(["--degree-v".to_string(), "3".to_string()]);
+    check(cubic, &["dy_cp = 80", "fewer than degree + 1"]);
+    // The net of the paper's region does not fit a region with other control points.
+    check(
+        field("y1=0,y2=1,c_mov=0.2,dy_cp=6", &net),
+        &["net.csv", "outside 0..6"],
+    );
+    let short = scratch.file("short.csv", "i,l,value\n0,0,0.1\n");
+    check(field(PAPER_REGION, &short), &["short.csv", "missing"]);
+    let flaperon = field(PAPER_REGION, &net)
+        .into_iter()
+        .chain(["--surface".to_string(), "flaperon".to_string()])
+        .collect();
+    check(flaperon, &["header", "i,l,flap,aileron"]);
+}

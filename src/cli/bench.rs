@@ -31,6 +31,8 @@ pub enum Stage {
     Aero,
     /// Flight-point set-up beyond the AIC, and one trim.
     Trim,
+    /// Building the basis matrix B for 10^4 different regions.
+    Basis,
 }
 
 /// One row of the `bench aero` table, times in seconds.
@@ -136,6 +138,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             )?;
         }
         Stage::Trim => bench_trim(args.repeats, out)?,
+        Stage::Basis => bench_basis(args.repeats, out)?,
     }
     Ok(())
 }
@@ -204,5 +207,80 @@ fn bench_trim(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()
         "limit-load envelope, 9 flight points x 5 manoeuvres",
         envelope,
     )?;
+    Ok(())
+}
+
+/// `n` different regions spread over the design space (deterministic).
+pub fn sample_regions(n: usize) -> Vec<crate::movables::Region> {
+    (0..n)
+        .map(|k| {
+            // Low-discrepancy (golden-ratio) sequences in each coordinate.
+            let frac = |a: f64| (k as f64 * a).fract();
+            let y1 = 0.6 * frac(0.618_033_988_75);
+            let y2 = (y1 + 0.2 + 0.8 * frac(0.754_877_666_25)).min(1.0);
+            let c_mov = 0.1 + 0.25 * frac(0.569_840_290_99);
+            let dy_cp = 1.5 + 3.0 * frac(0.438_579_837_11);
+            crate::movables::Region {
+                y1,
+                y2,
+                c_mov,
+                dy_cp,
+            }
+        })
+        .collect()
+}
+
+fn bench_basis(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    use crate::movables::{BasisMatrix, SplineSurface, SurfacePanels, SurfaceSpec};
+    use rayon::prelude::*;
+    let aircraft = reference_aircraft()?;
+    let lattice = Lattice::half(&aircraft)?;
+    let panels = SurfacePanels::new(&lattice, 0);
+    let regions = sample_regions(10_000);
+    let build_all = |parallel: bool| -> usize {
+        let work = |(basis, region): (&mut BasisMatrix, &crate::movables::Region)| {
+            let spline = SplineSurface::new(*region, SurfaceSpec::default(), panels.span_m)
+                .expect("sampled regions are valid");
+            basis.build_into(&spline, &panels);
+            basis.rows.len()
+        };
+        if parallel {
+            regions
+                .par_chunks(256)
+                .map(|chunk| {
+                    let mut basis = BasisMatrix::default();
+                    chunk.iter().map(|r| work((&mut basis, r))).sum::<usize>()
+                })
+                .sum()
+        } else {
+            let mut basis = BasisMatrix::default();
+            regions.iter().map(|r| work((&mut basis, r))).sum()
+        }
+    };
+    let rows = build_all(true);
+    let parallel = time_median(repeats, || build_all(true));
+    let serial = time_median(repeats, || build_all(false));
+    writeln!(
+        out,
+        "bench basis: B for {} regions on the reference wing ({} panels per half), median of {repeats} runs, {} rayon threads; {:.0} covered panels per region on average",
+        regions.len(),
+        panels.strips.iter().map(|s| s.panels.len()).sum::<usize>(),
+        rayon::current_num_threads(),
+        rows as f64 / regions.len() as f64
+    )?;
+    writeln!(
+        out,
+        "{:<24} {:>12} {:>16}",
+        "mode", "time ms", "regions / s"
+    )?;
+    for (name, t) in [("rayon (all threads)", parallel), ("one thread", serial)] {
+        writeln!(
+            out,
+            "{name:<24} {:>12.2} {:>16.0}",
+            1e3 * t,
+            regions.len() as f64 / t
+        )?;
+    }
+    writeln!(out, "goal: >= 100000 regions / s on 2 cores")?;
     Ok(())
 }

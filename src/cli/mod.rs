@@ -7,6 +7,7 @@
 pub mod aero;
 pub mod bench;
 pub mod mesh;
+pub mod movables;
 pub mod trim;
 
 use crate::aero::Lattice;
@@ -27,6 +28,10 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Steady rigid aerodynamics at one Mach number and angle of attack.
     Aero(aero::AeroArgs),
+    /// The B-spline downwash of a movable region on the lattice (and its plot).
+    Field(movables::FieldArgs),
+    /// From a continuous movable in a trim result to K rigid movables, re-trimmed.
+    Discretise(movables::DiscretiseArgs),
     /// Trim the flexible aircraft in a manoeuvre at a flight point; section loads.
     Trim(trim::TrimArgs),
     /// Write the limit-load envelope over the paper's Table 5 manoeuvres and all flight points.
@@ -44,6 +49,8 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     match cli.command {
         Command::Mesh(args) => mesh::run(&args, out),
         Command::Aero(args) => aero::run(&args, out),
+        Command::Field(args) => movables::run_field(&args, out),
+        Command::Discretise(args) => movables::run_discretise(&args, out),
         Command::Trim(args) => trim::run_trim(&args, out),
         Command::Loads(args) => trim::run_loads(&args, out),
         Command::Divergence(args) => trim::run_divergence(&args, out),

@@ -8,8 +8,9 @@ use crate::aeroelastic::{
     pressure_per_displacement,
 };
 use crate::model::{Aircraft, InputError};
+use crate::movables::SurfaceSpec;
 use crate::structure::Structure;
-use crate::trim::{Manoeuvre, TrimError, TrimSetup, limit_loads, trim};
+use crate::trim::{Manoeuvre, TrimError, TrimSetup, limit_loads, trim_with};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -34,6 +35,8 @@ pub struct TrimArgs {
     pub full: bool,
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub movable: super::movables::MovableArgs,
 }
 
 #[derive(Debug, Args)]
@@ -144,12 +147,42 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
         args.full,
         args.rigid,
     )?;
+    let file = args.model.display().to_string();
+    let movable =
+        super::movables::Movable::from_args(&aircraft, &setup.lattice, &args.movable, &file)?;
     let point = setup
         .flight_point(n - 1)
         .map_err(|e| explain(e, &args.model, Some(n)))?;
-    let result = trim(&setup, &point, manoeuvre).map_err(|e| explain(e, &args.model, Some(n)))?;
+    let extra = movable.as_ref().map(|(m, _)| m.outputs(&setup, &point));
+    let result = trim_with(&setup, &point, manoeuvre, extra.as_ref())
+        .map_err(|e| explain(e, &args.model, Some(n)))?;
+    let hinge = movable
+        .as_ref()
+        .map(|(m, _)| m.hinge_moments(&setup, &result));
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&result)?)?;
+        let mut value = serde_json::to_value(&result)?;
+        if let (Some((m, surface_name)), Some(strips)) = (&movable, &hinge) {
+            value["hinge_moment_total"] = crate::movables::hinge::total(strips).into();
+            value["hinge_moment_strips"] = serde_json::to_value(strips)?;
+            let case = super::movables::MovableCase {
+                model: std::fs::canonicalize(&args.model).unwrap_or_else(|_| args.model.clone()),
+                flight_point: n,
+                manoeuvre: manoeuvre.id().to_string(),
+                roll_rate_deg_s: roll_rate,
+                full: args.full,
+                rigid: args.rigid,
+                lifting_surface: surface_name.clone(),
+                region: m.region,
+                spec: Some(SurfaceSpec {
+                    degree_u: m.spline.knots_u.degree,
+                    degree_v: m.spline.knots_v.degree,
+                    n_ctrl_u: m.spline.n_ctrl_u(),
+                }),
+                nets: m.nets.clone(),
+            };
+            value["movable"] = serde_json::to_value(case)?;
+        }
+        writeln!(out, "{value}")?;
         return Ok(());
     }
     writeln!(
@@ -185,6 +218,20 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
         result.tip_deflection_m
     )?;
     writeln!(out, "  tip twist        {:>12.4} deg", result.tip_twist_deg)?;
+    if let (Some((m, _)), Some(strips)) = (&movable, &hinge) {
+        writeln!(
+            out,
+            "  movable          {} over {:?}",
+            m.nets.kind().name(),
+            m.region
+        )?;
+        writeln!(
+            out,
+            "  hinge moment     {:>12.1} N m (sum of |M_strip| over {} strips)",
+            crate::movables::hinge::total(strips),
+            strips.len()
+        )?;
+    }
     writeln!(
         out,
         "section loads (local beam frame; My nose up positive):"

@@ -182,12 +182,20 @@ fn rest(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
         }
     }
     if let Some(limits) = &aircraft.movable_limits {
-        for (name, [lo, hi]) in [("flap", limits.flap), ("aileron", limits.aileron), ("flaperon", limits.flaperon)] {
+        for (name, [lo, hi]) in [
+            ("flap", limits.flap),
+            ("aileron", limits.aileron),
+            ("flaperon", limits.flaperon),
+        ] {
             let key = format!("movable_limits.{name}");
             check(&key, lo, finite)?;
             check(&key, hi, finite)?;
             if lo > hi {
-                return Err(bad(&key, &format!("[{lo}, {hi}]"), "the lower limit exceeds the upper"));
+                return Err(bad(
+                    &key,
+                    &format!("[{lo}, {hi}]"),
+                    "the lower limit exceeds the upper",
+                ));
             }
         }
     }

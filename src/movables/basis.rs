@@ -8,9 +8,9 @@
 //! edges this is the paper's point evaluation at the panel's own collocation point. At most
 //! `(p + 1)(q + 1)` (9 for degree 2) control points act on a panel.
 
+use super::MovableError;
 use super::knots::MAX_DEGREE;
 use super::region::SplineSurface;
-use super::MovableError;
 use crate::aero::Lattice;
 use crate::geometry::Side;
 
@@ -58,16 +58,31 @@ impl SurfacePanels {
                     le_x: le_mid.x,
                     chord: s.chord,
                     width: s.width,
-                    panels: s.panels.clone().map(|i| (i, lattice.panels[i].chord_fraction)).collect(),
+                    panels: s
+                        .panels
+                        .clone()
+                        .map(|i| (i, lattice.panels[i].chord_fraction))
+                        .collect(),
                 }
             })
             .collect();
-        strips.sort_by(|a, b| (a.side as u8, a.eta[0]).partial_cmp(&(b.side as u8, b.eta[0])).expect("finite"));
+        strips.sort_by(|a, b| {
+            (a.side as u8, a.eta[0])
+                .partial_cmp(&(b.side as u8, b.eta[0]))
+                .expect("finite")
+        });
         let (root, tip) = strips
             .iter()
             .filter(|s| s.side == Side::Right)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| (lo.min(s.y - 0.5 * s.width), hi.max(s.y + 0.5 * s.width)));
-        Self { surface, span_m: tip - root, n_lattice_panels: lattice.len(), strips }
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                (lo.min(s.y - 0.5 * s.width), hi.max(s.y + 0.5 * s.width))
+            });
+        Self {
+            surface,
+            span_m: tip - root,
+            n_lattice_panels: lattice.len(),
+            strips,
+        }
     }
 }
 
@@ -162,7 +177,11 @@ impl BasisMatrix {
             .iter()
             .map(|row| {
                 let range = row.start as usize..row.end as usize;
-                self.columns[range.clone()].iter().zip(&self.values[range]).map(|(c, v)| v * net[*c as usize]).sum()
+                self.columns[range.clone()]
+                    .iter()
+                    .zip(&self.values[range])
+                    .map(|(c, v)| v * net[*c as usize])
+                    .sum()
             })
             .collect()
     }

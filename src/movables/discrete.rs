@@ -48,7 +48,11 @@ pub fn fit(samples: &[SpanwiseSample], k: usize) -> Fit {
     }
     let cost = |a: usize, b: usize| {
         let (w, m, q) = (s0[b] - s0[a], s1[b] - s1[a], s2[b] - s2[a]);
-        if w > 0.0 { (q - m * m / w).max(0.0) } else { 0.0 }
+        if w > 0.0 {
+            (q - m * m / w).max(0.0)
+        } else {
+            0.0
+        }
     };
     let mean = |a: usize, b: usize| {
         let w = s0[b] - s0[a];
@@ -73,9 +77,71 @@ pub fn fit(samples: &[SpanwiseSample], k: usize) -> Fit {
     let mut end = n;
     for j in (1..=k).rev() {
         let first = cut[j][end];
-        segments.push(Segment { first, end, eta: [samples[first].eta[0], samples[end - 1].eta[1]], w: mean(first, end) });
+        segments.push(Segment {
+            first,
+            end,
+            eta: [samples[first].eta[0], samples[end - 1].eta[1]],
+            w: mean(first, end),
+        });
         end = first;
     }
     segments.reverse();
-    Fit { segments, squared_error: best[k][n] }
+    Fit {
+        segments,
+        squared_error: best[k][n],
+    }
+}
+
+/// The spanwise distribution of one part of a movable downwash over the starboard strips of the
+/// region: `row_downwash` is `B net` per basis row, `areas` the lattice panel areas.
+pub fn spanwise_samples(
+    basis: &super::BasisMatrix,
+    panels: &super::SurfacePanels,
+    areas: &[f64],
+    row_downwash: &[f64],
+) -> Vec<SpanwiseSample> {
+    let mut by_strip: Vec<Option<(f64, f64)>> = vec![None; panels.strips.len()];
+    for (row, w) in basis.rows.iter().zip(row_downwash) {
+        if panels.strips[row.strip].side != crate::geometry::Side::Right {
+            continue;
+        }
+        let entry = by_strip[row.strip].get_or_insert((0.0, 0.0));
+        entry.0 += row.coverage * areas[row.panel];
+        entry.1 += areas[row.panel] * w;
+    }
+    by_strip
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| {
+            let (weight, moment) = (*e)?;
+            let strip = &panels.strips[i];
+            Some(SpanwiseSample {
+                eta: strip.eta,
+                y: strip.y,
+                weight,
+                w: if weight > 0.0 { moment / weight } else { 0.0 },
+            })
+        })
+        .collect()
+}
+
+/// Per basis row, the downwash of the rigid movables of `fit` (constant over each segment,
+/// times the row's coverage); port rows follow their starboard twins.
+pub fn segment_row_downwash(
+    basis: &super::BasisMatrix,
+    panels: &super::SurfacePanels,
+    samples: &[SpanwiseSample],
+    fit: &Fit,
+) -> Vec<f64> {
+    basis
+        .rows
+        .iter()
+        .map(|row| {
+            let eta = panels.strips[row.strip].eta;
+            let sample = samples.iter().position(|s| s.eta == eta);
+            let segment =
+                sample.and_then(|s| fit.segments.iter().find(|g| s >= g.first && s < g.end));
+            segment.map_or(0.0, |g| row.coverage * g.w)
+        })
+        .collect()
 }

@@ -19,7 +19,13 @@ pub struct StripMoment {
 }
 
 /// Strip hinge moments for normal forces `normal_force_n[panel]` (lattice order) on `sides`.
-pub fn strip_moments(basis: &BasisMatrix, panels: &SurfacePanels, hinge_chord_fraction: f64, normal_force_n: &[f64], sides: &[Side]) -> Vec<StripMoment> {
+pub fn strip_moments(
+    basis: &BasisMatrix,
+    panels: &SurfacePanels,
+    hinge_chord_fraction: f64,
+    normal_force_n: &[f64],
+    sides: &[Side],
+) -> Vec<StripMoment> {
     let mut moments: Vec<Option<StripMoment>> = vec![None; panels.strips.len()];
     for row in &basis.rows {
         let strip = &panels.strips[row.strip];
@@ -27,7 +33,11 @@ pub fn strip_moments(basis: &BasisMatrix, panels: &SurfacePanels, hinge_chord_fr
             continue;
         }
         let arm = (row.load_chord_fraction - hinge_chord_fraction) * strip.chord;
-        let entry = moments[row.strip].get_or_insert(StripMoment { side: strip.side, y: strip.y, m: 0.0 });
+        let entry = moments[row.strip].get_or_insert(StripMoment {
+            side: strip.side,
+            y: strip.y,
+            m: 0.0,
+        });
         entry.m += row.coverage * normal_force_n[row.panel] * arm;
     }
     moments.into_iter().flatten().collect()

@@ -40,7 +40,11 @@ impl KnotVector {
         let (mut low, mut high) = (p, n);
         while high - low > 1 {
             let mid = (low + high) / 2;
-            if u < self.knots[mid] { high = mid } else { low = mid }
+            if u < self.knots[mid] {
+                high = mid
+            } else {
+                low = mid
+            }
         }
         low
     }
@@ -58,7 +62,11 @@ impl KnotVector {
             let mut saved = 0.0;
             for r in 0..j {
                 let denominator = right[r + 1] + left[j - r];
-                let temp = if denominator == 0.0 { 0.0 } else { out[r] / denominator };
+                let temp = if denominator == 0.0 {
+                    0.0
+                } else {
+                    out[r] / denominator
+                };
                 out[r] = saved + right[r + 1] * temp;
                 saved = left[j - r] * temp;
             }

@@ -27,7 +27,11 @@ pub enum MovableError {
     #[error("the region needs {0}")]
     RegionMissing(&'static str),
     #[error("region {key} = {value}: {reason}")]
-    Region { key: &'static str, value: f64, reason: &'static str },
+    Region {
+        key: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
     #[error("degree {0} is outside 1..=7")]
     Degree(usize),
     #[error("dy_cp = {dy_cp} leaves {n} control points, fewer than degree + 1 = {}", .degree + 1)]

@@ -31,7 +31,11 @@ pub struct SurfaceSpec {
 
 impl Default for SurfaceSpec {
     fn default() -> Self {
-        Self { degree_u: 2, degree_v: 2, n_ctrl_u: 4 }
+        Self {
+            degree_u: 2,
+            degree_v: 2,
+            n_ctrl_u: 4,
+        }
     }
 }
 
@@ -41,23 +45,43 @@ impl Region {
         let mut values = [None; 4];
         const KEYS: [&str; 4] = ["y1", "y2", "c_mov", "dy_cp"];
         for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            let (key, value) = part.split_once('=').ok_or_else(|| MovableError::RegionSyntax(part.to_string()))?;
+            let (key, value) = part
+                .split_once('=')
+                .ok_or_else(|| MovableError::RegionSyntax(part.to_string()))?;
             let index = KEYS
                 .iter()
                 .position(|k| *k == key.trim())
                 .ok_or_else(|| MovableError::RegionKey(key.trim().to_string()))?;
-            let number: f64 = value.trim().parse().map_err(|_| MovableError::RegionValue { key: KEYS[index], value: value.trim().to_string() })?;
+            let number: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| MovableError::RegionValue {
+                    key: KEYS[index],
+                    value: value.trim().to_string(),
+                })?;
             values[index] = Some(number);
         }
         let get = |i: usize| values[i].ok_or(MovableError::RegionMissing(KEYS[i]));
-        let region = Region { y1: get(0)?, y2: get(1)?, c_mov: get(2)?, dy_cp: get(3)? };
+        let region = Region {
+            y1: get(0)?,
+            y2: get(1)?,
+            c_mov: get(2)?,
+            dy_cp: get(3)?,
+        };
         region.validate()?;
         Ok(region)
     }
 
     pub fn validate(&self) -> Result<(), MovableError> {
-        let bad = |key: &'static str, value: f64, reason: &'static str| Err(MovableError::Region { key, value, reason });
-        for (key, value) in [("y1", self.y1), ("y2", self.y2), ("c_mov", self.c_mov), ("dy_cp", self.dy_cp)] {
+        let bad = |key: &'static str, value: f64, reason: &'static str| {
+            Err(MovableError::Region { key, value, reason })
+        };
+        for (key, value) in [
+            ("y1", self.y1),
+            ("y2", self.y2),
+            ("c_mov", self.c_mov),
+            ("dy_cp", self.dy_cp),
+        ] {
             if !value.is_finite() {
                 return bad(key, value, "must be a finite number");
             }
@@ -93,7 +117,11 @@ pub struct SplineSurface {
 }
 
 impl SplineSurface {
-    pub fn new(region: Region, spec: SurfaceSpec, surface_span_m: f64) -> Result<Self, MovableError> {
+    pub fn new(
+        region: Region,
+        spec: SurfaceSpec,
+        surface_span_m: f64,
+    ) -> Result<Self, MovableError> {
         region.validate()?;
         let n_ctrl_v = region.n_ctrl_v(surface_span_m);
         for (degree, n) in [(spec.degree_u, spec.n_ctrl_u), (spec.degree_v, n_ctrl_v)] {
@@ -101,7 +129,11 @@ impl SplineSurface {
                 return Err(MovableError::Degree(degree));
             }
             if n < degree + 1 {
-                return Err(MovableError::TooFewControlPoints { n, degree, dy_cp: region.dy_cp });
+                return Err(MovableError::TooFewControlPoints {
+                    n,
+                    degree,
+                    dy_cp: region.dy_cp,
+                });
             }
         }
         Ok(Self {

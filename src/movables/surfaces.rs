@@ -63,10 +63,17 @@ pub struct MovableDownwash {
 impl MovableDownwash {
     pub fn new(basis: &BasisMatrix, panels: &SurfacePanels, nets: &ControlNets) -> Self {
         let n = panels.n_lattice_panels;
-        let mut out = Self { symmetric: vec![0.0; n], antisymmetric: vec![0.0; n] };
+        let mut out = Self {
+            symmetric: vec![0.0; n],
+            antisymmetric: vec![0.0; n],
+        };
         let add = |net: &Vec<f64>, target: &mut Vec<f64>, antisymmetric: bool| {
             for (row, w) in basis.rows.iter().zip(basis.row_downwash(net)) {
-                let parity = if antisymmetric && panels.strips[row.strip].side == Side::Left { -1.0 } else { 1.0 };
+                let parity = if antisymmetric && panels.strips[row.strip].side == Side::Left {
+                    -1.0
+                } else {
+                    1.0
+                };
                 target[row.panel] = parity * w;
             }
         };
@@ -81,7 +88,11 @@ impl MovableDownwash {
 
     /// The total downwash the panels of a full lattice see (both parts on their own sides).
     pub fn total(&self) -> Vec<f64> {
-        self.symmetric.iter().zip(&self.antisymmetric).map(|(s, a)| s + a).collect()
+        self.symmetric
+            .iter()
+            .zip(&self.antisymmetric)
+            .map(|(s, a)| s + a)
+            .collect()
     }
 }
 
@@ -90,7 +101,10 @@ impl MovableDownwash {
 pub fn within_limits(limits: &MovableLimits, nets: &ControlNets) -> bool {
     let inside = |v: f64, [lo, hi]: [f64; 2]| v >= lo && v <= hi;
     match (&nets.flap, &nets.aileron) {
-        (Some(f), Some(a)) => f.iter().zip(a).all(|(f, a)| inside(f + a, limits.flaperon) && inside(f - a, limits.flaperon)),
+        (Some(f), Some(a)) => f
+            .iter()
+            .zip(a)
+            .all(|(f, a)| inside(f + a, limits.flaperon) && inside(f - a, limits.flaperon)),
         (Some(f), None) => f.iter().all(|v| inside(*v, limits.flap)),
         (None, Some(a)) => a.iter().all(|v| inside(*v, limits.aileron)),
         (None, None) => true,

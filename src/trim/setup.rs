@@ -261,9 +261,14 @@ impl TrimSetup {
             Symmetry::Symmetric,
             Some(INERTIA),
         );
-        let antisymmetric_operator = antisymmetric_vlm.map(|vlm| self.operator(vlm, flight.q_pa)).transpose()?;
+        let antisymmetric_operator = antisymmetric_vlm
+            .map(|vlm| self.operator(vlm, flight.q_pa))
+            .transpose()?;
         let antisymmetric = self.aileron.as_ref().map(|(surface, aileron)| {
-            let w = [downwash::control(lattice, aileron, *surface, true), downwash::roll_rate(lattice, cg, speed)];
+            let w = [
+                downwash::control(lattice, aileron, *surface, true),
+                downwash::roll_rate(lattice, cg, speed),
+            ];
             // The full model solves both symmetries with one operator.
             let op = antisymmetric_operator.as_ref().unwrap_or(&symmetric_op);
             self.unit_outputs(op, &w, Symmetry::Antisymmetric, None)
@@ -281,14 +286,30 @@ impl TrimSetup {
 
     /// Outputs of an additional downwash at a flight point: `symmetric` alike on both wings,
     /// `antisymmetric` opposite (in the full model its port entries already carry the sign).
-    pub fn extra_outputs(&self, point: &FlightPointSetup, symmetric: &[f64], antisymmetric: Option<&[f64]>) -> ExtraOutputs {
-        let [symmetric] = self.unit_outputs(&point.symmetric_operator, &[symmetric.to_vec()], Symmetry::Symmetric, None);
+    pub fn extra_outputs(
+        &self,
+        point: &FlightPointSetup,
+        symmetric: &[f64],
+        antisymmetric: Option<&[f64]>,
+    ) -> ExtraOutputs {
+        let [symmetric] = self.unit_outputs(
+            &point.symmetric_operator,
+            &[symmetric.to_vec()],
+            Symmetry::Symmetric,
+            None,
+        );
         let antisymmetric = antisymmetric.map(|w| {
-            let op = point.antisymmetric_operator.as_ref().unwrap_or(&point.symmetric_operator);
+            let op = point
+                .antisymmetric_operator
+                .as_ref()
+                .unwrap_or(&point.symmetric_operator);
             let [out] = self.unit_outputs(op, &[w.to_vec()], Symmetry::Antisymmetric, None);
             out
         });
-        ExtraOutputs { symmetric, antisymmetric }
+        ExtraOutputs {
+            symmetric,
+            antisymmetric,
+        }
     }
 
     /// Outputs for each downwash column; `inertia_case` also carries the unit inertia load.

@@ -7,7 +7,8 @@
 use super::TrimError;
 use super::manoeuvre::{Manoeuvre, Roll};
 use super::setup::{
-    ALPHA, ELEVATOR, ExtraOutputs, FlightPointSetup, INERTIA, Outputs, PITCH_RATE, StationLoad, TWIST, TrimSetup,
+    ALPHA, ELEVATOR, ExtraOutputs, FlightPointSetup, INERTIA, Outputs, PITCH_RATE, StationLoad,
+    TWIST, TrimSetup,
 };
 use crate::model::STANDARD_GRAVITY;
 use serde::Serialize;
@@ -60,7 +61,11 @@ pub fn roll_performance(setup: &TrimSetup, point: &FlightPointSetup) -> Option<(
     Some((xi_max / xi_per_p.abs(), xi_per_p))
 }
 
-pub fn trim(setup: &TrimSetup, point: &FlightPointSetup, manoeuvre: Manoeuvre) -> Result<TrimResult, TrimError> {
+pub fn trim(
+    setup: &TrimSetup,
+    point: &FlightPointSetup,
+    manoeuvre: Manoeuvre,
+) -> Result<TrimResult, TrimError> {
     trim_with(setup, point, manoeuvre, None)
 }
 
@@ -84,7 +89,11 @@ pub fn trim_with(
         [s[ALPHA].fz_n, s[ELEVATOR].fz_n],
         [s[ALPHA].pitch_moment_nm, s[ELEVATOR].pitch_moment_nm],
     ];
-    let mut fixed_terms = vec![(q_rate, &s[PITCH_RATE]), (1.0, &s[TWIST]), (n_z, &s[INERTIA])];
+    let mut fixed_terms = vec![
+        (q_rate, &s[PITCH_RATE]),
+        (1.0, &s[TWIST]),
+        (n_z, &s[INERTIA]),
+    ];
     if let Some(extra) = extra {
         fixed_terms.push((1.0, &extra.symmetric));
     }
