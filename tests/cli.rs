@@ -667,3 +667,138 @@ fn movable_bad_input_is_named() {
         .collect();
     check(flaperon, &["header", "i,l,flap,aileron"]);
 }
+
+#[test]
+fn review_findings_are_clear_errors() {
+    let scratch = Scratch::new("review");
+    let net = paper_net(&scratch, "i,l,value", |_, _| "0.1".into());
+    let check = |args: &[&str], needles: &[&str]| assert_input_error(args, needles);
+    check(
+        &[
+            "field",
+            REFERENCE,
+            "--region",
+            "y1=0,y2=1,y1=0.2,c_mov=0.2,dy_cp=3",
+            "--control-points",
+            &net,
+        ],
+        &["y1 is given twice"],
+    );
+    check(
+        &[
+            "field",
+            REFERENCE,
+            "--region",
+            "y1=0,y2=1,c_mov=0.2,dy_cp=1e-12",
+            "--control-points",
+            &net,
+        ],
+        &["more than 1000 spanwise control points"],
+    );
+    check(
+        &[
+            "field",
+            REFERENCE,
+            "--region",
+            PAPER_REGION,
+            "--chordwise-points",
+            "100000",
+            "--control-points",
+            &net,
+        ],
+        &["chordwise control points"],
+    );
+    // A strut of no length: its foot at the wing attachment (x = 14 + 0.5 * 15.663 + 0.5 * 2.48).
+    let (_s, strut) = reference_with(
+        "foot = [23.07, 1.5, -3.5]",
+        "foot = [23.0715, 15.5, 0.0]",
+        "strut-length",
+    );
+    let text = std::fs::read_to_string(&strut)
+        .unwrap()
+        .replace("width = 4.0", "width = 40.0");
+    std::fs::write(&strut, text).unwrap();
+    check(
+        &["trim", &strut, "--flight-point", "8", "--manoeuvre", "M0"],
+        &["structure.strut.foot", "no length"],
+    );
+    let (_s2, unmirrored) = reference_with(
+        "name = \"wing\"\nmirror = true",
+        "name = \"wing\"\nmirror = false",
+        "unmirrored-beam",
+    );
+    check(
+        &[
+            "trim",
+            &unmirrored,
+            "--flight-point",
+            "8",
+            "--manoeuvre",
+            "M0",
+            "--full",
+        ],
+        &["structure.surface", "mirrored"],
+    );
+    // A recorded result whose net no longer fits its region.
+    let r = json(&[
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--json",
+    ]);
+    let mut broken = r.clone();
+    broken["movable"]["nets"]["flap"] = serde_json::json!([0.1]);
+    let path = scratch.file("broken.json", &broken.to_string());
+    check(
+        &["discretise", &path, "--movables", "2"],
+        &["movable.nets.flap", "1 values", "44 control points"],
+    );
+    broken["movable"]["nets"] = r["movable"]["nets"].clone();
+    broken["movable"]["flight_point"] = 0.into();
+    let path = scratch.file("broken2.json", &broken.to_string());
+    check(
+        &["discretise", &path, "--movables", "2"],
+        &["movable.flight_point = 0"],
+    );
+}
+
+#[test]
+fn a_movable_aileron_rolls_an_aircraft_without_a_reference_aileron() {
+    let scratch = Scratch::new("no-aileron");
+    let text = std::fs::read_to_string(REFERENCE).unwrap();
+    let start = text.find("[[control]]\nname = \"aileron\"").unwrap();
+    let end = start
+        + text[start..].find("max_deflection_deg = 20.0").unwrap()
+        + "max_deflection_deg = 20.0".len();
+    let model = scratch.file("model.toml", &format!("{}{}", &text[..start], &text[end..]));
+    let net = paper_net(&scratch, "i,l,value", |_, l| {
+        if l >= 7 { "0.1".into() } else { "0.0".into() }
+    });
+    let r = json(&[
+        "trim",
+        &model,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M0",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--surface",
+        "aileron",
+        "--json",
+    ]);
+    assert!(r["p_deg_s"].as_f64().unwrap() < 0.0);
+    assert_input_error(
+        &["trim", &model, "--flight-point", "8", "--manoeuvre", "M2b"],
+        &["aileron"],
+    );
+}

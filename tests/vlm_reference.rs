@@ -1,6 +1,9 @@
 //! The steady VLM against independent references: closed forms, a textbook example and
 //! PanelAero's VLM (DLR, PyPI `panelaero` 2025.8) on identical lattices.
 
+mod common;
+
+use common::assert_close;
 use downwash::aero::aic::normalwash_influence;
 use downwash::aero::analysis::{alpha_downwash, lift_slope};
 use downwash::aero::{Lattice, SteadyVlm, Symmetry};
@@ -45,15 +48,6 @@ fn cl_alpha(aircraft: &Aircraft, mach: f64) -> f64 {
     let lattice = Lattice::half(aircraft).unwrap();
     let vlm = SteadyVlm::new(&lattice, mach, Symmetry::Symmetric).unwrap();
     lift_slope(aircraft, &lattice, &vlm)
-}
-
-fn assert_close(value: f64, reference: f64, relative: f64, what: &str) {
-    let error = (value - reference).abs() / reference.abs();
-    eprintln!("{what}: {value:.6} (reference {reference:.6}, relative error {error:.1e})");
-    assert!(
-        error <= relative,
-        "{what}: {value} vs reference {reference} (relative error {error:.2e} > {relative:.0e})"
-    );
 }
 
 #[test]

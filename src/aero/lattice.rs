@@ -93,6 +93,20 @@ pub struct NotMirrored {
     pub index: usize,
 }
 
+impl NotMirrored {
+    /// The error as bad input of the model file `source`.
+    pub fn into_input_error(self, source: &str) -> crate::model::InputError {
+        crate::model::InputError::new(
+            source,
+            format!("surface[{}].mirror", self.index),
+            "false",
+            format!(
+                "{self}; the half model needs mirrored surfaces (mesh, aero and trim take --full)"
+            ),
+        )
+    }
+}
+
 impl Lattice {
     /// The half model: the written halves of all surfaces, which must all be mirrored.
     pub fn half(aircraft: &Aircraft) -> Result<Self, NotMirrored> {

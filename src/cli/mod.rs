@@ -67,14 +67,8 @@ pub fn is_input_error(error: &anyhow::Error) -> bool {
 /// Reads a model file and builds the lattice that the command asks for.
 pub(crate) fn load_lattice(path: &Path, full: bool) -> Result<(Aircraft, Lattice), InputError> {
     let aircraft = Aircraft::from_file(path)?;
-    let lattice = Lattice::new(&aircraft, full).map_err(|e| {
-        InputError::new(
-            path.display().to_string(),
-            format!("surface[{}].mirror", e.index),
-            "false",
-            format!("{e}; pass --full to solve the explicit full model"),
-        )
-    })?;
+    let source = path.display().to_string();
+    let lattice = Lattice::new(&aircraft, full).map_err(|e| e.into_input_error(&source))?;
     Ok((aircraft, lattice))
 }
 

@@ -399,7 +399,7 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
                 w: w[r.panel],
             })
             .collect();
-        let title = format!("downwash, region {:?}", movable.region);
+        let title = format!("downwash, region {}", movable.region);
         emit(Some(path), &downwash_map(&title, &outline, &patches), out)?;
     }
     let within = aircraft
@@ -431,7 +431,7 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     let s = &movable.spline;
     writeln!(
         out,
-        "{}: region {:?}, {} surface",
+        "{}: region {}, {} surface",
         args.model.display(),
         movable.region,
         movable.nets.kind().name()
@@ -499,9 +499,33 @@ pub fn run_discretise(args: &DiscretiseArgs, out: &mut dyn std::io::Write) -> an
         .map_err(|e| InputError::new(&file, "movable.region", "", e.to_string()))?;
     let basis = BasisMatrix::build(&spline, &panels)
         .map_err(|e| InputError::new(&file, "movable.region", "", e.to_string()))?;
-    let point = setup
-        .flight_point(case.flight_point.saturating_sub(1))
-        .map_err(|e| anyhow::anyhow!(e))?;
+    for (name, net) in [("flap", &case.nets.flap), ("aileron", &case.nets.aileron)] {
+        if let Some(net) = net
+            && net.len() != spline.n_ctrl()
+        {
+            return Err(InputError::new(
+                &file,
+                format!("movable.nets.{name}"),
+                format!("{} values", net.len()),
+                format!("the region on {} has {} control points (has the model changed since the trim?)", model_file, spline.n_ctrl()),
+            )
+            .into());
+        }
+    }
+    if case.flight_point == 0 || case.flight_point > aircraft.flight_points.len() {
+        return Err(InputError::new(
+            &file,
+            "movable.flight_point",
+            case.flight_point,
+            format!(
+                "{} has {} flight points, counted from 1",
+                model_file,
+                aircraft.flight_points.len()
+            ),
+        )
+        .into());
+    }
+    let point = setup.flight_point(case.flight_point - 1)?;
     let continuous = Movable::new(case.region, spline, panels, basis, case.nets.clone());
     let evaluate = |movable: &Movable| -> anyhow::Result<(TrimResult, f64)> {
         let extra = movable.outputs(&setup, &point);
@@ -602,7 +626,7 @@ pub fn run_discretise(args: &DiscretiseArgs, out: &mut dyn std::io::Write) -> an
     }
     writeln!(
         out,
-        "{}: {} at flight point {}, region {:?}",
+        "{}: {} at flight point {}, region {}",
         case.model.display(),
         case.manoeuvre,
         case.flight_point,

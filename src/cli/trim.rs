@@ -221,7 +221,7 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
     if let (Some((m, _)), Some(strips)) = (&movable, &hinge) {
         writeln!(
             out,
-            "  movable          {} over {:?}",
+            "  movable          {} over {}",
             m.nets.kind().name(),
             m.region
         )?;

@@ -56,11 +56,18 @@ fn rest(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
         check("fuselage.width", fuselage.width, positive)?;
     }
     if let Some(structure) = &aircraft.structure {
-        if aircraft.surface(&structure.surface).is_none() {
+        let Some(surface) = aircraft.surface(&structure.surface) else {
             return Err(bad(
                 "structure.surface",
                 &structure.surface,
                 "no surface has this name",
+            ));
+        };
+        if !surface.mirror {
+            return Err(bad(
+                "structure.surface",
+                &structure.surface,
+                "the beam's surface must be mirrored (mirror = true): the structure is built for both wings",
             ));
         }
         check(
@@ -133,6 +140,19 @@ fn rest(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
                 check(&format!("structure.strut.foot[{axis}]"), *value, finite)?;
             }
             let foot = format!("[{}, {}, {}]", strut.foot[0], strut.foot[1], strut.foot[2]);
+            let (le, chord) = surface.planform_at(strut.wing_eta);
+            let attachment = [le[0] + strut.wing_chord_fraction * chord, le[1], le[2]];
+            let length = (0..3)
+                .map(|i| (attachment[i] - strut.foot[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if length <= 1e-6 * surface.span_range().1.abs().max(1.0) {
+                return Err(bad(
+                    "structure.strut.foot",
+                    &foot,
+                    "the strut has no length: its foot is its wing attachment",
+                ));
+            }
             let Some(fuselage) = &aircraft.fuselage else {
                 return Err(bad(
                     "structure.strut.foot",

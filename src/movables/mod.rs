@@ -24,6 +24,10 @@ pub enum MovableError {
     RegionKey(String),
     #[error("region key {key} = '{value}' is not a number")]
     RegionValue { key: &'static str, value: String },
+    #[error("region key {0} is given twice")]
+    RegionRepeated(&'static str),
+    #[error("more than {max} {direction} control points")]
+    TooManyControlPoints { direction: &'static str, max: usize },
     #[error("the region needs {0}")]
     RegionMissing(&'static str),
     #[error("region {key} = {value}: {reason}")]

@@ -13,6 +13,9 @@ use super::MovableError;
 use super::knots::{KnotVector, MAX_DEGREE};
 use serde::{Deserialize, Serialize};
 
+/// The most control points in one direction: far more than a lattice can resolve.
+pub const MAX_CONTROL_POINTS: usize = 1000;
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Region {
     pub y1: f64,
@@ -39,6 +42,16 @@ impl Default for SurfaceSpec {
     }
 }
 
+impl std::fmt::Display for Region {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "y1 = {}, y2 = {}, c_mov = {}, dy_cp = {} m",
+            self.y1, self.y2, self.c_mov, self.dy_cp
+        )
+    }
+}
+
 impl Region {
     /// Parses `y1=0,y2=1,c_mov=0.2,dy_cp=3` (every key once, any order).
     pub fn parse(text: &str) -> Result<Self, MovableError> {
@@ -52,6 +65,9 @@ impl Region {
                 .iter()
                 .position(|k| *k == key.trim())
                 .ok_or_else(|| MovableError::RegionKey(key.trim().to_string()))?;
+            if values[index].is_some() {
+                return Err(MovableError::RegionRepeated(KEYS[index]));
+            }
             let number: f64 = value
                 .trim()
                 .parse()
@@ -101,10 +117,16 @@ impl Region {
         Ok(())
     }
 
-    /// Spanwise control points for a surface span of `surface_span_m` metres.
+    /// Spanwise control points for a surface span of `surface_span_m` metres (saturating, so
+    /// that an absurd spacing is caught by the cap in [`SplineSurface::new`]).
     pub fn n_ctrl_v(&self, surface_span_m: f64) -> usize {
         let span = (self.y2 - self.y1) * surface_span_m;
-        ((span / self.dy_cp).round() as usize + 1).max(3)
+        let count = (span / self.dy_cp).round() + 1.0;
+        if count >= MAX_CONTROL_POINTS as f64 {
+            MAX_CONTROL_POINTS + 1
+        } else {
+            (count as usize).max(3)
+        }
     }
 }
 
@@ -124,6 +146,14 @@ impl SplineSurface {
     ) -> Result<Self, MovableError> {
         region.validate()?;
         let n_ctrl_v = region.n_ctrl_v(surface_span_m);
+        for (direction, n) in [("chordwise", spec.n_ctrl_u), ("spanwise", n_ctrl_v)] {
+            if n > MAX_CONTROL_POINTS {
+                return Err(MovableError::TooManyControlPoints {
+                    direction,
+                    max: MAX_CONTROL_POINTS,
+                });
+            }
+        }
         for (degree, n) in [(spec.degree_u, spec.n_ctrl_u), (spec.degree_v, n_ctrl_v)] {
             if degree == 0 || degree > MAX_DEGREE {
                 return Err(MovableError::Degree(degree));

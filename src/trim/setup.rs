@@ -105,7 +105,7 @@ pub struct FlightPointSetup {
     pub speed_m_s: f64,
     /// Per unit alpha [rad], elevator [rad], pitch rate [rad/s], the twist as built, and n_z = 1.
     pub symmetric: [Outputs; 5],
-    /// Per unit aileron [rad] and roll rate [rad/s]; `None` without an aileron.
+    /// Per unit reference aileron [rad] (zero without one) and roll rate [rad/s].
     pub antisymmetric: Option<[Outputs; 2]>,
     symmetric_operator: FlexibleOperator,
     /// The half model's antisymmetric operator (the full model uses the symmetric one).
@@ -143,14 +143,7 @@ impl TrimSetup {
                 "trim needs [mass] with total and cg",
             )
         })?;
-        let lattice = Lattice::new(aircraft, full).map_err(|e| {
-            InputError::new(
-                source,
-                format!("surface[{}].mirror", e.index),
-                "false",
-                format!("{e}; pass --full"),
-            )
-        })?;
+        let lattice = Lattice::new(aircraft, full).map_err(|e| e.into_input_error(source))?;
         let find_control = |name: &str| -> Option<(usize, crate::model::Control)> {
             let control = aircraft.control(name)?.clone();
             let surface = aircraft
@@ -210,12 +203,12 @@ impl TrimSetup {
             .ok_or(TrimError::NoFlightPoint(index))
     }
 
-    /// The factored steady VLMs of flight point `index` (0-based): symmetric, and antisymmetric
-    /// where the half model needs a second one for roll.
+    /// The factored steady VLMs of flight point `index` (0-based): symmetric, and in the half
+    /// model the antisymmetric one for roll.
     pub fn aerodynamics(&self, index: usize) -> Result<(SteadyVlm, Option<SteadyVlm>), TrimError> {
         let flight = self.flight(index)?;
         let symmetric = SteadyVlm::new(&self.lattice, flight.mach, Symmetry::Symmetric)?;
-        let antisymmetric = if self.aileron.is_some() && self.lattice.model == LatticeModel::Half {
+        let antisymmetric = if self.lattice.model == LatticeModel::Half {
             Some(SteadyVlm::new(
                 &self.lattice,
                 flight.mach,
@@ -264,15 +257,16 @@ impl TrimSetup {
         let antisymmetric_operator = antisymmetric_vlm
             .map(|vlm| self.operator(vlm, flight.q_pa))
             .transpose()?;
-        let antisymmetric = self.aileron.as_ref().map(|(surface, aileron)| {
-            let w = [
-                downwash::control(lattice, aileron, *surface, true),
-                downwash::roll_rate(lattice, cg, speed),
-            ];
-            // The full model solves both symmetries with one operator.
-            let op = antisymmetric_operator.as_ref().unwrap_or(&symmetric_op);
-            self.unit_outputs(op, &w, Symmetry::Antisymmetric, None)
-        });
+        // Roll damping exists without an aileron (a movable's aileron part needs it); without
+        // a reference aileron its column is zero and rolls at full aileron are refused.
+        let aileron_w = match &self.aileron {
+            Some((surface, aileron)) => downwash::control(lattice, aileron, *surface, true),
+            None => vec![0.0; lattice.len()],
+        };
+        let w = [aileron_w, downwash::roll_rate(lattice, cg, speed)];
+        // The full model solves both symmetries with one operator.
+        let op = antisymmetric_operator.as_ref().unwrap_or(&symmetric_op);
+        let antisymmetric = Some(self.unit_outputs(op, &w, Symmetry::Antisymmetric, None));
         Ok(FlightPointSetup {
             index,
             flight,

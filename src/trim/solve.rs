@@ -53,11 +53,12 @@ pub struct TrimResult {
 }
 
 /// The steady roll rate at the aileron's full deflection [rad/s] and the aileron per unit roll
-/// rate, from the unit antisymmetric responses: `L_xi xi + L_p p = 0`.
+/// rate, from the unit antisymmetric responses: `L_xi xi + L_p p = 0`; `None` without a
+/// reference aileron.
 pub fn roll_performance(setup: &TrimSetup, point: &FlightPointSetup) -> Option<(f64, f64)> {
+    let xi_max = setup.aileron()?.max_deflection_deg.to_radians();
     let [aileron, rate] = point.antisymmetric.as_ref()?;
     let xi_per_p = -rate.roll_moment_nm / aileron.roll_moment_nm;
-    let xi_max = setup.aileron()?.max_deflection_deg.to_radians();
     Some((xi_max / xi_per_p.abs(), xi_per_p))
 }
 
