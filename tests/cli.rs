@@ -802,3 +802,12 @@ fn a_movable_aileron_rolls_an_aircraft_without_a_reference_aileron() {
         &["aileron"],
     );
 }
+
+#[test]
+fn a_lattice_too_large_for_memory_is_refused() {
+    let (_s, path) = reference_with("n_span = 72", "n_span = 72000", "huge");
+    assert_input_error(
+        &["mesh", &path],
+        &["surface = 1440400 panels", "more than 20000"],
+    );
+}

@@ -237,12 +237,15 @@ impl Aircraft {
 impl Surface {
     /// Total spanwise strips over all sections.
     pub fn n_span_total(&self) -> usize {
-        self.sections.iter().filter_map(|s| s.n_span).sum()
+        self.sections
+            .iter()
+            .filter_map(|s| s.n_span)
+            .fold(0, usize::saturating_add)
     }
 
     /// Panels on this surface (one half when mirrored).
     pub fn n_panels(&self) -> usize {
-        self.n_span_total() * self.n_chord
+        self.n_span_total().saturating_mul(self.n_chord)
     }
 
     /// Spanwise position of the root and the tip [m].

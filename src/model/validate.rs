@@ -41,8 +41,26 @@ pub(super) fn aircraft(aircraft: &Aircraft, source: &str) -> Result<(), InputErr
         }
         self::surface(surface, &key, source)?;
     }
+    let total: usize = aircraft
+        .surfaces
+        .iter()
+        .map(|s| s.n_panels().saturating_mul(if s.mirror { 2 } else { 1 }))
+        .fold(0, usize::saturating_add);
+    if total > MAX_PANELS {
+        let gigabytes = (total as f64).powi(2) * 8.0 / 1e9;
+        return Err(bad(
+            "surface".into(),
+            &format!("{total} panels"),
+            &format!(
+                "more than {MAX_PANELS} panels on both halves: the full model's influence matrix alone would need {gigabytes:.0} GB"
+            ),
+        ));
+    }
     rest(aircraft, source)
 }
+
+/// The largest lattice (both halves) a model may have: a 20000 x 20000 f64 matrix is 3.2 GB.
+pub const MAX_PANELS: usize = 20_000;
 
 /// Fuselage, structure, mass, flight points and controls.
 fn rest(aircraft: &Aircraft, source: &str) -> Result<(), InputError> {
