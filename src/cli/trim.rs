@@ -2,7 +2,7 @@
 //! flexible aircraft at its flight points.
 
 use super::{emit, mach_flag};
-use crate::aero::{Lattice, SteadyVlm, Symmetry};
+use crate::aero::{SteadyVlm, Symmetry};
 use crate::aeroelastic::{
     AeroelasticError, Coupling, FlexibleOperator, control_effectiveness, divergence_q,
     pressure_per_displacement,
@@ -326,7 +326,7 @@ pub fn run_loads(args: &LoadsArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
 
 pub fn run_divergence(args: &DivergenceArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mach = mach_flag(args.mach)?;
-    let aircraft = Aircraft::from_file(&args.model)?;
+    let (aircraft, lattice) = super::load_lattice(&args.model, false)?;
     let file = args.model.display().to_string();
     let structure = Structure::new(&aircraft, false).ok_or_else(|| {
         InputError::new(
@@ -336,7 +336,6 @@ pub fn run_divergence(args: &DivergenceArgs, out: &mut dyn std::io::Write) -> an
             "divergence needs a [structure]",
         )
     })?;
-    let lattice = super::load_lattice(&args.model, false)?.1;
     let coupling = Coupling::new(&lattice, &structure);
     let mut q = [None, None];
     for (slot, symmetry) in q
@@ -381,7 +380,7 @@ pub fn run_effectiveness(
     args: &EffectivenessArgs,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    let aircraft = Aircraft::from_file(&args.model)?;
+    let (aircraft, lattice) = super::load_lattice(&args.model, false)?;
     let file = args.model.display().to_string();
     let n = flight_point_flag(args.flight_point, &aircraft)?;
     if !(args.chord_fraction > 0.0 && args.chord_fraction <= 1.0) {
@@ -400,7 +399,6 @@ pub fn run_effectiveness(
             "control effectiveness needs a [structure]",
         )
     })?;
-    let lattice: Lattice = super::load_lattice(&args.model, false)?.1;
     let coupling = Coupling::new(&lattice, &structure);
     let point = &aircraft.flight_points[n - 1];
     let vlm = SteadyVlm::new(&lattice, point.mach, Symmetry::Symmetric)?;
