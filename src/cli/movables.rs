@@ -591,7 +591,29 @@ pub fn run_discretise(args: &DiscretiseArgs, out: &mut dyn std::io::Write) -> an
             let listed: Vec<serde_json::Value> = best
                 .segments
                 .iter()
-                .map(|g| serde_json::json!({"eta": g.eta, "y_m": [g.eta[0] * semi_span, g.eta[1] * semi_span], "chord_fraction": case.region.c_mov, "w": g.w, "deflection_deg": (g.w / hinge_slope).to_degrees()}))
+                .map(|g| {
+                    // Mean movable chord over the segment's strips.
+                    let chords: Vec<f64> = samples[g.first..g.end]
+                        .iter()
+                        .filter_map(|x| {
+                            continuous
+                                .panels
+                                .strips
+                                .iter()
+                                .find(|s| s.side == Side::Right && s.eta == x.eta)
+                        })
+                        .map(|s| case.region.c_mov * s.chord)
+                        .collect();
+                    let chord_m = chords.iter().sum::<f64>() / chords.len().max(1) as f64;
+                    serde_json::json!({
+                        "eta": g.eta,
+                        "y_m": [g.eta[0] * semi_span, g.eta[1] * semi_span],
+                        "chord_fraction": case.region.c_mov,
+                        "chord_m": chord_m,
+                        "w": g.w,
+                        "deflection_deg": (g.w / hinge_slope).to_degrees(),
+                    })
+                })
                 .collect();
             segments.insert(name.to_string(), listed.into());
         }
@@ -655,6 +677,24 @@ pub fn run_discretise(args: &DiscretiseArgs, out: &mut dyn std::io::Write) -> an
             row["hinge_moment_total"].as_f64().unwrap_or(0.0),
             row["p_deg_s"].as_f64().unwrap_or(0.0)
         )?;
+    }
+    if let Some(last) = rows.last() {
+        writeln!(out, "movables for K = {}:", last["k"])?;
+        for (part, list) in last["movables"].as_object().into_iter().flatten() {
+            for (n, m) in list.as_array().into_iter().flatten().enumerate() {
+                writeln!(
+                    out,
+                    "  {part} {}: y {:.2} to {:.2} m, chord {:.3} m ({} c), w {:.4}, deflection {:.2} deg",
+                    n + 1,
+                    m["y_m"][0].as_f64().unwrap_or(0.0),
+                    m["y_m"][1].as_f64().unwrap_or(0.0),
+                    m["chord_m"].as_f64().unwrap_or(0.0),
+                    m["chord_fraction"],
+                    m["w"].as_f64().unwrap_or(0.0),
+                    m["deflection_deg"].as_f64().unwrap_or(0.0)
+                )?;
+            }
+        }
     }
     Ok(())
 }
