@@ -1,8 +1,25 @@
 //! `downwash`: continuous B-spline movables on flexible wings.
 //!
 //! The library behind the `downwash` command. Layers, lowest first (DESIGN.md §3): [`model`]
-//! (the aircraft description), [`aero`] (steady vortex lattice), and [`cli`] (commands, the only
-//! layer that prints). Lower layers never import higher ones.
+//! (the aircraft description) and [`geometry`]; [`aero`] (steady vortex lattice) and
+//! [`structure`] (beam, strut, spline, section loads); [`aeroelastic`] (flexible operator per
+//! flight point); [`trim`] (manoeuvres, trim, limit loads); [`movables`] (B-spline downwash
+//! regions, hinge moments, discrete movables); [`report`] (plots); and [`cli`] (commands, the
+//! only layer that prints). Lower layers never import higher ones.
+//!
+//! The rigid lift slope of the built-in reference aircraft, half model with images:
+//!
+//! ```
+//! use downwash::aero::{Lattice, SteadyVlm, Symmetry, analysis::lift_slope};
+//!
+//! let aircraft = downwash::model::reference_aircraft().unwrap();
+//! let lattice = Lattice::half(&aircraft).unwrap();
+//! assert_eq!(lattice.len(), 920); // 1840 panels on both halves (paper Table 1)
+//! let vlm = SteadyVlm::new(&lattice, 0.78, Symmetry::Symmetric).unwrap();
+//! let cl_alpha = lift_slope(&aircraft, &lattice, &vlm);
+//! // PanelAero's VLM on the same lattice: 7.642731626 per rad.
+//! assert!((cl_alpha - 7.642731626).abs() < 1e-8);
+//! ```
 
 pub mod aero;
 pub mod aeroelastic;
