@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::assert_close;
+use common::{assert_close, station};
 use downwash::aero::loads::resultants;
 use downwash::aero::{Lattice, SteadyVlm, Symmetry};
 use downwash::aeroelastic::{Coupling, FlexibleOperator, divergence_q, pressure_per_displacement};
@@ -19,6 +19,16 @@ const STIFF: f64 = 1.0e14;
 /// The structure spans y = 0 .. 10.5 with 21 elements of 0.5 m; only the first is compliant,
 /// and only in torsion. The lattice covers y = 0.5 .. 10.5, so no panel sits on the spring.
 fn typical_section() -> (Lattice, Structure) {
+    let spring = [STIFF, STIFF, SPRING_GJ, STIFF];
+    let stiff = [STIFF; 4];
+    // The compliant element ends at eta = 1/21; the next station starts stiff just after it.
+    let stations = [
+        station(0.0, spring, 0.0),
+        station(1.0 / 21.0, spring, 0.0),
+        station(1.0 / 21.0 + 1e-15, stiff, 0.0),
+        station(1.0, stiff, 0.0),
+    ]
+    .concat();
     let model = |root_y: f64, n_span: usize| {
         format!(
             r#"
@@ -40,34 +50,7 @@ chord = 1.0
 [structure]
 elastic_axis = 0.45
 n_elements = 21
-[[structure.station]]
-eta = 0.0
-ei_flap = {STIFF}
-ei_chord = {STIFF}
-gj = {SPRING_GJ}
-ea = {STIFF}
-mass_per_length = 0.0
-[[structure.station]]
-eta = 0.047619047619047616
-ei_flap = {STIFF}
-ei_chord = {STIFF}
-gj = {SPRING_GJ}
-ea = {STIFF}
-mass_per_length = 0.0
-[[structure.station]]
-eta = 0.047619047619047700
-ei_flap = {STIFF}
-ei_chord = {STIFF}
-gj = {STIFF}
-ea = {STIFF}
-mass_per_length = 0.0
-[[structure.station]]
-eta = 1.0
-ei_flap = {STIFF}
-ei_chord = {STIFF}
-gj = {STIFF}
-ea = {STIFF}
-mass_per_length = 0.0
+{stations}
 "#
         )
     };

@@ -512,6 +512,23 @@ fn paper_net(scratch: &Scratch, header: &str, value: impl Fn(usize, usize) -> St
 
 const PAPER_REGION: &str = "y1=0,y2=1,c_mov=0.2,dy_cp=3";
 
+/// `trim --json` of the 2.5 g pull-up at flight point 8 with a flap net over the paper's region.
+fn pull_up_with_flap(net: &str) -> serde_json::Value {
+    json(&[
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        net,
+        "--json",
+    ])
+}
+
 #[test]
 fn field_json_has_the_documented_keys_and_plots() {
     let scratch = Scratch::new("field");
@@ -552,24 +569,11 @@ fn field_json_has_the_documented_keys_and_plots() {
 #[test]
 fn trim_with_a_region_reports_hinge_moments_and_discretises() {
     let scratch = Scratch::new("trim-region");
-    // Upward downwash outboard, downward inboard: a load-alleviating flap (paper Fig. 13).
+    // Downward downwash inboard only: the inboard half of a load-alleviating flap (Fig. 13).
     let net = paper_net(&scratch, "i,l,value", |_, l| {
         if l < 5 { "0.1".into() } else { "0.0".into() }
     });
-    let args = [
-        "trim",
-        REFERENCE,
-        "--flight-point",
-        "8",
-        "--manoeuvre",
-        "M1b",
-        "--region",
-        PAPER_REGION,
-        "--control-points",
-        &net,
-        "--json",
-    ];
-    let r = json(&args);
+    let r = pull_up_with_flap(&net);
     let total = r["hinge_moment_total"].as_f64().unwrap();
     let strips = r["hinge_moment_strips"].as_array().unwrap();
     let sum: f64 = strips.iter().map(|s| s["m"].as_f64().unwrap().abs()).sum();
@@ -740,19 +744,7 @@ fn review_findings_are_clear_errors() {
         &["structure.surface", "mirrored"],
     );
     // A recorded result whose net no longer fits its region.
-    let r = json(&[
-        "trim",
-        REFERENCE,
-        "--flight-point",
-        "8",
-        "--manoeuvre",
-        "M1b",
-        "--region",
-        PAPER_REGION,
-        "--control-points",
-        &net,
-        "--json",
-    ]);
+    let r = pull_up_with_flap(&net);
     let mut broken = r.clone();
     broken["movable"]["nets"]["flap"] = serde_json::json!([0.1]);
     let path = scratch.file("broken.json", &broken.to_string());

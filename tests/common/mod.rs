@@ -20,12 +20,6 @@ pub fn uniform_beam_wing(
     stiffness: [f64; 4],
     extra: &str,
 ) -> Aircraft {
-    let [ei_flap, ei_chord, gj, ea] = stiffness;
-    let station = |eta: f64| {
-        format!(
-            "[[structure.station]]\neta = {eta}\nei_flap = {ei_flap}\nei_chord = {ei_chord}\ngj = {gj}\nea = {ea}\nmass_per_length = 0.0\n"
-        )
-    };
     let text = format!(
         r#"
 [reference]
@@ -51,10 +45,18 @@ n_elements = {n_elements}
 "#,
         area = 2.0 * span,
         full = 2.0 * span,
-        s0 = station(0.0),
-        s1 = station(1.0),
+        s0 = station(0.0, stiffness, 0.0),
+        s1 = station(1.0, stiffness, 0.0),
     );
     Aircraft::from_toml(&text, "test beam").expect("valid test model")
+}
+
+/// One `[[structure.station]]` block with stiffnesses `[EI_flap, EI_chord, GJ, EA]`.
+pub fn station(eta: f64, stiffness: [f64; 4], mass_per_length: f64) -> String {
+    let [ei_flap, ei_chord, gj, ea] = stiffness;
+    format!(
+        "[[structure.station]]\neta = {eta}\nei_flap = {ei_flap}\nei_chord = {ei_chord}\ngj = {gj}\nea = {ea}\nmass_per_length = {mass_per_length}\n"
+    )
 }
 
 /// A deterministic pseudo-random sequence in [-1, 1) (splitmix64).
