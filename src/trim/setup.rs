@@ -21,6 +21,8 @@ pub struct TrimSetup {
     pub structure: Option<Structure>,
     coupling: Option<Coupling>,
     sections: Option<SectionLoadOperator>,
+    /// Section loads per unit `dcp` at unit dynamic pressure (`3 n_stations x n_panels`).
+    pressure_to_sections: Option<Mat<f64>>,
     unit_inertia: Vec<f64>,
     /// Aerodynamics feel the deformation (false with `--rigid`).
     pub coupled: bool,
@@ -55,6 +57,8 @@ pub struct Outputs {
     pub tip_twist_rad: f64,
     /// Pressure coefficients of the solved lattice (the starboard half in the half model).
     pub dcp: Vec<f64>,
+    /// Structural displacements (global DOF order; empty without a structure).
+    pub displacements: Vec<f64>,
 }
 
 impl Outputs {
@@ -78,6 +82,7 @@ impl Outputs {
             tip_deflection_m: 0.0,
             tip_twist_rad: 0.0,
             dcp: vec![0.0; first.dcp.len()],
+            displacements: vec![0.0; first.displacements.len()],
         };
         for &(c, o) in terms {
             out.fz_n += c * o.fz_n;
@@ -91,6 +96,9 @@ impl Outputs {
                 a.my += c * b.my;
             }
             for (a, b) in out.dcp.iter_mut().zip(&o.dcp) {
+                *a += c * b;
+            }
+            for (a, b) in out.displacements.iter_mut().zip(&o.displacements) {
                 *a += c * b;
             }
         }
@@ -164,6 +172,12 @@ impl TrimSetup {
         let structure = Structure::new(aircraft, full);
         let coupling = structure.as_ref().map(|s| Coupling::new(&lattice, s));
         let sections = structure.as_ref().map(SectionLoadOperator::new);
+        let pressure_to_sections = match (&structure, &coupling, &sections) {
+            (Some(structure), Some(coupling), Some(sections)) => {
+                Some(coupling.pressure_to_sections(&lattice, structure, sections))
+            }
+            _ => None,
+        };
         let unit_inertia = structure
             .as_ref()
             .map(|s| s.unit_inertia_load())
@@ -175,6 +189,7 @@ impl TrimSetup {
             structure,
             coupling,
             sections,
+            pressure_to_sections,
             unit_inertia,
             coupled: !rigid,
             elevator,
@@ -330,11 +345,21 @@ impl TrimSetup {
             let u: Vec<f64> = (0..response.u.nrows())
                 .map(|d| response.u[(d, c)])
                 .collect();
-            self.outputs(&dcp, &u, operator.q_pa, symmetry)
+            let load_factor = if Some(c) == inertia_case { 1.0 } else { 0.0 };
+            self.outputs(&dcp, &u, operator.q_pa, symmetry, load_factor)
         })
     }
 
-    fn outputs(&self, dcp: &[f64], u: &[f64], q_pa: f64, symmetry: Symmetry) -> Outputs {
+    /// Outputs of pressures `dcp` and displacements `u`; `load_factor` scales the inertia of the
+    /// beam masses that `u` was solved with.
+    fn outputs(
+        &self,
+        dcp: &[f64],
+        u: &[f64],
+        q_pa: f64,
+        symmetry: Symmetry,
+        load_factor: f64,
+    ) -> Outputs {
         let r = resultants(&self.lattice, dcp, Vec3::from(self.mass.cg), symmetry);
         let mut out = Outputs {
             fz_n: q_pa * r.force.z,
@@ -344,9 +369,19 @@ impl TrimSetup {
             tip_deflection_m: 0.0,
             tip_twist_rad: 0.0,
             dcp: dcp.to_vec(),
+            displacements: u.to_vec(),
         };
-        if let (Some(structure), Some(sections)) = (&self.structure, &self.sections) {
-            let station_loads = sections.loads(u);
+        if let (Some(structure), Some(sections), Some(per_dcp)) =
+            (&self.structure, &self.sections, &self.pressure_to_sections)
+        {
+            let applied: Vec<f64> = (0..per_dcp.nrows())
+                .map(|r| {
+                    q_pa * (0..dcp.len())
+                        .map(|j| per_dcp[(r, j)] * dcp[j])
+                        .sum::<f64>()
+                })
+                .collect();
+            let station_loads = sections.loads(&applied, u, load_factor);
             let as_load = |s: &Station, l: &SectionLoad, parity: f64| StationLoad {
                 side: s.side,
                 eta: s.eta,

@@ -50,6 +50,12 @@ pub struct TrimResult {
     pub dcp_symmetric: Vec<f64>,
     #[serde(skip)]
     pub dcp_antisymmetric: Vec<f64>,
+    /// Structural displacements of the symmetric and the antisymmetric part (in the half model
+    /// the starboard beam's; the port beam's are their sum with the antisymmetric part negated).
+    #[serde(skip)]
+    pub displacements_symmetric: Vec<f64>,
+    #[serde(skip)]
+    pub displacements_antisymmetric: Vec<f64>,
 }
 
 /// The steady roll rate at the aileron's full deflection [rad/s] and the aileron per unit roll
@@ -159,6 +165,11 @@ pub fn trim_with(
         tip_twist_deg: total.tip_twist_rad.to_degrees(),
         section_loads: total.loads,
         dcp_symmetric: symmetric.dcp,
+        displacements_symmetric: symmetric.displacements,
+        displacements_antisymmetric: antisymmetric
+            .as_ref()
+            .map(|a| a.displacements.clone())
+            .unwrap_or_default(),
         dcp_antisymmetric: antisymmetric.map(|a| a.dcp).unwrap_or_default(),
     })
 }
