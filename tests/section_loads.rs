@@ -154,10 +154,9 @@ fn assert_free_body_of_outboard_nodes(aircraft: &Aircraft, what: &str) {
             .expect("stations lie on nodes when n_elements is a multiple of 31");
         let point = beam.nodes[node];
         let (mut force, mut moment) = (Vec3::default(), Vec3::default());
-        for n in node..beam.nodes.len() {
-            let (f, m) = nodal[n];
+        for (&(f, m), at) in nodal.iter().zip(&beam.nodes).skip(node) {
             force = force + f;
-            moment = moment + m + (beam.nodes[n] - point).cross(f);
+            moment = moment + m + (*at - point).cross(f);
         }
         let axes = station_axes(beam, node - 1);
         assert_components(
