@@ -657,7 +657,10 @@ fn movable_bad_input_is_named() {
     check(field("y1=0,y2=1,c_mov=0,dy_cp=3", &net), &["c_mov = 0"]);
     let mut cubic = field("y1=0,y2=1,c_mov=0.2,dy_cp=80", &net);
     cubic.extend(["--degree-v".to_string(), "3".to_string()]);
-    check(cubic, &["dy_cp = 80", "fewer than degree + 1"]);
+    check(
+        cubic,
+        &["--region", "dy_cp = 80", "fewer than --degree-v + 1"],
+    );
     // The net of the paper's region does not fit a region with other control points.
     check(
         field("y1=0,y2=1,c_mov=0.2,dy_cp=6", &net),

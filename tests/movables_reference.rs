@@ -305,6 +305,7 @@ fn samples(values: &[f64]) -> Vec<SpanwiseSample> {
         .iter()
         .enumerate()
         .map(|(i, w)| SpanwiseSample {
+            strip: i,
             eta: [i as f64 / n, (i + 1) as f64 / n],
             y: i as f64,
             weight: 1.0 + 0.1 * i as f64,

@@ -53,13 +53,13 @@ fn components(axes: &[Vec3; 3], force: Vec3, moment: Vec3) -> [f64; 3] {
 /// Force and moment about `point` of the starboard wing's trimmed panel forces `q A dcp N`.
 fn wing_panel_forces(setup: &TrimSetup, result: &TrimResult, point: Vec3) -> (Vec3, Vec3) {
     let wing = setup
-        .lattice
+        .lattice()
         .surface_names
         .iter()
         .position(|n| n == "wing")
         .unwrap();
     let (mut force, mut moment) = (Vec3::default(), Vec3::default());
-    for (panel, dcp) in setup.lattice.panels.iter().zip(&result.dcp_symmetric) {
+    for (panel, dcp) in setup.lattice().panels.iter().zip(&result.dcp_symmetric) {
         if panel.surface != wing {
             continue;
         }
@@ -95,7 +95,7 @@ fn assert_components(what: &str, value: [f64; 3], reference: [f64; 3], scale: [f
 fn root_station_carries_every_panel_force_of_the_wing() {
     for n_elements in [31, 62] {
         let (setup, result) = pull_up(&variant(n_elements, false, Some(0.0)));
-        let beam = &setup.structure.as_ref().unwrap().beams[0];
+        let beam = &setup.structure().unwrap().beams[0];
         let axes = station_axes(beam, 0);
         let (force, moment) = wing_panel_forces(&setup, &result, beam.nodes[0]);
         let reference = components(&axes, force, moment);
@@ -137,7 +137,7 @@ fn element_nodal_forces(beam: &Beam, u: &[f64]) -> Vec<(Vec3, Vec3)> {
 /// equilibrium, that is the free body of the loads applied outboard, the strut's force included.
 fn assert_free_body_of_outboard_nodes(aircraft: &Aircraft, what: &str) {
     let (setup, result) = pull_up(aircraft);
-    let beam = &setup.structure.as_ref().unwrap().beams[0];
+    let beam = &setup.structure().unwrap().beams[0];
     let nodal = element_nodal_forces(beam, &result.displacements_symmetric);
     let mut scale = [0.0_f64; 3];
     for s in 0..STATIONS {
@@ -179,7 +179,7 @@ fn every_station_is_the_free_body_of_the_nodes_outboard_of_its_cut() {
 fn beam_inertia_relieves_the_root_shear_by_n_z_g_m_wing() {
     let mass_per_length = 300.0;
     let (setup, result) = pull_up(&variant(31, false, Some(mass_per_length)));
-    let beam = &setup.structure.as_ref().unwrap().beams[0];
+    let beam = &setup.structure().unwrap().beams[0];
     // The elastic axis is straight: the beam's length is the distance from root to tip.
     let m_wing = mass_per_length * (beam.nodes[beam.tip()] - beam.nodes[0]).norm();
     let (force, _) = wing_panel_forces(&setup, &result, beam.nodes[0]);
@@ -196,7 +196,7 @@ fn beam_inertia_relieves_the_root_shear_by_n_z_g_m_wing() {
 fn root_and_strut_carry_the_whole_wing() {
     let aircraft = reference_aircraft().unwrap();
     let (setup, result) = pull_up(&aircraft);
-    let beam = &setup.structure.as_ref().unwrap().beams[0];
+    let beam = &setup.structure().unwrap().beams[0];
     let root = beam.nodes[0];
     let axes = station_axes(beam, 0);
     // Everything applied to the wing: its panel forces and the weight of its lumped masses.

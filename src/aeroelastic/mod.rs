@@ -3,10 +3,12 @@
 //! downwash and structural load to deformations and pressures, divergence detection, and the
 //! control effectiveness of paper Eq. 17. It knows nothing about movables or optimisation.
 
+pub mod aircraft;
 pub mod coupling;
 pub mod effectiveness;
 pub mod operator;
 
+pub use aircraft::{DivergencePressures, FlexibleAircraft};
 pub use coupling::Coupling;
 pub use effectiveness::{Effectiveness, control_effectiveness};
 pub use operator::{FlexibleOperator, Response, divergence_q, pressure_per_displacement};
@@ -29,4 +31,6 @@ pub enum AeroelasticError {
     Structure,
     #[error("the eigenvalue solver for divergence did not converge")]
     Eigen,
+    #[error("the model has no [structure]: the aircraft is rigid")]
+    NoStructure,
 }

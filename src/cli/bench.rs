@@ -186,8 +186,8 @@ fn bench_trim(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()
     writeln!(
         out,
         "bench trim: reference aircraft ({} panels, half model, {} structural DOFs), flight point 8, median of {repeats} runs, {} rayon threads",
-        2 * setup.lattice.len(),
-        setup.structure.as_ref().map_or(0, |s| s.n_dof),
+        2 * setup.lattice().len(),
+        setup.structure().map_or(0, |s| s.n_dof),
         rayon::current_num_threads()
     )?;
     writeln!(out, "{:<56} {:>12}", "stage", "time")?;

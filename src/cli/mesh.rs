@@ -63,8 +63,11 @@ pub fn lattice_json(lattice: &Lattice) -> serde_json::Value {
 }
 
 pub fn run(args: &MeshArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    if let Some(path) = &args.out {
+        super::output_path(path, "--out")?;
+    }
     let (_, lattice) = load_lattice(&args.model, args.full)?;
     let mut text = serde_json::to_string(&lattice_json(&lattice))?;
     text.push('\n');
-    emit(args.out.as_ref(), &text, out)
+    emit(args.out.as_ref(), "--out", &text, out)
 }

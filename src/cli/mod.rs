@@ -94,22 +94,84 @@ pub(crate) fn mach_flag(value: f64) -> Result<f64, InputError> {
     }
 }
 
-/// Writes `text` to `path`, or to `out` when there is no path.
+/// An integer flag at least `min`, as a count or an index. Flags are read as signed so that a
+/// negative value gets this one-line error rather than clap's usage text.
+pub(crate) fn int_flag(flag: &str, value: i64, min: i64) -> Result<usize, InputError> {
+    if value < min {
+        return Err(InputError::flag(
+            flag,
+            value,
+            format!("must be at least {min}"),
+        ));
+    }
+    usize::try_from(value).map_err(|_| InputError::flag(flag, value, "too large"))
+}
+
+/// Checks, before any work, that `path` can be written: its folder exists and takes a file.
+pub(crate) fn output_path(path: &Path, flag: &str) -> Result<(), InputError> {
+    let refuse = |reason: String| InputError::new("command line", flag, path.display(), reason);
+    if path.is_dir() {
+        return Err(refuse("is a folder; give a file name".into()));
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !folder.is_dir() {
+        return Err(refuse(format!(
+            "the folder {} does not exist",
+            folder.display()
+        )));
+    }
+    let probe = folder.join(format!(".downwash-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .map_err(|e| refuse(format!("cannot write into {}: {e}", folder.display())))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// `value` as JSON text, or an error naming the first non-finite number in it: no output may
+/// hold a NaN or an infinity (JSON would write `null`).
+pub(crate) fn finite_json<T: serde::Serialize + ?Sized>(
+    value: &T,
+    what: &str,
+) -> anyhow::Result<String> {
+    crate::report::finite::check(value).map_err(|found| {
+        anyhow::anyhow!(
+            "{what}: the result holds a non-finite number, {found}; nothing was written"
+        )
+    })?;
+    Ok(serde_json::to_string(value)?)
+}
+
+/// Writes `text` to `path` (whole or not at all: through a temporary file in the same folder,
+/// renamed into place), or to `out` when there is no path.
 pub(crate) fn emit(
     path: Option<&PathBuf>,
+    flag: &str,
     text: &str,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    match path {
-        Some(path) => std::fs::write(path, text).map_err(|e| {
-            InputError::new(
-                path.display().to_string(),
-                "--out",
-                path.display(),
-                format!("cannot write: {e}"),
-            )
-        })?,
-        None => out.write_all(text.as_bytes())?,
-    }
+    let Some(path) = path else {
+        out.write_all(text.as_bytes())?;
+        return Ok(());
+    };
+    let cannot = |e: std::io::Error| {
+        InputError::new(
+            "command line",
+            flag,
+            path.display(),
+            format!("cannot write: {e}"),
+        )
+    };
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let temporary = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    std::fs::write(&temporary, text).map_err(cannot)?;
+    std::fs::rename(&temporary, path).map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        cannot(e)
+    })?;
     Ok(())
 }

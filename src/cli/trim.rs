@@ -1,16 +1,12 @@
 //! `downwash trim`, `downwash loads`, `downwash divergence` and `downwash effectiveness`: the
 //! flexible aircraft at its flight points.
 
-use super::{emit, mach_flag};
-use crate::aero::{SteadyVlm, Symmetry};
-use crate::aeroelastic::{
-    AeroelasticError, Coupling, FlexibleOperator, control_effectiveness, divergence_q,
-    pressure_per_displacement,
-};
+use super::movables::{MovableArgs, movable_from_args};
+use super::{emit, finite_json, mach_flag, output_path};
+use crate::aeroelastic::{AeroelasticError, FlexibleAircraft};
 use crate::model::{Aircraft, InputError};
-use crate::movables::SurfaceSpec;
-use crate::structure::Structure;
-use crate::trim::{Manoeuvre, TrimError, TrimSetup, limit_loads, trim_with};
+use crate::movables::{Movable, MovableCase, SurfaceSpec, hinge};
+use crate::trim::{EnvelopeStation, Manoeuvre, TrimError, TrimResult, TrimSetup, limit_loads};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -19,8 +15,8 @@ pub struct TrimArgs {
     /// Aircraft model (TOML).
     pub model: PathBuf,
     /// Flight point, counted from 1 in file order.
-    #[arg(long)]
-    pub flight_point: usize,
+    #[arg(long, allow_negative_numbers = true)]
+    pub flight_point: i64,
     /// M0 (1 g), M1a (-1 g), M1b (2.5 g), M2a (roll and push), M2b (roll and pull), or roll.
     #[arg(long)]
     pub manoeuvre: String,
@@ -35,8 +31,11 @@ pub struct TrimArgs {
     pub full: bool,
     #[arg(long)]
     pub json: bool,
+    /// Write the JSON result to this file (its `movable.model` is then relative to the file).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     #[command(flatten)]
-    pub movable: super::movables::MovableArgs,
+    pub movable: MovableArgs,
 }
 
 #[derive(Debug, Args)]
@@ -52,7 +51,7 @@ pub struct LoadsArgs {
 #[derive(Debug, Args)]
 pub struct DivergenceArgs {
     pub model: PathBuf,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mach: f64,
     #[arg(long)]
     pub json: bool,
@@ -61,114 +60,154 @@ pub struct DivergenceArgs {
 #[derive(Debug, Args)]
 pub struct EffectivenessArgs {
     pub model: PathBuf,
-    #[arg(long)]
-    pub flight_point: usize,
+    #[arg(long, allow_negative_numbers = true)]
+    pub flight_point: i64,
     /// Chord fraction of the movable part of each strip that gets the downwash increment.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub chord_fraction: f64,
     #[arg(long)]
     pub json: bool,
 }
 
+/// Turns an aeroelastic failure into an input error where the model is at fault.
+fn explain_aeroelastic(
+    error: &AeroelasticError,
+    file: &str,
+    flight_point: Option<usize>,
+) -> Option<InputError> {
+    Some(match error {
+        AeroelasticError::Divergence { q_pa, .. } => {
+            let key = flight_point.map_or("flight_point".to_string(), |n| {
+                format!("flight_point[{}].q_pa", n - 1)
+            });
+            InputError::new(file, key, q_pa, error.to_string())
+        }
+        AeroelasticError::Structure => InputError::new(
+            file,
+            "structure",
+            "(stiffness)",
+            "the beam's stiffness matrix is not positive definite: check the stations' stiffnesses and the strut",
+        ),
+        AeroelasticError::NoStructure => {
+            InputError::new(file, "structure", "(missing)", error.to_string())
+        }
+        _ => return None,
+    })
+}
+
 /// Turns a trim failure into an input error where the model or the flags are at fault.
 fn explain(error: TrimError, path: &Path, flight_point: Option<usize>) -> anyhow::Error {
     let file = path.display().to_string();
-    match &error {
-        TrimError::Aeroelastic(AeroelasticError::Divergence { q_pa, .. }) => match flight_point {
-            Some(n) => InputError::new(
-                file,
-                format!("flight_point[{}].q_pa", n - 1),
-                q_pa,
-                error.to_string(),
-            )
-            .into(),
-            None => InputError::new(file, "flight_point", q_pa, error.to_string()).into(),
-        },
-        TrimError::NoFlightPoint(_) => InputError::flag(
+    let input = match &error {
+        TrimError::Aeroelastic(e) => explain_aeroelastic(e, &file, flight_point),
+        TrimError::NoFlightPoint(_) => Some(InputError::flag(
             "--flight-point",
             flight_point.unwrap_or(0),
             error.to_string(),
-        )
-        .into(),
-        TrimError::ZeroSpeed(i) => InputError::new(
+        )),
+        TrimError::ZeroSpeed(i) => Some(InputError::new(
             file,
             format!("flight_point[{i}].mach"),
             0,
             error.to_string(),
-        )
-        .into(),
-        TrimError::NoAileron => {
-            InputError::new(file, "control", "(no aileron)", error.to_string()).into()
-        }
-        _ => error.into(),
+        )),
+        TrimError::NoAileron => Some(InputError::new(
+            file,
+            "control",
+            "(no aileron)",
+            error.to_string(),
+        )),
+        _ => None,
+    };
+    input.map_or_else(|| error.into(), Into::into)
+}
+
+/// A 1-based flight point of the model.
+fn flight_point_flag(n: i64, aircraft: &Aircraft) -> Result<usize, InputError> {
+    let count = aircraft.flight_points.len();
+    match usize::try_from(n) {
+        Ok(n) if (1..=count).contains(&n) => Ok(n),
+        _ => Err(InputError::flag(
+            "--flight-point",
+            n,
+            format!("the model has {count} flight points, counted from 1"),
+        )),
     }
 }
 
-fn flight_point_flag(n: usize, aircraft: &Aircraft) -> Result<usize, InputError> {
-    if n == 0 || n > aircraft.flight_points.len() {
+/// The manoeuvre of `--manoeuvre`, with `--roll-rate-deg-s` where (and only where) it applies.
+fn manoeuvre_flag(name: &str, roll_rate_deg_s: Option<f64>) -> Result<Manoeuvre, InputError> {
+    let roll_rate = roll_rate_deg_s
+        .map(|p| super::finite_flag("--roll-rate-deg-s", p))
+        .transpose()?;
+    let is_roll = name.eq_ignore_ascii_case("roll");
+    if let (Some(p), false) = (roll_rate, is_roll) {
         return Err(InputError::flag(
-            "--flight-point",
-            n,
+            "--roll-rate-deg-s",
+            p,
             format!(
-                "the model has {} flight points, counted from 1",
-                aircraft.flight_points.len()
+                "only --manoeuvre roll takes a roll rate, not {name} (M2a and M2b roll at full aileron)"
             ),
         ));
     }
-    Ok(n)
+    if let Some(p) = roll_rate
+        && p.abs() > 360.0
+    {
+        return Err(InputError::flag(
+            "--roll-rate-deg-s",
+            p,
+            "must lie within +-360 deg/s",
+        ));
+    }
+    Manoeuvre::parse(name, roll_rate.map(f64::to_radians)).ok_or_else(|| {
+        let reason = if is_roll {
+            "a steady roll needs --roll-rate-deg-s"
+        } else {
+            "unknown manoeuvre; expected M0, M1a, M1b, M2a, M2b or roll"
+        };
+        InputError::flag("--manoeuvre", name, reason)
+    })
+}
+
+/// The model's path as `trim --out` records it: relative to the result file's folder.
+fn model_relative_to(model: &Path, out: Option<&PathBuf>) -> PathBuf {
+    let Some(out) = out else {
+        return model.to_path_buf();
+    };
+    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let folder = absolute(out)
+        .parent()
+        .map_or_else(|| PathBuf::from("/"), Path::to_path_buf);
+    pathdiff::diff_paths(absolute(model), folder).unwrap_or_else(|| absolute(model))
 }
 
 pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let roll_rate = args
-        .roll_rate_deg_s
-        .map(|p| super::finite_flag("--roll-rate-deg-s", p))
-        .transpose()?;
-    let manoeuvre =
-        Manoeuvre::parse(&args.manoeuvre, roll_rate.map(f64::to_radians)).ok_or_else(|| {
-            if args.manoeuvre.eq_ignore_ascii_case("roll") {
-                InputError::flag(
-                    "--manoeuvre",
-                    &args.manoeuvre,
-                    "a steady roll needs --roll-rate-deg-s",
-                )
-            } else {
-                InputError::flag(
-                    "--manoeuvre",
-                    &args.manoeuvre,
-                    "unknown manoeuvre; expected M0, M1a, M1b, M2a, M2b or roll",
-                )
-            }
-        })?;
+    let manoeuvre = manoeuvre_flag(&args.manoeuvre, args.roll_rate_deg_s)?;
+    if let Some(path) = &args.out {
+        output_path(path, "--out")?;
+    }
     let aircraft = Aircraft::from_file(&args.model)?;
     let n = flight_point_flag(args.flight_point, &aircraft)?;
-    let setup = TrimSetup::new(
-        &aircraft,
-        &args.model.display().to_string(),
-        args.full,
-        args.rigid,
-    )?;
     let file = args.model.display().to_string();
-    let movable =
-        super::movables::Movable::from_args(&aircraft, &setup.lattice, &args.movable, &file)?;
+    let setup = TrimSetup::new(&aircraft, &file, args.full, args.rigid)?;
+    let movable = movable_from_args(&aircraft, setup.lattice(), &args.movable, &file)?;
     let point = setup
         .flight_point(n - 1)
         .map_err(|e| explain(e, &args.model, Some(n)))?;
     let extra = movable.as_ref().map(|(m, _)| m.outputs(&setup, &point));
-    let result = trim_with(&setup, &point, manoeuvre, extra.as_ref())
+    let result = crate::trim::trim_with(&setup, &point, manoeuvre, extra.as_ref())
         .map_err(|e| explain(e, &args.model, Some(n)))?;
-    let hinge = movable
-        .as_ref()
-        .map(|(m, _)| m.hinge_moments(&setup, &result));
-    if args.json {
+    if args.json || args.out.is_some() {
         let mut value = serde_json::to_value(&result)?;
-        if let (Some((m, surface_name)), Some(strips)) = (&movable, &hinge) {
-            value["hinge_moment_total"] = crate::movables::hinge::total(strips).into();
-            value["hinge_moment_strips"] = serde_json::to_value(strips)?;
-            let case = super::movables::MovableCase {
-                model: std::fs::canonicalize(&args.model).unwrap_or_else(|_| args.model.clone()),
+        if let Some((m, surface_name)) = &movable {
+            let strips = m.hinge_moments(&setup, &result);
+            value["hinge_moment_total"] = hinge::total(&strips).into();
+            value["hinge_moment_strips"] = serde_json::to_value(&strips)?;
+            let case = MovableCase {
+                model: model_relative_to(&args.model, args.out.as_ref()),
                 flight_point: n,
                 manoeuvre: manoeuvre.id().to_string(),
-                roll_rate_deg_s: roll_rate,
+                roll_rate_deg_s: args.roll_rate_deg_s,
                 full: args.full,
                 rigid: args.rigid,
                 lifting_surface: surface_name.clone(),
@@ -182,9 +221,33 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
             };
             value["movable"] = serde_json::to_value(case)?;
         }
-        writeln!(out, "{value}")?;
-        return Ok(());
+        let text = finite_json(&value, "trim")? + "\n";
+        if let Some(path) = &args.out {
+            emit(Some(path), "--out", &text, out)?;
+            writeln!(out, "trim result written to {}", path.display())?;
+            return Ok(());
+        }
+        return Ok(out.write_all(text.as_bytes())?);
     }
+    finite_json(&result, "trim")?;
+    print_trim(
+        args,
+        n,
+        &setup,
+        &result,
+        movable.as_ref().map(|(m, _)| m),
+        out,
+    )
+}
+
+fn print_trim(
+    args: &TrimArgs,
+    n: usize,
+    setup: &TrimSetup,
+    result: &TrimResult,
+    movable: Option<&Movable>,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
     writeln!(
         out,
         "{}: {} at flight point {} (Mach {}, q {} Pa, U {:.1} m/s), {}",
@@ -207,10 +270,11 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
     writeln!(out, "  roll rate p      {:>12.4} deg/s", result.p_deg_s)?;
     writeln!(out, "  pitch rate q     {:>12.4} deg/s", result.q_deg_s)?;
     writeln!(out, "  lift             {:>12.1} N", result.lift_n)?;
+    let r = &result.residuals;
     writeln!(
         out,
         "  residuals        lift {:.3e} N, pitch {:.3e} N m, roll {:.3e} N m",
-        result.residuals.lift_n, result.residuals.pitch_moment_nm, result.residuals.roll_moment_nm
+        r.lift_n, r.pitch_moment_nm, r.roll_moment_nm
     )?;
     writeln!(
         out,
@@ -218,7 +282,8 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
         result.tip_deflection_m
     )?;
     writeln!(out, "  tip twist        {:>12.4} deg", result.tip_twist_deg)?;
-    if let (Some((m, _)), Some(strips)) = (&movable, &hinge) {
+    if let Some(m) = movable {
+        let strips = m.hinge_moments(setup, result);
         writeln!(
             out,
             "  movable          {} over {}",
@@ -228,7 +293,7 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
         writeln!(
             out,
             "  hinge moment     {:>12.1} N m (sum of |M_strip| over {} strips)",
-            crate::movables::hinge::total(strips),
+            hinge::total(&strips),
             strips.len()
         )?;
     }
@@ -257,16 +322,13 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
 }
 
 pub fn run_loads(args: &LoadsArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    output_path(&args.out, "--out")?;
     let aircraft = Aircraft::from_file(&args.model)?;
-    let setup = TrimSetup::new(
-        &aircraft,
-        &args.model.display().to_string(),
-        false,
-        args.rigid,
-    )?;
-    if setup.structure.is_none() {
+    let file = args.model.display().to_string();
+    let setup = TrimSetup::new(&aircraft, &file, false, args.rigid)?;
+    if setup.structure().is_none() {
         return Err(InputError::new(
-            args.model.display().to_string(),
+            file,
             "structure",
             "(missing)",
             "limit loads need a [structure]",
@@ -279,6 +341,18 @@ pub fn run_loads(args: &LoadsArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         eprintln!("downwash loads: flight point {done} of {total} done");
     })
     .map_err(|e| explain(e, &args.model, failing_point.or(Some(1))))?;
+    finite_json(&envelope, "loads")?;
+    emit(Some(&args.out), "--out", &envelope_csv(&envelope)?, out)?;
+    writeln!(
+        out,
+        "limit-load envelope of {} stations written to {}",
+        envelope.len(),
+        args.out.display()
+    )?;
+    Ok(())
+}
+
+fn envelope_csv(envelope: &[EnvelopeStation]) -> anyhow::Result<String> {
     let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record([
         "eta",
@@ -296,69 +370,50 @@ pub fn run_loads(args: &LoadsArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         "my_min_case",
         "my_max_case",
     ])?;
-    for s in &envelope {
-        let numbers = [
-            s.eta,
-            s.y,
-            s.fz[0].value,
-            s.fz[1].value,
-            s.mx[0].value,
-            s.mx[1].value,
-            s.my[0].value,
-            s.my[1].value,
-        ];
-        let mut record: Vec<String> = numbers.iter().map(|v| format!("{v:.6e}")).collect();
-        for b in [&s.fz[0], &s.fz[1], &s.mx[0], &s.mx[1], &s.my[0], &s.my[1]] {
-            record.push(b.case.clone());
-        }
+    for s in envelope {
+        let bounds = [&s.fz[0], &s.fz[1], &s.mx[0], &s.mx[1], &s.my[0], &s.my[1]];
+        let mut record = vec![format!("{:.6e}", s.eta), format!("{:.6e}", s.y)];
+        record.extend(bounds.iter().map(|b| format!("{:.6e}", b.value)));
+        record.extend(bounds.iter().map(|b| b.case.clone()));
         writer.write_record(&record)?;
     }
-    let text = String::from_utf8(writer.into_inner()?)?;
-    emit(Some(&args.out), &text, out)?;
-    writeln!(
-        out,
-        "limit-load envelope of {} stations written to {}",
-        envelope.len(),
-        args.out.display()
-    )?;
-    Ok(())
+    Ok(String::from_utf8(writer.into_inner()?)?)
+}
+
+/// The flexible aircraft of a model file that must have a structure.
+fn flexible_aircraft(path: &Path, what: &str) -> anyhow::Result<(Aircraft, FlexibleAircraft)> {
+    let aircraft = Aircraft::from_file(path)?;
+    let file = path.display().to_string();
+    let flexible =
+        FlexibleAircraft::new(&aircraft, false).map_err(|e| e.into_input_error(&file))?;
+    if flexible.structure().is_none() {
+        return Err(InputError::new(
+            file,
+            "structure",
+            "(missing)",
+            format!("{what} needs a [structure]"),
+        )
+        .into());
+    }
+    Ok((aircraft, flexible))
 }
 
 pub fn run_divergence(args: &DivergenceArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mach = mach_flag(args.mach)?;
-    let (aircraft, lattice) = super::load_lattice(&args.model, false)?;
+    let (_, flexible) = flexible_aircraft(&args.model, "divergence")?;
     let file = args.model.display().to_string();
-    let structure = Structure::new(&aircraft, false).ok_or_else(|| {
-        InputError::new(
-            &file,
-            "structure",
-            "(missing)",
-            "divergence needs a [structure]",
-        )
+    let q = flexible.divergence(mach).map_err(|e| {
+        explain_aeroelastic(&e, &file, None).map_or_else(|| anyhow::Error::from(e), Into::into)
     })?;
-    let coupling = Coupling::new(&lattice, &structure);
-    let mut q = [None, None];
-    for (slot, symmetry) in q
-        .iter_mut()
-        .zip([Symmetry::Symmetric, Symmetry::Antisymmetric])
-    {
-        let vlm = SteadyVlm::new(&lattice, mach, symmetry)?;
-        let qw = pressure_per_displacement(&vlm, &coupling);
-        *slot = divergence_q(&structure, (&coupling.force_to_nodes * &qw).as_ref())?;
-    }
-    let lowest = q
-        .iter()
-        .flatten()
-        .copied()
-        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
+    let value = serde_json::json!({
+        "mach": mach,
+        "q_divergence_pa": q.lowest(),
+        "q_divergence_symmetric_pa": q.symmetric,
+        "q_divergence_antisymmetric_pa": q.antisymmetric,
+    });
+    let text = finite_json(&value, "divergence")?;
     if args.json {
-        let value = serde_json::json!({
-            "mach": mach,
-            "q_divergence_pa": lowest,
-            "q_divergence_symmetric_pa": q[0],
-            "q_divergence_antisymmetric_pa": q[1],
-        });
-        writeln!(out, "{value}")?;
+        writeln!(out, "{text}")?;
         return Ok(());
     }
     let show = |v: Option<f64>| {
@@ -366,13 +421,9 @@ pub fn run_divergence(args: &DivergenceArgs, out: &mut dyn std::io::Write) -> an
             format!("{v:.1} Pa")
         })
     };
-    writeln!(
-        out,
-        "{}: static divergence at Mach {mach}",
-        args.model.display()
-    )?;
-    writeln!(out, "  symmetric      {}", show(q[0]))?;
-    writeln!(out, "  antisymmetric  {}", show(q[1]))?;
+    writeln!(out, "{file}: static divergence at Mach {mach}")?;
+    writeln!(out, "  symmetric      {}", show(q.symmetric))?;
+    writeln!(out, "  antisymmetric  {}", show(q.antisymmetric))?;
     Ok(())
 }
 
@@ -380,9 +431,6 @@ pub fn run_effectiveness(
     args: &EffectivenessArgs,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    let (aircraft, lattice) = super::load_lattice(&args.model, false)?;
-    let file = args.model.display().to_string();
-    let n = flight_point_flag(args.flight_point, &aircraft)?;
     if !(args.chord_fraction > 0.0 && args.chord_fraction <= 1.0) {
         return Err(InputError::flag(
             "--chord-fraction",
@@ -391,35 +439,25 @@ pub fn run_effectiveness(
         )
         .into());
     }
-    let structure = Structure::new(&aircraft, false).ok_or_else(|| {
-        InputError::new(
-            &file,
-            "structure",
-            "(missing)",
-            "control effectiveness needs a [structure]",
-        )
-    })?;
-    let coupling = Coupling::new(&lattice, &structure);
+    let (aircraft, flexible) = flexible_aircraft(&args.model, "control effectiveness")?;
+    let n = flight_point_flag(args.flight_point, &aircraft)?;
     let point = &aircraft.flight_points[n - 1];
-    let vlm = SteadyVlm::new(&lattice, point.mach, Symmetry::Symmetric)?;
-    let operator = FlexibleOperator::new(vlm, &structure, &coupling, point.q_pa, true)
-        .map_err(|e| explain(e.into(), &args.model, Some(n)))?;
-    let surface = lattice
-        .surface_names
-        .iter()
-        .position(|s| *s == structure.surface)
-        .expect("validated");
-    let result = control_effectiveness(&lattice, &operator, surface, args.chord_fraction);
+    let file = args.model.display().to_string();
+    let result = flexible
+        .effectiveness(point, args.chord_fraction)
+        .map_err(|e| {
+            explain_aeroelastic(&e, &file, Some(n))
+                .map_or_else(|| anyhow::Error::from(e), Into::into)
+        })?;
+    let text = finite_json(&result, "effectiveness")?;
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&result)?)?;
+        writeln!(out, "{text}")?;
         return Ok(());
     }
     writeln!(
         out,
-        "{}: control effectiveness at flight point {n} (Mach {}, q {} Pa)",
-        args.model.display(),
-        point.mach,
-        point.q_pa
+        "{file}: control effectiveness at flight point {n} (Mach {}, q {} Pa)",
+        point.mach, point.q_pa
     )?;
     writeln!(
         out,

@@ -8,6 +8,8 @@ use serde::Serialize;
 /// One strip's share of the spanwise distribution.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SpanwiseSample {
+    /// Index into [`super::SurfacePanels::strips`].
+    pub strip: usize,
     /// Spanwise extent, fractions of the surface's span.
     pub eta: [f64; 2],
     pub y: f64,
@@ -116,6 +118,7 @@ pub fn spanwise_samples(
             let (weight, moment) = (*e)?;
             let strip = &panels.strips[i];
             Some(SpanwiseSample {
+                strip: i,
                 eta: strip.eta,
                 y: strip.y,
                 weight,

@@ -1,18 +1,23 @@
 //! Continuous movables (paper §2.2-2.3, Eqs. 8-12; DESIGN.md §4, B-spline downwash): movable
 //! regions, clamped knot vectors and the Cox-de Boor basis, the sparse basis matrix on the
 //! panels, flap / aileron / flaperon surfaces, hinge moments, and the step back from a
-//! continuous solution to K rigid movables. It knows nothing about solvers: it turns control
-//! nets into downwash and panel forces into hinge moments.
+//! continuous solution to K rigid movables. It sits above the trim (a movable hands the trim a
+//! fixed downwash and reads hinge moments off the trimmed state) and knows nothing about
+//! optimisation solvers.
 
 pub mod basis;
 pub mod discrete;
+pub mod discretise;
 pub mod hinge;
 pub mod knots;
+pub mod movable;
+pub mod nets;
 pub mod region;
 pub mod surfaces;
 
 pub use basis::{BasisMatrix, SurfacePanels};
 pub use knots::KnotVector;
+pub use movable::{Movable, MovableCase};
 pub use region::{Region, SplineSurface, SurfaceSpec};
 pub use surfaces::{ControlNets, MovableDownwash, MovableKind, within_limits};
 
@@ -36,10 +41,23 @@ pub enum MovableError {
         value: f64,
         reason: &'static str,
     },
-    #[error("degree {0} is outside 1..=7")]
-    Degree(usize),
-    #[error("dy_cp = {dy_cp} leaves {n} control points, fewer than degree + 1 = {}", .degree + 1)]
-    TooFewControlPoints { n: usize, degree: usize, dy_cp: f64 },
+    #[error("the {direction} degree {degree} is outside 1..=7")]
+    Degree {
+        direction: &'static str,
+        degree: usize,
+    },
+    #[error("{n} {direction} control points are fewer than the {direction} degree + 1 = {}", .degree + 1)]
+    TooFewControlPoints {
+        direction: &'static str,
+        n: usize,
+        degree: usize,
+    },
     #[error("the region y1 = {}, y2 = {}, c_mov = {} covers no panel", .0.y1, .0.y2, .0.c_mov)]
     EmptyRegion(Region),
+    #[error("the {part} net has {values} values for {control_points} control points")]
+    NetSize {
+        part: &'static str,
+        values: usize,
+        control_points: usize,
+    },
 }

@@ -154,15 +154,18 @@ impl SplineSurface {
                 });
             }
         }
-        for (degree, n) in [(spec.degree_u, spec.n_ctrl_u), (spec.degree_v, n_ctrl_v)] {
+        for (direction, degree, n) in [
+            ("chordwise", spec.degree_u, spec.n_ctrl_u),
+            ("spanwise", spec.degree_v, n_ctrl_v),
+        ] {
             if degree == 0 || degree > MAX_DEGREE {
-                return Err(MovableError::Degree(degree));
+                return Err(MovableError::Degree { direction, degree });
             }
             if n < degree + 1 {
                 return Err(MovableError::TooFewControlPoints {
+                    direction,
                     n,
                     degree,
-                    dy_cp: region.dy_cp,
                 });
             }
         }

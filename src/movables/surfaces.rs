@@ -62,26 +62,37 @@ pub struct MovableDownwash {
 
 impl MovableDownwash {
     pub fn new(basis: &BasisMatrix, panels: &SurfacePanels, nets: &ControlNets) -> Self {
+        let flap = nets.flap.as_ref().map(|net| basis.row_downwash(net));
+        let aileron = nets.aileron.as_ref().map(|net| basis.row_downwash(net));
+        Self::from_rows(basis, panels, flap.as_deref(), aileron.as_deref())
+    }
+
+    /// From the downwash of each basis row (the starboard sense) of the flap part and of the
+    /// aileron part, the port rows of the aileron part negated.
+    pub fn from_rows(
+        basis: &BasisMatrix,
+        panels: &SurfacePanels,
+        flap: Option<&[f64]>,
+        aileron: Option<&[f64]>,
+    ) -> Self {
         let n = panels.n_lattice_panels;
         let mut out = Self {
             symmetric: vec![0.0; n],
             antisymmetric: vec![0.0; n],
         };
-        let add = |net: &Vec<f64>, target: &mut Vec<f64>, antisymmetric: bool| {
-            for (row, w) in basis.rows.iter().zip(basis.row_downwash(net)) {
-                let parity = if antisymmetric && panels.strips[row.strip].side == Side::Left {
-                    -1.0
-                } else {
-                    1.0
+        let parts = [
+            (flap, &mut out.symmetric, 1.0),
+            (aileron, &mut out.antisymmetric, -1.0),
+        ];
+        for (rows, target, port_parity) in parts {
+            let Some(rows) = rows else { continue };
+            for (row, w) in basis.rows.iter().zip(rows) {
+                let parity = match panels.strips[row.strip].side {
+                    Side::Right => 1.0,
+                    Side::Left => port_parity,
                 };
                 target[row.panel] = parity * w;
             }
-        };
-        if let Some(net) = &nets.flap {
-            add(net, &mut out.symmetric, false);
-        }
-        if let Some(net) = &nets.aileron {
-            add(net, &mut out.antisymmetric, true);
         }
         out
     }

@@ -1,9 +1,12 @@
-//! Report writers that need no solver: SVG plots. (CSV and JSON are written where the data is
-//! made, with `csv` and `serde_json`.)
+//! Report writers that need no solver: SVG plots, and the check that no written number is NaN
+//! or infinite ([`finite`]). (CSV and JSON are written where the data is made, with `csv` and
+//! `serde_json`.)
 //!
 //! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9: span to
 //! the right, the flight direction up (x aft points down the page), red for downward downwash
 //! (w > 0, trailing edge down), blue for upward, the colour's strength in proportion to |w|.
+
+pub mod finite;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};

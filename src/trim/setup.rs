@@ -1,33 +1,28 @@
-//! The per-aircraft and per-flight-point set-up of the trim: lattice, structure, coupling and
-//! section-load operator once per aircraft; per flight point the factored flexible operators
-//! (symmetric and antisymmetric in the half model, one in the full model) and the responses to
-//! a unit value of every trim variable. A trim is then a 2 x 2 solve and a linear combination.
+//! The per-aircraft and per-flight-point set-up of the trim: the flexible aircraft (lattice,
+//! beams, coupling, section-load maps) and the trim controls once per aircraft; per flight point
+//! the factored flexible operators (symmetric and antisymmetric in the half model, one in the full
+//! model) and the responses to a unit value of every trim variable. A trim is then a 2 x 2 solve
+//! and a linear combination.
 
 use super::TrimError;
 use super::downwash;
 use crate::aero::loads::resultants;
 use crate::aero::{Lattice, LatticeModel, SteadyVlm, Symmetry};
-use crate::aeroelastic::{Coupling, FlexibleOperator};
+use crate::aeroelastic::{FlexibleAircraft, FlexibleOperator};
 use crate::geometry::{Side, Vec3};
-use crate::model::{Aircraft, FlightPoint, InputError, Mass};
-use crate::structure::{SectionLoad, SectionLoadOperator, Station, Structure};
+use crate::model::{Aircraft, Control, FlightPoint, InputError, Mass};
+use crate::structure::Structure;
 use faer::Mat;
 
 /// An aircraft ready to be trimmed.
 pub struct TrimSetup {
     pub aircraft: Aircraft,
     pub mass: Mass,
-    pub lattice: Lattice,
-    pub structure: Option<Structure>,
-    coupling: Option<Coupling>,
-    sections: Option<SectionLoadOperator>,
-    /// Section loads per unit `dcp` at unit dynamic pressure (`3 n_stations x n_panels`).
-    pressure_to_sections: Option<Mat<f64>>,
-    unit_inertia: Vec<f64>,
+    pub flexible: FlexibleAircraft,
     /// Aerodynamics feel the deformation (false with `--rigid`).
     pub coupled: bool,
-    elevator: (usize, crate::model::Control),
-    aileron: Option<(usize, crate::model::Control)>,
+    elevator: (usize, Control),
+    aileron: Option<(usize, Control)>,
 }
 
 /// Section loads at one station of one wing.
@@ -151,8 +146,9 @@ impl TrimSetup {
                 "trim needs [mass] with total and cg",
             )
         })?;
-        let lattice = Lattice::new(aircraft, full).map_err(|e| e.into_input_error(source))?;
-        let find_control = |name: &str| -> Option<(usize, crate::model::Control)> {
+        let flexible =
+            FlexibleAircraft::new(aircraft, full).map_err(|e| e.into_input_error(source))?;
+        let find_control = |name: &str| -> Option<(usize, Control)> {
             let control = aircraft.control(name)?.clone();
             let surface = aircraft
                 .surfaces
@@ -169,45 +165,30 @@ impl TrimSetup {
             )
         })?;
         let aileron = find_control("aileron");
-        let structure = Structure::new(aircraft, full);
-        let coupling = structure.as_ref().map(|s| Coupling::new(&lattice, s));
-        let sections = structure.as_ref().map(SectionLoadOperator::new);
-        let pressure_to_sections = match (&structure, &coupling, &sections) {
-            (Some(structure), Some(coupling), Some(sections)) => {
-                Some(coupling.pressure_to_sections(&lattice, structure, sections))
-            }
-            _ => None,
-        };
-        let unit_inertia = structure
-            .as_ref()
-            .map(|s| s.unit_inertia_load())
-            .unwrap_or_default();
         Ok(Self {
             aircraft: aircraft.clone(),
             mass,
-            lattice,
-            structure,
-            coupling,
-            sections,
-            pressure_to_sections,
-            unit_inertia,
+            flexible,
             coupled: !rigid,
             elevator,
             aileron,
         })
     }
 
-    pub fn aileron(&self) -> Option<&crate::model::Control> {
+    pub fn aileron(&self) -> Option<&Control> {
         self.aileron.as_ref().map(|(_, c)| c)
     }
 
+    pub fn lattice(&self) -> &Lattice {
+        &self.flexible.lattice
+    }
+
+    pub fn structure(&self) -> Option<&Structure> {
+        self.flexible.structure()
+    }
+
     fn operator(&self, vlm: SteadyVlm, q_pa: f64) -> Result<FlexibleOperator, TrimError> {
-        Ok(match (&self.structure, &self.coupling) {
-            (Some(structure), Some(coupling)) => {
-                FlexibleOperator::new(vlm, structure, coupling, q_pa, self.coupled)?
-            }
-            _ => FlexibleOperator::rigid(vlm, q_pa),
-        })
+        Ok(self.flexible.operator(vlm, q_pa, self.coupled)?)
     }
 
     fn flight(&self, index: usize) -> Result<FlightPoint, TrimError> {
@@ -222,10 +203,10 @@ impl TrimSetup {
     /// model the antisymmetric one for roll.
     pub fn aerodynamics(&self, index: usize) -> Result<(SteadyVlm, Option<SteadyVlm>), TrimError> {
         let flight = self.flight(index)?;
-        let symmetric = SteadyVlm::new(&self.lattice, flight.mach, Symmetry::Symmetric)?;
-        let antisymmetric = if self.lattice.model == LatticeModel::Half {
+        let symmetric = SteadyVlm::new(&self.flexible.lattice, flight.mach, Symmetry::Symmetric)?;
+        let antisymmetric = if self.flexible.lattice.model == LatticeModel::Half {
             Some(SteadyVlm::new(
-                &self.lattice,
+                &self.flexible.lattice,
                 flight.mach,
                 Symmetry::Antisymmetric,
             )?)
@@ -253,7 +234,7 @@ impl TrimSetup {
             return Err(TrimError::ZeroSpeed(index));
         }
         let cg = Vec3::from(self.mass.cg);
-        let lattice = &self.lattice;
+        let lattice = &self.flexible.lattice;
         let (elevator_surface, elevator) = &self.elevator;
         let symmetric_w = [
             downwash::alpha(lattice),
@@ -329,12 +310,12 @@ impl TrimSetup {
         symmetry: Symmetry,
         inertia_case: Option<usize>,
     ) -> [Outputs; N] {
-        let n = self.lattice.len();
+        let n = self.flexible.lattice.len();
         let w_mat = Mat::from_fn(n, N, |i, c| w[c][i]);
         let n_dof = operator.n_dof();
         let loads = Mat::from_fn(n_dof, N, |d, c| {
             if Some(c) == inertia_case {
-                self.unit_inertia[d]
+                self.flexible.unit_inertia()[d]
             } else {
                 0.0
             }
@@ -360,7 +341,12 @@ impl TrimSetup {
         symmetry: Symmetry,
         load_factor: f64,
     ) -> Outputs {
-        let r = resultants(&self.lattice, dcp, Vec3::from(self.mass.cg), symmetry);
+        let r = resultants(
+            &self.flexible.lattice,
+            dcp,
+            Vec3::from(self.mass.cg),
+            symmetry,
+        );
         let mut out = Outputs {
             fz_n: q_pa * r.force.z,
             pitch_moment_nm: q_pa * r.moment.y,
@@ -371,30 +357,21 @@ impl TrimSetup {
             dcp: dcp.to_vec(),
             displacements: u.to_vec(),
         };
-        if let (Some(structure), Some(sections), Some(per_dcp)) =
-            (&self.structure, &self.sections, &self.pressure_to_sections)
-        {
-            let applied: Vec<f64> = (0..per_dcp.nrows())
-                .map(|r| {
-                    q_pa * (0..dcp.len())
-                        .map(|j| per_dcp[(r, j)] * dcp[j])
-                        .sum::<f64>()
-                })
-                .collect();
-            let station_loads = sections.loads(&applied, u, load_factor);
-            let as_load = |s: &Station, l: &SectionLoad, parity: f64| StationLoad {
-                side: s.side,
-                eta: s.eta,
-                y: s.y,
-                fz: parity * l.fz,
-                mx: parity * l.mx,
-                my: parity * l.my,
-            };
-            out.loads = sections
-                .stations
+        if let (Some(structure), Some((stations, station_loads))) = (
+            self.flexible.structure(),
+            self.flexible.section_loads(dcp, u, q_pa, load_factor),
+        ) {
+            out.loads = stations
                 .iter()
                 .zip(&station_loads)
-                .map(|(s, l)| as_load(s, l, 1.0))
+                .map(|(s, l)| StationLoad {
+                    side: s.side,
+                    eta: s.eta,
+                    y: s.y,
+                    fz: l.fz,
+                    mx: l.mx,
+                    my: l.my,
+                })
                 .collect();
             if structure.beams.len() == 1 {
                 // The half model: the port wing is the image, alike or opposite.
