@@ -1,8 +1,10 @@
 //! The `downwash` binary: parses the command line, runs it, and turns errors into one line on
-//! standard error and an exit code (2 for bad input, 1 otherwise). No panic reaches the user as a
-//! backtrace: the hook below turns one into an "internal error" line.
+//! standard error and an exit code (2 for bad input, clap's usage errors included; 1 otherwise).
+//! No panic reaches the user as a backtrace: the hook below turns one into an "internal error"
+//! line.
 
 use clap::Parser;
+use clap::error::ErrorKind;
 use downwash::cli::{Cli, is_input_error, run};
 use std::process::ExitCode;
 
@@ -12,7 +14,10 @@ fn main() -> ExitCode {
             "downwash: internal error: {info}; please report this with the command that caused it"
         );
     }));
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return usage_error(&error),
+    };
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(cli, &mut out))) {
@@ -24,6 +29,37 @@ fn main() -> ExitCode {
         }
         Err(_) => ExitCode::from(1),
     }
+}
+
+/// Help and version go out as clap writes them; a usage error becomes one line: clap's message
+/// and its tips, without the usage block.
+fn usage_error(error: &clap::Error) -> ExitCode {
+    if matches!(
+        error.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = error.print();
+        return ExitCode::from(if error.use_stderr() { 2 } else { 0 });
+    }
+    let text = error.to_string();
+    let mut message = String::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if line.is_empty() {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(if message.ends_with(':') { " " } else { "; " });
+        }
+        message.push_str(line.trim_start_matches("error: "));
+    }
+    eprintln!("downwash: error: command line: {message} (see --help)");
+    ExitCode::from(2)
 }
 
 /// Output piped into `head` and closed early is not an error.

@@ -19,7 +19,7 @@ fn tip_response(span: f64, component: usize, load: f64) -> (Structure, Vec<f64>)
     let beam = &structure.beams[0];
     let mut f = vec![0.0; structure.n_dof];
     f[beam.dof(beam.tip(), component).unwrap()] = load;
-    let u = structure.solve_static(&f);
+    let u = structure.solve_static(&f).unwrap();
     (structure, u)
 }
 
@@ -94,7 +94,7 @@ ea = 1.0e15
     let p = 1000.0;
     let mut f = vec![0.0; structure.n_dof];
     f[beam.dof(beam.tip(), 2).unwrap()] = p;
-    let u = structure.solve_static(&f);
+    let u = structure.solve_static(&f).unwrap();
     let force = beam.strut_force(&u).unwrap();
     assert_close(force, 2.5 * p, 1e-6, "strut force (tension)");
 }

@@ -65,18 +65,15 @@ pub struct Coefficients {
     pub cl: f64,
     #[serde(rename = "Cm")]
     pub cm: f64,
-    /// Chordwise centre of pressure [m]: `x_ref - Cm c_ref / CL`; NaN where `CL = 0`.
-    pub x_cp: f64,
+    /// Chordwise centre of pressure [m]: `x_ref - Cm c_ref / CL`; `None` (JSON `null`) where
+    /// `CL = 0` and there is none.
+    pub x_cp: Option<f64>,
 }
 
 pub fn coefficients(resultants: &Resultants, reference: &Reference) -> Coefficients {
     let cl = resultants.force.z / reference.area;
     let cm = resultants.moment.y / (reference.area * reference.chord);
-    let x_cp = if cl != 0.0 {
-        reference.moment_point[0] - cm * reference.chord / cl
-    } else {
-        f64::NAN
-    };
+    let x_cp = (cl != 0.0).then(|| reference.moment_point[0] - cm * reference.chord / cl);
     Coefficients { cl, cm, x_cp }
 }
 

@@ -1,7 +1,8 @@
 //! `downwash aero`: CL, CL_alpha, Cm, centre of pressure and span loads of the rigid aircraft.
 
-use super::{finite_flag, load_lattice, mach_flag};
+use super::{finite_flag, finite_json, load_lattice, mach_flag};
 use crate::aero::{LatticeModel, steady_analysis};
+use crate::model::InputError;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -10,7 +11,7 @@ pub struct AeroArgs {
     /// Aircraft model (TOML).
     pub model: PathBuf,
     /// Free-stream Mach number, 0 <= M < 1.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mach: f64,
     /// Angle of attack [deg].
     #[arg(long, allow_negative_numbers = true)]
@@ -26,15 +27,24 @@ pub struct AeroArgs {
 pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mach = mach_flag(args.mach)?;
     let alpha_deg = finite_flag("--alpha-deg", args.alpha_deg)?;
+    if alpha_deg.abs() > 90.0 {
+        return Err(InputError::flag(
+            "--alpha-deg",
+            alpha_deg,
+            "must lie within +-90 deg (and the linear VLM means little beyond +-15)",
+        )
+        .into());
+    }
     let (aircraft, lattice) = load_lattice(&args.model, args.full)?;
     let result = steady_analysis(&aircraft, &lattice, mach, alpha_deg)?;
     if args.json {
         let mut value = serde_json::to_value(&result)?;
         value["model"] = serde_json::to_value(lattice.model)?;
         value["n_panels"] = lattice.len().into();
-        writeln!(out, "{}", serde_json::to_string(&value)?)?;
+        writeln!(out, "{}", finite_json(&value, "aero")?)?;
         return Ok(());
     }
+    finite_json(&result, "aero")?;
     let model = match lattice.model {
         LatticeModel::Half => "half model with symmetric images",
         LatticeModel::Full => "explicit full model",
@@ -54,7 +64,10 @@ pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         "  Cm        {:>10.5}   about x = {:.3} m",
         c.cm, aircraft.reference.moment_point[0]
     )?;
-    writeln!(out, "  x_cp      {:>10.4} m", c.x_cp)?;
+    match c.x_cp {
+        Some(x_cp) => writeln!(out, "  x_cp      {x_cp:>10.4} m")?,
+        None => writeln!(out, "  x_cp      undefined (CL = 0)")?,
+    }
     writeln!(out, "span load:")?;
     writeln!(
         out,

@@ -18,10 +18,10 @@ pub struct BenchArgs {
     /// Which stage to measure.
     pub stage: Stage,
     /// Runs per measurement; the median is printed.
-    #[arg(long, default_value_t = 5)]
-    pub repeats: usize,
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
+    pub repeats: i64,
     /// Mach number of the influence matrices.
-    #[arg(long, default_value_t = 0.78)]
+    #[arg(long, default_value_t = 0.78, allow_negative_numbers = true)]
     pub mach: f64,
 }
 
@@ -92,15 +92,13 @@ pub fn time_aero(
 
 pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mach = super::mach_flag(args.mach)?;
-    if args.repeats == 0 {
-        return Err(InputError::flag("--repeats", 0, "needs at least one run").into());
-    }
+    let repeats = super::int_flag("--repeats", args.repeats, 1)?;
     match args.stage {
         Stage::Aero => {
             writeln!(
                 out,
                 "bench aero: reference aircraft, Mach {mach}, median of {} runs, {} rayon threads",
-                args.repeats,
+                repeats,
                 rayon::current_num_threads()
             )?;
             writeln!(
@@ -117,7 +115,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             )?;
             for panels in [920, 1840, 4000] {
                 for full in [false, true] {
-                    let t = time_aero(panels, full, mach, args.repeats)?;
+                    let t = time_aero(panels, full, mach, repeats)?;
                     writeln!(
                         out,
                         "{:>7} {:<5} {:>8} {:>12.2} {:>10.2} {:>9.3} {:>14.2} {:>10.1}",
@@ -137,8 +135,8 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 "goals: 1840 half <= 50 ms, 4000 full <= 1500 ms (assemble + LU)"
             )?;
         }
-        Stage::Trim => bench_trim(args.repeats, out)?,
-        Stage::Basis => bench_basis(args.repeats, out)?,
+        Stage::Trim => bench_trim(repeats, out)?,
+        Stage::Basis => bench_basis(repeats, out)?,
     }
     Ok(())
 }

@@ -27,7 +27,7 @@ impl InputError {
         Self {
             origin: source.into(),
             key: key.into(),
-            value: value.to_string(),
+            value: readable(value.to_string()),
             reason: reason.into(),
         }
     }
@@ -40,6 +40,17 @@ impl InputError {
     /// An error about a file as a whole (it cannot be read, or it is not TOML).
     pub fn file(path: &Path, reason: impl Into<String>) -> Self {
         Self::new(path.display().to_string(), "", "", reason)
+    }
+}
+
+/// A number written without an exponent and far from 1 (`1e300` prints 301 digits) is shown
+/// with one; anything else as it is.
+fn readable(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v != 0.0 && (v.abs() >= 1e9 || v.abs() < 1e-6) => {
+            format!("{v:e}")
+        }
+        _ => text,
     }
 }
 

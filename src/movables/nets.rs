@@ -1,11 +1,14 @@
 //! Control nets as CSV files: header `i,l,value` for one surface (flap or aileron) or
 //! `i,l,flap,aileron` for a flaperon, with `i` chordwise from 0 at the hinge line and `l`
-//! spanwise from 0 at `y1`; every control point exactly once. Errors name the file, the row and
-//! the column.
+//! spanwise from 0 at `y1`; every control point exactly once. A value is a downwash (a flow
+//! angle's tangent), so it must lie within +-1. Errors name the file, the row and the column.
 
 use super::surfaces::{ControlNets, MovableKind};
 use crate::model::InputError;
 use std::path::Path;
+
+/// The largest downwash a control point may take.
+const MAX_DOWNWASH: f64 = 1.0;
 
 /// Reads a control net for a spline of `n_u x n_v` points.
 pub fn read_csv(
@@ -42,62 +45,18 @@ pub fn read_csv(
             ),
         ));
     }
-    let columns = expected.len() - 2;
-    let mut values = vec![vec![f64::NAN; n_u * n_v]; columns];
+    let net = Net {
+        file: &file,
+        columns: expected,
+        n_u,
+        n_v,
+    };
+    let mut values = vec![vec![f64::NAN; n_u * n_v]; expected.len() - 2];
     for (line, record) in reader.records().enumerate() {
         let row = line + 2;
         let record =
             record.map_err(|e| InputError::new(&file, format!("row {row}"), "", e.to_string()))?;
-        let field = |c: usize| record.get(c).unwrap_or("");
-        let index = |c: usize, n: usize, name: &str| -> Result<usize, InputError> {
-            let text = field(c);
-            let value: usize = text.parse().map_err(|_| {
-                InputError::new(
-                    &file,
-                    format!("row {row}, {name}"),
-                    text,
-                    "not a control-point index",
-                )
-            })?;
-            if value >= n {
-                return Err(InputError::new(
-                    &file,
-                    format!("row {row}, {name}"),
-                    value,
-                    format!("outside 0..{n} for this region"),
-                ));
-            }
-            Ok(value)
-        };
-        let (i, l) = (index(0, n_u, "i")?, index(1, n_v, "l")?);
-        for (c, target) in values.iter_mut().enumerate() {
-            let text = field(2 + c);
-            let value: f64 = text.parse().map_err(|_| {
-                InputError::new(
-                    &file,
-                    format!("row {row}, {}", expected[2 + c]),
-                    text,
-                    "not a number",
-                )
-            })?;
-            if !value.is_finite() {
-                return Err(InputError::new(
-                    &file,
-                    format!("row {row}, {}", expected[2 + c]),
-                    text,
-                    "must be finite",
-                ));
-            }
-            if !target[i + n_u * l].is_nan() {
-                return Err(InputError::new(
-                    &file,
-                    format!("row {row}"),
-                    format!("i = {i}, l = {l}"),
-                    "this control point is given twice",
-                ));
-            }
-            target[i + n_u * l] = value;
-        }
+        net.read_row(row, &record, &mut values)?;
     }
     if let Some(missing) = values[0].iter().position(|v| v.is_nan()) {
         return Err(InputError::new(
@@ -124,4 +83,76 @@ pub fn read_csv(
             aileron: columns.next(),
         },
     })
+}
+
+/// What a row is read against.
+struct Net<'a> {
+    file: &'a str,
+    columns: &'a [&'a str],
+    n_u: usize,
+    n_v: usize,
+}
+
+impl Net<'_> {
+    fn error(
+        &self,
+        row: usize,
+        column: &str,
+        value: impl std::fmt::Display,
+        reason: &str,
+    ) -> InputError {
+        InputError::new(self.file, format!("row {row}, {column}"), value, reason)
+    }
+
+    fn index(&self, row: usize, text: &str, column: &str, n: usize) -> Result<usize, InputError> {
+        let value: usize = text
+            .parse()
+            .map_err(|_| self.error(row, column, text, "not a control-point index"))?;
+        if value >= n {
+            return Err(self.error(
+                row,
+                column,
+                value,
+                &format!("outside 0..{n} for this region"),
+            ));
+        }
+        Ok(value)
+    }
+
+    /// Puts one record's values into `values` (one vector per value column).
+    fn read_row(
+        &self,
+        row: usize,
+        record: &csv::StringRecord,
+        values: &mut [Vec<f64>],
+    ) -> Result<(), InputError> {
+        let field = |c: usize| record.get(c).unwrap_or("");
+        let i = self.index(row, field(0), "i", self.n_u)?;
+        let l = self.index(row, field(1), "l", self.n_v)?;
+        for (c, target) in values.iter_mut().enumerate() {
+            let (text, column) = (field(2 + c), self.columns[2 + c]);
+            let value: f64 = text
+                .parse()
+                .map_err(|_| self.error(row, column, text, "not a number"))?;
+            if !value.is_finite() || value.abs() > MAX_DOWNWASH {
+                return Err(self.error(
+                    row,
+                    column,
+                    text,
+                    "a downwash must be a finite number within +-1",
+                ));
+            }
+            let slot = &mut target[i + self.n_u * l];
+            if !slot.is_nan() {
+                return Err(InputError::new(
+                    self.file,
+                    format!("row {row}"),
+                    format!("i = {i}, l = {l}"),
+                    "this control point is given twice",
+                ));
+            }
+            *slot = value;
+        }
+        Ok(())
+    }
 }

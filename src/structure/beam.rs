@@ -267,16 +267,14 @@ impl Structure {
         })
     }
 
-    /// Static displacements under nodal `loads` (global DOF order), by Cholesky.
-    pub fn solve_static(&self, loads: &[f64]) -> Vec<f64> {
+    /// Static displacements under nodal `loads` (global DOF order), by Cholesky; `None` when
+    /// the stiffness is not positive definite.
+    pub fn solve_static(&self, loads: &[f64]) -> Option<Vec<f64>> {
         use faer::linalg::solvers::Solve;
-        let llt = self
-            .stiffness
-            .llt(faer::Side::Lower)
-            .expect("a clamped beam is positive definite");
+        let llt = self.stiffness.llt(faer::Side::Lower).ok()?;
         let rhs = Mat::from_fn(self.n_dof, 1, |i, _| loads[i]);
         let u = llt.solve(&rhs);
-        (0..self.n_dof).map(|i| u[(i, 0)]).collect()
+        Some((0..self.n_dof).map(|i| u[(i, 0)]).collect())
     }
 
     /// The beam on `side`, if there is one.

@@ -1,6 +1,7 @@
-//! Downwash sources of the clean aircraft (DESIGN.md §4, Downwash sources): angle of attack,
-//! pitch and roll rate, twist, and rigid control deflections. All are linear, per unit value of
-//! the variable, one entry per panel in lattice order.
+//! Downwash sources of the clean aircraft (DESIGN.md §4, Downwash sources): pitch and roll
+//! rate and rigid control deflections, beside the angle of attack and the twist of
+//! [`crate::aero::analysis`]. All are linear, per unit value of the variable, one entry per
+//! panel in lattice order.
 //!
 //! Rates: a point at `r` moving with the body rate `omega` about the CG sees the relative flow
 //! `-omega x (r - r_cg)`, so `w = -N . (omega x (r - r_cg)) / U`. Pitch rate `q` is nose up
@@ -16,14 +17,6 @@
 use crate::aero::{Lattice, Panel};
 use crate::geometry::Vec3;
 use crate::model::Control;
-
-pub fn alpha(lattice: &Lattice) -> Vec<f64> {
-    lattice.panels.iter().map(|p| p.normal.z).collect()
-}
-
-pub fn twist(lattice: &Lattice) -> Vec<f64> {
-    lattice.panels.iter().map(|p| p.twist_rad).collect()
-}
 
 fn body_rate(lattice: &Lattice, omega: Vec3, cg: Vec3, speed: f64) -> Vec<f64> {
     lattice

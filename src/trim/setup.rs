@@ -6,6 +6,7 @@
 
 use super::TrimError;
 use super::downwash;
+use crate::aero::analysis::{alpha_downwash, twist_downwash};
 use crate::aero::loads::resultants;
 use crate::aero::{Lattice, LatticeModel, SteadyVlm, Symmetry};
 use crate::aeroelastic::{FlexibleAircraft, FlexibleOperator};
@@ -237,10 +238,10 @@ impl TrimSetup {
         let lattice = &self.flexible.lattice;
         let (elevator_surface, elevator) = &self.elevator;
         let symmetric_w = [
-            downwash::alpha(lattice),
+            alpha_downwash(lattice),
             downwash::control(lattice, elevator, *elevator_surface, false),
             downwash::pitch_rate(lattice, cg, speed),
-            downwash::twist(lattice),
+            twist_downwash(lattice),
             vec![0.0; lattice.len()],
         ];
         let symmetric_op = self.operator(symmetric_vlm, flight.q_pa)?;
