@@ -164,8 +164,9 @@ fn basis_is_continuous_in_the_region_geometry() {
         ] {
             let change = max_difference(&reference, &dense(moved));
             eprintln!("{name}: max |dB| = {change:.3e} for a step of {step:e}");
-            // O(step): at most the panel count per unit span fraction (72) times the step, with margin.
-            assert!(change <= 1e3 * step, "{name}: B jumps by {change}");
+            // O(step): the largest change seen is 3.7e-5 for a step of 1e-6 (a panel's coverage
+            // changes by the step over its own span fraction, 1/72); a jump would be O(1).
+            assert!(change <= 1e2 * step, "{name}: B jumps by {change}");
             assert!(change > 0.0, "{name}: B does not depend on it");
         }
     }

@@ -1,13 +1,13 @@
 //! The beam against closed forms of Euler-Bernoulli theory, the strut against the propped
-//! cantilever, and the spline against the conservation of virtual work.
+//! cantilever, and the spline against rigid-body kinematics and a hand-lumped load case.
 
 mod common;
 
-use common::{Sequence, assert_close, uniform_beam_wing};
+use common::{assert_close, station, uniform_beam_wing};
 use downwash::aero::Lattice;
 use downwash::aeroelastic::Coupling;
-use downwash::geometry::Side;
-use downwash::model::reference_aircraft;
+use downwash::geometry::{Side, Vec3};
+use downwash::model::Aircraft;
 use downwash::structure::Structure;
 
 const STIFFNESS: [f64; 4] = [2.0e6, 9.0e6, 3.0e6, 5.0e8]; // EI_flap, EI_chord, GJ, EA
@@ -99,41 +99,130 @@ ea = 1.0e15
     assert_close(force, 2.5 * p, 1e-6, "strut force (tension)");
 }
 
+/// A swept, tapered wing from y = 0 to 20 m, written as two models: the beam's, from the root,
+/// and the lattice's, from y = 2 m, so that no panel hangs on the clamped root element and the
+/// whole lattice can move with the beam.
+fn swept_beam_and_lattice() -> (Lattice, Structure) {
+    let model = |root_y: f64, n_span: usize| {
+        let (root_le, root_chord) = (0.5 * root_y, 3.0 - 0.1 * root_y);
+        format!(
+            r#"
+[reference]
+area = 40.0
+chord = 2.0
+span = 40.0
+moment_point = [0.0, 0.0, 0.0]
+[[surface]]
+name = "wing"
+n_chord = 5
+[[surface.section]]
+leading_edge = [{root_le}, {root_y}, 0.0]
+chord = {root_chord}
+n_span = {n_span}
+[[surface.section]]
+leading_edge = [10.0, 20.0, 0.0]
+chord = 1.0
+[structure]
+elastic_axis = 0.4
+n_elements = 20
+{stations}
+"#,
+            stations = [station(0.0, STIFFNESS, 0.0), station(1.0, STIFFNESS, 0.0)].concat()
+        )
+    };
+    let beam = Aircraft::from_toml(&model(0.0, 20), "beam").unwrap();
+    let aero = Aircraft::from_toml(&model(2.0, 18), "lattice").unwrap();
+    (
+        Lattice::half(&aero).unwrap(),
+        Structure::new(&beam, false).unwrap(),
+    )
+}
+
 #[test]
-fn spline_conserves_virtual_work() {
-    let aircraft = reference_aircraft().unwrap();
+fn rigid_beam_motions_move_every_aerodynamic_point_as_a_rigid_body() {
+    let (lattice, structure) = swept_beam_and_lattice();
+    let coupling = Coupling::new(&lattice, &structure);
+    let beam = &structure.beams[0];
+    let origin = Vec3::new(0.3, -0.4, 0.2);
+    let motions = [
+        (Vec3::new(0.01, -0.02, 0.03), Vec3::default()),
+        (Vec3::default(), Vec3::new(1e-3, 0.0, 0.0)),
+        (Vec3::default(), Vec3::new(0.0, 1e-3, 0.0)),
+        (Vec3::default(), Vec3::new(0.0, 0.0, 1e-3)),
+    ];
+    for (translation, rotation) in motions {
+        // Every free node moves with the rigid body: t + omega x (x - o), rotation omega.
+        let mut u = vec![0.0; structure.n_dof];
+        for (node, position) in beam.nodes.iter().enumerate() {
+            let moved = translation + rotation.cross(*position - origin);
+            for c in 0..3 {
+                if let Some(d) = beam.dof(node, c) {
+                    u[d] = moved.component(c);
+                    u[d + 3] = rotation.component(c);
+                }
+            }
+        }
+        let scale = translation.norm() + rotation.norm() * 20.0;
+        for (j, panel) in lattice.panels.iter().enumerate() {
+            // The load point's motion as the coupling sees it: (T' S)' u is A N . u_l.
+            let work: f64 = (0..structure.n_dof)
+                .map(|d| coupling.force_to_nodes[(d, j)] * u[d])
+                .sum();
+            let rigid = translation + rotation.cross(panel.l - origin);
+            let expected = panel.area * panel.normal.dot(rigid);
+            assert!(
+                (work - expected).abs() <= 1e-13 * panel.area * scale,
+                "panel {j}: A N . u_l = {work} vs {expected}"
+            );
+            // The k point's rotation seen by the flow: w = omega . (N x x).
+            let w: f64 = (0..structure.n_dof)
+                .map(|d| coupling.rotation_to_downwash[(j, d)] * u[d])
+                .sum();
+            let expected = rotation.dot(panel.normal.cross(Vec3::new(1.0, 0.0, 0.0)));
+            assert!(
+                (w - expected).abs() <= 1e-15,
+                "panel {j}: downwash {w} vs {expected}"
+            );
+            // And the rigid arm itself: the point moves as the body.
+            let at = structure.attach(panel.l, Side::Right).unwrap();
+            let (moved, turned) = structure.point_motion(&at, &u);
+            assert!((moved - rigid).norm() <= 1e-15 * (1.0 + panel.l.norm()) + 1e-16);
+            assert!((turned - rotation).norm() <= 1e-18);
+        }
+    }
+}
+
+#[test]
+fn uniform_pressure_lumps_to_the_hand_computed_nodal_loads() {
+    // Rectangular wing, chord c = 2 m, semi-span 4 m, 8 strips of 0.5 m and 4 chordwise panels;
+    // beam on the 40 % chord line with 4 elements of 1 m. With dcp = 1 at q = 1 each strip
+    // carries c w = 1 m^2 of force at mid-span, split 3/4 : 1/4 between the nodes around it, so
+    // nodes 1..3 get c h = 2 and the tip c h / 2 = 1. The panels' load points lie at
+    // c (i + 1/4) / 4, so a strip's nose-up moment about the axis is
+    // -c w (c/2 - c/16 - 0.4 c) = -c^2 w (0.1 - 1/16): nodes 1..3 get -c^2 h (0.1 - 1/16) = -0.15.
+    let mut aircraft = uniform_beam_wing(4.0, 4, STIFFNESS, "");
+    aircraft.surfaces[0].sections[0].chord = 2.0;
+    aircraft.surfaces[0].sections[1].chord = 2.0;
+    aircraft.surfaces[0].sections[0].n_span = Some(8);
     let lattice = Lattice::half(&aircraft).unwrap();
     let structure = Structure::new(&aircraft, false).unwrap();
     let coupling = Coupling::new(&lattice, &structure);
-    let mut random = Sequence::new(7);
-    let u: Vec<f64> = (0..structure.n_dof).map(|_| 1e-3 * random.next()).collect();
-    let dcp: Vec<f64> = lattice.panels.iter().map(|_| random.next()).collect();
-    let wing = lattice
-        .surface_names
-        .iter()
-        .position(|n| n == "wing")
-        .unwrap();
-    // Work of the panel forces A dcp N at the load points on the points' rigid-arm motion.
-    let aero_work: f64 = lattice
-        .panels
-        .iter()
-        .zip(&dcp)
-        .filter(|(p, _)| p.surface == wing)
-        .map(|(p, c)| {
-            let attachment = structure.attach(p.l, Side::Right).unwrap();
-            let (translation, _) = structure.point_motion(&attachment, &u);
-            (p.normal * (p.area * c)).dot(translation)
-        })
-        .sum();
-    // Work of the transferred nodal forces on the beam DOFs.
-    let nodal: Vec<f64> = (0..structure.n_dof)
-        .map(|d| {
-            (0..lattice.len())
-                .map(|j| coupling.force_to_nodes[(d, j)] * dcp[j])
-                .sum()
-        })
-        .collect();
-    let beam_work: f64 = nodal.iter().zip(&u).map(|(f, u)| f * u).sum();
-    assert!(aero_work.abs() > 0.0);
-    assert_close(beam_work, aero_work, 1e-12, "virtual work");
+    let beam = &structure.beams[0];
+    let (c, h) = (2.0, 1.0);
+    for node in 1..=4 {
+        let share = if node == 4 { 0.5 } else { 1.0 };
+        let mut expected = [0.0; 6];
+        expected[2] = share * c * h;
+        expected[4] = -share * c * c * h * (0.1 - 1.0 / 16.0);
+        for (component, value) in expected.iter().enumerate() {
+            let d = beam.dof(node, component).unwrap();
+            let lumped: f64 = (0..lattice.len())
+                .map(|j| coupling.force_to_nodes[(d, j)])
+                .sum();
+            assert!(
+                (lumped - value).abs() <= 1e-12,
+                "node {node}, component {component}: {lumped} vs {value}"
+            );
+        }
+    }
 }

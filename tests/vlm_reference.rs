@@ -52,9 +52,10 @@ fn cl_alpha(aircraft: &Aircraft, mach: f64) -> f64 {
 
 #[test]
 fn rectangular_wing_matches_panelaero() {
-    // Chord 1, span 8, 8 x 32 panels per half, Mach 0. PanelAero VLM on this lattice: 4.6300.
+    // Chord 1, span 8, 8 x 32 panels per half, Mach 0. PanelAero 2025.8 VLM on this lattice
+    // (`downwash mesh --full`, `benches/peers/panelaero_vlm.py`): 4.629965602087069 per rad.
     let wing = trapezoid(8.0, [0.0, 0.0, 0.0], 1.0, [0.0, 4.0, 0.0], 1.0, 8, 32);
-    assert_close(cl_alpha(&wing, 0.0), 4.630, 5e-3, "CL_alpha");
+    assert_close(cl_alpha(&wing, 0.0), 4.629965602087069, 1e-8, "CL_alpha");
 }
 
 fn swept_tapered() -> Aircraft {
@@ -65,22 +66,22 @@ fn swept_tapered() -> Aircraft {
 
 #[test]
 fn swept_tapered_wing_matches_panelaero_incompressible() {
-    // PanelAero VLM on this lattice: 5.3094 per rad.
+    // PanelAero 2025.8 VLM on this lattice: 5.3094309371471144 per rad.
     assert_close(
         cl_alpha(&swept_tapered(), 0.0),
-        5.309,
-        5e-3,
+        5.3094309371471144,
+        1e-8,
         "CL_alpha at M 0",
     );
 }
 
 #[test]
 fn swept_tapered_wing_matches_panelaero_at_mach_078() {
-    // PanelAero VLM on this lattice (Prandtl-Glauert, Göthert's rule): 7.2855 per rad.
+    // PanelAero 2025.8 VLM on this lattice (Prandtl-Glauert, Göthert's rule): 7.285512108514223.
     assert_close(
         cl_alpha(&swept_tapered(), 0.78),
-        7.286,
-        5e-3,
+        7.285512108514223,
+        1e-8,
         "CL_alpha at M 0.78",
     );
 }
@@ -89,9 +90,10 @@ fn swept_tapered_wing_matches_panelaero_at_mach_078() {
 fn bertin_cummings_example_7_2() {
     // Bertin & Cummings, Aerodynamics for Engineers, Example 7.2: aspect ratio 5, 45 deg sweep,
     // taper 1, four horseshoes on the half span, one chordwise: CL = 0.0601 alpha (alpha in deg).
+    // The book gives three digits, so the tolerance is their last one (5e-5 / 0.0601 < 1e-3).
     let wing = trapezoid(5.0, [0.0, 0.0, 0.0], 1.0, [2.5, 2.5, 0.0], 1.0, 1, 4);
     let per_degree = cl_alpha(&wing, 0.0) * PI / 180.0;
-    assert_close(per_degree, 0.0601, 1e-2, "CL_alpha per degree");
+    assert_close(per_degree, 0.0601, 1e-3, "CL_alpha per degree");
 }
 
 /// An elliptic planform of span `b = 10` and aspect ratio 10 with a straight quarter-chord line,
@@ -125,11 +127,16 @@ fn elliptic_wing_matches_helmbold() {
     wing.reference.area = area;
     let aspect_ratio = 100.0 / area;
     // Helmbold's equation for elliptic wings: CL_alpha = 2 pi A / (2 + sqrt(A^2 + 4)) = 5.15.
+    // It is an approximate lifting-surface theory, about 1.6 % above converged vortex lattices
+    // (PanelAero shows the same), hence the wide tolerance; PanelAero is the exact check.
     let helmbold = 2.0 * PI * aspect_ratio / (2.0 + (aspect_ratio * aspect_ratio + 4.0).sqrt());
     let value = cl_alpha(&wing, 0.0);
     assert_close(value, helmbold, 3e-2, "CL_alpha against Helmbold");
-    // PanelAero's VLM on a near-identical lattice (triangular tips) gives 5.0702.
-    assert_close(value, 5.0702, 5e-3, "CL_alpha against PanelAero");
+    // PanelAero 2025.8 on this lattice (`downwash mesh --full`): 5.0711655491868415 as shipped,
+    // whose absolute cut-off (|r1 x r2| < 1e-5 drops a segment) removes real influence on the
+    // tip's sub-millimetre panels; with `benches/peers/panelaero_vlm.py --cutoff 1e-12` it gives
+    // 5.071088975224827. The cut-off here is relative to each horseshoe, so it needs no change.
+    assert_close(value, 5.071088975224827, 1e-8, "CL_alpha against PanelAero");
 }
 
 /// Half model with images against the explicit full model, for `w` given as a function of the

@@ -9,14 +9,32 @@ reference numbers and side-by-side timings:
 
 Prints CL_alpha (sum of dcp A N_z / S for w = N_z) and the wall time of PanelAero's
 `calc_Qjj` (assembly and inversion of the influence matrix).
+
+`--cutoff 1e-12` replaces PanelAero's absolute cut-off (`epsilon = 10e-6` in its VLM.py: a
+segment is dropped where |r1|, |r2| or |r1 x r2| is below it) before running. On lattices with
+sub-millimetre panels, such as the elliptic wing's tip in tests/vlm_reference.rs, the stock
+cut-off drops real influence; downwash's cut-off is relative to each horseshoe's size.
 """
 
 import argparse
+import importlib.util
+import inspect
 import json
 import time
 
 import numpy as np
 from panelaero import VLM
+
+
+def vlm_with_cutoff(cutoff):
+    """PanelAero's VLM module with its absolute cut-off replaced."""
+    source = inspect.getsource(VLM)
+    if "epsilon = 10e-6" not in source:
+        raise SystemExit("this PanelAero version has no `epsilon = 10e-6` to replace")
+    spec = importlib.util.spec_from_loader("panelaero_vlm_cutoff", loader=None)
+    module = importlib.util.module_from_spec(spec)
+    exec(source.replace("epsilon = 10e-6", f"epsilon = {cutoff!r}"), module.__dict__)
+    return module
 
 
 def aerogrid(mesh):
@@ -49,7 +67,9 @@ def main():
     parser.add_argument("--mach", type=float, default=0.0)
     parser.add_argument("--area", type=float, required=True)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--cutoff", type=float, default=None)
     args = parser.parse_args()
+    vlm = VLM if args.cutoff is None else vlm_with_cutoff(args.cutoff)
     with open(args.mesh) as f:
         mesh = json.load(f)
     if mesh.get("model") != "full":
@@ -58,7 +78,7 @@ def main():
     times = []
     for _ in range(args.repeats):
         start = time.perf_counter()
-        qjj, _ = VLM.calc_Qjj(grid, args.mach)
+        qjj, _ = vlm.calc_Qjj(grid, args.mach)
         times.append(time.perf_counter() - start)
     w = grid["N"][:, 2]
     dcp = qjj @ w
