@@ -1,11 +1,14 @@
-//! Trim identities on the reference aircraft: the trim equations hold to round-off, a very stiff
-//! structure gives the rigid trim, and the half model with images gives the full model's trim.
+//! Trims of the reference aircraft checked by a second path: every trimmed state, movable
+//! included, is trimmed in a fresh forward solve of the explicit full model; a very stiff
+//! structure gives the rigid trim; the half model with images gives the full model's trim.
 
 mod common;
 
-use common::assert_close;
-use downwash::model::{Aircraft, STANDARD_GRAVITY, reference_aircraft};
-use downwash::trim::{Manoeuvre, TrimResult, TrimSetup, trim};
+use common::{TrimState, assert_close, assert_trimmed, forward_solve, region_coverage};
+use downwash::aero::Panel;
+use downwash::model::{Aircraft, reference_aircraft};
+use downwash::movables::{ControlNets, Movable, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+use downwash::trim::{Manoeuvre, TrimResult, TrimSetup, trim, trim_with};
 
 fn trimmed(
     aircraft: &Aircraft,
@@ -20,31 +23,74 @@ fn trimmed(
 }
 
 #[test]
-fn trim_equations_hold_to_round_off() {
+fn trimmed_states_are_trimmed_in_a_fresh_forward_solve() {
     let aircraft = reference_aircraft().unwrap();
-    let mass = aircraft.mass.as_ref().unwrap().total;
-    let c_ref = aircraft.reference.chord;
-    for manoeuvre in Manoeuvre::TABLE_5 {
-        let r = trimmed(&aircraft, false, false, 7, manoeuvre);
-        let weight = r.n_z * mass * STANDARD_GRAVITY;
-        let scale = (mass * STANDARD_GRAVITY).max(weight.abs());
-        assert!(
-            r.residuals.lift_n.abs() <= 1e-9 * scale,
-            "{manoeuvre}: lift residual {}",
-            r.residuals.lift_n
-        );
-        assert!(
-            r.residuals.pitch_moment_nm.abs() <= 1e-9 * scale * c_ref,
-            "{manoeuvre}: pitching moment {}",
-            r.residuals.pitch_moment_nm
-        );
-        assert!(
-            r.residuals.roll_moment_nm.abs() <= 1e-9 * scale * c_ref,
-            "{manoeuvre}: rolling moment"
-        );
-        if manoeuvre.load_factor() != 0.0 {
-            assert_close(r.lift_n, weight, 1e-9, "lift = n_z m g");
+    let setup = TrimSetup::new(&aircraft, "test", false, false).unwrap();
+    for index in [0, 7] {
+        let point = setup.flight_point(index).unwrap();
+        let manoeuvres = Manoeuvre::TABLE_5
+            .into_iter()
+            .chain([Manoeuvre::SteadyRoll {
+                p_rad_s: 10f64.to_radians(),
+            }]);
+        for manoeuvre in manoeuvres {
+            let result = trim(&setup, &point, manoeuvre).unwrap();
+            let state = TrimState::of(&result);
+            let forward = forward_solve(&aircraft, index, &state, &|_| 0.0);
+            assert_trimmed(
+                &aircraft,
+                &state,
+                &forward,
+                &format!("{manoeuvre} at flight point {}", index + 1),
+            );
         }
+    }
+}
+
+#[test]
+fn a_trim_with_a_flaperon_is_trimmed_in_a_fresh_forward_solve() {
+    // A constant net gives its value times the coverage (partition of unity), so the forward
+    // solve can add the movable's downwash without the B-spline code.
+    let aircraft = reference_aircraft().unwrap();
+    let setup = TrimSetup::new(&aircraft, "test", false, false).unwrap();
+    let (y1, y2, c_mov) = (0.3, 0.9, 0.25);
+    let (flap, aileron) = (0.05, 0.03);
+    let panels = SurfacePanels::new(setup.lattice(), 0);
+    let region = Region {
+        y1,
+        y2,
+        c_mov,
+        dy_cp: 3.0,
+    };
+    let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
+    let n = spline.n_ctrl();
+    let nets = ControlNets {
+        flap: Some(vec![flap; n]),
+        aileron: Some(vec![aileron; n]),
+    };
+    let movable = Movable::new(spline, panels, nets).unwrap();
+    let point = setup.flight_point(7).unwrap();
+    for manoeuvre in [
+        Manoeuvre::LevelFlight,
+        Manoeuvre::PullUp,
+        Manoeuvre::RollAndPull,
+    ] {
+        let extra = movable.outputs(&setup, &point);
+        let result = trim_with(&setup, &point, manoeuvre, Some(&extra)).unwrap();
+        let state = TrimState::of(&result);
+        let downwash = |p: &Panel| {
+            if p.surface != 0 {
+                return 0.0;
+            }
+            region_coverage(p, y1, y2, c_mov) * (flap + p.side.parity() * aileron)
+        };
+        let forward = forward_solve(&aircraft, 7, &state, &downwash);
+        assert_trimmed(
+            &aircraft,
+            &state,
+            &forward,
+            &format!("{manoeuvre} with a flaperon"),
+        );
     }
 }
 
@@ -123,8 +169,9 @@ fn half_model_trim_equals_full_model_trim() {
 
 #[test]
 fn rolling_manoeuvres_load_the_two_wings_differently() {
+    // The full model: the port wing's loads come from its own beam, not from the image.
     let aircraft = reference_aircraft().unwrap();
-    let r = trimmed(&aircraft, false, false, 7, Manoeuvre::RollAndPull);
+    let r = trimmed(&aircraft, true, false, 7, Manoeuvre::RollAndPull);
     let n = r.section_loads.len() / 2;
     let (right, left) = (r.section_loads[0].mx, r.section_loads[n].mx);
     assert!(
@@ -135,7 +182,24 @@ fn rolling_manoeuvres_load_the_two_wings_differently() {
         (right - left).abs() > 1e-3 * right.abs(),
         "right {right} left {left}"
     );
-    // Symmetric manoeuvres load both wings alike (mirror-consistent components).
-    let s = trimmed(&aircraft, false, false, 7, Manoeuvre::PullUp);
-    assert_eq!(s.section_loads[0].mx, s.section_loads[n].mx);
+    // A symmetric manoeuvre loads the two beams alike (mirror-consistent components).
+    let s = trimmed(&aircraft, true, false, 7, Manoeuvre::PullUp);
+    let scale = s.section_loads[0].mx.abs();
+    for (starboard, port) in s.section_loads[..n].iter().zip(&s.section_loads[n..]) {
+        assert_eq!(
+            (starboard.eta, port.side),
+            (port.eta, downwash::geometry::Side::Left)
+        );
+        for (a, b) in [
+            (starboard.fz, port.fz),
+            (starboard.mx, port.mx),
+            (starboard.my, port.my),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-9 * scale,
+                "eta {}: {a} vs {b}",
+                starboard.eta
+            );
+        }
+    }
 }

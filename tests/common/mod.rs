@@ -76,3 +76,170 @@ impl Sequence {
         (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
+
+/// A trimmed state as a trim reports it (SI units, radians).
+#[derive(Debug, Clone, Copy)]
+pub struct TrimState {
+    pub n_z: f64,
+    pub alpha: f64,
+    pub elevator: f64,
+    pub aileron: f64,
+    /// Pitch and roll rate [rad/s].
+    pub pitch_rate: f64,
+    pub roll_rate: f64,
+}
+
+impl TrimState {
+    pub fn of(result: &downwash::trim::TrimResult) -> Self {
+        Self {
+            n_z: result.n_z,
+            alpha: result.alpha_deg.to_radians(),
+            elevator: result.eta_deg.to_radians(),
+            aileron: result.xi_deg.to_radians(),
+            pitch_rate: result.q_deg_s.to_radians(),
+            roll_rate: result.p_deg_s.to_radians(),
+        }
+    }
+
+    /// From the JSON of `downwash trim --json`.
+    pub fn from_json(value: &serde_json::Value) -> Self {
+        let get = |key: &str| {
+            value[key]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{key} missing"))
+        };
+        Self {
+            n_z: get("n_z"),
+            alpha: get("alpha_deg").to_radians(),
+            elevator: get("eta_deg").to_radians(),
+            aileron: get("xi_deg").to_radians(),
+            pitch_rate: get("q_deg_s").to_radians(),
+            roll_rate: get("p_deg_s").to_radians(),
+        }
+    }
+}
+
+/// What a fresh forward solve of a trimmed state gives, on the explicit full model.
+pub struct Forward {
+    pub lattice: downwash::aero::Lattice,
+    pub q_pa: f64,
+    /// Pressure coefficient of every panel of the full lattice.
+    pub dcp: Vec<f64>,
+    /// Body-z force [N].
+    pub lift_n: f64,
+    /// About the CG, nose up positive [N m].
+    pub pitch_moment_nm: f64,
+    /// About the x axis through the CG, starboard wing down positive [N m].
+    pub roll_moment_nm: f64,
+}
+
+/// Builds the downwash of a trimmed state from scratch on the explicit full model (both wings
+/// and both beams, no images), adds `movable(panel)`, solves the flexible aircraft under the
+/// state's inertia load, and integrates the panel forces `q A dcp N` at their load points. It
+/// shares with the trim only the model, the VLM and beam building blocks and the definition of
+/// a control's downwash; not the unit responses, the trim matrix or the half model's images.
+pub fn forward_solve(
+    aircraft: &Aircraft,
+    flight_index: usize,
+    state: &TrimState,
+    movable: &dyn Fn(&downwash::aero::Panel) -> f64,
+) -> Forward {
+    use downwash::aero::{Lattice, SteadyVlm, Symmetry};
+    use downwash::aeroelastic::{Coupling, FlexibleOperator};
+    use downwash::geometry::Vec3;
+    use downwash::structure::Structure;
+    use downwash::trim::downwash::control;
+    use faer::Mat;
+
+    let lattice = Lattice::full(aircraft);
+    let structure = Structure::new(aircraft, true).expect("a structure");
+    let flight = &aircraft.flight_points[flight_index];
+    let speed = flight.speed_m_s();
+    let cg = Vec3::from(aircraft.mass.as_ref().unwrap().cg);
+    let surface = |name: &str| aircraft.surfaces.iter().position(|s| s.name == name);
+    let elevator = control(
+        &lattice,
+        aircraft.control("elevator").unwrap(),
+        surface(&aircraft.control("elevator").unwrap().surface).unwrap(),
+        false,
+    );
+    let aileron = aircraft
+        .control("aileron")
+        .map_or(vec![0.0; lattice.len()], |a| {
+            control(&lattice, a, surface(&a.surface).unwrap(), true)
+        });
+    let w: Vec<f64> = lattice
+        .panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let (n, r) = (p.normal, p.j - cg);
+            state.alpha * n.z
+                + p.twist_rad
+                + state.elevator * elevator[i]
+                + state.aileron * aileron[i]
+                + state.pitch_rate * (n.z * r.x - n.x * r.z) / speed
+                + state.roll_rate * (n.z * r.y - n.y * r.z) / speed
+                + movable(p)
+        })
+        .collect();
+    let coupling = Coupling::new(&lattice, &structure);
+    let vlm = SteadyVlm::new(&lattice, flight.mach, Symmetry::Symmetric).unwrap();
+    let operator = FlexibleOperator::new(vlm, &structure, &coupling, flight.q_pa, true).unwrap();
+    let inertia = structure.unit_inertia_load();
+    let response = operator.respond(
+        Mat::from_fn(lattice.len(), 1, |i, _| w[i]).as_ref(),
+        Mat::from_fn(structure.n_dof, 1, |d, _| state.n_z * inertia[d]).as_ref(),
+    );
+    let dcp: Vec<f64> = (0..lattice.len()).map(|i| response.dcp[(i, 0)]).collect();
+    let (mut force, mut moment) = (Vec3::default(), Vec3::default());
+    for (p, c) in lattice.panels.iter().zip(&dcp) {
+        let f = p.normal * (flight.q_pa * p.area * c);
+        force = force + f;
+        moment = moment + (p.l - cg).cross(f);
+    }
+    Forward {
+        lattice,
+        q_pa: flight.q_pa,
+        dcp,
+        lift_n: force.z,
+        pitch_moment_nm: moment.y,
+        roll_moment_nm: -moment.x,
+    }
+}
+
+/// Asserts that a forward solve is trimmed: lift `n_z m g`, no pitching or rolling moment,
+/// relative to the weight (and the weight times the reference chord).
+pub fn assert_trimmed(aircraft: &Aircraft, state: &TrimState, forward: &Forward, what: &str) {
+    let weight = aircraft.mass.as_ref().unwrap().total * downwash::model::STANDARD_GRAVITY;
+    let moment_scale = weight * aircraft.reference.chord;
+    let errors = [
+        (forward.lift_n - state.n_z * weight) / weight,
+        forward.pitch_moment_nm / moment_scale,
+        forward.roll_moment_nm / moment_scale,
+    ];
+    eprintln!(
+        "{what}: lift {:.6e} N for n_z m g = {:.6e} N; relative residuals lift {:.1e}, pitch {:.1e}, roll {:.1e}",
+        forward.lift_n,
+        state.n_z * weight,
+        errors[0],
+        errors[1],
+        errors[2]
+    );
+    for (name, error) in ["lift", "pitching moment", "rolling moment"]
+        .iter()
+        .zip(errors)
+    {
+        assert!(
+            error.abs() <= 1e-8,
+            "{what}: {name} residual {error:.2e} of the weight in a fresh forward solve"
+        );
+    }
+}
+
+/// The fraction of a panel inside a movable region (`y1..y2` of the span, aft `c_mov` of the
+/// chord), from the panel's own extent.
+pub fn region_coverage(panel: &downwash::aero::Panel, y1: f64, y2: f64, c_mov: f64) -> f64 {
+    let overlap = |[a, b]: [f64; 2], lo: f64, hi: f64| ((b.min(hi) - a.max(lo)) / (b - a)).max(0.0);
+    overlap(panel.eta, y1, y2) * overlap(panel.chord_fraction, 1.0 - c_mov, 1.0)
+}
