@@ -1,6 +1,10 @@
 //! The command line as a user meets it: outputs with the documented keys and shapes, and one-line
 //! errors with exit code 2 for bad input, naming the file, the key and the value.
 
+mod common;
+
+use common::{TrimState, assert_trimmed, forward_solve, region_coverage};
+use downwash::model::Aircraft;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -365,9 +369,11 @@ fn trim_json_has_the_documented_keys() {
             "section load key {key} missing"
         );
     }
-    // Lift equals n_z m g (MTOW 110 t in the reference model).
-    let lift = r["lift_n"].as_f64().unwrap();
-    assert!((lift - 2.5 * 110000.0 * 9.80665).abs() <= 1e-6 * lift);
+    // The reported state, solved afresh on the full model, carries n_z m g and no moment.
+    let aircraft = Aircraft::from_file(REFERENCE.as_ref()).unwrap();
+    let state = TrimState::from_json(&r);
+    let forward = forward_solve(&aircraft, 7, &state, &|_| 0.0);
+    assert_trimmed(&aircraft, &state, &forward, "trim --json M1b");
 }
 
 #[test]
@@ -574,14 +580,7 @@ fn trim_with_a_region_reports_hinge_moments_and_discretises() {
         if l < 5 { "0.1".into() } else { "0.0".into() }
     });
     let r = pull_up_with_flap(&net);
-    let total = r["hinge_moment_total"].as_f64().unwrap();
-    let strips = r["hinge_moment_strips"].as_array().unwrap();
-    let sum: f64 = strips.iter().map(|s| s["m"].as_f64().unwrap().abs()).sum();
-    assert!(
-        total > 0.0 && (total - sum).abs() <= 1e-9 * total,
-        "total {total} vs sum {sum}"
-    );
-    assert!(strips[0].get("y").is_some());
+    assert!(r["hinge_moment_total"].as_f64().unwrap() > 0.0);
     let result = scratch.file("result.json", &serde_json::to_string(&r).unwrap());
     let d = json(&["discretise", &result, "--movables", "4", "--json"]);
     let rows = d["discrete"].as_array().unwrap();
@@ -599,12 +598,23 @@ fn trim_with_a_region_reports_hinge_moments_and_discretises() {
     assert_eq!(rows[1]["movables"]["flap"].as_array().unwrap().len(), 2);
 }
 
+/// A constant control net of `n_v` spanwise by 4 chordwise points.
+fn constant_net(scratch: &Scratch, n_v: usize, value: f64) -> String {
+    let mut text = String::from("i,l,value\n");
+    for l in 0..n_v {
+        for i in 0..4 {
+            text += &format!("{i},{l},{value}\n");
+        }
+    }
+    scratch.file("constant.csv", &text)
+}
+
 #[test]
 fn aileron_net_rolls_the_aircraft_and_counts_both_wings() {
     let scratch = Scratch::new("aileron");
-    let net = paper_net(&scratch, "i,l,value", |_, l| {
-        if l >= 7 { "0.1".into() } else { "0.0".into() }
-    });
+    // y1 = 0.625 to the tip is 11.6 m: round(11.6 / 3) + 1 = 5 spanwise control points.
+    let (y1, c_mov, w) = (0.625, 0.2, 0.1);
+    let net = constant_net(&scratch, 5, w);
     let r = json(&[
         "trim",
         REFERENCE,
@@ -613,7 +623,7 @@ fn aileron_net_rolls_the_aircraft_and_counts_both_wings() {
         "--manoeuvre",
         "M0",
         "--region",
-        PAPER_REGION,
+        "y1=0.625,y2=1,c_mov=0.2,dy_cp=3",
         "--control-points",
         &net,
         "--surface",
@@ -628,7 +638,74 @@ fn aileron_net_rolls_the_aircraft_and_counts_both_wings() {
     assert!(
         strips.iter().any(|s| s["side"] == "left") && strips.iter().any(|s| s["side"] == "right")
     );
-    assert!(r["residuals"]["roll_moment_nm"].as_f64().unwrap().abs() < 1e-6);
+    // The roll rate the trim reports balances the aileron in a fresh forward solve; a constant
+    // net gives its value times the coverage, opposite on the port wing.
+    let aircraft = Aircraft::from_file(REFERENCE.as_ref()).unwrap();
+    let state = TrimState::from_json(&r);
+    let aileron = |p: &downwash::aero::Panel| {
+        let on_wing = if p.surface == 0 { 1.0 } else { 0.0 };
+        on_wing * p.side.parity() * w * region_coverage(p, y1, 1.0, c_mov)
+    };
+    let forward = forward_solve(&aircraft, 7, &state, &aileron);
+    assert_trimmed(&aircraft, &state, &forward, "trim --surface aileron M0");
+}
+
+#[test]
+fn hinge_moments_are_the_panel_forces_of_a_fresh_forward_solve_about_the_hinge() {
+    // Eq. 11-12 by hand on a fresh forward solve: a constant flap net over the paper's region
+    // covers the aft two of the ten chordwise panels of every strip; M_strip is their force
+    // q A dcp times the chordwise arm from the hinge line at 80 % of the strip's mid chord.
+    let scratch = Scratch::new("hinge");
+    let (c_mov, w) = (0.2, 0.1);
+    let net = constant_net(&scratch, 11, w);
+    let r = pull_up_with_flap(&net);
+    let aircraft = Aircraft::from_file(REFERENCE.as_ref()).unwrap();
+    let state = TrimState::from_json(&r);
+    let flap = |p: &downwash::aero::Panel| {
+        let on_wing = if p.surface == 0 { 1.0 } else { 0.0 };
+        on_wing * w * region_coverage(p, 0.0, 1.0, c_mov)
+    };
+    let forward = forward_solve(&aircraft, 7, &state, &flap);
+    let reported = r["hinge_moment_strips"].as_array().unwrap();
+    assert_eq!(
+        reported.len(),
+        72,
+        "one strip hinge moment per starboard strip"
+    );
+    let mut expected_total = 0.0;
+    let scale = reported
+        .iter()
+        .map(|s| s["m"].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
+    for strip in reported {
+        let y = strip["y"].as_f64().unwrap();
+        let (mut m, mut panels) = (0.0, 0);
+        for (p, dcp) in forward.lattice.panels.iter().zip(&forward.dcp) {
+            let mid_y = 0.5 * (p.corners[0].y + p.corners[3].y);
+            if p.surface != 0 || (mid_y - y).abs() > 1e-9 || p.chord_fraction[0] < 0.8 - 1e-12 {
+                continue;
+            }
+            let leading_edge = p.corners[0].lerp(p.corners[3], 0.5);
+            let trailing_edge = p.corners[1].lerp(p.corners[2], 0.5);
+            let (le, te) = (leading_edge.x, trailing_edge.x);
+            let chord = (te - le) / (p.chord_fraction[1] - p.chord_fraction[0]);
+            let hinge = le - p.chord_fraction[0] * chord + (1.0 - c_mov) * chord;
+            m += forward.q_pa * p.area * dcp * p.normal.z * (p.l.x - hinge);
+            panels += 1;
+        }
+        assert_eq!(panels, 2, "strip at y = {y}: the aft 20 % is two panels");
+        let value = strip["m"].as_f64().unwrap();
+        assert!(
+            (value - m).abs() <= 1e-8 * scale,
+            "strip at y = {y}: reported {value}, forward solve {m}"
+        );
+        expected_total += m.abs();
+    }
+    let total = r["hinge_moment_total"].as_f64().unwrap();
+    assert!(
+        (total - expected_total).abs() <= 1e-8 * expected_total,
+        "M_beta {total} vs {expected_total}"
+    );
 }
 
 #[test]
@@ -804,5 +881,194 @@ fn a_lattice_too_large_for_memory_is_refused() {
     assert_input_error(
         &["mesh", &path],
         &["surface = 1440400 panels", "more than 20000"],
+    );
+}
+
+#[test]
+fn issue_7_inputs_are_refused_on_the_key_at_fault() {
+    let scratch = Scratch::new("issue-7");
+    let trim = |path: &str| {
+        vec![
+            "trim".to_string(),
+            path.to_string(),
+            "--flight-point".into(),
+            "8".into(),
+            "--manoeuvre".into(),
+            "M0".into(),
+        ]
+    };
+    let check = |args: Vec<String>, needles: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_input_error(&args, needles);
+    };
+    // Values beyond any physical range: refused by range, not solved into inf or NaN.
+    let (_s1, p) = reference_with("total = 110000.0", "total = 1e300", "huge-mass");
+    check(trim(&p), &["mass.total = 1e300", "must not exceed"]);
+    let (_s2, p) = reference_with("twist_deg = 0.0 ", "twist_deg = 1e300 ", "huge-twist");
+    check(trim(&p), &["surface[0].section[0].twist_deg = 1e300"]);
+    let (_s3, p) = reference_with("ei_flap = 1.1066e+09", "ei_flap = 1e300", "huge-ei");
+    check(trim(&p), &["structure.station[0].ei_flap = 1e300"]);
+    // A strut node 5.4e-8 m from the beam node at eta = 16/31: a degenerate element.
+    let (_s4, p) = reference_with("wing_eta = 0.5 ", "wing_eta = 0.516129034 ", "strut-node");
+    check(
+        trim(&p),
+        &["structure.strut.wing_eta = 0.516129034", "degenerate"],
+    );
+    check(
+        trim(REFERENCE)
+            .into_iter()
+            .chain(["--roll-rate-deg-s".to_string(), "5".to_string()])
+            .collect(),
+        &["--roll-rate-deg-s = 5", "only --manoeuvre roll"],
+    );
+    let strs = |args: &[&str]| args.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+    check(
+        strs(&["aero", REFERENCE, "--mach", "0.5", "--alpha-deg", "1e300"]),
+        &["--alpha-deg = 1e300"],
+    );
+    // Negative values reach the range checks, one line each.
+    check(
+        strs(&["aero", REFERENCE, "--mach", "-0.1", "--alpha-deg", "2"]),
+        &["--mach = -0.1", "subsonic"],
+    );
+    check(
+        strs(&[
+            "effectiveness",
+            REFERENCE,
+            "--flight-point",
+            "8",
+            "--chord-fraction",
+            "-0.2",
+        ]),
+        &["--chord-fraction = -0.2"],
+    );
+    check(
+        strs(&[
+            "trim",
+            REFERENCE,
+            "--flight-point",
+            "-1",
+            "--manoeuvre",
+            "M0",
+        ]),
+        &["--flight-point = -1", "counted from 1"],
+    );
+    // clap's own errors are one line too.
+    check(
+        strs(&["trim", REFERENCE, "--flight-pont", "8", "--manoeuvre", "M0"]),
+        &["command line", "--flight-pont", "--flight-point"],
+    );
+    check(
+        strs(&["trim", REFERENCE, "--manoeuvre", "M0"]),
+        &["required", "--flight-point"],
+    );
+    // The flag that is wrong is the one named.
+    let net = paper_net(&scratch, "i,l,value", |_, _| "0.1".into());
+    let field = |extra: &[&str]| {
+        let mut args = strs(&[
+            "field",
+            REFERENCE,
+            "--region",
+            PAPER_REGION,
+            "--control-points",
+        ]);
+        args.push(net.clone());
+        args.extend(strs(extra));
+        args
+    };
+    check(
+        field(&["--chordwise-points", "1"]),
+        &["--chordwise-points = 1", "--degree-u + 1 = 3"],
+    );
+    check(field(&["--degree-u", "0"]), &["--degree-u = 0"]);
+    // The output folder is checked before the envelope is computed (one line, no progress).
+    let missing = scratch.0.join("no-such-folder").join("envelope.csv");
+    check(
+        strs(&["loads", REFERENCE, "--out", missing.to_str().unwrap()]),
+        &["--out", "does not exist"],
+    );
+    // More movables than strips.
+    let result = scratch.0.join("result.json");
+    let output = downwash(&[
+        "trim",
+        REFERENCE,
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--region",
+        "y1=0,y2=0.25,c_mov=0.2,dy_cp=3",
+        "--control-points",
+        &constant_net(&scratch, 4, 0.1),
+        "--out",
+        result.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    check(
+        strs(&["discretise", result.to_str().unwrap(), "--movables", "19"]),
+        &["--movables = 19", "18 strips"],
+    );
+}
+
+#[test]
+fn a_trim_result_finds_its_model_after_the_folder_moves() {
+    let scratch = Scratch::new("relative");
+    let case = scratch.0.join("case");
+    std::fs::create_dir_all(&case).unwrap();
+    let model = case.join("model.toml");
+    std::fs::copy(REFERENCE, &model).unwrap();
+    let net = constant_net(&scratch, 11, 0.1);
+    let result = case.join("result.json");
+    let output = downwash(&[
+        "trim",
+        model.to_str().unwrap(),
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M1b",
+        "--region",
+        PAPER_REGION,
+        "--control-points",
+        &net,
+        "--out",
+        result.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let recorded: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    assert_eq!(recorded["movable"]["model"], "model.toml");
+    let moved = scratch.0.join("elsewhere").join("deeper");
+    std::fs::create_dir_all(moved.parent().unwrap()).unwrap();
+    std::fs::rename(&case, &moved).unwrap();
+    let moved_result = moved.join("result.json");
+    let d = json(&[
+        "discretise",
+        moved_result.to_str().unwrap(),
+        "--movables",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(d["discrete"].as_array().unwrap().len(), 2);
+    std::fs::remove_file(moved.join("model.toml")).unwrap();
+    assert_input_error(
+        &[
+            "discretise",
+            moved_result.to_str().unwrap(),
+            "--movables",
+            "2",
+        ],
+        &[
+            "result.json",
+            "movable.model = model.toml",
+            "no such model file",
+        ],
     );
 }
