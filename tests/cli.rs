@@ -97,6 +97,21 @@ fn assert_input_error(args: &[&str], needles: &[&str]) {
     }
 }
 
+/// [`assert_input_error`] for owned arguments.
+fn assert_input_error_of(args: &[String], needles: &[&str]) {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    assert_input_error(&args, needles);
+}
+
+fn strings(args: &[&str]) -> Vec<String> {
+    args.iter().map(|a| a.to_string()).collect()
+}
+
+/// `trim MODEL --flight-point 8 --manoeuvre M0`.
+fn level_trim(path: &str) -> Vec<String> {
+    strings(&["trim", path, "--flight-point", "8", "--manoeuvre", "M0"])
+}
+
 fn assert_model_error(name: &str, text: &str, needles: &[&str]) {
     let scratch = Scratch::new(name);
     let path = scratch.file("model.toml", text);
@@ -437,21 +452,7 @@ fn effectiveness_and_divergence_json() {
 
 #[test]
 fn flexible_aircraft_bad_input_is_named() {
-    let trim_args = |path: &str| {
-        vec![
-            "trim".to_string(),
-            path.to_string(),
-            "--flight-point".into(),
-            "8".into(),
-            "--manoeuvre".into(),
-            "M0".into(),
-        ]
-    };
-    let run = |path: &str, needles: &[&str]| {
-        let args = trim_args(path);
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        assert_input_error(&args, needles);
-    };
+    let run = |path: &str, needles: &[&str]| assert_input_error_of(&level_trim(path), needles);
     let (_s1, p) = reference_with("gj = 1.1716e+08", "gj = -1.1716e+08", "negative-gj");
     run(&p, &["structure.station[0].gj = -117160000", "positive"]);
     let (_s2, p) = reference_with("total = 110000.0", "total = 0.0", "zero-mass");
@@ -518,21 +519,34 @@ fn paper_net(scratch: &Scratch, header: &str, value: impl Fn(usize, usize) -> St
 
 const PAPER_REGION: &str = "y1=0,y2=1,c_mov=0.2,dy_cp=3";
 
-/// `trim --json` of the 2.5 g pull-up at flight point 8 with a flap net over the paper's region.
-fn pull_up_with_flap(net: &str) -> serde_json::Value {
-    json(&[
+/// The 2.5 g pull-up at flight point 8 of `model` with a flap net over `region`, and `extra`.
+fn pull_up(model: &str, region: &str, net: &str, extra: &[&str]) -> Output {
+    let mut args = vec![
         "trim",
-        REFERENCE,
+        model,
         "--flight-point",
         "8",
         "--manoeuvre",
         "M1b",
         "--region",
-        PAPER_REGION,
+        region,
         "--control-points",
         net,
-        "--json",
-    ])
+    ];
+    args.extend_from_slice(extra);
+    let output = downwash(&args);
+    assert!(
+        output.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// `trim --json` of the 2.5 g pull-up at flight point 8 with a flap net over the paper's region.
+fn pull_up_with_flap(net: &str) -> serde_json::Value {
+    let output = pull_up(REFERENCE, PAPER_REGION, net, &["--json"]);
+    serde_json::from_slice(&output.stdout).expect("valid JSON")
 }
 
 #[test]
@@ -722,10 +736,7 @@ fn movable_bad_input_is_named() {
             net.into(),
         ]
     };
-    let check = |args: Vec<String>, needles: &[&str]| {
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        assert_input_error(&args, needles);
-    };
+    let check = |args: Vec<String>, needles: &[&str]| assert_input_error_of(&args, needles);
     check(
         field("y1=0.6,y2=0.4,c_mov=0.2,dy_cp=3", &net),
         &["--region", "y2 = 0.4"],
@@ -887,20 +898,8 @@ fn a_lattice_too_large_for_memory_is_refused() {
 #[test]
 fn issue_7_inputs_are_refused_on_the_key_at_fault() {
     let scratch = Scratch::new("issue-7");
-    let trim = |path: &str| {
-        vec![
-            "trim".to_string(),
-            path.to_string(),
-            "--flight-point".into(),
-            "8".into(),
-            "--manoeuvre".into(),
-            "M0".into(),
-        ]
-    };
-    let check = |args: Vec<String>, needles: &[&str]| {
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        assert_input_error(&args, needles);
-    };
+    let trim = level_trim;
+    let check = |args: Vec<String>, needles: &[&str]| assert_input_error_of(&args, needles);
     // Values beyond any physical range: refused by range, not solved into inf or NaN.
     let (_s1, p) = reference_with("total = 110000.0", "total = 1e300", "huge-mass");
     check(trim(&p), &["mass.total = 1e300", "must not exceed"]);
@@ -921,7 +920,7 @@ fn issue_7_inputs_are_refused_on_the_key_at_fault() {
             .collect(),
         &["--roll-rate-deg-s = 5", "only --manoeuvre roll"],
     );
-    let strs = |args: &[&str]| args.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+    let strs = strings;
     check(
         strs(&["aero", REFERENCE, "--mach", "0.5", "--alpha-deg", "1e300"]),
         &["--alpha-deg = 1e300"],
@@ -989,24 +988,11 @@ fn issue_7_inputs_are_refused_on_the_key_at_fault() {
     );
     // More movables than strips.
     let result = scratch.0.join("result.json");
-    let output = downwash(&[
-        "trim",
+    pull_up(
         REFERENCE,
-        "--flight-point",
-        "8",
-        "--manoeuvre",
-        "M1b",
-        "--region",
         "y1=0,y2=0.25,c_mov=0.2,dy_cp=3",
-        "--control-points",
         &constant_net(&scratch, 4, 0.1),
-        "--out",
-        result.to_str().unwrap(),
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+        &["--out", result.to_str().unwrap()],
     );
     check(
         strs(&["discretise", result.to_str().unwrap(), "--movables", "19"]),
@@ -1023,24 +1009,11 @@ fn a_trim_result_finds_its_model_after_the_folder_moves() {
     std::fs::copy(REFERENCE, &model).unwrap();
     let net = constant_net(&scratch, 11, 0.1);
     let result = case.join("result.json");
-    let output = downwash(&[
-        "trim",
+    pull_up(
         model.to_str().unwrap(),
-        "--flight-point",
-        "8",
-        "--manoeuvre",
-        "M1b",
-        "--region",
         PAPER_REGION,
-        "--control-points",
         &net,
-        "--out",
-        result.to_str().unwrap(),
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+        &["--out", result.to_str().unwrap()],
     );
     let recorded: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();

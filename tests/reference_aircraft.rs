@@ -1,5 +1,7 @@
-//! The completed reference aircraft shows what the paper reports (issue 3, item 6), and its
-//! beam matches the wingbox its file states.
+//! Calibration targets, not validation: the completed reference aircraft shows what the paper
+//! reports (issue 3, item 6), and its beam matches the wingbox its file states. The model's
+//! stiffness and mass are estimates tuned to meet these targets, so they check the model file;
+//! the code is validated against independent references in the other test files.
 
 mod common;
 
