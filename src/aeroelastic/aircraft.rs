@@ -10,7 +10,7 @@ use super::operator::{FlexibleOperator, divergence_q, pressure_per_displacement}
 use crate::aero::{Lattice, NotMirrored, SteadyVlm, Symmetry};
 use crate::model::{Aircraft, FlightPoint};
 use crate::structure::{SectionLoad, SectionLoadOperator, Station, Structure};
-use faer::Mat;
+use faer::{ColRef, Mat};
 use serde::Serialize;
 
 /// The structural side of a flexible aircraft: beams, coupling and section loads.
@@ -160,10 +160,8 @@ impl FlexibleAircraft {
         load_factor: f64,
     ) -> Option<(&[Station], Vec<SectionLoad>)> {
         let e = self.elastic.as_ref()?;
-        let map = &e.pressure_to_sections;
-        let applied: Vec<f64> = (0..map.nrows())
-            .map(|r| q_pa * (0..dcp.len()).map(|j| map[(r, j)] * dcp[j]).sum::<f64>())
-            .collect();
+        let applied = &e.pressure_to_sections * ColRef::from_slice(dcp) * q_pa;
+        let applied: Vec<f64> = applied.iter().copied().collect();
         Some((
             &e.sections.stations,
             e.sections.loads(&applied, u, load_factor),

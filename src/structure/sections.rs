@@ -26,7 +26,7 @@ use super::beam::{NODE_DOFS, Structure};
 use super::spline::Attachment;
 use crate::geometry::{Side, Vec3};
 use crate::model::STANDARD_GRAVITY;
-use faer::Mat;
+use faer::{ColRef, Mat};
 use serde::Serialize;
 
 /// Stations per wing half (the paper's 31 cross-sections).
@@ -212,10 +212,8 @@ impl SectionLoadOperator {
     /// [`Self::add_point_force`]), the displacements `u` (for the strut) and the load factor of
     /// the inertia.
     pub fn loads(&self, applied: &[f64], u: &[f64], load_factor: f64) -> Vec<SectionLoad> {
-        let row = |r: usize| {
-            let strut: f64 = (0..u.len()).map(|d| self.strut[(r, d)] * u[d]).sum();
-            applied[r] + strut + load_factor * self.inertia[r]
-        };
+        let strut = &self.strut * ColRef::from_slice(u);
+        let row = |r: usize| applied[r] + strut[r] + load_factor * self.inertia[r];
         (0..self.cuts.len())
             .map(|s| SectionLoad {
                 fz: row(3 * s),
