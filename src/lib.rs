@@ -27,6 +27,7 @@ pub mod cli;
 pub mod geometry;
 pub mod model;
 pub mod movables;
+pub mod optimise;
 pub mod report;
 pub mod structure;
 pub mod trim;

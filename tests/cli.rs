@@ -3,52 +3,14 @@
 
 mod common;
 
-use common::{TrimState, assert_trimmed, forward_solve, region_coverage};
+use common::{
+    Scratch, TrimState, assert_input_error, assert_trimmed, downwash, forward_solve, json,
+    region_coverage,
+};
 use downwash::model::Aircraft;
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/aircraft/uharw.toml");
-
-fn downwash(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_downwash"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let output = downwash(args);
-    assert!(
-        output.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("valid JSON")
-}
-
-/// A scratch directory per test, removed on success.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("downwash-cli-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-
-    fn file(&self, name: &str, text: &str) -> String {
-        let path = self.0.join(name);
-        std::fs::write(&path, text).unwrap();
-        path.display().to_string()
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 const SMALL_WING: &str = r#"
 [reference]
@@ -73,29 +35,6 @@ leading_edge = [0.0, 4.0, 0.0]
 chord = 1.0
 twist_deg = 0.0
 "#;
-
-/// Runs `args` and checks the failure: exit code 2, one line on stderr containing every needle.
-fn assert_input_error(args: &[&str], needles: &[&str]) {
-    let output = downwash(args);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(
-        output.status.code(),
-        Some(2),
-        "{args:?}: expected exit code 2, stderr: {stderr}"
-    );
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "{args:?}: expected one line, got: {stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    for needle in needles {
-        assert!(
-            stderr.contains(needle),
-            "{args:?}: '{needle}' not in: {stderr}"
-        );
-    }
-}
 
 /// [`assert_input_error`] for owned arguments.
 fn assert_input_error_of(args: &[String], needles: &[&str]) {

@@ -8,6 +8,7 @@ pub mod aero;
 pub mod bench;
 pub mod mesh;
 pub mod movables;
+pub mod optimise;
 pub mod trim;
 
 use crate::aero::Lattice;
@@ -40,6 +41,8 @@ pub enum Command {
     Divergence(trim::DivergenceArgs),
     /// Control effectiveness along the span (paper Eq. 17).
     Effectiveness(trim::EffectivenessArgs),
+    /// The paper's HQ and MLA optimisation as exact linear programs, with Pareto fronts.
+    Optimise(optimise::OptimiseArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
 }
@@ -55,6 +58,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Loads(args) => trim::run_loads(&args, out),
         Command::Divergence(args) => trim::run_divergence(&args, out),
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
+        Command::Optimise(args) => optimise::run(&args, out),
         Command::Bench(args) => bench::run(&args, out),
     }
 }

@@ -15,7 +15,7 @@
 //! image about `y = 0` is implied. Only mirrored surfaces can be solved as a half model.
 
 mod error;
-mod parse;
+pub mod parse;
 mod reference;
 mod validate;
 

@@ -5,7 +5,7 @@ use serde::de::DeserializeOwned;
 
 /// Parses `text` into `T`, rejecting unknown keys; the error names `source`, the key path and,
 /// where the parser knows it, the line.
-pub(super) fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, InputError> {
+pub fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, InputError> {
     let deserializer =
         toml::Deserializer::parse(text).map_err(|e| syntax_error(text, source, &e))?;
     serde_path_to_error::deserialize(deserializer).map_err(|e| {

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 pub const MAX_CONTROL_POINTS: usize = 1000;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Region {
     pub y1: f64,
     pub y2: f64,

@@ -4,7 +4,7 @@
 
 use super::TrimError;
 use super::manoeuvre::Manoeuvre;
-use super::setup::TrimSetup;
+use super::setup::{FlightPointSetup, TrimSetup};
 use super::solve::trim;
 use serde::Serialize;
 
@@ -32,15 +32,32 @@ pub fn limit_loads(
     setup: &TrimSetup,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<EnvelopeStation>, TrimError> {
-    let mut envelope: Vec<EnvelopeStation> = Vec::new();
     let n = setup.aircraft.flight_points.len();
     if n == 0 {
         return Err(TrimError::NoFlightPoint(0));
     }
+    let mut points = Vec::with_capacity(n);
     for index in 0..n {
-        let point = setup.flight_point(index)?;
+        points.push(setup.flight_point(index)?);
+        progress(index + 1, n);
+    }
+    limit_loads_at(setup, &points)
+}
+
+/// The envelope over Table 5 at flight points already set up (all of the model's, for the
+/// limit loads of the paper).
+pub fn limit_loads_at(
+    setup: &TrimSetup,
+    points: &[FlightPointSetup],
+) -> Result<Vec<EnvelopeStation>, TrimError> {
+    let mut envelope: Vec<EnvelopeStation> = Vec::new();
+    if points.is_empty() {
+        return Err(TrimError::NoFlightPoint(0));
+    }
+    for point in points {
+        let index = point.index;
         for manoeuvre in Manoeuvre::TABLE_5 {
-            let result = trim(setup, &point, manoeuvre)?;
+            let result = trim(setup, point, manoeuvre)?;
             let case = format!("{}@{}", manoeuvre.id(), index + 1);
             let stations_per_side = result
                 .section_loads
@@ -95,7 +112,6 @@ pub fn limit_loads(
                 }
             }
         }
-        progress(index + 1, n);
     }
     Ok(envelope)
 }

@@ -7,7 +7,7 @@ pub mod manoeuvre;
 pub mod setup;
 pub mod solve;
 
-pub use envelope::{EnvelopeStation, limit_loads};
+pub use envelope::{EnvelopeStation, limit_loads, limit_loads_at};
 pub use manoeuvre::Manoeuvre;
 pub use setup::{ExtraOutputs, FlightPointSetup, Outputs, StationLoad, TrimSetup};
 pub use solve::{TrimResult, roll_performance, trim, trim_with};

@@ -13,7 +13,7 @@ use crate::aeroelastic::{FlexibleAircraft, FlexibleOperator};
 use crate::geometry::{Side, Vec3};
 use crate::model::{Aircraft, Control, FlightPoint, InputError, Mass};
 use crate::structure::Structure;
-use faer::Mat;
+use faer::{Mat, MatRef};
 
 /// An aircraft ready to be trimmed.
 pub struct TrimSetup {
@@ -313,23 +313,58 @@ impl TrimSetup {
     ) -> [Outputs; N] {
         let n = self.flexible.lattice.len();
         let w_mat = Mat::from_fn(n, N, |i, c| w[c][i]);
+        let mut outputs = self
+            .respond(operator, w_mat.as_ref(), symmetry, inertia_case)
+            .into_iter();
+        std::array::from_fn(|_| outputs.next().expect("one output per column"))
+    }
+
+    /// Outputs of every column of `w` (a downwash per lattice panel) at a flight point, as a
+    /// symmetric case (alike on both wings) or an antisymmetric one: one multi-column solve of
+    /// the flexible operator, as the affine models of the optimiser need.
+    pub fn column_outputs(
+        &self,
+        point: &FlightPointSetup,
+        w: MatRef<'_, f64>,
+        symmetry: Symmetry,
+    ) -> Vec<Outputs> {
+        let operator = match symmetry {
+            Symmetry::Symmetric => &point.symmetric_operator,
+            Symmetry::Antisymmetric => point
+                .antisymmetric_operator
+                .as_ref()
+                .unwrap_or(&point.symmetric_operator),
+        };
+        self.respond(operator, w, symmetry, None)
+    }
+
+    fn respond(
+        &self,
+        operator: &FlexibleOperator,
+        w: MatRef<'_, f64>,
+        symmetry: Symmetry,
+        inertia_case: Option<usize>,
+    ) -> Vec<Outputs> {
+        let (n, columns) = (w.nrows(), w.ncols());
         let n_dof = operator.n_dof();
-        let loads = Mat::from_fn(n_dof, N, |d, c| {
+        let loads = Mat::from_fn(n_dof, columns, |d, c| {
             if Some(c) == inertia_case {
                 self.flexible.unit_inertia()[d]
             } else {
                 0.0
             }
         });
-        let response = operator.respond(w_mat.as_ref(), loads.as_ref());
-        std::array::from_fn(|c| {
-            let dcp: Vec<f64> = (0..n).map(|i| response.dcp[(i, c)]).collect();
-            let u: Vec<f64> = (0..response.u.nrows())
-                .map(|d| response.u[(d, c)])
-                .collect();
-            let load_factor = if Some(c) == inertia_case { 1.0 } else { 0.0 };
-            self.outputs(&dcp, &u, operator.q_pa, symmetry, load_factor)
-        })
+        let response = operator.respond(w, loads.as_ref());
+        (0..columns)
+            .map(|c| {
+                let dcp: Vec<f64> = (0..n).map(|i| response.dcp[(i, c)]).collect();
+                let u: Vec<f64> = (0..response.u.nrows())
+                    .map(|d| response.u[(d, c)])
+                    .collect();
+                let load_factor = if Some(c) == inertia_case { 1.0 } else { 0.0 };
+                self.outputs(&dcp, &u, operator.q_pa, symmetry, load_factor)
+            })
+            .collect()
     }
 
     /// Outputs of pressures `dcp` and displacements `u`; `load_factor` scales the inertia of the

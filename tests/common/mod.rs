@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 use downwash::model::Aircraft;
+use std::path::PathBuf;
+use std::process::{Command, Output};
 
 pub fn assert_close(value: f64, reference: f64, relative: f64, what: &str) {
     let error = (value - reference).abs() / reference.abs();
@@ -242,4 +244,67 @@ pub fn assert_trimmed(aircraft: &Aircraft, state: &TrimState, forward: &Forward,
 pub fn region_coverage(panel: &downwash::aero::Panel, y1: f64, y2: f64, c_mov: f64) -> f64 {
     let overlap = |[a, b]: [f64; 2], lo: f64, hi: f64| ((b.min(hi) - a.max(lo)) / (b - a)).max(0.0);
     overlap(panel.eta, y1, y2) * overlap(panel.chord_fraction, 1.0 - c_mov, 1.0)
+}
+
+pub fn downwash(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_downwash"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+pub fn json(args: &[&str]) -> serde_json::Value {
+    let output = downwash(args);
+    assert!(
+        output.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("valid JSON")
+}
+
+/// A scratch directory per test, removed on success.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("downwash-cli-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        Self(dir)
+    }
+
+    pub fn file(&self, name: &str, text: &str) -> String {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs `args` and checks the failure: exit code 2, one line on stderr containing every needle.
+pub fn assert_input_error(args: &[&str], needles: &[&str]) {
+    let output = downwash(args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "{args:?}: expected exit code 2, stderr: {stderr}"
+    );
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "{args:?}: expected one line, got: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for needle in needles {
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: '{needle}' not in: {stderr}"
+        );
+    }
 }

@@ -1,0 +1,276 @@
+//! The affine model of one movable region at one flight point (DESIGN.md §4, Optimisation).
+//!
+//! With linear aerodynamics and structure every output of a trim is affine in the trim
+//! variables and the control-point downwash. This module stores that map as two dense matrices
+//! over one row layout:
+//!
+//! - the symmetric case, columns `[alpha, eta, flap control points...]`, plus the fixed terms of
+//!   a load factor `n_z` (pitch rate `(n_z - 1) g / U`, the twist as built, `n_z` times the
+//!   inertia of the beam masses);
+//! - the antisymmetric case, columns `[p, aileron control points...]` (reference aileron at 0).
+//!
+//! Rows: body-z force, pitching moment about the CG, rolling moment, then Fz, Mx, My at every
+//! starboard monitoring station (root first), then the hinge moment of every starboard strip
+//! the region covers (paper Eqs. 11-12, before the absolute value). In the half model the port
+//! wing's values are the symmetric ones plus (or minus) the antisymmetric ones.
+//!
+//! The control-point columns are one multi-column solve of the flight point's factored flexible
+//! operators on the dense columns of the region's sparse basis `B` (paper Eq. 10): the flexible
+//! response to `B` is `G = H B`, never one trim per control point.
+
+use super::OptimiseError;
+use crate::aero::{LatticeModel, Symmetry};
+use crate::geometry::Side;
+use crate::model::STANDARD_GRAVITY;
+use crate::movables::{BasisMatrix, SplineSurface, SurfacePanels};
+use crate::trim::setup::{ALPHA, ELEVATOR, INERTIA, PITCH_RATE, TWIST};
+use crate::trim::{FlightPointSetup, Outputs, TrimSetup};
+use faer::{Col, Mat};
+
+/// Row of the body-z force [N].
+pub const FZ: usize = 0;
+/// Row of the pitching moment about the CG [N m].
+pub const PITCH: usize = 1;
+/// Row of the rolling moment [N m].
+pub const ROLL: usize = 2;
+
+/// A section-load component at a station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Component {
+    Fz = 0,
+    Mx = 1,
+    My = 2,
+}
+
+impl Component {
+    pub const ALL: [Component; 3] = [Component::Fz, Component::Mx, Component::My];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fz => "fz",
+            Self::Mx => "mx",
+            Self::My => "my",
+        }
+    }
+}
+
+/// A starboard monitoring station.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StationPosition {
+    pub eta: f64,
+    pub y: f64,
+}
+
+/// A starboard strip of the region, with the hinge-arm weights of its covered panels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HingeStrip {
+    /// Index into [`SurfacePanels::strips`].
+    pub strip: usize,
+    pub y: f64,
+    /// `(panel, coverage q A r)`: the strip's hinge moment is the sum of these times `dcp`.
+    pub weights: Vec<(usize, f64)>,
+}
+
+/// The affine model of a region at a flight point.
+#[derive(Debug, Clone)]
+pub struct AffineModel {
+    pub spline: SplineSurface,
+    pub panels: SurfacePanels,
+    pub basis: BasisMatrix,
+    pub flight_point: usize,
+    pub q_pa: f64,
+    pub mach: f64,
+    pub speed_m_s: f64,
+    pub weight_n: f64,
+    pub stations: Vec<StationPosition>,
+    pub strips: Vec<HingeStrip>,
+    /// Rows x `[alpha, eta, flap...]`.
+    pub symmetric: Mat<f64>,
+    /// Rows x `[p, aileron...]`.
+    pub antisymmetric: Mat<f64>,
+    /// Per unit pitch rate [rad/s], the twist, per unit load factor (inertia).
+    fixed: [Col<f64>; 3],
+}
+
+impl AffineModel {
+    /// Builds the model of the region `spline` on `panels` at a set-up flight point; the
+    /// set-up must be the half model with a structure.
+    pub fn new(
+        setup: &TrimSetup,
+        point: &FlightPointSetup,
+        spline: SplineSurface,
+        panels: SurfacePanels,
+    ) -> Result<Self, OptimiseError> {
+        let lattice = setup.lattice();
+        if lattice.model != LatticeModel::Half {
+            return Err(OptimiseError::FullModel);
+        }
+        if setup.structure().is_none() {
+            return Err(OptimiseError::NoStructure);
+        }
+        let basis = BasisMatrix::build(&spline, &panels)?;
+        let n_ctrl = basis.n_ctrl;
+        let mut w = Mat::<f64>::zeros(lattice.len(), n_ctrl);
+        for row in &basis.rows {
+            for k in row.start as usize..row.end as usize {
+                w[(row.panel, basis.columns[k] as usize)] += basis.values[k];
+            }
+        }
+        let symmetric_cp = setup.column_outputs(point, w.as_ref(), Symmetry::Symmetric);
+        let antisymmetric_cp = setup.column_outputs(point, w.as_ref(), Symmetry::Antisymmetric);
+        let stations: Vec<StationPosition> = point.symmetric[ALPHA]
+            .loads
+            .iter()
+            .filter(|l| l.side == Side::Right)
+            .map(|l| StationPosition { eta: l.eta, y: l.y })
+            .collect();
+        let strips = hinge_strips(setup, &basis, &panels, spline.region.c_mov, point);
+        let layout = Layout {
+            stations: stations.len(),
+            strips: &strips,
+        };
+        let s = &point.symmetric;
+        let anti = point.antisymmetric.as_ref().ok_or(OptimiseError::NoRoll)?;
+        let symmetric_columns: Vec<&Outputs> = [&s[ALPHA], &s[ELEVATOR]]
+            .into_iter()
+            .chain(&symmetric_cp)
+            .collect();
+        let antisymmetric_columns: Vec<&Outputs> =
+            std::iter::once(&anti[1]).chain(&antisymmetric_cp).collect();
+        Ok(Self {
+            flight_point: point.index + 1,
+            q_pa: point.flight.q_pa,
+            mach: point.flight.mach,
+            speed_m_s: point.speed_m_s,
+            weight_n: setup.mass.total * STANDARD_GRAVITY,
+            symmetric: layout.matrix(&symmetric_columns),
+            antisymmetric: layout.matrix(&antisymmetric_columns),
+            fixed: [
+                layout.column(&s[PITCH_RATE]),
+                layout.column(&s[TWIST]),
+                layout.column(&s[INERTIA]),
+            ],
+            stations,
+            strips,
+            spline,
+            panels,
+            basis,
+        })
+    }
+
+    pub fn n_ctrl(&self) -> usize {
+        self.basis.n_ctrl
+    }
+
+    pub fn n_rows(&self) -> usize {
+        self.symmetric.nrows()
+    }
+
+    /// Row of a section-load component at starboard station `k`.
+    pub fn station_row(&self, k: usize, component: Component) -> usize {
+        3 + 3 * k + component as usize
+    }
+
+    /// Row of the root bending moment (Mx at the starboard root station).
+    pub fn rbm_row(&self) -> usize {
+        self.station_row(0, Component::Mx)
+    }
+
+    /// Row of the hinge moment of strip `j` of [`Self::strips`].
+    pub fn strip_row(&self, j: usize) -> usize {
+        3 + 3 * self.stations.len() + j
+    }
+
+    /// The pitch rate of a pull-up at `n_z` [rad/s].
+    pub fn pitch_rate(&self, n_z: f64) -> f64 {
+        (n_z - 1.0) * STANDARD_GRAVITY / self.speed_m_s
+    }
+
+    /// The fixed symmetric terms at load factor `n_z`.
+    pub fn constant(&self, n_z: f64) -> Col<f64> {
+        let [rate, twist, inertia] = &self.fixed;
+        rate * self.pitch_rate(n_z) + twist + inertia * n_z
+    }
+
+    /// The symmetric outputs of a state.
+    pub fn evaluate_symmetric(&self, n_z: f64, alpha: f64, eta: f64, flap: &[f64]) -> Col<f64> {
+        let x = Col::from_fn(2 + flap.len(), |c| match c {
+            0 => alpha,
+            1 => eta,
+            _ => flap[c - 2],
+        });
+        self.constant(n_z) + &self.symmetric * x
+    }
+
+    /// The antisymmetric outputs of a state.
+    pub fn evaluate_antisymmetric(&self, p: f64, aileron: &[f64]) -> Col<f64> {
+        let x = Col::from_fn(
+            1 + aileron.len(),
+            |c| if c == 0 { p } else { aileron[c - 1] },
+        );
+        &self.antisymmetric * x
+    }
+}
+
+/// The hinge-arm weights of the region's starboard strips (as `Movable::hinge_moments` sums
+/// them), root first.
+fn hinge_strips(
+    setup: &TrimSetup,
+    basis: &BasisMatrix,
+    panels: &SurfacePanels,
+    c_mov: f64,
+    point: &FlightPointSetup,
+) -> Vec<HingeStrip> {
+    let lattice = setup.lattice();
+    let hinge_fraction = 1.0 - c_mov;
+    let mut strips: Vec<HingeStrip> = Vec::new();
+    for row in &basis.rows {
+        let strip = &panels.strips[row.strip];
+        if strip.side != Side::Right {
+            continue;
+        }
+        let arm = (row.load_chord_fraction - hinge_fraction) * strip.chord;
+        let weight = row.coverage * point.flight.q_pa * lattice.panels[row.panel].area * arm;
+        match strips.iter_mut().find(|s| s.strip == row.strip) {
+            Some(s) => s.weights.push((row.panel, weight)),
+            None => strips.push(HingeStrip {
+                strip: row.strip,
+                y: strip.y,
+                weights: vec![(row.panel, weight)],
+            }),
+        }
+    }
+    strips.sort_by(|a, b| a.y.total_cmp(&b.y));
+    strips
+}
+
+/// How trim outputs become rows.
+struct Layout<'a> {
+    stations: usize,
+    strips: &'a [HingeStrip],
+}
+
+impl Layout<'_> {
+    fn column(&self, o: &Outputs) -> Col<f64> {
+        let n = 3 + 3 * self.stations + self.strips.len();
+        Col::from_fn(n, |r| match r {
+            FZ => o.fz_n,
+            PITCH => o.pitch_moment_nm,
+            ROLL => o.roll_moment_nm,
+            r if r < 3 + 3 * self.stations => {
+                let load = &o.loads[(r - 3) / 3];
+                [load.fz, load.mx, load.my][(r - 3) % 3]
+            }
+            r => self.strips[r - 3 - 3 * self.stations]
+                .weights
+                .iter()
+                .map(|(panel, w)| w * o.dcp[*panel])
+                .sum(),
+        })
+    }
+
+    fn matrix(&self, columns: &[&Outputs]) -> Mat<f64> {
+        let cols: Vec<Col<f64>> = columns.iter().map(|o| self.column(o)).collect();
+        Mat::from_fn(cols[0].nrows(), cols.len(), |r, c| cols[c][r])
+    }
+}

@@ -1,0 +1,509 @@
+//! Linear programs with named constraint families, solved by clarabel (an interior-point
+//! solver for convex cone programs), with the discipline the optimiser needs:
+//!
+//! - every solve reports clarabel's status;
+//! - an optimum is accepted only when its primal residual and duality gap, computed here from
+//!   the returned `x`, `z` and the problem as built, are both at most [`ACCEPT`] relative (the
+//!   dual residual `c + A'z` is reported beside them: it bounds the error of the duals, which
+//!   interior-point iterates carry at about 1e-7 relative on these problems);
+//! - an infeasible problem is diagnosed by re-solving it with each relaxable constraint family
+//!   dropped in turn (then each pair), and names the families whose removal makes it feasible;
+//! - the binding constraints of an optimum are reported with their duals (the objective's rate
+//!   of change per unit of the constraint's bound, in the constraint's own units);
+//! - one [`LpSolver`] per problem shape: objective and bounds change in place across weights
+//!   and epsilon levels (clarabel's data updates; presolve is off so that they are allowed).
+//!
+//! Form: minimise `c'x` subject to equality rows `a'x = b` and inequality rows `a'x <= b`.
+//! clarabel's form is `Ax + s = b`, `s` in the zero cone (equalities) and the non-negative
+//! cone (inequalities); its dual objective is `-b'z`. Each row is divided by the largest
+//! magnitude of its coefficients before it reaches clarabel, so that the residuals below are
+//! relative to rows of unit scale.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverJSONReadWrite,
+    SolverStatus, SupportedConeT,
+};
+use serde::Serialize;
+use std::fmt;
+
+/// The largest relative primal residual and duality gap of an accepted optimum.
+pub const ACCEPT: f64 = 1e-7;
+
+/// Slack and dual thresholds (rows of unit scale) of a binding constraint.
+const BINDING_SLACK: f64 = 1e-6;
+const BINDING_DUAL: f64 = 1e-9;
+
+/// Constraint families (paper Table 4, and the rows the formulation adds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Family {
+    /// Lift and pitching moment (and rolling moment) balance: not relaxable.
+    Trim,
+    /// `|M_strip| <= t` and `|RBM| <= r`: not relaxable.
+    Epigraph,
+    /// Rigid chordwise shape of a net: not relaxable.
+    Shape,
+    #[serde(rename = "C_p")]
+    RollRate,
+    #[serde(rename = "C_AoA")]
+    AngleOfAttack,
+    #[serde(rename = "C_eta")]
+    Elevator,
+    #[serde(rename = "C_defl")]
+    Deflection,
+    #[serde(rename = "C_loads")]
+    Loads,
+    /// The epsilon constraint on the RBM ratio.
+    Epsilon,
+}
+
+impl Family {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Trim => "trim",
+            Self::Epigraph => "epigraph",
+            Self::Shape => "shape",
+            Self::RollRate => "C_p",
+            Self::AngleOfAttack => "C_AoA",
+            Self::Elevator => "C_eta",
+            Self::Deflection => "C_defl",
+            Self::Loads => "C_loads",
+            Self::Epsilon => "epsilon",
+        }
+    }
+
+    fn relaxable(self) -> bool {
+        !matches!(self, Self::Trim | Self::Epigraph | Self::Shape)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sense {
+    Equal,
+    AtMost,
+}
+
+/// One constraint row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub sense: Sense,
+    pub coefficients: Vec<(usize, f64)>,
+    pub rhs: f64,
+    pub family: Family,
+    /// What the row limits, for reports: `"mx <= max at eta 0.516"`, `"w(i=3, l=7) <= 0.55"`.
+    pub label: String,
+}
+
+/// A linear program as built.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Lp {
+    pub variables: Vec<String>,
+    pub objective: Vec<f64>,
+    pub rows: Vec<Row>,
+}
+
+impl Lp {
+    pub fn variable(&mut self, name: impl Into<String>, cost: f64) -> usize {
+        self.variables.push(name.into());
+        self.objective.push(cost);
+        self.variables.len() - 1
+    }
+
+    pub fn push(
+        &mut self,
+        sense: Sense,
+        coefficients: Vec<(usize, f64)>,
+        rhs: f64,
+        family: Family,
+        label: impl Into<String>,
+    ) -> usize {
+        self.rows.push(Row {
+            sense,
+            coefficients,
+            rhs,
+            family,
+            label: label.into(),
+        });
+        self.rows.len() - 1
+    }
+
+    /// `lo <= a'x <= hi` as two rows.
+    pub fn push_range(
+        &mut self,
+        coefficients: Vec<(usize, f64)>,
+        [lo, hi]: [f64; 2],
+        family: Family,
+        what: &str,
+    ) {
+        let negated = coefficients.iter().map(|&(j, a)| (j, -a)).collect();
+        self.push(
+            Sense::AtMost,
+            coefficients,
+            hi,
+            family,
+            format!("{what} <= {hi:.6e}"),
+        );
+        self.push(
+            Sense::AtMost,
+            negated,
+            -lo,
+            family,
+            format!("{what} >= {lo:.6e}"),
+        );
+    }
+
+    /// The same program without the rows of `families`.
+    pub fn without(&self, families: &[Family]) -> Lp {
+        Lp {
+            rows: self
+                .rows
+                .iter()
+                .filter(|r| !families.contains(&r.family))
+                .cloned()
+                .collect(),
+            ..self.clone()
+        }
+    }
+
+    fn families(&self) -> Vec<Family> {
+        let mut families: Vec<Family> = self
+            .rows
+            .iter()
+            .map(|r| r.family)
+            .filter(|f| f.relaxable())
+            .collect();
+        families.sort();
+        families.dedup();
+        families
+    }
+}
+
+/// What became of a solve.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    Optimal,
+    /// Infeasible; the relaxable families (or pairs) whose removal makes it feasible.
+    Infeasible {
+        culprits: Vec<Vec<Family>>,
+    },
+    Unbounded,
+    /// clarabel stopped without an accepted solution (its status), or the checks failed.
+    Failed(String),
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Optimal => f.write_str("optimal"),
+            Self::Infeasible { culprits } if culprits.is_empty() => {
+                f.write_str("infeasible (no single family or pair of families explains it)")
+            }
+            Self::Infeasible { culprits } => {
+                let names: Vec<String> = culprits
+                    .iter()
+                    .map(|set| set.iter().map(|f| f.name()).collect::<Vec<_>>().join("+"))
+                    .collect();
+                write!(f, "infeasible ({})", names.join(" or "))
+            }
+            Self::Unbounded => f.write_str("unbounded"),
+            Self::Failed(why) => write!(f, "failed ({why})"),
+        }
+    }
+}
+
+/// A binding constraint of an optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Binding {
+    pub family: Family,
+    pub label: String,
+    /// `d objective / d rhs` in the row's own units (non-positive: relaxing helps).
+    pub dual: f64,
+}
+
+/// A solve's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    pub status: Status,
+    /// clarabel's own status word.
+    pub solver_status: String,
+    pub x: Vec<f64>,
+    /// `c'x`, as clarabel found it for the problem as written.
+    pub objective: f64,
+    pub primal_residual: f64,
+    pub dual_residual: f64,
+    pub gap: f64,
+    pub iterations: u32,
+    pub binding: Vec<Binding>,
+}
+
+impl Solution {
+    pub fn is_optimal(&self) -> bool {
+        self.status == Status::Optimal
+    }
+}
+
+/// clarabel set up for one problem shape.
+pub struct LpSolver {
+    lp: Lp,
+    /// Row order in clarabel: equalities first, then inequalities.
+    order: Vec<usize>,
+    scale: Vec<f64>,
+    n_equal: usize,
+    solver: DefaultSolver<f64>,
+    refined: bool,
+}
+
+/// Iterative refinement of the KKT solves costs 40 % of a solve here and is rarely needed:
+/// it is off in the first attempt and on in the retry of a solve that fails its checks.
+fn settings(refine: bool) -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(400)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .iterative_refinement_enable(refine)
+        .build()
+        .expect("valid clarabel settings")
+}
+
+impl LpSolver {
+    pub fn new(lp: Lp) -> Result<Self, String> {
+        Self::with_refinement(lp, false)
+    }
+
+    fn with_refinement(lp: Lp, refined: bool) -> Result<Self, String> {
+        let mut order: Vec<usize> = (0..lp.rows.len())
+            .filter(|&i| lp.rows[i].sense == Sense::Equal)
+            .collect();
+        let n_equal = order.len();
+        order.extend((0..lp.rows.len()).filter(|&i| lp.rows[i].sense == Sense::AtMost));
+        let scale: Vec<f64> = order
+            .iter()
+            .map(|&i| {
+                let m = lp.rows[i]
+                    .coefficients
+                    .iter()
+                    .fold(0.0_f64, |m, (_, a)| m.max(a.abs()));
+                if m > 0.0 { m } else { 1.0 }
+            })
+            .collect();
+        let n = lp.variables.len();
+        let mut columns: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+        for (r, &i) in order.iter().enumerate() {
+            for &(j, a) in &lp.rows[i].coefficients {
+                columns[j].push((r, a / scale[r]));
+            }
+        }
+        let mut colptr = vec![0];
+        let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+        for column in &mut columns {
+            column.sort_by_key(|(r, _)| *r);
+            let start = rowval.len();
+            for &(r, a) in column.iter() {
+                if rowval.len() > start && rowval[rowval.len() - 1] == r {
+                    *nzval.last_mut().expect("an entry of this column") += a;
+                } else {
+                    rowval.push(r);
+                    nzval.push(a);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let m = order.len();
+        let a = CscMatrix::new(m, n, colptr, rowval, nzval);
+        let b: Vec<f64> = order
+            .iter()
+            .zip(&scale)
+            .map(|(&i, s)| lp.rows[i].rhs / s)
+            .collect();
+        let p = CscMatrix::<f64>::zeros((n, n));
+        let cones = [
+            SupportedConeT::ZeroConeT(n_equal),
+            SupportedConeT::NonnegativeConeT(m - n_equal),
+        ];
+        let solver = DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined))
+            .map_err(|e| e.to_string())?;
+        Ok(Self {
+            lp,
+            order,
+            scale,
+            n_equal,
+            solver,
+            refined,
+        })
+    }
+
+    pub fn lp(&self) -> &Lp {
+        &self.lp
+    }
+
+    /// Replaces the objective (same length).
+    pub fn set_objective(&mut self, objective: &[f64]) -> Result<(), String> {
+        self.lp.objective.copy_from_slice(objective);
+        self.solver
+            .update_q(&self.lp.objective)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Replaces the bound of row `row` (in the order rows were pushed).
+    pub fn set_rhs(&mut self, row: usize, rhs: f64) -> Result<(), String> {
+        self.lp.rows[row].rhs = rhs;
+        let b: Vec<f64> = self
+            .order
+            .iter()
+            .zip(&self.scale)
+            .map(|(&i, s)| self.lp.rows[i].rhs / s)
+            .collect();
+        self.solver.update_b(&b).map_err(|e| e.to_string())
+    }
+
+    /// Writes the problem in clarabel's JSON format.
+    pub fn save(&self, file: &mut std::fs::File) -> std::io::Result<()> {
+        self.solver.save_to_file(file)
+    }
+
+    /// Solves, checks and, when infeasible, diagnoses. A solve that fails its checks is
+    /// repeated once with iterative refinement (and the solver keeps it from then on).
+    pub fn solve(&mut self) -> Solution {
+        let solution = self.solve_once();
+        if matches!(solution.status, Status::Failed(_)) && !self.refined {
+            match Self::with_refinement(self.lp.clone(), true) {
+                Ok(refined) => *self = refined,
+                Err(_) => return solution,
+            }
+            return self.solve_once();
+        }
+        solution
+    }
+
+    fn solve_once(&mut self) -> Solution {
+        self.solver.solve();
+        let raw = &self.solver.solution;
+        let solver_status = format!("{:?}", raw.status);
+        let mut solution = Solution {
+            status: Status::Optimal,
+            solver_status,
+            x: raw.x.clone(),
+            objective: raw.obj_val,
+            primal_residual: f64::NAN,
+            dual_residual: f64::NAN,
+            gap: f64::NAN,
+            iterations: raw.iterations,
+            binding: Vec::new(),
+        };
+        match raw.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                let z = raw.z.clone();
+                self.check(&mut solution, &z);
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                solution.status = Status::Infeasible {
+                    culprits: diagnose(&self.lp),
+                };
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                solution.status = Status::Unbounded;
+            }
+            other => solution.status = Status::Failed(format!("clarabel: {other:?}")),
+        }
+        solution
+    }
+
+    /// Residuals, gap and binding rows from the problem as built.
+    fn check(&self, solution: &mut Solution, z: &[f64]) {
+        let x = &solution.x;
+        let n = x.len();
+        let (mut primal, mut b_norm, mut ax_norm) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let mut dual = self.lp.objective.clone();
+        let mut atz = vec![0.0; n];
+        let mut bz = 0.0;
+        for (r, (&i, s)) in self.order.iter().zip(&self.scale).enumerate() {
+            let row = &self.lp.rows[i];
+            let ax: f64 = row.coefficients.iter().map(|&(j, a)| a * x[j]).sum::<f64>() / s;
+            let b = row.rhs / s;
+            let violation = if r < self.n_equal {
+                (ax - b).abs()
+            } else {
+                (ax - b).max(0.0)
+            };
+            primal = primal.max(violation);
+            b_norm = b_norm.max(b.abs());
+            ax_norm = ax_norm.max(ax.abs());
+            for &(j, a) in &row.coefficients {
+                dual[j] += a / s * z[r];
+                atz[j] += a / s * z[r];
+            }
+            bz += b * z[r];
+            let slack = b - ax;
+            if r >= self.n_equal
+                && row.family.relaxable()
+                && slack <= BINDING_SLACK * (1.0 + b.abs())
+                && z[r] > BINDING_DUAL
+            {
+                solution.binding.push(Binding {
+                    family: row.family,
+                    label: row.label.clone(),
+                    dual: -z[r] / s,
+                });
+            }
+        }
+        let c_norm = self
+            .lp
+            .objective
+            .iter()
+            .fold(0.0_f64, |m, c| m.max(c.abs()));
+        let cx: f64 = (0..n).map(|j| self.lp.objective[j] * x[j]).sum();
+        solution.primal_residual = primal / (1.0 + b_norm.max(ax_norm));
+        let atz_norm = atz.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+        solution.dual_residual =
+            dual.iter().fold(0.0_f64, |m, d| m.max(d.abs())) / (1.0 + c_norm.max(atz_norm));
+        solution.gap = (cx + bz).abs() / (1.0 + cx.abs() + bz.abs());
+        solution.binding.sort_by(|a, b| a.dual.total_cmp(&b.dual));
+        let worst = solution.primal_residual.max(solution.gap);
+        if worst.is_nan() || worst > ACCEPT {
+            solution.status = Status::Failed(format!(
+                "clarabel reported {} but the primal residual {:.1e} or the gap {:.1e} exceeds {ACCEPT:.0e}",
+                solution.solver_status, solution.primal_residual, solution.gap
+            ));
+        }
+    }
+}
+
+/// Whether `lp` has an optimum (or is unbounded: feasible all the same).
+fn feasible(lp: &Lp) -> bool {
+    let Ok(mut solver) = LpSolver::new(lp.clone()) else {
+        return false;
+    };
+    solver.solver.solve();
+    matches!(
+        solver.solver.solution.status,
+        SolverStatus::Solved
+            | SolverStatus::AlmostSolved
+            | SolverStatus::DualInfeasible
+            | SolverStatus::AlmostDualInfeasible
+    )
+}
+
+/// The relaxable families, alone or in pairs, whose removal makes `lp` feasible.
+fn diagnose(lp: &Lp) -> Vec<Vec<Family>> {
+    let families = lp.families();
+    let singles: Vec<Vec<Family>> = families
+        .iter()
+        .filter(|f| feasible(&lp.without(&[**f])))
+        .map(|f| vec![*f])
+        .collect();
+    if !singles.is_empty() {
+        return singles;
+    }
+    let mut pairs = Vec::new();
+    for (i, a) in families.iter().enumerate() {
+        for b in &families[i + 1..] {
+            if feasible(&lp.without(&[*a, *b])) {
+                pairs.push(vec![*a, *b]);
+            }
+        }
+    }
+    pairs
+}

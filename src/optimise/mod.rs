@@ -1,0 +1,44 @@
+//! Optimisation (paper §3-5; DESIGN.md §4, Optimisation): the affine model of a movable region
+//! at a flight point ([`affine`]), the HQ and MLA problems as linear programs ([`problem`],
+//! with the epigraph of `|M_strip|`, the budgets of Eq. 16 and `M_beta,max` defined there),
+//! their solution by clarabel with status, checks, infeasibility diagnosis and binding
+//! constraints ([`lp`]), exact Pareto fronts and weighted-sum / epsilon points ([`pareto`]),
+//! the spec of a study ([`spec`]), the study itself ([`study`]) and problem export
+//! ([`export`]).
+//!
+//! Where the paper's SLSQP returns a local optimum of a non-smooth problem, these LPs have a
+//! global optimum, which clarabel returns with its duals.
+
+pub mod affine;
+pub mod export;
+pub mod lp;
+pub mod outcome;
+pub mod pareto;
+pub mod problem;
+pub mod spec;
+pub mod study;
+
+pub use affine::AffineModel;
+pub use lp::{Family, Lp, LpSolver, Sense, Solution, Status};
+
+use crate::model::InputError;
+use crate::movables::MovableError;
+use crate::trim::TrimError;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptimiseError {
+    #[error(transparent)]
+    Input(#[from] InputError),
+    #[error(transparent)]
+    Movable(#[from] MovableError),
+    #[error("flight point {0}: {1}")]
+    FlightPoint(usize, TrimError),
+    #[error("clarabel: {0}")]
+    Solver(String),
+    #[error("the optimiser works on the half model with images, not the full model")]
+    FullModel,
+    #[error("the optimiser needs a [structure]: MLA limits section loads")]
+    NoStructure,
+    #[error("the flight point has no antisymmetric set-up (roll)")]
+    NoRoll,
+}

@@ -1,0 +1,292 @@
+//! Exact Pareto fronts of the MLA problem: RBM ratio `f1 = |RBM| / |RBM_clean|` against the
+//! scaled hinge moment `f2 = M_beta,all / M_beta,max`, both minimised.
+//!
+//! For a bi-objective LP the front is convex and piecewise linear, so its vertices can be found
+//! exactly by the dichotomic (NISE) scheme: the two lexicographic extremes first (least `f1`,
+//! then least `f2` at that `f1`; and the other way round), then for each pair of adjacent
+//! vertices P, Q one weighted LP with the weights normal to PQ: a point below PQ is a new vertex
+//! (and both halves are searched again), none means PQ is an edge of the front. One LP per
+//! vertex and one per edge check.
+//!
+//! Weighted-sum points solve one weighted LP; epsilon points are lexicographic too (least
+//! hinge moment with `f1 <= epsilon`, then least `f1` at that hinge moment), so neither can be
+//! a weakly dominated point. All LPs share one clarabel solver: objective and bounds change in
+//! place.
+
+use super::affine::AffineModel;
+use super::lp::{Family, LpSolver, Sense, Solution, Status};
+use super::outcome::{MlaState, mla_state};
+use super::problem::{HINGE_UNIT_NM, MlaData, MlaIndex, Weights, mla, mla_objective};
+
+/// Relative tolerance of the lexicographic second stage and of "below the segment".
+const LEXICOGRAPHIC: f64 = 1e-9;
+const NEW_VERTEX: f64 = 1e-9;
+/// More vertices than this means something is wrong with the problem.
+const MAX_VERTICES: usize = 2000;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Exact,
+    Weights,
+    Epsilon,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Weights => "weights",
+            Self::Epsilon => "epsilon",
+        }
+    }
+}
+
+/// One point of a front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontPoint {
+    pub method: Method,
+    /// The weights whose LP found it (for exact vertices, the normal of the search).
+    pub weights: Weights,
+    pub epsilon: Option<f64>,
+    pub state: MlaState,
+    pub hinge_all_nm: f64,
+    /// The last LP of the point.
+    pub solution: Solution,
+}
+
+impl FrontPoint {
+    fn objectives(&self, hinge_max_nm: f64) -> [f64; 2] {
+        [self.state.rbm_ratio, self.hinge_all_nm / hinge_max_nm]
+    }
+}
+
+/// What went wrong on the way to a front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontError {
+    pub what: String,
+    pub status: Status,
+}
+
+/// Told of every solve: a label, the solver as solved and its solution.
+pub type SolveObserver<'a> = Box<dyn FnMut(&str, &LpSolver, &Solution) + 'a>;
+
+/// The MLA problem set up for fronts.
+pub struct ParetoSolver<'a> {
+    model: &'a AffineModel,
+    data: MlaData<'a>,
+    solver: LpSolver,
+    index: MlaIndex,
+    epsilon_row: usize,
+    cap_row: usize,
+    /// Bounds that never bind: on the RBM ratio, and on the hinge epigraph sum.
+    open: [f64; 2],
+    /// Told of every solve: a label and the solver as solved.
+    pub on_solve: Option<SolveObserver<'a>>,
+    solves: usize,
+}
+
+impl<'a> ParetoSolver<'a> {
+    pub fn new(model: &'a AffineModel, data: MlaData<'a>) -> Result<Self, String> {
+        let weights = Weights {
+            hinge: 1.0,
+            rbm: 1.0,
+        };
+        // M_beta,MLA <= M_beta,max, and the envelope keeps |RBM| within a few |RBM_clean|; an
+        // open bound far beyond them but of the same scale keeps the problem well conditioned.
+        let open = [100.0, 100.0 * data.hinge_max_nm / HINGE_UNIT_NM];
+        let (mut lp, index) = mla(model, &data, weights, Some(open[0]));
+        let cap_row = lp.push(
+            Sense::AtMost,
+            index.t.clone().map(|j| (j, 1.0)).collect(),
+            open[1],
+            Family::Epsilon,
+            "M_beta,MLA cap (lexicographic stage)",
+        );
+        let epsilon_row = index.epsilon_row.expect("built with an epsilon row");
+        Ok(Self {
+            solver: LpSolver::new(lp)?,
+            model,
+            data,
+            index,
+            epsilon_row,
+            cap_row,
+            open,
+            on_solve: None,
+            solves: 0,
+        })
+    }
+
+    /// Number of LPs solved so far.
+    pub fn solves(&self) -> usize {
+        self.solves
+    }
+
+    fn run(&mut self, weights: Weights, label: &str) -> Result<(Solution, MlaState), FrontError> {
+        let objective = mla_objective(self.solver.lp(), &self.index, &self.data, weights);
+        let failed = |e: String| FrontError {
+            what: label.to_string(),
+            status: Status::Failed(e),
+        };
+        self.solver.set_objective(&objective).map_err(failed)?;
+        let solution = self.solver.solve();
+        self.solves += 1;
+        if let Some(callback) = self.on_solve.as_mut() {
+            callback(label, &self.solver, &solution);
+        }
+        if !solution.is_optimal() {
+            return Err(FrontError {
+                what: label.to_string(),
+                status: solution.status.clone(),
+            });
+        }
+        let state = mla_state(
+            self.model,
+            self.data.load_factor,
+            &self.index,
+            &solution.x,
+            self.data.rbm_clean_nm,
+        );
+        Ok((solution, state))
+    }
+
+    fn point(
+        &self,
+        method: Method,
+        weights: Weights,
+        epsilon: Option<f64>,
+        (solution, state): (Solution, MlaState),
+    ) -> FrontPoint {
+        FrontPoint {
+            method,
+            weights,
+            epsilon,
+            hinge_all_nm: self.data.hinge_roll_nm + state.hinge_nm,
+            state,
+            solution,
+        }
+    }
+
+    /// Sets the epsilon bound and the hinge cap; `None` opens them.
+    fn bounds(&mut self, epsilon: Option<f64>, cap: Option<f64>) -> Result<(), FrontError> {
+        let epsilon = epsilon.unwrap_or(self.open[0]);
+        let cap = cap.unwrap_or(self.open[1]);
+        let failed = |e: String| FrontError {
+            what: "bounds".to_string(),
+            status: Status::Failed(e),
+        };
+        self.solver
+            .set_rhs(self.epsilon_row, epsilon)
+            .map_err(failed)?;
+        self.solver.set_rhs(self.cap_row, cap).map_err(failed)
+    }
+
+    /// The weighted-sum optimum.
+    pub fn weighted(&mut self, weights: Weights) -> Result<FrontPoint, FrontError> {
+        self.bounds(None, None)?;
+        let found = self.run(weights, "weights")?;
+        Ok(self.point(Method::Weights, weights, None, found))
+    }
+
+    /// Least hinge moment with `f1 <= epsilon`, then least `f1` at that hinge moment.
+    pub fn epsilon(&mut self, epsilon: f64) -> Result<FrontPoint, FrontError> {
+        let hinge_only = Weights {
+            hinge: 1.0,
+            rbm: 0.0,
+        };
+        let rbm_only = Weights {
+            hinge: 0.0,
+            rbm: 1.0,
+        };
+        self.bounds(Some(epsilon), None)?;
+        let (_, first) = self.run(hinge_only, "epsilon")?;
+        let cap = first.hinge_nm / HINGE_UNIT_NM * (1.0 + LEXICOGRAPHIC) + LEXICOGRAPHIC;
+        self.bounds(Some(epsilon), Some(cap))?;
+        let found = self.run(rbm_only, "epsilon lexicographic")?;
+        self.bounds(None, None)?;
+        Ok(self.point(Method::Epsilon, hinge_only, Some(epsilon), found))
+    }
+
+    /// The least RBM ratio any feasible net reaches.
+    pub fn least_rbm_ratio(&mut self) -> Result<f64, FrontError> {
+        self.bounds(None, None)?;
+        let (_, state) = self.run(
+            Weights {
+                hinge: 0.0,
+                rbm: 1.0,
+            },
+            "least RBM",
+        )?;
+        Ok(state.rbm_ratio)
+    }
+
+    /// The lexicographic extremes: least `f1` first (`rbm_first`) or least `f2` first.
+    fn extreme(&mut self, rbm_first: bool) -> Result<FrontPoint, FrontError> {
+        let (first, second) = if rbm_first {
+            ((0.0, 1.0), (1.0, 0.0))
+        } else {
+            ((1.0, 0.0), (0.0, 1.0))
+        };
+        let weights = |(hinge, rbm): (f64, f64)| Weights { hinge, rbm };
+        self.bounds(None, None)?;
+        let (_, stage) = self.run(weights(first), "extreme")?;
+        let slack = |v: f64| v * (1.0 + LEXICOGRAPHIC) + LEXICOGRAPHIC;
+        if rbm_first {
+            self.bounds(Some(slack(stage.rbm_ratio)), None)?;
+        } else {
+            self.bounds(None, Some(slack(stage.hinge_nm / HINGE_UNIT_NM)))?;
+        }
+        let found = self.run(weights(second), "extreme lexicographic")?;
+        self.bounds(None, None)?;
+        Ok(self.point(Method::Exact, weights(first), None, found))
+    }
+
+    /// Every vertex of the front, from the largest RBM reduction to the least hinge moment.
+    pub fn exact_front(&mut self) -> Result<Vec<FrontPoint>, FrontError> {
+        let h_max = self.data.hinge_max_nm;
+        let a = self.extreme(true)?;
+        let b = self.extreme(false)?;
+        let same = |p: &FrontPoint, q: &FrontPoint| {
+            let (x, y) = (p.objectives(h_max), q.objectives(h_max));
+            (x[0] - y[0]).abs() <= 1e-9 * (1.0 + x[0].abs())
+                && (x[1] - y[1]).abs() <= 1e-9 * (1.0 + x[1].abs())
+        };
+        if same(&a, &b) {
+            return Ok(vec![a]);
+        }
+        let mut vertices = vec![a, b];
+        // Segments to check, as indices into `vertices` ordered by f1.
+        let mut pending = vec![(0usize, 1usize)];
+        self.bounds(None, None)?;
+        while let Some((p, q)) = pending.pop() {
+            let (fp, fq) = (vertices[p].objectives(h_max), vertices[q].objectives(h_max));
+            let (hinge, rbm) = (fq[0] - fp[0], fp[1] - fq[1]);
+            if hinge <= 0.0 || rbm <= 0.0 {
+                continue;
+            }
+            // Normalised, so that "below the segment" compares values of unit scale.
+            let weights = Weights {
+                hinge: hinge / (hinge + rbm),
+                rbm: rbm / (hinge + rbm),
+            };
+            let found = self.run(weights, "front")?;
+            let c = self.point(Method::Exact, weights, None, found);
+            let fc = c.objectives(h_max);
+            let on_segment = weights.rbm * fp[0] + weights.hinge * fp[1];
+            let value = weights.rbm * fc[0] + weights.hinge * fc[1];
+            if value < on_segment - NEW_VERTEX * (1.0 + on_segment.abs()) {
+                if vertices.len() >= MAX_VERTICES {
+                    return Err(FrontError {
+                        what: format!("more than {MAX_VERTICES} vertices"),
+                        status: Status::Failed("front search did not converge".to_string()),
+                    });
+                }
+                vertices.push(c);
+                let k = vertices.len() - 1;
+                pending.push((p, k));
+                pending.push((k, q));
+            }
+        }
+        vertices.sort_by(|x, y| x.state.rbm_ratio.total_cmp(&y.state.rbm_ratio));
+        Ok(vertices)
+    }
+}

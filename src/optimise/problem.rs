@@ -1,0 +1,524 @@
+//! The HQ and MLA problems of the paper (§4, Eqs. 12-16, Table 4) as linear programs on the
+//! affine model of a flaperon region at a flight point.
+//!
+//! **HQ** (§4, §5.1): the aircraft trimmed at 1 g in a steady roll with the reference aileron at
+//! zero. Variables alpha, eta, the roll rate p, the flap net f and the aileron net a (the
+//! flaperon: `f + a` on the starboard wing, `f - a` on the port wing) and one epigraph variable
+//! per strip and wing. Minimise `M_beta,roll = sum |M_strip|` over both wings subject to lift =
+//! weight, pitching and rolling moment zero, `p >= p_req` (C_p), `|alpha| <= 10 deg` (C_AoA),
+//! `|eta| <= 15 deg` (C_eta) and C_defl at every control point: `f` within the flap limits,
+//! `a` within the aileron limits, `f + a` and `f - a` within the flaperon limits. The flap part
+//! is free, so it is used (as a high-lift device) only where the trim needs it.
+//!
+//! **MLA** (§4.2, §5.2): the pull-up at `n_z` (2.5 g) with one symmetric net m (the flaperon
+//! deflected alike on both wings; no roll). Minimise
+//! `w_hinge M_beta,all / M_beta,max + w_rbm |RBM| / |RBM_clean|` (Eqs. 13-14) with
+//! `M_beta,all = M_beta,roll + M_beta,MLA`, `M_beta,MLA` the starboard strips' `sum |M_strip|`
+//! (a symmetric case counts one wing, as `downwash trim` does), subject to the trim, C_AoA,
+//! C_eta, the budgets of Eq. 16 and C_loads (every starboard station's Fz, Mx and My within the
+//! clean aircraft's limit-load envelope). The root bending moment enters through an epigraph
+//! `r >= +-RBM / |RBM_clean|`, so a sign change can never pass for a reduction.
+//!
+//! **Budgets (Eq. 16).** At control point j the HQ solution deflects `f_j + a_j` on one wing
+//! and `f_j - a_j` on the other; the MLA net keeps both inside the flaperon limits `[lo, hi]`:
+//! `lo - min(w_j^HQ) <= m_j <= hi - max(w_j^HQ)`. The interval always contains 0.
+//!
+//! **M_beta,max**, the paper's "maximum achievable" hinge moment that scales Eq. 13, is defined
+//! here as `M_beta,roll + sum_j max |M_j(m)|`: each starboard strip's largest hinge-moment
+//! magnitude over the MLA budget box, with alpha and eta trimmed (the 2 x 2 trim eliminated,
+//! so `M_j` is affine in m and its maximum over the box is in closed form; C_AoA, C_eta and
+//! C_loads ignored). It bounds every feasible `M_beta,all`, so the scaled term lies in [0, 1]
+//! like the RBM ratio.
+
+use super::affine::{AffineModel, Component, FZ, PITCH, ROLL};
+use super::lp::{Family, Lp, Sense};
+use crate::model::MovableLimits;
+use crate::trim::EnvelopeStation;
+use std::ops::Range;
+
+/// Epigraph variables are in units of this many N m (clarabel equilibrates the rest).
+pub const HINGE_UNIT_NM: f64 = 1e4;
+
+/// The limits of Table 4 other than the loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub alpha_rad: f64,
+    pub elevator_rad: f64,
+    pub movable: MovableLimits,
+}
+
+/// Weights of the MLA objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weights {
+    pub hinge: f64,
+    pub rbm: f64,
+}
+
+/// Where the variables of the HQ program are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HqIndex {
+    pub alpha: usize,
+    pub eta: usize,
+    pub p: usize,
+    pub flap: Range<usize>,
+    pub aileron: Range<usize>,
+    pub t_right: Range<usize>,
+    pub t_left: Range<usize>,
+    /// `u >= |aileron|`, for the tie-break stage.
+    pub u: Range<usize>,
+    /// `sum t <= cap`: open in the first stage, the optimum in the tie-break stage.
+    pub cap_row: usize,
+}
+
+/// A bound that never binds.
+pub const OPEN: f64 = 1e9;
+
+/// How the chordwise control points of one spanwise station may differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Chordwise {
+    /// Free: the paper's parameterisation (a morphing movable; 4 points can reflex).
+    Free,
+    /// All equal: constant chordwise downwash, a plain rigid flap.
+    Rigid,
+}
+
+/// Ties the chordwise control points of `net` to the first of each spanwise station.
+fn push_chordwise(
+    lp: &mut Lp,
+    model: &AffineModel,
+    net: &Range<usize>,
+    chordwise: Chordwise,
+    what: &str,
+) {
+    if chordwise == Chordwise::Free {
+        return;
+    }
+    let n_u = model.spline.n_ctrl_u();
+    for c in 0..net.len() {
+        if c % n_u != 0 {
+            let first = net.start + c - c % n_u;
+            lp.push(
+                Sense::Equal,
+                vec![(net.start + c, 1.0), (first, -1.0)],
+                0.0,
+                Family::Shape,
+                format!(
+                    "{what}{} = {what}{} (rigid chordwise)",
+                    control_point(model, c),
+                    control_point(model, c - c % n_u)
+                ),
+            );
+        }
+    }
+}
+
+/// Where the variables of the MLA program are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MlaIndex {
+    pub alpha: usize,
+    pub eta: usize,
+    pub net: Range<usize>,
+    pub t: Range<usize>,
+    pub rbm: usize,
+    /// The epsilon row on the RBM ratio, when built.
+    pub epsilon_row: Option<usize>,
+}
+
+/// A control point's label: `(i, l)`, chordwise and spanwise.
+fn control_point(model: &AffineModel, c: usize) -> String {
+    let n_u = model.spline.n_ctrl_u();
+    format!("(i={}, l={})", c % n_u, c / n_u)
+}
+
+fn range(lp: &mut Lp, prefix: &str, n: usize, cost: f64) -> Range<usize> {
+    let start = lp.variables.len();
+    for k in 0..n {
+        lp.variable(format!("{prefix}[{k}]"), cost);
+    }
+    start..start + n
+}
+
+/// Coefficients of symmetric output row `r` on `[alpha, eta, net...]`, scaled by `sign`.
+fn symmetric_terms(
+    model: &AffineModel,
+    r: usize,
+    alpha: usize,
+    eta: usize,
+    net: &Range<usize>,
+    sign: f64,
+) -> Vec<(usize, f64)> {
+    let s = &model.symmetric;
+    let mut terms = vec![(alpha, sign * s[(r, 0)]), (eta, sign * s[(r, 1)])];
+    terms.extend(
+        net.clone()
+            .enumerate()
+            .map(|(c, j)| (j, sign * s[(r, 2 + c)])),
+    );
+    terms
+}
+
+fn antisymmetric_terms(
+    model: &AffineModel,
+    r: usize,
+    p: usize,
+    net: &Range<usize>,
+    sign: f64,
+) -> Vec<(usize, f64)> {
+    let a = &model.antisymmetric;
+    let mut terms = vec![(p, sign * a[(r, 0)])];
+    terms.extend(
+        net.clone()
+            .enumerate()
+            .map(|(c, j)| (j, sign * a[(r, 1 + c)])),
+    );
+    terms
+}
+
+/// Trim rows at load factor `n_z`.
+fn push_trim(
+    lp: &mut Lp,
+    model: &AffineModel,
+    n_z: f64,
+    alpha: usize,
+    eta: usize,
+    net: &Range<usize>,
+) {
+    let constant = model.constant(n_z);
+    lp.push(
+        Sense::Equal,
+        symmetric_terms(model, FZ, alpha, eta, net, 1.0),
+        n_z * model.weight_n - constant[FZ],
+        Family::Trim,
+        format!("lift = {n_z} m g"),
+    );
+    lp.push(
+        Sense::Equal,
+        symmetric_terms(model, PITCH, alpha, eta, net, 1.0),
+        -constant[PITCH],
+        Family::Trim,
+        "pitching moment = 0",
+    );
+}
+
+fn push_attitude(lp: &mut Lp, limits: &Limits, alpha: usize, eta: usize) {
+    let a = limits.alpha_rad;
+    lp.push_range(
+        vec![(alpha, 1.0)],
+        [-a, a],
+        Family::AngleOfAttack,
+        "alpha [rad]",
+    );
+    let e = limits.elevator_rad;
+    lp.push_range(vec![(eta, 1.0)], [-e, e], Family::Elevator, "eta [rad]");
+}
+
+/// The HQ program of a flaperon at 1 g with the steady roll rate at least `roll_rate_rad_s`.
+pub fn hq(
+    model: &AffineModel,
+    limits: &Limits,
+    roll_rate_rad_s: f64,
+    chordwise: Chordwise,
+) -> (Lp, HqIndex) {
+    let n_ctrl = model.n_ctrl();
+    let n_strips = model.strips.len();
+    let mut lp = Lp::default();
+    let alpha = lp.variable("alpha", 0.0);
+    let eta = lp.variable("eta", 0.0);
+    let p = lp.variable("p", 0.0);
+    let flap = range(&mut lp, "flap", n_ctrl, 0.0);
+    let aileron = range(&mut lp, "aileron", n_ctrl, 0.0);
+    let t_right = range(&mut lp, "t_right", n_strips, 1.0);
+    let t_left = range(&mut lp, "t_left", n_strips, 1.0);
+    let u = range(&mut lp, "u", n_ctrl, 0.0);
+    push_trim(&mut lp, model, 1.0, alpha, eta, &flap);
+    push_chordwise(&mut lp, model, &flap, chordwise, "flap");
+    push_chordwise(&mut lp, model, &aileron, chordwise, "aileron");
+    lp.push(
+        Sense::Equal,
+        antisymmetric_terms(model, ROLL, p, &aileron, 1.0),
+        0.0,
+        Family::Trim,
+        "rolling moment = 0",
+    );
+    lp.push(
+        Sense::AtMost,
+        vec![(p, -1.0)],
+        -roll_rate_rad_s,
+        Family::RollRate,
+        format!("p >= {:.4} deg/s", roll_rate_rad_s.to_degrees()),
+    );
+    push_attitude(&mut lp, limits, alpha, eta);
+    let m = &limits.movable;
+    for c in 0..n_ctrl {
+        let (f, a) = (flap.start + c, aileron.start + c);
+        let cp = control_point(model, c);
+        for sign in [1.0, -1.0] {
+            lp.push(
+                Sense::AtMost,
+                vec![(a, sign), (u.start + c, -1.0)],
+                0.0,
+                Family::Epigraph,
+                format!("|aileron{cp}| <= u"),
+            );
+        }
+        lp.push_range(
+            vec![(f, 1.0)],
+            m.flap,
+            Family::Deflection,
+            &format!("flap{cp}"),
+        );
+        lp.push_range(
+            vec![(a, 1.0)],
+            m.aileron,
+            Family::Deflection,
+            &format!("aileron{cp}"),
+        );
+        for (wing, sign) in [("starboard", 1.0), ("port", -1.0)] {
+            lp.push_range(
+                vec![(f, 1.0), (a, sign)],
+                m.flaperon,
+                Family::Deflection,
+                &format!("flaperon{cp} {wing}"),
+            );
+        }
+    }
+    let constant = model.constant(1.0);
+    for (j, strip) in model.strips.iter().enumerate() {
+        let r = model.strip_row(j);
+        for (t, parity, wing) in [
+            (t_right.start + j, 1.0, "starboard"),
+            (t_left.start + j, -1.0, "port"),
+        ] {
+            for sign in [1.0, -1.0] {
+                let mut terms = symmetric_terms(model, r, alpha, eta, &flap, sign);
+                terms.extend(antisymmetric_terms(model, r, p, &aileron, sign * parity));
+                terms.push((t, -HINGE_UNIT_NM));
+                lp.push(
+                    Sense::AtMost,
+                    terms,
+                    -sign * constant[r],
+                    Family::Epigraph,
+                    format!("|M_strip| at y {:.3} m {wing}", strip.y),
+                );
+            }
+        }
+    }
+    let cap_row = lp.push(
+        Sense::AtMost,
+        t_right
+            .clone()
+            .chain(t_left.clone())
+            .map(|j| (j, 1.0))
+            .collect(),
+        OPEN,
+        Family::Epsilon,
+        "M_beta,roll cap (tie-break stage)",
+    );
+    let index = HqIndex {
+        alpha,
+        eta,
+        p,
+        flap,
+        aileron,
+        t_right,
+        t_left,
+        u,
+        cap_row,
+    };
+    (lp, index)
+}
+
+/// The tie-break objective among HQ optima: the least deflection `sum f + sum |a|`, which
+/// leaves the MLA the widest budgets (Eq. 16). The least hinge moment is often reached by many
+/// nets (the problem is degenerate), and an interior-point solver returns one from the middle
+/// of that face; this stage makes the choice definite.
+pub fn hq_tiebreak_objective(lp: &Lp, index: &HqIndex) -> Vec<f64> {
+    let mut objective = vec![0.0; lp.variables.len()];
+    for j in index.flap.clone().chain(index.u.clone()) {
+        objective[j] = 1.0;
+    }
+    objective
+}
+
+/// The MLA budgets of Eq. 16 from an HQ solution's nets.
+pub fn budgets(limits: &MovableLimits, flap: &[f64], aileron: &[f64]) -> Vec<[f64; 2]> {
+    let [lo, hi] = limits.flaperon;
+    flap.iter()
+        .zip(aileron)
+        .map(|(f, a)| {
+            let (low, high) = (f - a.abs(), f + a.abs());
+            [(lo - low).min(0.0), (hi - high).max(0.0)]
+        })
+        .collect()
+}
+
+/// Everything the MLA program needs besides the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MlaData<'a> {
+    pub limits: Limits,
+    pub load_factor: f64,
+    pub budgets: &'a [[f64; 2]],
+    pub envelope: &'a [EnvelopeStation],
+    /// |RBM| of the clean aircraft in the same pull-up [N m].
+    pub rbm_clean_nm: f64,
+    pub hinge_roll_nm: f64,
+    pub hinge_max_nm: f64,
+    pub chordwise: Chordwise,
+}
+
+/// The objective vector of the MLA program for `weights`.
+pub fn mla_objective(lp: &Lp, index: &MlaIndex, data: &MlaData, weights: Weights) -> Vec<f64> {
+    let mut objective = vec![0.0; lp.variables.len()];
+    for j in index.t.clone() {
+        objective[j] = weights.hinge * HINGE_UNIT_NM / data.hinge_max_nm;
+    }
+    objective[index.rbm] = weights.rbm;
+    objective
+}
+
+/// The MLA program; `epsilon` adds the row `|RBM| / |RBM_clean| <= epsilon` (its bound can
+/// be changed in place later).
+pub fn mla(
+    model: &AffineModel,
+    data: &MlaData,
+    weights: Weights,
+    epsilon: Option<f64>,
+) -> (Lp, MlaIndex) {
+    let n_ctrl = model.n_ctrl();
+    let mut lp = Lp::default();
+    let alpha = lp.variable("alpha", 0.0);
+    let eta = lp.variable("eta", 0.0);
+    let net = range(&mut lp, "net", n_ctrl, 0.0);
+    let t = range(&mut lp, "t", model.strips.len(), 0.0);
+    let rbm = lp.variable("rbm_ratio", 0.0);
+    let n_z = data.load_factor;
+    push_trim(&mut lp, model, n_z, alpha, eta, &net);
+    push_chordwise(&mut lp, model, &net, data.chordwise, "net");
+    push_attitude(&mut lp, &data.limits, alpha, eta);
+    for (c, bounds) in data.budgets.iter().enumerate() {
+        let cp = control_point(model, c);
+        lp.push_range(
+            vec![(net.start + c, 1.0)],
+            *bounds,
+            Family::Deflection,
+            &format!("budget{cp}"),
+        );
+    }
+    let constant = model.constant(n_z);
+    for (k, station) in data.envelope.iter().enumerate() {
+        for component in Component::ALL {
+            let r = model.station_row(k, component);
+            let bounds = match component {
+                Component::Fz => &station.fz,
+                Component::Mx => &station.mx,
+                Component::My => &station.my,
+            };
+            lp.push_range(
+                symmetric_terms(model, r, alpha, eta, &net, 1.0),
+                [bounds[0].value - constant[r], bounds[1].value - constant[r]],
+                Family::Loads,
+                &format!(
+                    "{} - clean part at eta {:.3}",
+                    component.name(),
+                    station.eta
+                ),
+            );
+        }
+    }
+    for (j, strip) in model.strips.iter().enumerate() {
+        let r = model.strip_row(j);
+        for sign in [1.0, -1.0] {
+            let mut terms = symmetric_terms(model, r, alpha, eta, &net, sign);
+            terms.push((t.start + j, -HINGE_UNIT_NM));
+            lp.push(
+                Sense::AtMost,
+                terms,
+                -sign * constant[r],
+                Family::Epigraph,
+                format!("|M_strip| at y {:.3} m", strip.y),
+            );
+        }
+    }
+    let r = model.rbm_row();
+    for sign in [1.0, -1.0] {
+        let mut terms = symmetric_terms(model, r, alpha, eta, &net, sign / data.rbm_clean_nm);
+        terms.push((rbm, -1.0));
+        lp.push(
+            Sense::AtMost,
+            terms,
+            -sign * constant[r] / data.rbm_clean_nm,
+            Family::Epigraph,
+            "|RBM| / |RBM_clean|",
+        );
+    }
+    let epsilon_row = epsilon.map(|e| {
+        lp.push(
+            Sense::AtMost,
+            vec![(rbm, 1.0)],
+            e,
+            Family::Epsilon,
+            "|RBM| / |RBM_clean| <= epsilon",
+        )
+    });
+    let index = MlaIndex {
+        alpha,
+        eta,
+        net,
+        t,
+        rbm,
+        epsilon_row,
+    };
+    lp.objective = mla_objective(&lp, &index, data, weights);
+    (lp, index)
+}
+
+/// The trimmed alpha and eta of a symmetric state at `n_z` with the net `net`: the 2 x 2 solve.
+pub fn trim_symmetric(model: &AffineModel, n_z: f64, net: &[f64]) -> Option<(f64, f64)> {
+    let s = &model.symmetric;
+    let mut rest = model.constant(n_z);
+    for (c, w) in net.iter().enumerate() {
+        for r in [FZ, PITCH] {
+            rest[r] += s[(r, 2 + c)] * w;
+        }
+    }
+    let b = [n_z * model.weight_n - rest[FZ], -rest[PITCH]];
+    let a = [[s[(FZ, 0)], s[(FZ, 1)]], [s[(PITCH, 0)], s[(PITCH, 1)]]];
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    Some((
+        (b[0] * a[1][1] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ))
+}
+
+/// `sum_j max over the budget box of |M_j(m)|` with alpha and eta trimmed (module docs).
+pub fn hinge_reach_nm(model: &AffineModel, n_z: f64, budgets: &[[f64; 2]]) -> Option<f64> {
+    let n = model.n_ctrl();
+    let (alpha0, eta0) = trim_symmetric(model, n_z, &vec![0.0; n])?;
+    // Trimmed sensitivities of alpha and eta to each control point.
+    let mut unit = vec![0.0; n];
+    let mut sensitivities = Vec::with_capacity(n);
+    for c in 0..n {
+        unit[c] = 1.0;
+        let (a, e) = trim_symmetric(model, n_z, &unit)?;
+        sensitivities.push((a - alpha0, e - eta0));
+        unit[c] = 0.0;
+    }
+    let constant = model.constant(n_z);
+    let s = &model.symmetric;
+    let mut total = 0.0;
+    for j in 0..model.strips.len() {
+        let r = model.strip_row(j);
+        let c0 = constant[r] + s[(r, 0)] * alpha0 + s[(r, 1)] * eta0;
+        let (mut high, mut low) = (c0, c0);
+        for (c, ((da, de), [lo, hi])) in sensitivities.iter().zip(budgets).enumerate() {
+            let g = s[(r, 2 + c)] + s[(r, 0)] * da + s[(r, 1)] * de;
+            high += (g * lo).max(g * hi);
+            low += (g * lo).min(g * hi);
+        }
+        total += high.abs().max(low.abs());
+    }
+    Some(total)
+}

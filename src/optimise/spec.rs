@@ -1,0 +1,291 @@
+//! The optimisation spec (`sweeps/paper.toml`): which aircraft, flight points, region and
+//! surface, the limits of Table 4 beyond the model's `[movable_limits]`, the MLA weightings
+//! and the Pareto front to map. Unknown keys are errors; every error names the file, the key
+//! and the value.
+
+use crate::model::InputError;
+use crate::model::parse::from_toml;
+use crate::movables::Region;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimiseSpec {
+    /// The aircraft model, relative to the spec file.
+    pub aircraft: PathBuf,
+    /// `"all"` or a list of 1-based flight points.
+    #[serde(default)]
+    pub flight_points: FlightPoints,
+    /// Only `"flaperon"`: HQ rolls with its aileron part, MLA deflects it alike on both wings.
+    #[serde(default = "flaperon")]
+    pub surface: String,
+    /// The lifting surface that carries the region (default: the structure's).
+    #[serde(default)]
+    pub lifting_surface: Option<String>,
+    pub region: Region,
+    /// `"free"` (the paper's chordwise control points, a morphing movable that can reflex) or
+    /// `"rigid"` (equal chordwise control points: a plain flap's constant chordwise downwash).
+    #[serde(default = "free")]
+    pub chordwise: String,
+    #[serde(default)]
+    pub hq: HqSpec,
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    #[serde(default)]
+    pub mla: MlaSpec,
+    #[serde(default)]
+    pub pareto: Option<ParetoSpec>,
+}
+
+fn free() -> String {
+    "free".to_string()
+}
+
+fn flaperon() -> String {
+    "flaperon".to_string()
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(untagged)]
+pub enum FlightPoints {
+    #[default]
+    #[serde(skip)]
+    All,
+    Named(String),
+    List(Vec<i64>),
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HqSpec {
+    /// C_p [deg/s].
+    pub roll_rate_deg_s: f64,
+}
+
+impl Default for HqSpec {
+    fn default() -> Self {
+        Self {
+            roll_rate_deg_s: 15.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// C_AoA [deg].
+    pub alpha_deg: f64,
+    /// C_eta [deg].
+    pub elevator_deg: f64,
+}
+
+impl Default for LimitsSpec {
+    fn default() -> Self {
+        Self {
+            alpha_deg: 10.0,
+            elevator_deg: 15.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MlaSpec {
+    pub load_factor: f64,
+    /// `[w_hinge, w_rbm]` pairs, one MLA row each.
+    pub weights: Vec<[f64; 2]>,
+}
+
+impl Default for MlaSpec {
+    fn default() -> Self {
+        Self {
+            load_factor: 2.5,
+            weights: vec![[1.0, 1.0]],
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoSpec {
+    /// `"exact"`: every vertex of the front; `"none"`: only the listed points.
+    #[serde(default)]
+    pub method: Option<String>,
+    #[serde(default)]
+    pub weights: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub epsilon: Vec<f64>,
+}
+
+impl ParetoSpec {
+    pub fn exact(&self) -> bool {
+        self.method.as_deref() == Some("exact")
+    }
+}
+
+/// A spec read and checked, with the aircraft path resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedSpec {
+    pub path: PathBuf,
+    pub spec: OptimiseSpec,
+    pub aircraft_path: PathBuf,
+}
+
+impl LoadedSpec {
+    pub fn chordwise(&self) -> crate::optimise::problem::Chordwise {
+        if self.spec.chordwise == "rigid" {
+            crate::optimise::problem::Chordwise::Rigid
+        } else {
+            crate::optimise::problem::Chordwise::Free
+        }
+    }
+
+    pub fn source(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    /// 0-based flight points of a model with `count` of them.
+    pub fn flight_points(&self, count: usize) -> Result<Vec<usize>, InputError> {
+        let bad = |value: String, reason: String| {
+            InputError::new(self.source(), "flight_points", value, reason)
+        };
+        match &self.spec.flight_points {
+            FlightPoints::All => Ok((0..count).collect()),
+            FlightPoints::Named(name) if name == "all" => Ok((0..count).collect()),
+            FlightPoints::Named(name) => Err(bad(
+                format!("\"{name}\""),
+                "expected \"all\" or a list of flight points counted from 1".to_string(),
+            )),
+            FlightPoints::List(list) => {
+                if list.is_empty() {
+                    return Err(bad("[]".to_string(), "lists no flight point".to_string()));
+                }
+                let mut points = Vec::new();
+                for n in list {
+                    match usize::try_from(*n) {
+                        Ok(k) if (1..=count).contains(&k) && !points.contains(&(k - 1)) => {
+                            points.push(k - 1)
+                        }
+                        Ok(k) if points.contains(&(k.wrapping_sub(1))) => {
+                            return Err(bad(n.to_string(), "is listed twice".to_string()));
+                        }
+                        _ => {
+                            return Err(bad(
+                                n.to_string(),
+                                format!("the model has {count} flight points, counted from 1"),
+                            ));
+                        }
+                    }
+                }
+                Ok(points)
+            }
+        }
+    }
+}
+
+fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Result<(), InputError> {
+    for (k, [hinge, rbm]) in pairs.iter().enumerate() {
+        let value = format!("[{hinge}, {rbm}]");
+        let key = format!("{key}[{k}]");
+        if !(hinge.is_finite() && rbm.is_finite()) || *hinge < 0.0 || *rbm < 0.0 {
+            return Err(InputError::new(
+                source,
+                key,
+                value,
+                "weights [w_hinge, w_rbm] must be finite and non-negative",
+            ));
+        }
+        if hinge + rbm <= 0.0 {
+            return Err(InputError::new(
+                source,
+                key,
+                value,
+                "weights must sum to a positive number",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Reads and checks a spec file.
+pub fn load(path: &Path) -> Result<LoadedSpec, InputError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(path, format!("cannot read the spec: {e}")))?;
+    let spec: OptimiseSpec = from_toml(&text, &source)?;
+    if spec.surface != "flaperon" {
+        return Err(InputError::new(
+            &source,
+            "surface",
+            &spec.surface,
+            "the HQ-MLA study needs \"flaperon\": HQ rolls with its aileron part and MLA deflects it alike on both wings",
+        ));
+    }
+    if spec.chordwise != "free" && spec.chordwise != "rigid" {
+        return Err(InputError::new(
+            &source,
+            "chordwise",
+            &spec.chordwise,
+            "expected \"free\" or \"rigid\"",
+        ));
+    }
+    spec.region
+        .validate()
+        .map_err(|e| InputError::new(&source, "region", spec.region, e.to_string()))?;
+    let positive = |key: &str, value: f64, max: f64| {
+        if value.is_finite() && value > 0.0 && value <= max {
+            Ok(())
+        } else {
+            Err(InputError::new(
+                &source,
+                key,
+                value,
+                format!("must lie in (0, {max}]"),
+            ))
+        }
+    };
+    positive("hq.roll_rate_deg_s", spec.hq.roll_rate_deg_s, 360.0)?;
+    positive("limits.alpha_deg", spec.limits.alpha_deg, 45.0)?;
+    positive("limits.elevator_deg", spec.limits.elevator_deg, 45.0)?;
+    positive("mla.load_factor", spec.mla.load_factor, 10.0)?;
+    if spec.mla.weights.is_empty() {
+        return Err(InputError::new(
+            &source,
+            "mla.weights",
+            "[]",
+            "needs at least one [w_hinge, w_rbm] pair",
+        ));
+    }
+    check_weights(&source, "mla.weights", &spec.mla.weights)?;
+    if let Some(pareto) = &spec.pareto {
+        if let Some(method) = &pareto.method
+            && method != "exact"
+            && method != "none"
+        {
+            return Err(InputError::new(
+                &source,
+                "pareto.method",
+                method,
+                "expected \"exact\" or \"none\"",
+            ));
+        }
+        check_weights(&source, "pareto.weights", &pareto.weights)?;
+        for (k, e) in pareto.epsilon.iter().enumerate() {
+            if !(e.is_finite() && *e > 0.0) {
+                return Err(InputError::new(
+                    &source,
+                    format!("pareto.epsilon[{k}]"),
+                    e,
+                    "an RBM ratio bound must be a positive number",
+                ));
+            }
+        }
+    }
+    let folder = path.parent().unwrap_or(Path::new(""));
+    Ok(LoadedSpec {
+        aircraft_path: folder.join(&spec.aircraft),
+        path: path.to_path_buf(),
+        spec,
+    })
+}

@@ -1,0 +1,448 @@
+//! The paper's study (§4-5) on one spec: per flight point the affine model of the region, the
+//! HQ optimum, the MLA optimum for each weighting on the budgets it leaves, and the Pareto
+//! front. The clean aircraft's limit-load envelope comes from the same flight-point set-ups.
+//! Flight points run in parallel (rayon); nothing here prints or writes, except the problem
+//! export when asked for.
+//!
+//! When the HQ problem has no optimum at a flight point the MLA problem there is not solved:
+//! its budgets (Eq. 16) do not exist. The MLA rows say so.
+
+use super::OptimiseError;
+use super::affine::AffineModel;
+use super::export::Exporter;
+use super::lp::{Binding, LpSolver, Solution, Status};
+use super::outcome::{HqState, MlaState, hq_state, mla_state};
+use super::pareto::{FrontError, FrontPoint, ParetoSolver};
+use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
+use super::spec::LoadedSpec;
+use crate::model::{Aircraft, InputError};
+use crate::movables::{SplineSurface, SurfacePanels, SurfaceSpec};
+use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, limit_loads_at, trim};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The HQ outcome of a flight point.
+#[derive(Debug, Clone)]
+pub struct HqOutcome {
+    pub solution: Solution,
+    pub state: Option<HqState>,
+}
+
+/// One MLA weighting's outcome.
+#[derive(Debug, Clone)]
+pub struct MlaOutcome {
+    pub weights: Weights,
+    /// `None` when the problem was not solved (no HQ optimum).
+    pub solution: Option<Solution>,
+    pub state: Option<MlaState>,
+    /// The objective including its constant part: `w_hinge M_all / M_max + w_rbm RBM ratio`.
+    pub objective: Option<f64>,
+}
+
+/// The Pareto outcome of a flight point.
+#[derive(Debug, Clone, Default)]
+pub struct FrontOutcome {
+    pub points: Vec<FrontPoint>,
+    pub error: Option<FrontError>,
+    pub least_rbm_ratio: Option<f64>,
+    pub solves: usize,
+}
+
+/// Everything computed at one flight point.
+#[derive(Debug, Clone)]
+pub struct PointOutcome {
+    /// 1-based.
+    pub flight_point: usize,
+    pub model: AffineModel,
+    pub hq: HqOutcome,
+    /// |RBM| of the clean aircraft in the MLA pull-up [N m], and its 1 g level flight value.
+    pub rbm_clean_nm: f64,
+    pub rbm_clean_1g_nm: f64,
+    pub hinge_max_nm: Option<f64>,
+    pub budgets: Option<Vec<[f64; 2]>>,
+    pub mla: Vec<MlaOutcome>,
+    pub front: FrontOutcome,
+    pub seconds: StageTimes,
+}
+
+/// Wall-clock seconds per stage.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct StageTimes {
+    pub setup_s: f64,
+    pub affine_s: f64,
+    pub hq_s: f64,
+    pub mla_s: f64,
+    pub pareto_s: f64,
+}
+
+/// The study on one spec.
+pub struct StudyResult {
+    pub aircraft: Aircraft,
+    pub setup: TrimSetup,
+    pub surface_name: String,
+    pub envelope: Vec<EnvelopeStation>,
+    pub points: Vec<PointOutcome>,
+    pub flight_points: Vec<FlightPointSetup>,
+    pub limits: Limits,
+    pub setup_s: f64,
+    pub envelope_s: f64,
+    pub total_s: f64,
+}
+
+/// Runs the study; with `export`, every LP solved is written there too.
+pub fn run(spec: &LoadedSpec, export: Option<&Exporter>) -> Result<StudyResult, OptimiseError> {
+    let start = Instant::now();
+    let aircraft = Aircraft::from_file(&spec.aircraft_path)?;
+    let file = spec.aircraft_path.display().to_string();
+    let selected = spec.flight_points(aircraft.flight_points.len())?;
+    let movable = aircraft.movable_limits.ok_or_else(|| {
+        InputError::new(
+            &file,
+            "movable_limits",
+            "(missing)",
+            "the optimisation needs the downwash limits of Table 4",
+        )
+    })?;
+    let setup = TrimSetup::new(&aircraft, &file, false, false)?;
+    if setup.structure().is_none() {
+        return Err(
+            InputError::new(&file, "structure", "(missing)", "MLA needs a [structure]").into(),
+        );
+    }
+    let surface_name = spec
+        .spec
+        .lifting_surface
+        .clone()
+        .or_else(|| aircraft.structure.as_ref().map(|s| s.surface.clone()))
+        .unwrap_or_else(|| "wing".to_string());
+    let surface = aircraft
+        .surfaces
+        .iter()
+        .position(|s| s.name == surface_name)
+        .ok_or_else(|| {
+            InputError::new(
+                spec.source(),
+                "lifting_surface",
+                &surface_name,
+                "no surface has this name",
+            )
+        })?;
+    let panels = SurfacePanels::new(setup.lattice(), surface);
+    let spline = SplineSurface::new(spec.spec.region, SurfaceSpec::default(), panels.span_m)
+        .map_err(|e| InputError::new(spec.source(), "region", spec.spec.region, e.to_string()))?;
+    let flight_points: Vec<FlightPointSetup> = (0..aircraft.flight_points.len())
+        .into_par_iter()
+        .map(|i| {
+            setup
+                .flight_point(i)
+                .map_err(|e| OptimiseError::FlightPoint(i + 1, e))
+        })
+        .collect::<Result<_, _>>()?;
+    let setup_s = start.elapsed().as_secs_f64();
+    let envelope =
+        limit_loads_at(&setup, &flight_points).map_err(|e| OptimiseError::FlightPoint(0, e))?;
+    let envelope_s = start.elapsed().as_secs_f64() - setup_s;
+    let limits = Limits {
+        alpha_rad: spec.spec.limits.alpha_deg.to_radians(),
+        elevator_rad: spec.spec.limits.elevator_deg.to_radians(),
+        movable,
+    };
+    let context = Context {
+        spec,
+        setup: &setup,
+        envelope: &envelope,
+        limits,
+        spline: &spline,
+        panels: &panels,
+        export,
+    };
+    let points: Vec<PointOutcome> = selected
+        .par_iter()
+        .map(|&i| context.point(&flight_points[i]))
+        .collect::<Result<_, _>>()?;
+    Ok(StudyResult {
+        aircraft,
+        surface_name,
+        envelope,
+        points,
+        flight_points,
+        limits,
+        setup_s,
+        envelope_s,
+        total_s: start.elapsed().as_secs_f64(),
+        setup,
+    })
+}
+
+struct Context<'a> {
+    spec: &'a LoadedSpec,
+    setup: &'a TrimSetup,
+    envelope: &'a [EnvelopeStation],
+    limits: Limits,
+    spline: &'a SplineSurface,
+    panels: &'a SurfacePanels,
+    export: Option<&'a Exporter>,
+}
+
+impl Context<'_> {
+    fn solve(&self, solver: &mut LpSolver, label: &str, point: usize) -> Solution {
+        let solution = solver.solve();
+        if let Some(export) = self.export {
+            export.record(label, point, solver, &solution);
+        }
+        solution
+    }
+
+    fn point(&self, point: &FlightPointSetup) -> Result<PointOutcome, OptimiseError> {
+        let mut seconds = StageTimes::default();
+        let clock = Instant::now();
+        let model = AffineModel::new(self.setup, point, self.spline.clone(), self.panels.clone())?;
+        seconds.affine_s = clock.elapsed().as_secs_f64();
+        let n = point.index + 1;
+        let root_mx = |m: Manoeuvre| -> Result<f64, OptimiseError> {
+            let result =
+                trim(self.setup, point, m).map_err(|e| OptimiseError::FlightPoint(n, e))?;
+            Ok(result.section_loads[0].mx)
+        };
+        let n_z = self.spec.spec.mla.load_factor;
+        let (clean_alpha, clean_eta) =
+            problem::trim_symmetric(&model, n_z, &vec![0.0; model.n_ctrl()]).ok_or(
+                OptimiseError::FlightPoint(n, crate::trim::TrimError::Untrimmable),
+            )?;
+        let rbm_clean_nm =
+            model.evaluate_symmetric(n_z, clean_alpha, clean_eta, &vec![0.0; model.n_ctrl()])
+                [model.rbm_row()]
+            .abs();
+        let rbm_clean_1g_nm = root_mx(Manoeuvre::LevelFlight)?.abs();
+
+        let clock = Instant::now();
+        let roll_rate = self.spec.spec.hq.roll_rate_deg_s.to_radians();
+        let (lp, index) = problem::hq(&model, &self.limits, roll_rate, self.spec.chordwise());
+        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+        let mut solution = self.solve(&mut solver, "HQ least-hinge", n);
+        if solution.is_optimal() {
+            // Tie-break among the HQ optima: the least deflection (problem::hq_tiebreak_objective).
+            let least: f64 = index
+                .t_right
+                .clone()
+                .chain(index.t_left.clone())
+                .map(|j| solution.x[j])
+                .sum();
+            let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
+            solver
+                .set_objective(&objective)
+                .map_err(OptimiseError::Solver)?;
+            solver
+                .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
+                .map_err(OptimiseError::Solver)?;
+            let tie_break = self.solve(&mut solver, "HQ least-deflection", n);
+            if tie_break.is_optimal() {
+                // What binds is what holds the hinge moment up: the first stage's rows and
+                // duals, in N m per unit of each row.
+                let binding = solution
+                    .binding
+                    .iter()
+                    .map(|b| Binding {
+                        dual: b.dual * HINGE_UNIT_NM,
+                        ..b.clone()
+                    })
+                    .collect();
+                solution = Solution {
+                    binding,
+                    ..tie_break
+                };
+            }
+        }
+        let state = solution
+            .is_optimal()
+            .then(|| hq_state(&model, &index, &solution.x));
+        seconds.hq_s = clock.elapsed().as_secs_f64();
+        let hq = HqOutcome { solution, state };
+
+        let clock = Instant::now();
+        let Some(hq_state) = hq.state.clone() else {
+            let mla = self
+                .spec
+                .spec
+                .mla
+                .weights
+                .iter()
+                .map(|&[hinge, rbm]| MlaOutcome {
+                    weights: Weights { hinge, rbm },
+                    solution: None,
+                    state: None,
+                    objective: None,
+                })
+                .collect();
+            return Ok(PointOutcome {
+                flight_point: n,
+                model,
+                hq,
+                rbm_clean_nm,
+                rbm_clean_1g_nm,
+                hinge_max_nm: None,
+                budgets: None,
+                mla,
+                front: FrontOutcome::default(),
+                seconds,
+            });
+        };
+        let budgets = problem::budgets(&self.limits.movable, &hq_state.flap, &hq_state.aileron);
+        let hinge_max_nm = hq_state.hinge_nm
+            + problem::hinge_reach_nm(&model, n_z, &budgets).ok_or(OptimiseError::FlightPoint(
+                n,
+                crate::trim::TrimError::Untrimmable,
+            ))?;
+        let data = MlaData {
+            limits: self.limits,
+            load_factor: n_z,
+            budgets: &budgets,
+            envelope: self.envelope,
+            rbm_clean_nm,
+            hinge_roll_nm: hq_state.hinge_nm,
+            hinge_max_nm,
+            chordwise: self.spec.chordwise(),
+        };
+        let mla = self.mla(&model, &data, n)?;
+        seconds.mla_s = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let front = match &self.spec.spec.pareto {
+            Some(_) => self.front(&model, data.clone(), n)?,
+            None => FrontOutcome::default(),
+        };
+        seconds.pareto_s = clock.elapsed().as_secs_f64();
+        Ok(PointOutcome {
+            flight_point: n,
+            model,
+            hq,
+            rbm_clean_nm,
+            rbm_clean_1g_nm,
+            hinge_max_nm: Some(hinge_max_nm),
+            budgets: Some(budgets),
+            mla,
+            front,
+            seconds,
+        })
+    }
+
+    /// One MLA solver for all weightings: only the objective changes.
+    fn mla(
+        &self,
+        model: &AffineModel,
+        data: &MlaData,
+        n: usize,
+    ) -> Result<Vec<MlaOutcome>, OptimiseError> {
+        let weights: Vec<Weights> = self
+            .spec
+            .spec
+            .mla
+            .weights
+            .iter()
+            .map(|&[hinge, rbm]| Weights { hinge, rbm })
+            .collect();
+        let (lp, index) = problem::mla(model, data, weights[0], None);
+        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+        let mut outcomes = Vec::with_capacity(weights.len());
+        for (k, &w) in weights.iter().enumerate() {
+            let objective = problem::mla_objective(solver.lp(), &index, data, w);
+            solver
+                .set_objective(&objective)
+                .map_err(OptimiseError::Solver)?;
+            let solution = self.solve(&mut solver, &format!("MLA w{}", k + 1), n);
+            let state = solution.is_optimal().then(|| {
+                mla_state(
+                    model,
+                    data.load_factor,
+                    &index,
+                    &solution.x,
+                    data.rbm_clean_nm,
+                )
+            });
+            let objective = state.as_ref().map(|s| {
+                w.hinge * (data.hinge_roll_nm + s.hinge_nm) / data.hinge_max_nm
+                    + w.rbm * s.rbm_ratio
+            });
+            outcomes.push(MlaOutcome {
+                weights: w,
+                solution: Some(solution),
+                state,
+                objective,
+            });
+        }
+        Ok(outcomes)
+    }
+
+    fn front(
+        &self,
+        model: &AffineModel,
+        data: MlaData,
+        n: usize,
+    ) -> Result<FrontOutcome, OptimiseError> {
+        let pareto = self.spec.spec.pareto.clone().unwrap_or_default();
+        let mut solver = ParetoSolver::new(model, data).map_err(OptimiseError::Solver)?;
+        if let Some(export) = self.export {
+            let mut count = 0usize;
+            solver.on_solve = Some(Box::new(
+                move |label: &str, s: &LpSolver, solution: &Solution| {
+                    count += 1;
+                    export.record(&format!("pareto {count} {label}"), n, s, solution);
+                },
+            ));
+        }
+        let mut outcome = FrontOutcome::default();
+        let least = match solver.least_rbm_ratio() {
+            Ok(v) => v,
+            Err(e) => {
+                outcome.error = Some(e);
+                outcome.solves = solver.solves();
+                return Ok(outcome);
+            }
+        };
+        outcome.least_rbm_ratio = Some(least);
+        for (k, &epsilon) in pareto.epsilon.iter().enumerate() {
+            if epsilon < least * (1.0 - 1e-9) {
+                return Err(InputError::new(
+                    self.spec.source(),
+                    format!("pareto.epsilon[{k}]"),
+                    epsilon,
+                    format!(
+                        "below the least RBM ratio any feasible net reaches at flight point {n}: {least:.6}"
+                    ),
+                )
+                .into());
+            }
+        }
+        let run =
+            |outcome: &mut FrontOutcome, found: Result<Vec<FrontPoint>, FrontError>| match found {
+                Ok(points) => outcome.points.extend(points),
+                Err(e) => outcome.error = Some(e),
+            };
+        if pareto.exact() {
+            let found = solver.exact_front();
+            run(&mut outcome, found);
+        }
+        for &[hinge, rbm] in &pareto.weights {
+            let found = solver.weighted(Weights { hinge, rbm }).map(|p| vec![p]);
+            run(&mut outcome, found);
+        }
+        for &epsilon in &pareto.epsilon {
+            let found = solver.epsilon(epsilon).map(|p| vec![p]);
+            run(&mut outcome, found);
+        }
+        outcome.solves = solver.solves();
+        Ok(outcome)
+    }
+}
+
+impl PointOutcome {
+    /// The status word of a solution for reports.
+    pub fn status(solution: Option<&Solution>) -> String {
+        match solution {
+            None => "not solved (no HQ optimum)".to_string(),
+            Some(s) => match &s.status {
+                Status::Optimal => "optimal".to_string(),
+                other => other.to_string(),
+            },
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! `downwash optimise` as a user checks it: every row of the paper study is reproduced by
+//! `downwash trim` on the row's own net (a separate process, a fresh flight-point set-up), its
+//! section loads lie within the envelope of `downwash loads`, and bad specs are refused on
+//! their key.
+
+mod common;
+
+use common::{Scratch, assert_input_error, downwash, json};
+use std::collections::HashMap;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            headers
+                .iter()
+                .zip(r.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn number(row: &HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = '{}' is not a number", row[key]))
+}
+
+fn assert_relative(value: f64, reference: f64, scale: f64, what: &str) {
+    let error = (value - reference).abs() / scale.max(reference.abs()).max(1e-300);
+    assert!(
+        error <= 1e-6,
+        "{what}: trim {value} vs optimise {reference} (relative {error:.1e})"
+    );
+}
+
+#[test]
+fn every_row_of_the_paper_study_is_reproduced_by_trim_and_within_the_envelope() {
+    let scratch = Scratch::new("optimise-paper");
+    let out = scratch.0.join("paper");
+    let spec = format!("{ROOT}/sweeps/paper.toml");
+    let run = downwash(&["optimise", &spec, "--out", out.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let model = format!("{ROOT}/sweeps/aircraft/uharw.toml");
+    let envelope_path = scratch.0.join("envelope.csv");
+    let loads = downwash(&["loads", &model, "--out", envelope_path.to_str().unwrap()]);
+    assert!(loads.status.success());
+    let envelope = read_csv(&envelope_path);
+    let rows = read_csv(&out.join("results.csv"));
+    assert_eq!(rows.len(), 18, "HQ and MLA at nine flight points");
+    let mut checked = 0;
+    for row in rows.iter().filter(|r| r["status"] == "optimal") {
+        let net = out.join(&row["net"]);
+        let result = json(&[
+            "trim",
+            &model,
+            "--flight-point",
+            &row["flight_point"],
+            "--manoeuvre",
+            &row["manoeuvre"],
+            "--region",
+            &row["region"],
+            "--control-points",
+            net.to_str().unwrap(),
+            "--surface",
+            &row["surface"],
+            "--json",
+        ]);
+        let what = format!("{} at flight point {}", row["problem"], row["flight_point"]);
+        let get = |key: &str| result[key].as_f64().unwrap();
+        assert_relative(
+            get("alpha_deg"),
+            number(row, "alpha_deg"),
+            1.0,
+            &format!("{what} alpha"),
+        );
+        assert_relative(
+            get("eta_deg"),
+            number(row, "eta_deg"),
+            1.0,
+            &format!("{what} eta"),
+        );
+        assert_relative(
+            get("p_deg_s"),
+            number(row, "p_deg_s"),
+            1.0,
+            &format!("{what} p"),
+        );
+        let root = result["section_loads"][0]["mx"].as_f64().unwrap();
+        assert_relative(
+            root,
+            number(row, "rbm_nm"),
+            0.0,
+            &format!("{what} root bending moment"),
+        );
+        let hinge_key = if row["problem"] == "HQ" {
+            "hinge_roll_nm"
+        } else {
+            "hinge_mla_nm"
+        };
+        assert_relative(
+            get("hinge_moment_total"),
+            number(row, hinge_key),
+            0.0,
+            &format!("{what} hinge moment"),
+        );
+        if row["problem"] == "MLA" {
+            let loads = result["section_loads"].as_array().unwrap();
+            for (k, station) in envelope.iter().enumerate() {
+                for component in ["fz", "mx", "my"] {
+                    let (lo, hi) = (
+                        number(
+                            station,
+                            &format!(
+                                "{component}_min_{}",
+                                if component == "fz" { "n" } else { "nm" }
+                            ),
+                        ),
+                        number(
+                            station,
+                            &format!(
+                                "{component}_max_{}",
+                                if component == "fz" { "n" } else { "nm" }
+                            ),
+                        ),
+                    );
+                    let slack = 1e-6 * lo.abs().max(hi.abs());
+                    let v = loads[k][component].as_f64().unwrap();
+                    assert!(
+                        v >= lo - slack && v <= hi + slack,
+                        "{what}: station {k} {component} {v} outside [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 9, "most rows are optimal: {checked}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["rows"], 18);
+}
+
+fn spec_with(scratch: &Scratch, name: &str, edit: impl Fn(String) -> String) -> String {
+    let text = std::fs::read_to_string(format!("{ROOT}/sweeps/paper.toml")).unwrap();
+    let text = text.replace(
+        "aircraft/uharw.toml",
+        &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
+    );
+    scratch.file(name, &edit(text))
+}
+
+/// A change to the paper spec's text.
+type Edit = Box<dyn Fn(String) -> String>;
+
+#[test]
+fn bad_optimisation_specs_are_refused_on_their_key() {
+    let scratch = Scratch::new("optimise-bad");
+    let out = scratch.0.join("out").display().to_string();
+    let cases: [(&str, Edit, &[&str]); 6] = [
+        (
+            "negative.toml",
+            Box::new(|t: String| t.replace("weights = [[1.0, 1.0]]", "weights = [[-1.0, 1.0]]")),
+            &["mla.weights[0]", "[-1, 1]", "non-negative"],
+        ),
+        (
+            "zero.toml",
+            Box::new(|t: String| t.replace("weights = [[1.0, 1.0]]", "weights = [[0.0, 0.0]]")),
+            &["mla.weights[0]", "sum to a positive"],
+        ),
+        (
+            "region.toml",
+            Box::new(|t: String| t.replace("y2 = 1.0", "y2 = 1.2")),
+            &["region", "y2 = 1.2", "(y1, 1]"],
+        ),
+        (
+            "unknown.toml",
+            Box::new(|t: String| t.replace("[hq]", "[hq]\nroll_rate = 15.0")),
+            &["hq", "unknown field `roll_rate`"],
+        ),
+        (
+            "surface.toml",
+            Box::new(|t: String| t.replace("surface = \"flaperon\"", "surface = \"flap\"")),
+            &["surface = flap", "flaperon"],
+        ),
+        (
+            "epsilon.toml",
+            Box::new(|t: String| {
+                t.replace("flight_points = \"all\"", "flight_points = [8]")
+                    + "\n[pareto]\nepsilon = [0.5]\n"
+            }),
+            &["pareto.epsilon[0] = 0.5", "below the least RBM ratio"],
+        ),
+    ];
+    for (name, edit, needles) in cases {
+        let path = spec_with(&scratch, name, edit);
+        let mut expected = vec![path.as_str()];
+        expected.extend_from_slice(needles);
+        assert_input_error(&["optimise", &path, "--out", &out], &expected);
+    }
+}
+
+#[test]
+fn problems_are_exported_with_the_objective_clarabel_found() {
+    let scratch = Scratch::new("optimise-dump");
+    let spec = spec_with(&scratch, "one.toml", |t| {
+        t.replace("flight_points = \"all\"", "flight_points = [8]")
+    });
+    let out = scratch.0.join("out");
+    let dump = scratch.0.join("problems");
+    let run = downwash(&[
+        "optimise",
+        &spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--dump-problems",
+        dump.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let index = read_csv(&dump.join("index.csv"));
+    assert!(index.len() >= 3, "HQ (two stages) and MLA");
+    for row in &index {
+        // Re-solve each written problem with clarabel from the file alone.
+        let mut file = std::fs::File::open(dump.join(&row["file"])).unwrap();
+        use clarabel::solver::{DefaultSolver, IPSolver, SolverJSONReadWrite};
+        let mut solver = DefaultSolver::<f64>::load_from_file(&mut file, None).unwrap();
+        solver.solve();
+        let objective: f64 = row["objective"].parse().unwrap();
+        let again = solver.solution.obj_val;
+        assert!(
+            (again - objective).abs() <= 1e-6 * (1.0 + objective.abs()),
+            "{}: {again} vs {objective}",
+            row["file"]
+        );
+    }
+}

@@ -1,0 +1,550 @@
+//! The optimiser against references it cannot reach: a hand-solved LP, the trim it replaces
+//! (`trim_with` on a movable, the path of `downwash trim --region`), brute force over a grid and
+//! over bang-bang nets, random feasible nets, and the geometry of the Pareto front.
+
+mod common;
+
+use common::Sequence;
+use downwash::movables::{ControlNets, Movable, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+use downwash::optimise::affine::Component;
+use downwash::optimise::lp::{Family, Lp, LpSolver, Sense, Status};
+use downwash::optimise::pareto::{Method, ParetoSolver};
+use downwash::optimise::problem::{self, Chordwise, Limits, MlaData, Weights};
+use downwash::optimise::spec::{self, LoadedSpec};
+use downwash::optimise::{AffineModel, study};
+use downwash::trim::{Manoeuvre, TrimSetup, trim_with};
+
+const PAPER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/paper.toml");
+
+/// min -x1 - 2 x2 s.t. x1 + x2 <= 4, x1 + 3 x2 <= 6, x >= 0, x1 - x2 = 2 - 2 x3, x3 = 0:
+/// by hand, the vertex x = (3, 1) where both resource rows bind; the multipliers y solve
+/// [1 1; 1 3]' y = (1, 2) on those rows: y = (1/2, 1/2), so d(objective)/d(bound) = -1/2 each.
+#[test]
+fn a_hand_solved_lp_gives_its_optimum_and_duals() {
+    let mut lp = Lp::default();
+    let x1 = lp.variable("x1", -1.0);
+    let x2 = lp.variable("x2", -2.0);
+    let x3 = lp.variable("x3", 0.0);
+    lp.push(
+        Sense::AtMost,
+        vec![(x1, 1.0), (x2, 1.0)],
+        4.0,
+        Family::Loads,
+        "a",
+    );
+    lp.push(
+        Sense::AtMost,
+        vec![(x1, 1.0), (x2, 3.0)],
+        6.0,
+        Family::Deflection,
+        "b",
+    );
+    lp.push(
+        Sense::AtMost,
+        vec![(x1, -1.0)],
+        0.0,
+        Family::AngleOfAttack,
+        "x1 >= 0",
+    );
+    lp.push(
+        Sense::AtMost,
+        vec![(x2, -1.0)],
+        0.0,
+        Family::AngleOfAttack,
+        "x2 >= 0",
+    );
+    lp.push(Sense::Equal, vec![(x3, 1.0)], 0.0, Family::Trim, "x3 = 0");
+    let solution = LpSolver::new(lp.clone()).unwrap().solve();
+    assert_eq!(solution.status, Status::Optimal);
+    for (value, reference, what) in [
+        (solution.x[x1], 3.0, "x1"),
+        (solution.x[x2], 1.0, "x2"),
+        (solution.objective, -5.0, "objective"),
+    ] {
+        assert!(
+            (value - reference).abs() < 1e-9,
+            "{what}: {value} vs {reference}"
+        );
+    }
+    let dual = |label: &str| {
+        solution
+            .binding
+            .iter()
+            .find(|b| b.label == label)
+            .unwrap_or_else(|| panic!("{label} should bind: {:?}", solution.binding))
+            .dual
+    };
+    assert!((dual("a") + 0.5).abs() < 1e-9, "dual of a: {}", dual("a"));
+    assert!((dual("b") + 0.5).abs() < 1e-9, "dual of b: {}", dual("b"));
+    assert_eq!(
+        solution.binding.len(),
+        2,
+        "only a and b bind: {:?}",
+        solution.binding
+    );
+    assert!(solution.primal_residual <= 1e-9 && solution.gap <= 1e-9);
+
+    // x1 + x2 >= 5 contradicts a; dropping either a (C_loads) or the new row makes it feasible.
+    lp.push(
+        Sense::AtMost,
+        vec![(x1, -1.0), (x2, -1.0)],
+        -5.0,
+        Family::Elevator,
+        "c",
+    );
+    match LpSolver::new(lp).unwrap().solve().status {
+        Status::Infeasible { culprits } => assert_eq!(
+            culprits,
+            vec![vec![Family::Elevator], vec![Family::Loads]],
+            "the families whose removal restores feasibility"
+        ),
+        other => panic!("expected infeasible, got {other}"),
+    }
+}
+
+struct Case {
+    setup: TrimSetup,
+    point: downwash::trim::FlightPointSetup,
+    spline: SplineSurface,
+    panels: SurfacePanels,
+}
+
+fn case(flight_point: usize, region: Region) -> Case {
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let setup = TrimSetup::new(&aircraft, "reference", false, false).unwrap();
+    let point = setup.flight_point(flight_point - 1).unwrap();
+    let panels = SurfacePanels::new(setup.lattice(), 0);
+    let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
+    Case {
+        setup,
+        point,
+        spline,
+        panels,
+    }
+}
+
+fn paper_region() -> Region {
+    Region {
+        y1: 0.0,
+        y2: 1.0,
+        c_mov: 0.2,
+        dy_cp: 3.0,
+    }
+}
+
+fn scale(values: impl Iterator<Item = f64>) -> f64 {
+    values.fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+/// The affine model against the trim of the same movable: alpha and eta of the 2 x 2 trim,
+/// the roll rate of the rolling-moment balance, section loads of both wings, the root bending
+/// moment and every strip's hinge moment (both wings), on random flaperon nets.
+#[test]
+fn the_affine_model_equals_the_trim_of_the_movable_on_random_nets() {
+    let c = case(8, paper_region());
+    let model = AffineModel::new(&c.setup, &c.point, c.spline.clone(), c.panels.clone()).unwrap();
+    let n = model.n_ctrl();
+    let mut random = Sequence::new(7);
+    for (trial, manoeuvre) in [Manoeuvre::LevelFlight, Manoeuvre::PullUp]
+        .into_iter()
+        .enumerate()
+    {
+        let flap: Vec<f64> = (0..n).map(|_| 0.3 * random.next()).collect();
+        let aileron: Vec<f64> = (0..n).map(|_| 0.3 * random.next()).collect();
+        let nets = ControlNets {
+            flap: Some(flap.clone()),
+            aileron: Some(aileron.clone()),
+        };
+        let movable = Movable::new(c.spline.clone(), c.panels.clone(), nets).unwrap();
+        let extra = movable.outputs(&c.setup, &c.point);
+        let result = trim_with(&c.setup, &c.point, manoeuvre, Some(&extra)).unwrap();
+        let strips = movable.hinge_moments(&c.setup, &result);
+
+        let n_z = manoeuvre.load_factor();
+        let (alpha, eta) = problem::trim_symmetric(&model, n_z, &flap).unwrap();
+        let a = &model.antisymmetric;
+        let roll: f64 = (0..n).map(|k| a[(2, 1 + k)] * aileron[k]).sum();
+        let p = -roll / a[(2, 0)];
+        let symmetric = model.evaluate_symmetric(n_z, alpha, eta, &flap);
+        let antisymmetric = model.evaluate_antisymmetric(p, &aileron);
+        let what = format!("trial {trial} ({manoeuvre})");
+        let close = |value: f64, reference: f64, magnitude: f64, name: &str| {
+            let error = (value - reference).abs() / magnitude;
+            assert!(
+                error <= 1e-9,
+                "{what} {name}: {value} vs trim {reference} (error {error:.1e} of {magnitude:.3e})"
+            );
+        };
+        close(alpha, result.alpha_deg.to_radians(), 1.0, "alpha");
+        close(eta, result.eta_deg.to_radians(), 1.0, "eta");
+        close(p, result.p_deg_s.to_radians(), 1.0, "p");
+        let stations = model.stations.len();
+        let load_scale = scale(result.section_loads.iter().map(|l| l.mx));
+        for (k, load) in result.section_loads.iter().enumerate() {
+            let (station, parity) = if k < stations {
+                (k, 1.0)
+            } else {
+                (k - stations, -1.0)
+            };
+            for (component, value) in [
+                (Component::Fz, load.fz),
+                (Component::Mx, load.mx),
+                (Component::My, load.my),
+            ] {
+                let r = model.station_row(station, component);
+                close(
+                    symmetric[r] + parity * antisymmetric[r],
+                    value,
+                    load_scale,
+                    "section load",
+                );
+            }
+        }
+        let hinge_scale = scale(strips.iter().map(|s| s.m));
+        let n_strips = model.strips.len();
+        assert_eq!(strips.len(), 2 * n_strips, "both wings' strips");
+        for (k, strip) in strips.iter().enumerate() {
+            let (j, parity) = if k < n_strips {
+                (k, 1.0)
+            } else {
+                (k - n_strips, -1.0)
+            };
+            let r = model.strip_row(j);
+            assert!(
+                (strip.y - parity * model.strips[j].y).abs() < 1e-12,
+                "strip order"
+            );
+            close(
+                symmetric[r] + parity * antisymmetric[r],
+                strip.m,
+                hinge_scale,
+                "strip hinge moment",
+            );
+        }
+    }
+}
+
+fn limits() -> Limits {
+    Limits {
+        alpha_rad: 10f64.to_radians(),
+        elevator_rad: 15f64.to_radians(),
+        movable: downwash::model::reference_aircraft()
+            .unwrap()
+            .movable_limits
+            .unwrap(),
+    }
+}
+
+/// The MLA program's objective and feasibility of a net, evaluated on the affine model
+/// directly (not through the LP): trim, attitude limits, budgets, envelope.
+fn evaluate_mla(model: &AffineModel, data: &MlaData, weights: Weights, net: &[f64]) -> Option<f64> {
+    let (alpha, eta) = problem::trim_symmetric(model, data.load_factor, net)?;
+    // The LP's rows hold to 1e-7 relative (lp::ACCEPT).
+    let tolerance = 1e-7;
+    if alpha.abs() > data.limits.alpha_rad + tolerance
+        || eta.abs() > data.limits.elevator_rad + tolerance
+    {
+        return None;
+    }
+    for (w, [lo, hi]) in net.iter().zip(data.budgets) {
+        if *w < lo - tolerance || *w > hi + tolerance {
+            return None;
+        }
+    }
+    let out = model.evaluate_symmetric(data.load_factor, alpha, eta, net);
+    for (k, station) in data.envelope.iter().enumerate() {
+        for (component, bounds) in [
+            (Component::Fz, &station.fz),
+            (Component::Mx, &station.mx),
+            (Component::My, &station.my),
+        ] {
+            let v = out[model.station_row(k, component)];
+            let slack = 1e-7 * (bounds[0].value.abs() + bounds[1].value.abs());
+            if v < bounds[0].value - slack || v > bounds[1].value + slack {
+                return None;
+            }
+        }
+    }
+    let hinge: f64 = (0..model.strips.len())
+        .map(|j| out[model.strip_row(j)].abs())
+        .sum();
+    let ratio = out[model.rbm_row()].abs() / data.rbm_clean_nm;
+    Some(weights.hinge * (data.hinge_roll_nm + hinge) / data.hinge_max_nm + weights.rbm * ratio)
+}
+
+struct MlaCase {
+    model: AffineModel,
+    envelope: Vec<downwash::trim::EnvelopeStation>,
+    rbm_clean_nm: f64,
+}
+
+fn mla_case(c: &Case) -> MlaCase {
+    let model = AffineModel::new(&c.setup, &c.point, c.spline.clone(), c.panels.clone()).unwrap();
+    let points: Vec<_> = (0..9).map(|i| c.setup.flight_point(i).unwrap()).collect();
+    let envelope = downwash::trim::limit_loads_at(&c.setup, &points).unwrap();
+    let zero = vec![0.0; model.n_ctrl()];
+    let (a, e) = problem::trim_symmetric(&model, 2.5, &zero).unwrap();
+    let rbm_clean_nm = model.evaluate_symmetric(2.5, a, e, &zero)[model.rbm_row()].abs();
+    MlaCase {
+        model,
+        envelope,
+        rbm_clean_nm,
+    }
+}
+
+fn data<'a>(m: &'a MlaCase, budgets: &'a [[f64; 2]], chordwise: Chordwise) -> MlaData<'a> {
+    MlaData {
+        limits: limits(),
+        load_factor: 2.5,
+        budgets,
+        envelope: &m.envelope,
+        rbm_clean_nm: m.rbm_clean_nm,
+        hinge_roll_nm: 1.0e4,
+        hinge_max_nm: problem::hinge_reach_nm(&m.model, 2.5, budgets).unwrap() + 1.0e4,
+        chordwise,
+    }
+}
+
+/// Two spanwise stations of control points free (rigid chordwise), the rest held at zero: the
+/// LP's optimum against the best point of a 201 x 201 grid of the two values.
+#[test]
+fn a_two_control_point_mla_problem_matches_brute_force_on_a_grid() {
+    let c = case(8, paper_region());
+    let m = mla_case(&c);
+    let n_u = m.model.spline.n_ctrl_u();
+    let free = [2usize, 8];
+    let budgets: Vec<[f64; 2]> = (0..m.model.n_ctrl())
+        .map(|k| {
+            if free.contains(&(k / n_u)) {
+                [-0.4, 0.55]
+            } else {
+                [0.0, 0.0]
+            }
+        })
+        .collect();
+    let data = data(&m, &budgets, Chordwise::Rigid);
+    let weights = Weights {
+        hinge: 1.0,
+        rbm: 1.0,
+    };
+    let (lp, index) = problem::mla(&m.model, &data, weights, None);
+    let solution = LpSolver::new(lp).unwrap().solve();
+    assert_eq!(solution.status, Status::Optimal);
+    let net = &solution.x[index.net.clone()];
+    let lp_value = evaluate_mla(&m.model, &data, weights, net).expect("the LP's net is feasible");
+    let steps = 200;
+    let mut best = f64::INFINITY;
+    for i in 0..=steps {
+        for j in 0..=steps {
+            let value = |k: usize| -0.4 + 0.95 * k as f64 / steps as f64;
+            let net: Vec<f64> = (0..m.model.n_ctrl())
+                .map(|k| match k / n_u {
+                    l if l == free[0] => value(i),
+                    l if l == free[1] => value(j),
+                    _ => 0.0,
+                })
+                .collect();
+            if let Some(v) = evaluate_mla(&m.model, &data, weights, &net) {
+                best = best.min(v);
+            }
+        }
+    }
+    eprintln!("LP {lp_value:.9}, grid best {best:.9}");
+    assert!(best.is_finite(), "some grid point is feasible");
+    assert!(lp_value <= best + 1e-9, "the LP is no worse than the grid");
+    // The objective changes by at most |gradient| * half a grid step; the gradient is bounded
+    // by the sum of the objective's sensitivities, well under 1 per unit downwash here.
+    assert!(
+        best - lp_value <= 0.95 / steps as f64,
+        "the grid comes within its resolution: {}",
+        best - lp_value
+    );
+}
+
+/// The MLA optimum on the reference aircraft against 10^3 random feasible nets and every
+/// bang-bang net of a small region (12 control points: 4096 nets).
+#[test]
+fn the_mla_optimum_beats_random_and_bang_bang_nets() {
+    let small = Region {
+        y1: 0.55,
+        y2: 0.9,
+        c_mov: 0.2,
+        dy_cp: 10.0,
+    };
+    for (region, random_nets) in [(paper_region(), true), (small, false)] {
+        let c = case(8, region);
+        let m = mla_case(&c);
+        let n = m.model.n_ctrl();
+        // Small enough a box that bang-bang nets keep the loads within the envelope.
+        let (lo, hi) = if random_nets {
+            (-0.4, 0.55)
+        } else {
+            (-0.05, 0.05)
+        };
+        let budgets = vec![[lo, hi]; n];
+        let data = data(&m, &budgets, Chordwise::Free);
+        let weights = Weights {
+            hinge: 1.0,
+            rbm: 1.0,
+        };
+        let (lp, index) = problem::mla(&m.model, &data, weights, None);
+        let solution = LpSolver::new(lp).unwrap().solve();
+        assert_eq!(solution.status, Status::Optimal);
+        let optimum =
+            evaluate_mla(&m.model, &data, weights, &solution.x[index.net.clone()]).unwrap();
+        let mut tried = 0;
+        let mut feasible = 0;
+        let mut best = f64::INFINITY;
+        if random_nets {
+            let mut random = Sequence::new(11);
+            while feasible < 1000 {
+                tried += 1;
+                // Small nets around zero stay inside the envelope and the attitude limits.
+                let amplitude = 0.05 + 0.1 * (random.next() + 1.0);
+                let net: Vec<f64> = (0..n).map(|_| amplitude * random.next()).collect();
+                if let Some(v) = evaluate_mla(&m.model, &data, weights, &net) {
+                    feasible += 1;
+                    best = best.min(v);
+                }
+                assert!(tried < 100_000, "random nets are rarely feasible");
+            }
+        } else {
+            assert_eq!(n, 12, "the small region has 4 x 3 control points");
+            for bits in 0..(1u32 << n) {
+                let net: Vec<f64> = (0..n)
+                    .map(|k| if bits >> k & 1 == 1 { hi } else { lo })
+                    .collect();
+                tried += 1;
+                if let Some(v) = evaluate_mla(&m.model, &data, weights, &net) {
+                    feasible += 1;
+                    best = best.min(v);
+                }
+            }
+        }
+        eprintln!("optimum {optimum:.6}, best of {feasible} feasible of {tried} nets {best:.6}");
+        assert!(feasible > 0);
+        assert!(
+            optimum <= best + 1e-9,
+            "optimum {optimum} vs best net {best}"
+        );
+    }
+}
+
+fn paper_spec(pareto: &str, flight_points: &str) -> LoadedSpec {
+    let text = std::fs::read_to_string(PAPER).unwrap();
+    let text = text.replace(
+        "flight_points = \"all\"",
+        &format!("flight_points = {flight_points}"),
+    );
+    let text = match text.find("[pareto]") {
+        Some(k) => format!("{}{pareto}", &text[..k]),
+        None => text + pareto,
+    };
+    let folder = std::env::temp_dir().join(format!("downwash-optimise-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).unwrap();
+    let path = folder.join(format!("spec-{}.toml", text.len()));
+    let text = text.replace(
+        "aircraft/uharw.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/aircraft/uharw.toml"),
+    );
+    std::fs::write(&path, text).unwrap();
+    spec::load(&path).unwrap()
+}
+
+/// The exact front at 12.8 kPa: no vertex dominated, hinge moment rising with RBM reduction,
+/// and the weighted-sum and epsilon points on it.
+#[test]
+fn the_exact_front_is_non_dominated_and_holds_the_weighted_and_epsilon_points() {
+    let spec = paper_spec(
+        "[pareto]\nmethod = \"exact\"\nweights = [[1.0, 1.0], [1.0, 4.0], [3.0, 1.0]]\nepsilon = [0.97, 0.99]\n",
+        "[8]",
+    );
+    let result = study::run(&spec, None).unwrap();
+    let point = &result.points[0];
+    let front = &point.front;
+    assert!(front.error.is_none(), "{:?}", front.error);
+    let h_max = point.hinge_max_nm.unwrap();
+    let vertices: Vec<[f64; 2]> = front
+        .points
+        .iter()
+        .filter(|p| p.method == Method::Exact)
+        .map(|p| [p.state.rbm_ratio, p.hinge_all_nm / h_max])
+        .collect();
+    eprintln!("{} vertices: {vertices:?}", vertices.len());
+    assert!(vertices.len() >= 2, "a trade-off exists");
+    for (i, a) in vertices.iter().enumerate() {
+        for (j, b) in vertices.iter().enumerate() {
+            let dominates = b[0] <= a[0] - 1e-9 && b[1] <= a[1] - 1e-9;
+            assert!(i == j || !dominates, "vertex {j} dominates vertex {i}");
+        }
+    }
+    for pair in vertices.windows(2) {
+        assert!(pair[1][0] > pair[0][0], "sorted by RBM ratio");
+        assert!(
+            pair[1][1] <= pair[0][1] + 1e-12,
+            "less RBM reduction never costs more hinge moment"
+        );
+    }
+    // The front's lower envelope at an RBM ratio.
+    let on_front = |ratio: f64| -> Option<f64> {
+        // Lexicographic stages hold their first objective to 1e-9 relative, so a point may sit
+        // that far beyond an end of the front.
+        vertices
+            .windows(2)
+            .find(|w| ratio >= w[0][0] - 1e-7 && ratio <= w[1][0] + 1e-7)
+            .map(|w| {
+                let t = ((ratio - w[0][0]) / (w[1][0] - w[0][0])).clamp(0.0, 1.0);
+                w[0][1] + t * (w[1][1] - w[0][1])
+            })
+    };
+    let others: Vec<_> = front
+        .points
+        .iter()
+        .filter(|p| p.method != Method::Exact)
+        .collect();
+    assert_eq!(others.len(), 5);
+    for p in others {
+        let f = [p.state.rbm_ratio, p.hinge_all_nm / h_max];
+        let envelope = on_front(f[0])
+            .unwrap_or_else(|| panic!("{:?} point {f:?} is outside the front's range", p.method));
+        assert!(
+            (f[1] - envelope).abs() <= 1e-7,
+            "{:?} point {f:?} is off the front ({envelope})",
+            p.method
+        );
+        if let Some(e) = p.epsilon {
+            assert!(f[0] <= e + 1e-9, "epsilon point within its bound");
+        }
+    }
+}
+
+/// A Pareto solver's weighted point equals a fresh MLA solve with the same weights.
+#[test]
+fn the_pareto_solver_reuses_one_solver_without_changing_the_answer() {
+    let c = case(8, paper_region());
+    let m = mla_case(&c);
+    let budgets = vec![[-0.4, 0.55]; m.model.n_ctrl()];
+    let data = data(&m, &budgets, Chordwise::Rigid);
+    let mut pareto = ParetoSolver::new(&m.model, data.clone()).unwrap();
+    for weights in [
+        Weights {
+            hinge: 1.0,
+            rbm: 1.0,
+        },
+        Weights {
+            hinge: 0.2,
+            rbm: 1.0,
+        },
+    ] {
+        let reused = pareto.weighted(weights).unwrap();
+        let (lp, index) = problem::mla(&m.model, &data, weights, None);
+        let fresh = LpSolver::new(lp).unwrap().solve();
+        let net = &fresh.x[index.net.clone()];
+        let a = evaluate_mla(&m.model, &data, weights, &reused.state.net).unwrap();
+        let b = evaluate_mla(&m.model, &data, weights, net).unwrap();
+        assert!(
+            (a - b).abs() <= 1e-7 * (1.0 + b.abs()),
+            "reused {a} vs fresh {b}"
+        );
+    }
+}
