@@ -330,7 +330,7 @@ fn a_two_control_point_mla_problem_matches_brute_force_on_a_grid() {
     let (lp, index) = problem::mla(&m.model, &data, weights, None);
     let solution = LpSolver::new(lp).unwrap().solve();
     assert_eq!(solution.status, Status::Optimal);
-    let net = &solution.x[index.net.clone()];
+    let net = &index.net.values(&solution.x);
     let lp_value = evaluate_mla(&m.model, &data, weights, net).expect("the LP's net is feasible");
     let steps = 200;
     let mut best = f64::INFINITY;
@@ -391,7 +391,7 @@ fn the_mla_optimum_beats_random_and_bang_bang_nets() {
         let solution = LpSolver::new(lp).unwrap().solve();
         assert_eq!(solution.status, Status::Optimal);
         let optimum =
-            evaluate_mla(&m.model, &data, weights, &solution.x[index.net.clone()]).unwrap();
+            evaluate_mla(&m.model, &data, weights, &index.net.values(&solution.x)).unwrap();
         let mut tried = 0;
         let mut feasible = 0;
         let mut best = f64::INFINITY;
@@ -539,7 +539,7 @@ fn the_pareto_solver_reuses_one_solver_without_changing_the_answer() {
         let reused = pareto.weighted(weights).unwrap();
         let (lp, index) = problem::mla(&m.model, &data, weights, None);
         let fresh = LpSolver::new(lp).unwrap().solve();
-        let net = &fresh.x[index.net.clone()];
+        let net = &index.net.values(&fresh.x);
         let a = evaluate_mla(&m.model, &data, weights, &reused.state.net).unwrap();
         let b = evaluate_mla(&m.model, &data, weights, net).unwrap();
         assert!(

@@ -23,6 +23,9 @@ pub struct BenchArgs {
     /// Mach number of the influence matrices.
     #[arg(long, default_value_t = 0.78, allow_negative_numbers = true)]
     pub mach: f64,
+    /// The optimisation spec of `bench optimise`.
+    #[arg(long, default_value = "sweeps/paper.toml")]
+    pub spec: std::path::PathBuf,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -33,6 +36,8 @@ pub enum Stage {
     Trim,
     /// Building the basis matrix B for 10^4 different regions.
     Basis,
+    /// The paper study of `--spec` (HQ + MLA at its flight points), one LP, one exact front.
+    Optimise,
 }
 
 /// One row of the `bench aero` table, times in seconds.
@@ -137,6 +142,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         }
         Stage::Trim => bench_trim(repeats, out)?,
         Stage::Basis => bench_basis(repeats, out)?,
+        Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
     }
     Ok(())
 }
@@ -280,5 +286,137 @@ fn bench_basis(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<(
         )?;
     }
     writeln!(out, "goal: >= 100000 regions / s on 2 cores")?;
+    Ok(())
+}
+
+/// Median time of `solves` solves of one LP [s].
+fn lp_median(lp: crate::optimise::Lp, solves: usize) -> anyhow::Result<(f64, u32)> {
+    let mut solver = crate::optimise::LpSolver::new(lp).map_err(anyhow::Error::msg)?;
+    let mut iterations = 0;
+    let time = time_median(solves, || {
+        let solution = solver.solve();
+        iterations = solution.iterations;
+        solution.is_optimal()
+    });
+    Ok((time, iterations))
+}
+
+fn bench_optimise(
+    spec: &std::path::Path,
+    repeats: usize,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    use crate::optimise::pareto::{Method, ParetoSolver};
+    use crate::optimise::{problem, spec as optimise_spec, study};
+    let loaded = optimise_spec::load(spec)?;
+    let mut runs = Vec::new();
+    for _ in 0..repeats.clamp(1, 5) {
+        runs.push(study::run(&loaded, None)?);
+    }
+    runs.sort_by(|a, b| a.total_s.total_cmp(&b.total_s));
+    let result = runs.swap_remove(runs.len() / 2);
+    let sum = |f: &dyn Fn(&study::PointOutcome) -> f64| result.points.iter().map(f).sum::<f64>();
+    writeln!(
+        out,
+        "bench optimise: {} ({} flight points, {} control points, chordwise {}), median of {} runs, {} rayon threads",
+        loaded.path.display(),
+        result.points.len(),
+        result.points.first().map_or(0, |p| p.model.n_ctrl()),
+        loaded.spec.chordwise,
+        repeats.clamp(1, 5),
+        rayon::current_num_threads()
+    )?;
+    writeln!(out, "{:<60} {:>12}", "stage", "time")?;
+    let row = |out: &mut dyn std::io::Write, name: &str, seconds: f64| {
+        writeln!(out, "{name:<60} {:>9.3} ms", 1e3 * seconds)
+    };
+    row(
+        out,
+        "whole study, set-ups included (goal <= 1.5 s)",
+        result.total_s,
+    )?;
+    row(
+        out,
+        "  flight-point set-ups (all, in parallel)",
+        result.setup_s,
+    )?;
+    row(out, "  limit-load envelope from them", result.envelope_s)?;
+    row(
+        out,
+        "  affine models (sum over flight points)",
+        sum(&|p| p.seconds.affine_s),
+    )?;
+    row(out, "  HQ, two stages (sum)", sum(&|p| p.seconds.hq_s))?;
+    row(out, "  MLA (sum)", sum(&|p| p.seconds.mla_s))?;
+    let Some(point) = result
+        .points
+        .iter()
+        .filter(|p| p.mla.first().is_some_and(|m| m.state.is_some()))
+        .max_by(|a, b| a.model.q_pa.total_cmp(&b.model.q_pa))
+    else {
+        writeln!(out, "no flight point has an MLA optimum: no LP timings")?;
+        return Ok(());
+    };
+    let hq = point
+        .hq
+        .state
+        .as_ref()
+        .expect("an MLA optimum has an HQ optimum");
+    let budgets = point.budgets.clone().unwrap_or_default();
+    let data = problem::MlaData {
+        limits: result.limits,
+        load_factor: loaded.spec.mla.load_factor,
+        budgets: &budgets,
+        envelope: &result.envelope,
+        rbm_clean_nm: point.rbm_clean_nm,
+        hinge_roll_nm: hq.hinge_nm,
+        hinge_max_nm: point.hinge_max_nm.unwrap_or(1.0),
+        chordwise: loaded.chordwise(),
+    };
+    let weights = problem::Weights {
+        hinge: 1.0,
+        rbm: 1.0,
+    };
+    let (mla_lp, _) = problem::mla(&point.model, &data, weights, None);
+    let shape = format!(
+        "{} variables x {} rows",
+        mla_lp.variables.len(),
+        mla_lp.rows.len()
+    );
+    let (mla_time, mla_iterations) = lp_median(mla_lp, 5 * repeats)?;
+    let roll = loaded.spec.hq.roll_rate_deg_s.to_radians();
+    let (hq_lp, _) = problem::hq(&point.model, &result.limits, roll, loaded.chordwise());
+    let hq_shape = format!(
+        "{} variables x {} rows",
+        hq_lp.variables.len(),
+        hq_lp.rows.len()
+    );
+    let (hq_time, hq_iterations) = lp_median(hq_lp, repeats)?;
+    let n = point.flight_point;
+    row(
+        out,
+        &format!("one MLA LP, flight point {n} ({shape}, {mla_iterations} it.; goal <= 2 ms)"),
+        mla_time,
+    )?;
+    row(
+        out,
+        &format!("one HQ LP, flight point {n} ({hq_shape}, {hq_iterations} it.)"),
+        hq_time,
+    )?;
+    let start = Instant::now();
+    let mut pareto = ParetoSolver::new(&point.model, data.clone()).map_err(anyhow::Error::msg)?;
+    let front = pareto
+        .exact_front()
+        .map_err(|e| anyhow::anyhow!("{}: {}", e.what, e.status))?;
+    let front_time = start.elapsed().as_secs_f64();
+    let vertices = front.iter().filter(|p| p.method == Method::Exact).count();
+    row(
+        out,
+        &format!(
+            "exact front, flight point {n} ({vertices} vertices, {} LPs; goal <= 50 ms)",
+            pareto.solves()
+        ),
+        front_time,
+    )?;
     Ok(())
 }

@@ -374,7 +374,24 @@ fn write_study(
     let text = finite_json(&summary, "summary")?;
     std::fs::write(folder.join("summary.json"), text + "\n")
         .map_err(|e| folder_error(folder, e))?;
+    write_figures(folder, result)?;
     Ok(rows)
+}
+
+/// The study's figures in `DIR/figures`, refused whole if any number in one is not finite.
+fn write_figures(folder: &Path, result: &StudyResult) -> anyhow::Result<()> {
+    let figures = crate::report::study::figures(result);
+    for (name, svg) in &figures {
+        if svg.contains("NaN") || svg.contains("inf") {
+            anyhow::bail!("figure {name}: a non-finite number; no figure was written");
+        }
+    }
+    let dir = folder.join("figures");
+    std::fs::create_dir_all(&dir).map_err(|e| folder_error(&dir, e))?;
+    for (name, svg) in figures {
+        std::fs::write(dir.join(&name), svg).map_err(|e| folder_error(&dir, e))?;
+    }
+    Ok(())
 }
 
 fn pareto_row(

@@ -41,8 +41,6 @@ pub enum Family {
     Trim,
     /// `|M_strip| <= t` and `|RBM| <= r`: not relaxable.
     Epigraph,
-    /// Rigid chordwise shape of a net: not relaxable.
-    Shape,
     #[serde(rename = "C_p")]
     RollRate,
     #[serde(rename = "C_AoA")]
@@ -62,7 +60,6 @@ impl Family {
         match self {
             Self::Trim => "trim",
             Self::Epigraph => "epigraph",
-            Self::Shape => "shape",
             Self::RollRate => "C_p",
             Self::AngleOfAttack => "C_AoA",
             Self::Elevator => "C_eta",
@@ -73,7 +70,7 @@ impl Family {
     }
 
     fn relaxable(self) -> bool {
-        !matches!(self, Self::Trim | Self::Epigraph | Self::Shape)
+        !matches!(self, Self::Trim | Self::Epigraph)
     }
 }
 

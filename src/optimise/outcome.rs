@@ -38,8 +38,8 @@ pub struct MlaState {
 }
 
 pub fn hq_state(model: &AffineModel, index: &HqIndex, x: &[f64]) -> HqState {
-    let flap = x[index.flap.clone()].to_vec();
-    let aileron = x[index.aileron.clone()].to_vec();
+    let flap = index.flap.values(x);
+    let aileron = index.aileron.values(x);
     let (alpha, eta) = trim_symmetric(model, 1.0, &flap).unwrap_or((x[index.alpha], x[index.eta]));
     let a = &model.antisymmetric;
     let roll: f64 = aileron
@@ -81,7 +81,7 @@ pub fn mla_state(
     x: &[f64],
     rbm_clean_nm: f64,
 ) -> MlaState {
-    let net = x[index.net.clone()].to_vec();
+    let net = index.net.values(x);
     let (alpha, eta) = trim_symmetric(model, n_z, &net).unwrap_or((x[index.alpha], x[index.eta]));
     let out = model.evaluate_symmetric(n_z, alpha, eta, &net);
     let rbm_nm = out[model.rbm_row()];

@@ -60,11 +60,11 @@ pub struct HqIndex {
     pub alpha: usize,
     pub eta: usize,
     pub p: usize,
-    pub flap: Range<usize>,
-    pub aileron: Range<usize>,
+    pub flap: NetVariables,
+    pub aileron: NetVariables,
     pub t_right: Range<usize>,
     pub t_left: Range<usize>,
-    /// `u >= |aileron|`, for the tie-break stage.
+    /// `u >= |aileron|` per aileron variable, for the tie-break stage.
     pub u: Range<usize>,
     /// `sum t <= cap`: open in the first stage, the optimum in the tie-break stage.
     pub cap_row: usize,
@@ -82,33 +82,55 @@ pub enum Chordwise {
     Rigid,
 }
 
-/// Ties the chordwise control points of `net` to the first of each spanwise station.
-fn push_chordwise(
-    lp: &mut Lp,
-    model: &AffineModel,
-    net: &Range<usize>,
-    chordwise: Chordwise,
-    what: &str,
-) {
-    if chordwise == Chordwise::Free {
-        return;
+/// The LP variables of a control net: one per control point (free chordwise), or one per
+/// spanwise station that all its chordwise points take (rigid: no equality rows, and a dense
+/// block a quarter as wide, which is what an interior-point iteration pays for).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetVariables {
+    pub vars: Range<usize>,
+    /// The variable of each control point.
+    pub of_point: Vec<usize>,
+}
+
+impl NetVariables {
+    fn new(lp: &mut Lp, prefix: &str, model: &AffineModel, chordwise: Chordwise) -> Self {
+        let n = model.n_ctrl();
+        let n_u = model.spline.n_ctrl_u();
+        let (count, group) = match chordwise {
+            Chordwise::Free => (n, 1),
+            Chordwise::Rigid => (n / n_u, n_u),
+        };
+        let vars = range(lp, prefix, count, 0.0);
+        let of_point = (0..n).map(|c| vars.start + c / group).collect();
+        Self { vars, of_point }
     }
-    let n_u = model.spline.n_ctrl_u();
-    for c in 0..net.len() {
-        if c % n_u != 0 {
-            let first = net.start + c - c % n_u;
-            lp.push(
-                Sense::Equal,
-                vec![(net.start + c, 1.0), (first, -1.0)],
-                0.0,
-                Family::Shape,
-                format!(
-                    "{what}{} = {what}{} (rigid chordwise)",
-                    control_point(model, c),
-                    control_point(model, c - c % n_u)
-                ),
-            );
+
+    /// The net's value at every control point.
+    pub fn values(&self, x: &[f64]) -> Vec<f64> {
+        self.of_point.iter().map(|&j| x[j]).collect()
+    }
+
+    /// Each variable with the first control point it stands for.
+    fn variables(&self) -> Vec<(usize, usize)> {
+        let mut seen = Vec::new();
+        for (c, &j) in self.of_point.iter().enumerate() {
+            if seen.last().is_none_or(|&(v, _)| v != j) {
+                seen.push((j, c));
+            }
         }
+        seen
+    }
+
+    /// `sum_c coefficient(c) x[var(c)]`, merged per variable.
+    fn terms(&self, sign: f64, coefficient: impl Fn(usize) -> f64) -> Vec<(usize, f64)> {
+        let mut terms: Vec<(usize, f64)> = Vec::with_capacity(self.vars.len());
+        for (c, &j) in self.of_point.iter().enumerate() {
+            match terms.last_mut() {
+                Some((v, a)) if *v == j => *a += sign * coefficient(c),
+                _ => terms.push((j, sign * coefficient(c))),
+            }
+        }
+        terms
     }
 }
 
@@ -117,7 +139,7 @@ fn push_chordwise(
 pub struct MlaIndex {
     pub alpha: usize,
     pub eta: usize,
-    pub net: Range<usize>,
+    pub net: NetVariables,
     pub t: Range<usize>,
     pub rbm: usize,
     /// The epsilon row on the RBM ratio, when built.
@@ -144,16 +166,12 @@ fn symmetric_terms(
     r: usize,
     alpha: usize,
     eta: usize,
-    net: &Range<usize>,
+    net: &NetVariables,
     sign: f64,
 ) -> Vec<(usize, f64)> {
     let s = &model.symmetric;
     let mut terms = vec![(alpha, sign * s[(r, 0)]), (eta, sign * s[(r, 1)])];
-    terms.extend(
-        net.clone()
-            .enumerate()
-            .map(|(c, j)| (j, sign * s[(r, 2 + c)])),
-    );
+    terms.extend(net.terms(sign, |c| s[(r, 2 + c)]));
     terms
 }
 
@@ -161,16 +179,12 @@ fn antisymmetric_terms(
     model: &AffineModel,
     r: usize,
     p: usize,
-    net: &Range<usize>,
+    net: &NetVariables,
     sign: f64,
 ) -> Vec<(usize, f64)> {
     let a = &model.antisymmetric;
     let mut terms = vec![(p, sign * a[(r, 0)])];
-    terms.extend(
-        net.clone()
-            .enumerate()
-            .map(|(c, j)| (j, sign * a[(r, 1 + c)])),
-    );
+    terms.extend(net.terms(sign, |c| a[(r, 1 + c)]));
     terms
 }
 
@@ -181,7 +195,7 @@ fn push_trim(
     n_z: f64,
     alpha: usize,
     eta: usize,
-    net: &Range<usize>,
+    net: &NetVariables,
 ) {
     let constant = model.constant(n_z);
     lp.push(
@@ -219,20 +233,17 @@ pub fn hq(
     roll_rate_rad_s: f64,
     chordwise: Chordwise,
 ) -> (Lp, HqIndex) {
-    let n_ctrl = model.n_ctrl();
     let n_strips = model.strips.len();
     let mut lp = Lp::default();
     let alpha = lp.variable("alpha", 0.0);
     let eta = lp.variable("eta", 0.0);
     let p = lp.variable("p", 0.0);
-    let flap = range(&mut lp, "flap", n_ctrl, 0.0);
-    let aileron = range(&mut lp, "aileron", n_ctrl, 0.0);
+    let flap = NetVariables::new(&mut lp, "flap", model, chordwise);
+    let aileron = NetVariables::new(&mut lp, "aileron", model, chordwise);
     let t_right = range(&mut lp, "t_right", n_strips, 1.0);
     let t_left = range(&mut lp, "t_left", n_strips, 1.0);
-    let u = range(&mut lp, "u", n_ctrl, 0.0);
+    let u = range(&mut lp, "u", aileron.vars.len(), 0.0);
     push_trim(&mut lp, model, 1.0, alpha, eta, &flap);
-    push_chordwise(&mut lp, model, &flap, chordwise, "flap");
-    push_chordwise(&mut lp, model, &aileron, chordwise, "aileron");
     lp.push(
         Sense::Equal,
         antisymmetric_terms(model, ROLL, p, &aileron, 1.0),
@@ -249,13 +260,17 @@ pub fn hq(
     );
     push_attitude(&mut lp, limits, alpha, eta);
     let m = &limits.movable;
-    for c in 0..n_ctrl {
-        let (f, a) = (flap.start + c, aileron.start + c);
+    for (k, ((f, c), (a, _))) in flap
+        .variables()
+        .into_iter()
+        .zip(aileron.variables())
+        .enumerate()
+    {
         let cp = control_point(model, c);
         for sign in [1.0, -1.0] {
             lp.push(
                 Sense::AtMost,
-                vec![(a, sign), (u.start + c, -1.0)],
+                vec![(a, sign), (u.start + k, -1.0)],
                 0.0,
                 Family::Epigraph,
                 format!("|aileron{cp}| <= u"),
@@ -334,7 +349,7 @@ pub fn hq(
 /// of that face; this stage makes the choice definite.
 pub fn hq_tiebreak_objective(lp: &Lp, index: &HqIndex) -> Vec<f64> {
     let mut objective = vec![0.0; lp.variables.len()];
-    for j in index.flap.clone().chain(index.u.clone()) {
+    for j in index.flap.vars.clone().chain(index.u.clone()) {
         objective[j] = 1.0;
     }
     objective
@@ -384,22 +399,28 @@ pub fn mla(
     weights: Weights,
     epsilon: Option<f64>,
 ) -> (Lp, MlaIndex) {
-    let n_ctrl = model.n_ctrl();
     let mut lp = Lp::default();
     let alpha = lp.variable("alpha", 0.0);
     let eta = lp.variable("eta", 0.0);
-    let net = range(&mut lp, "net", n_ctrl, 0.0);
+    let net = NetVariables::new(&mut lp, "net", model, data.chordwise);
     let t = range(&mut lp, "t", model.strips.len(), 0.0);
     let rbm = lp.variable("rbm_ratio", 0.0);
     let n_z = data.load_factor;
     push_trim(&mut lp, model, n_z, alpha, eta, &net);
-    push_chordwise(&mut lp, model, &net, data.chordwise, "net");
     push_attitude(&mut lp, &data.limits, alpha, eta);
-    for (c, bounds) in data.budgets.iter().enumerate() {
-        let cp = control_point(model, c);
+    for (j, first) in net.variables() {
+        // A variable standing for several control points takes the tightest of their budgets.
+        let [mut lo, mut hi] = [f64::NEG_INFINITY, f64::INFINITY];
+        for (c, bounds) in data.budgets.iter().enumerate() {
+            if net.of_point[c] == j {
+                lo = lo.max(bounds[0]);
+                hi = hi.min(bounds[1]);
+            }
+        }
+        let cp = control_point(model, first);
         lp.push_range(
-            vec![(net.start + c, 1.0)],
-            *bounds,
+            vec![(j, 1.0)],
+            [lo, hi],
             Family::Deflection,
             &format!("budget{cp}"),
         );

@@ -7,6 +7,8 @@
 //! (w > 0, trailing edge down), blue for upward, the colour's strength in proportion to |w|.
 
 pub mod finite;
+pub mod plot;
+pub mod study;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};

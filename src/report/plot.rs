@@ -1,0 +1,196 @@
+//! Line plots as SVG: axes with units and tick labels, a title, and a legend entry for every
+//! line (span loads, centres of pressure, control effectiveness, Pareto fronts).
+
+use svg::Document;
+use svg::node::element::{Circle, Line, Polyline, Rectangle, Text};
+
+/// One line of a plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<[f64; 2]>,
+    pub dashed: bool,
+    pub markers: bool,
+    /// Index into the colour cycle (series of one case share a colour).
+    pub colour: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plot {
+    pub title: String,
+    /// With units: `"y [m]"`.
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+const COLOURS: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
+];
+const WIDTH: f64 = 720.0;
+const HEIGHT: f64 = 440.0;
+const LEFT: f64 = 80.0;
+const RIGHT: f64 = 200.0;
+const TOP: f64 = 40.0;
+const BOTTOM: f64 = 60.0;
+
+/// About five round tick values covering `[lo, hi]`.
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = (hi - lo).max(1e-300);
+    let raw = span / 5.0;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+fn label(value: f64) -> String {
+    if value != 0.0 && (value.abs() >= 1e5 || value.abs() < 1e-3) {
+        format!("{value:.1e}")
+    } else {
+        let text = format!("{value:.4}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
+    (lo - pad, hi + pad)
+}
+
+fn text(content: &str, x: f64, y: f64, size: f64, anchor: &str) -> Text {
+    Text::new(content)
+        .set("x", x)
+        .set("y", y)
+        .set("font-size", size)
+        .set("text-anchor", anchor)
+}
+
+/// The plot as an SVG document.
+pub fn line_plot(plot: &Plot) -> String {
+    let all = plot.series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = range(all.clone().map(|p| p[0]));
+    let (y0, y1) = range(all.map(|p| p[1]));
+    let (w, h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
+    let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * w;
+    let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * h;
+    let mut doc = Document::new()
+        .set("viewBox", (0, 0, WIDTH, HEIGHT))
+        .set("font-family", "sans-serif")
+        .add(text(&plot.title, LEFT + w / 2.0, 22.0, 15.0, "middle"))
+        .add(
+            Rectangle::new()
+                .set("x", LEFT)
+                .set("y", TOP)
+                .set("width", w)
+                .set("height", h)
+                .set("fill", "none")
+                .set("stroke", "#000"),
+        );
+    for t in ticks(x0, x1) {
+        doc = doc
+            .add(
+                Line::new()
+                    .set("x1", px(t))
+                    .set("x2", px(t))
+                    .set("y1", TOP + h)
+                    .set("y2", TOP + h + 5.0)
+                    .set("stroke", "#000"),
+            )
+            .add(text(&label(t), px(t), TOP + h + 18.0, 11.0, "middle"));
+    }
+    for t in ticks(y0, y1) {
+        doc = doc
+            .add(
+                Line::new()
+                    .set("x1", LEFT - 5.0)
+                    .set("x2", LEFT)
+                    .set("y1", py(t))
+                    .set("y2", py(t))
+                    .set("stroke", "#000"),
+            )
+            .add(
+                Line::new()
+                    .set("x1", LEFT)
+                    .set("x2", LEFT + w)
+                    .set("y1", py(t))
+                    .set("y2", py(t))
+                    .set("stroke", "#e0e0e0"),
+            )
+            .add(text(&label(t), LEFT - 8.0, py(t) + 4.0, 11.0, "end"));
+    }
+    doc = doc
+        .add(text(
+            &plot.x_label,
+            LEFT + w / 2.0,
+            HEIGHT - 15.0,
+            13.0,
+            "middle",
+        ))
+        .add(text(&plot.y_label, 0.0, 0.0, 13.0, "middle").set(
+            "transform",
+            format!("translate(18,{}) rotate(-90)", TOP + h / 2.0),
+        ));
+    for (k, series) in plot.series.iter().enumerate() {
+        let colour = COLOURS[series.colour % COLOURS.len()];
+        let points: Vec<String> = series
+            .points
+            .iter()
+            .map(|p| format!("{:.2},{:.2}", px(p[0]), py(p[1])))
+            .collect();
+        let mut line = Polyline::new()
+            .set("points", points.join(" "))
+            .set("fill", "none")
+            .set("stroke", colour)
+            .set("stroke-width", 1.5);
+        if series.dashed {
+            line = line.set("stroke-dasharray", "6,4");
+        }
+        doc = doc.add(line);
+        if series.markers {
+            for p in &series.points {
+                doc = doc.add(
+                    Circle::new()
+                        .set("cx", px(p[0]))
+                        .set("cy", py(p[1]))
+                        .set("r", 2.5)
+                        .set("fill", colour),
+                );
+            }
+        }
+        let ly = TOP + 10.0 + 18.0 * k as f64;
+        let mut key = Line::new()
+            .set("x1", LEFT + w + 12.0)
+            .set("x2", LEFT + w + 40.0)
+            .set("y1", ly)
+            .set("y2", ly)
+            .set("stroke", colour)
+            .set("stroke-width", 1.5);
+        if series.dashed {
+            key = key.set("stroke-dasharray", "6,4");
+        }
+        doc = doc.add(key).add(text(
+            &series.label,
+            LEFT + w + 46.0,
+            ly + 4.0,
+            11.0,
+            "start",
+        ));
+    }
+    doc.to_string()
+}
