@@ -167,7 +167,15 @@ type Edit = Box<dyn Fn(String) -> String>;
 fn bad_optimisation_specs_are_refused_on_their_key() {
     let scratch = Scratch::new("optimise-bad");
     let out = scratch.0.join("out").display().to_string();
-    let cases: [(&str, Edit, &[&str]); 6] = [
+    let cases: [(&str, Edit, &[&str]); 7] = [
+        (
+            "roll.toml",
+            Box::new(|t: String| {
+                t.replace("flight_points = \"all\"", "flight_points = [8]")
+                    .replace("roll_rate_deg_s = 15.0", "roll_rate_deg_s = 300.0")
+            }),
+            &["hq.roll_rate_deg_s = 300", "flight point 8", "the most is"],
+        ),
         (
             "negative.toml",
             Box::new(|t: String| t.replace("weights = [[1.0, 1.0]]", "weights = [[-1.0, 1.0]]")),
@@ -245,6 +253,82 @@ fn problems_are_exported_with_the_objective_clarabel_found() {
             (again - objective).abs() <= 1e-6 * (1.0 + objective.abs()),
             "{}: {again} vs {objective}",
             row["file"]
+        );
+    }
+}
+
+#[test]
+fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
+    let scratch = Scratch::new("optimise-front");
+    let spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_front.toml")).unwrap();
+    let spec = spec
+        .replace(
+            "aircraft/uharw.toml",
+            &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
+        )
+        .replace("flight_points = [3, 6, 8]", "flight_points = [3]");
+    let path = scratch.file("front.toml", &spec);
+    let out = scratch.0.join("out");
+    let run = downwash(&["optimise", &path, "--out", out.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let results = read_csv(&out.join("results.csv"));
+    let mla = results.iter().find(|r| r["problem"] == "MLA").unwrap();
+    let rbm_clean = number(mla, "rbm_clean_nm");
+    let front = read_csv(&out.join("pareto.csv"));
+    let exact: Vec<_> = front.iter().filter(|r| r["method"] == "exact").collect();
+    assert!(exact.len() >= 2, "a front with a trade-off");
+    let model = format!("{ROOT}/sweeps/aircraft/uharw.toml");
+    for row in &exact {
+        let net = out.join(&row["net"]);
+        let result = json(&[
+            "trim",
+            &model,
+            "--flight-point",
+            "3",
+            "--manoeuvre",
+            "M1b",
+            "--region",
+            &mla["region"],
+            "--control-points",
+            net.to_str().unwrap(),
+            "--surface",
+            "flap",
+            "--json",
+        ]);
+        let ratio = result["section_loads"][0]["mx"].as_f64().unwrap().abs() / rbm_clean;
+        assert_relative(
+            ratio,
+            number(row, "rbm_ratio"),
+            0.0,
+            "front vertex RBM ratio",
+        );
+    }
+    for pair in exact.windows(2) {
+        assert!(number(pair[1], "rbm_reduction_pct") < number(pair[0], "rbm_reduction_pct"));
+        assert!(number(pair[1], "hinge_all_nm") <= number(pair[0], "hinge_all_nm") * (1.0 + 1e-9));
+    }
+    for figure in [
+        "fig9_hq_downwash_fp3.svg",
+        "fig10_hq_span_loads.svg",
+        "fig11_centres_of_pressure.svg",
+        "fig13_mla_downwash_fp3.svg",
+        "fig13_mla_span_loads.svg",
+        "fig14_control_effectiveness.svg",
+        "pareto_fronts.svg",
+    ] {
+        let text = std::fs::read_to_string(out.join("figures").join(figure))
+            .unwrap_or_else(|e| panic!("{figure}: {e}"));
+        assert!(
+            text.starts_with("<svg") && text.contains("</svg>"),
+            "{figure} is an SVG document"
+        );
+        assert!(
+            text.contains("flight point") || text.contains("fp 3"),
+            "{figure} names its case"
         );
     }
 }

@@ -10,7 +10,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::export::Exporter;
-use super::lp::{Binding, LpSolver, Solution, Status};
+use super::lp::{Binding, Family, LpSolver, Solution, Status};
 use super::outcome::{HqState, MlaState, hq_state, mla_state};
 use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
@@ -253,6 +253,11 @@ impl Context<'_> {
                 };
             }
         }
+        if let Status::Infeasible { culprits } = &solution.status
+            && culprits.contains(&vec![Family::RollRate])
+        {
+            return Err(self.unreachable_roll_rate(&model, n).into());
+        }
         let state = solution
             .is_optimal()
             .then(|| hq_state(&model, &index, &solution.x));
@@ -323,6 +328,33 @@ impl Context<'_> {
             front,
             seconds,
         })
+    }
+
+    /// The spec's roll rate when dropping C_p alone makes the HQ problem feasible (no net
+    /// within the other limits reaches it): bad input, with the largest roll rate any net
+    /// reaches there (the HQ rows maximising p).
+    fn unreachable_roll_rate(&self, model: &AffineModel, n: usize) -> InputError {
+        let requested = self.spec.spec.hq.roll_rate_deg_s;
+        let (lp, index) = problem::hq(model, &self.limits, 0.0, self.spec.chordwise());
+        let mut objective = vec![0.0; lp.variables.len()];
+        objective[index.p] = -1.0;
+        let reach = LpSolver::new(lp.without(&[Family::RollRate]))
+            .ok()
+            .map(|mut solver| {
+                let _ = solver.set_objective(&objective);
+                solver.solve()
+            })
+            .filter(Solution::is_optimal)
+            .map(|s| format!("{:.2} deg/s", s.x[index.p].to_degrees()))
+            .unwrap_or_else(|| "unbounded".to_string());
+        InputError::new(
+            self.spec.source(),
+            "hq.roll_rate_deg_s",
+            requested,
+            format!(
+                "no layout of this region reaches it at flight point {n}, within the limits; the most is {reach}"
+            ),
+        )
     }
 
     /// One MLA solver for all weightings: only the objective changes.

@@ -125,11 +125,13 @@ pub fn figures(result: &StudyResult) -> Vec<Figure> {
     let mut span_mla = Vec::new();
     let (mut cp_aileron, mut cp_flap, mut cp_all) = (Vec::new(), Vec::new(), Vec::new());
     let mut effectiveness = Vec::new();
+    let mut hq_points = Vec::new();
     for (k, point) in result.points.iter().enumerate() {
         let n = point.flight_point;
         let surface = point.model.panels.surface;
         let q = point.model.q_pa;
         if let Some(state) = &point.hq.state {
+            hq_points.push(n.to_string());
             let nets = ControlNets {
                 flap: Some(state.flap.clone()),
                 aileron: Some(state.aileron.clone()),
@@ -308,8 +310,10 @@ pub fn figures(result: &StudyResult) -> Vec<Figure> {
         figures.push((
             "fig11_centres_of_pressure.svg".to_string(),
             line_plot(&Plot {
-                title: "Fig. 11: spanwise centre of pressure of the HQ downwash loads (starboard)"
-                    .to_string(),
+                title: format!(
+                    "Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}",
+                    hq_points.join(", ")
+                ),
                 x_label: "q [kPa]".to_string(),
                 y_label: "y_cp [m]".to_string(),
                 series: cp,
