@@ -40,6 +40,27 @@ fn assert_relative(value: f64, reference: f64, scale: f64, what: &str) {
     );
 }
 
+/// Every station's Fz, Mx and My within the envelope of `downwash loads` (1e-6 relative).
+fn assert_within_envelope(
+    what: &str,
+    loads: &serde_json::Value,
+    envelope: &[HashMap<String, String>],
+) {
+    let loads = loads.as_array().unwrap();
+    for (k, station) in envelope.iter().enumerate() {
+        for (component, unit) in [("fz", "n"), ("mx", "nm"), ("my", "nm")] {
+            let lo = number(station, &format!("{component}_min_{unit}"));
+            let hi = number(station, &format!("{component}_max_{unit}"));
+            let slack = 1e-6 * lo.abs().max(hi.abs());
+            let v = loads[k][component].as_f64().unwrap();
+            assert!(
+                v >= lo - slack && v <= hi + slack,
+                "{what}: station {k} {component} {v} outside [{lo}, {hi}]"
+            );
+        }
+    }
+}
+
 #[test]
 fn every_row_of_the_paper_study_is_reproduced_by_trim_and_within_the_envelope() {
     let scratch = Scratch::new("optimise-paper");
@@ -115,33 +136,7 @@ fn every_row_of_the_paper_study_is_reproduced_by_trim_and_within_the_envelope() 
             &format!("{what} hinge moment"),
         );
         if row["problem"] == "MLA" {
-            let loads = result["section_loads"].as_array().unwrap();
-            for (k, station) in envelope.iter().enumerate() {
-                for component in ["fz", "mx", "my"] {
-                    let (lo, hi) = (
-                        number(
-                            station,
-                            &format!(
-                                "{component}_min_{}",
-                                if component == "fz" { "n" } else { "nm" }
-                            ),
-                        ),
-                        number(
-                            station,
-                            &format!(
-                                "{component}_max_{}",
-                                if component == "fz" { "n" } else { "nm" }
-                            ),
-                        ),
-                    );
-                    let slack = 1e-6 * lo.abs().max(hi.abs());
-                    let v = loads[k][component].as_f64().unwrap();
-                    assert!(
-                        v >= lo - slack && v <= hi + slack,
-                        "{what}: station {k} {component} {v} outside [{lo}, {hi}]"
-                    );
-                }
-            }
+            assert_within_envelope(&what, &result["section_loads"], &envelope);
         }
         checked += 1;
     }

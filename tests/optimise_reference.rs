@@ -272,6 +272,20 @@ fn evaluate_mla(model: &AffineModel, data: &MlaData, weights: Weights, net: &[f6
     Some(weights.hinge * (data.hinge_roll_nm + hinge) / data.hinge_max_nm + weights.rbm * ratio)
 }
 
+/// The paper's 1:1 weighting.
+const EQUAL: Weights = Weights {
+    hinge: 1.0,
+    rbm: 1.0,
+};
+
+/// The net of the MLA optimum at 1:1 weights.
+fn mla_optimum(model: &AffineModel, data: &MlaData) -> Vec<f64> {
+    let (lp, index) = problem::mla(model, data, EQUAL, None);
+    let solution = LpSolver::new(lp).unwrap().solve();
+    assert_eq!(solution.status, Status::Optimal);
+    index.net.values(&solution.x)
+}
+
 struct MlaCase {
     model: AffineModel,
     envelope: Vec<downwash::trim::EnvelopeStation>,
@@ -323,14 +337,8 @@ fn a_two_control_point_mla_problem_matches_brute_force_on_a_grid() {
         })
         .collect();
     let data = data(&m, &budgets, Chordwise::Rigid);
-    let weights = Weights {
-        hinge: 1.0,
-        rbm: 1.0,
-    };
-    let (lp, index) = problem::mla(&m.model, &data, weights, None);
-    let solution = LpSolver::new(lp).unwrap().solve();
-    assert_eq!(solution.status, Status::Optimal);
-    let net = &index.net.values(&solution.x);
+    let weights = EQUAL;
+    let net = &mla_optimum(&m.model, &data);
     let lp_value = evaluate_mla(&m.model, &data, weights, net).expect("the LP's net is feasible");
     let steps = 200;
     let mut best = f64::INFINITY;
@@ -383,15 +391,9 @@ fn the_mla_optimum_beats_random_and_bang_bang_nets() {
         };
         let budgets = vec![[lo, hi]; n];
         let data = data(&m, &budgets, Chordwise::Free);
-        let weights = Weights {
-            hinge: 1.0,
-            rbm: 1.0,
-        };
-        let (lp, index) = problem::mla(&m.model, &data, weights, None);
-        let solution = LpSolver::new(lp).unwrap().solve();
-        assert_eq!(solution.status, Status::Optimal);
+        let weights = EQUAL;
         let optimum =
-            evaluate_mla(&m.model, &data, weights, &index.net.values(&solution.x)).unwrap();
+            evaluate_mla(&m.model, &data, weights, &mla_optimum(&m.model, &data)).unwrap();
         let mut tried = 0;
         let mut feasible = 0;
         let mut best = f64::INFINITY;

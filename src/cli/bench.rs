@@ -306,8 +306,7 @@ fn bench_optimise(
     repeats: usize,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    use crate::optimise::pareto::{Method, ParetoSolver};
-    use crate::optimise::{problem, spec as optimise_spec, study};
+    use crate::optimise::{spec as optimise_spec, study};
     let loaded = optimise_spec::load(spec)?;
     let mut runs = Vec::new();
     for _ in 0..repeats.clamp(1, 5) {
@@ -348,6 +347,21 @@ fn bench_optimise(
     )?;
     row(out, "  HQ, two stages (sum)", sum(&|p| p.seconds.hq_s))?;
     row(out, "  MLA (sum)", sum(&|p| p.seconds.mla_s))?;
+    bench_lps(&loaded, &result, repeats, out)
+}
+
+/// One MLA LP, one HQ LP and the exact front at the highest-q flight point with an MLA optimum.
+fn bench_lps(
+    loaded: &crate::optimise::spec::LoadedSpec,
+    result: &crate::optimise::study::StudyResult,
+    repeats: usize,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    use crate::optimise::pareto::{Method, ParetoSolver};
+    use crate::optimise::problem;
+    let row = |out: &mut dyn std::io::Write, name: &str, seconds: f64| {
+        writeln!(out, "{name:<60} {:>9.3} ms", 1e3 * seconds)
+    };
     let Some(point) = result
         .points
         .iter()

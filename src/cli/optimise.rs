@@ -251,6 +251,107 @@ fn binding_rows(point: usize, problem: &str, solution: Option<&Solution>) -> Vec
     })
 }
 
+/// A row with only what every row of a flight point has.
+fn blank_row(point: &PointOutcome, region: &str) -> ResultRow {
+    ResultRow {
+        flight_point: point.flight_point,
+        mach: point.model.mach,
+        q_pa: point.model.q_pa,
+        problem: "HQ",
+        w_hinge: None,
+        w_rbm: None,
+        status: String::new(),
+        objective: None,
+        alpha_deg: None,
+        eta_deg: None,
+        p_deg_s: None,
+        rbm_nm: None,
+        rbm_clean_nm: point.rbm_clean_1g_nm,
+        rbm_ratio: None,
+        rbm_reduction_pct: None,
+        hinge_roll_nm: None,
+        hinge_mla_nm: None,
+        hinge_all_nm: None,
+        hinge_max_nm: None,
+        region: region.to_string(),
+        surface: "flaperon",
+        net: String::new(),
+        manoeuvre: "M0",
+    }
+}
+
+/// The HQ row of a flight point, its net written.
+fn hq_row(folder: &Path, point: &PointOutcome, region: &str) -> anyhow::Result<ResultRow> {
+    let row = ResultRow {
+        status: PointOutcome::status(Some(&point.hq.solution)),
+        ..blank_row(point, region)
+    };
+    let Some(s) = &point.hq.state else {
+        return Ok(row);
+    };
+    let net = format!("nets/fp{}_hq.csv", point.flight_point);
+    let n_u = point.model.spline.n_ctrl_u();
+    std::fs::write(folder.join(&net), net_csv(n_u, &[&s.flap, &s.aileron]))
+        .map_err(|e| folder_error(folder, e))?;
+    let ratio = s.rbm_nm.abs() / point.rbm_clean_1g_nm;
+    Ok(ResultRow {
+        objective: Some(s.hinge_nm),
+        alpha_deg: Some(s.alpha.to_degrees()),
+        eta_deg: Some(s.eta.to_degrees()),
+        p_deg_s: Some(s.p.to_degrees()),
+        rbm_nm: Some(s.rbm_nm),
+        rbm_ratio: Some(ratio),
+        rbm_reduction_pct: Some(100.0 * (1.0 - ratio)),
+        hinge_roll_nm: Some(s.hinge_nm),
+        hinge_all_nm: Some(s.hinge_nm),
+        net,
+        ..row
+    })
+}
+
+/// The MLA row of weighting `k` of a flight point, its net written.
+fn mla_row(
+    folder: &Path,
+    point: &PointOutcome,
+    region: &str,
+    k: usize,
+) -> anyhow::Result<ResultRow> {
+    let mla = &point.mla[k];
+    let roll = point.hq.state.as_ref().map(|s| s.hinge_nm);
+    let row = ResultRow {
+        problem: "MLA",
+        w_hinge: Some(mla.weights.hinge),
+        w_rbm: Some(mla.weights.rbm),
+        status: PointOutcome::status(mla.solution.as_ref()),
+        rbm_clean_nm: point.rbm_clean_nm,
+        surface: "flap",
+        manoeuvre: "M1b",
+        hinge_roll_nm: roll,
+        hinge_max_nm: point.hinge_max_nm,
+        ..blank_row(point, region)
+    };
+    let (Some(s), Some(roll)) = (&mla.state, roll) else {
+        return Ok(row);
+    };
+    let net = format!("nets/fp{}_mla_w{}.csv", point.flight_point, k + 1);
+    let n_u = point.model.spline.n_ctrl_u();
+    std::fs::write(folder.join(&net), net_csv(n_u, &[&s.net]))
+        .map_err(|e| folder_error(folder, e))?;
+    Ok(ResultRow {
+        objective: mla.objective,
+        alpha_deg: Some(s.alpha.to_degrees()),
+        eta_deg: Some(s.eta.to_degrees()),
+        p_deg_s: Some(0.0),
+        rbm_nm: Some(s.rbm_nm),
+        rbm_ratio: Some(s.rbm_ratio),
+        rbm_reduction_pct: Some(100.0 * (1.0 - s.rbm_ratio)),
+        hinge_mla_nm: Some(s.hinge_nm),
+        hinge_all_nm: Some(roll + s.hinge_nm),
+        net,
+        ..row
+    })
+}
+
 fn write_study(
     folder: &Path,
     spec: &LoadedSpec,
@@ -264,105 +365,15 @@ fn write_study(
     let mut pareto = Vec::new();
     for point in &result.points {
         let n = point.flight_point;
-        let n_u = point.model.spline.n_ctrl_u();
-        let hq = &point.hq;
-        let mut hq_row = ResultRow {
-            flight_point: n,
-            mach: point.model.mach,
-            q_pa: point.model.q_pa,
-            problem: "HQ",
-            w_hinge: None,
-            w_rbm: None,
-            status: PointOutcome::status(Some(&hq.solution)),
-            objective: None,
-            alpha_deg: None,
-            eta_deg: None,
-            p_deg_s: None,
-            rbm_nm: None,
-            rbm_clean_nm: point.rbm_clean_1g_nm,
-            rbm_ratio: None,
-            rbm_reduction_pct: None,
-            hinge_roll_nm: None,
-            hinge_mla_nm: None,
-            hinge_all_nm: None,
-            hinge_max_nm: None,
-            region: region.clone(),
-            surface: "flaperon",
-            net: String::new(),
-            manoeuvre: "M0",
-        };
-        if let Some(s) = &hq.state {
-            let net = format!("nets/fp{n}_hq.csv");
-            std::fs::write(folder.join(&net), net_csv(n_u, &[&s.flap, &s.aileron]))
-                .map_err(|e| folder_error(folder, e))?;
-            let ratio = s.rbm_nm.abs() / point.rbm_clean_1g_nm;
-            hq_row = ResultRow {
-                objective: Some(s.hinge_nm),
-                alpha_deg: Some(s.alpha.to_degrees()),
-                eta_deg: Some(s.eta.to_degrees()),
-                p_deg_s: Some(s.p.to_degrees()),
-                rbm_nm: Some(s.rbm_nm),
-                rbm_ratio: Some(ratio),
-                rbm_reduction_pct: Some(100.0 * (1.0 - ratio)),
-                hinge_roll_nm: Some(s.hinge_nm),
-                hinge_all_nm: Some(s.hinge_nm),
-                net,
-                ..hq_row
-            };
-        }
-        binding.extend(binding_rows(n, "HQ", Some(&hq.solution)));
-        let hq_index = rows.len();
-        rows.push(hq_row);
-        for (k, mla) in point.mla.iter().enumerate() {
-            let mut row = ResultRow {
-                problem: "MLA",
-                w_hinge: Some(mla.weights.hinge),
-                w_rbm: Some(mla.weights.rbm),
-                status: PointOutcome::status(mla.solution.as_ref()),
-                rbm_clean_nm: point.rbm_clean_nm,
-                surface: "flap",
-                manoeuvre: "M1b",
-                hinge_roll_nm: hq.state.as_ref().map(|s| s.hinge_nm),
-                hinge_max_nm: point.hinge_max_nm,
-                net: String::new(),
-                objective: None,
-                alpha_deg: None,
-                eta_deg: None,
-                p_deg_s: None,
-                rbm_nm: None,
-                rbm_ratio: None,
-                rbm_reduction_pct: None,
-                hinge_mla_nm: None,
-                hinge_all_nm: None,
-                ..rows[hq_index].clone()
-            };
-            if let (Some(s), Some(roll)) = (&mla.state, row.hinge_roll_nm) {
-                let net = format!("nets/fp{n}_mla_w{}.csv", k + 1);
-                std::fs::write(folder.join(&net), net_csv(n_u, &[&s.net]))
-                    .map_err(|e| folder_error(folder, e))?;
-                row = ResultRow {
-                    objective: mla.objective,
-                    alpha_deg: Some(s.alpha.to_degrees()),
-                    eta_deg: Some(s.eta.to_degrees()),
-                    p_deg_s: Some(0.0),
-                    rbm_nm: Some(s.rbm_nm),
-                    rbm_ratio: Some(s.rbm_ratio),
-                    rbm_reduction_pct: Some(100.0 * (1.0 - s.rbm_ratio)),
-                    hinge_mla_nm: Some(s.hinge_nm),
-                    hinge_all_nm: Some(roll + s.hinge_nm),
-                    net,
-                    ..row
-                };
-            }
-            binding.extend(binding_rows(
-                n,
-                &format!("MLA w{}", k + 1),
-                mla.solution.as_ref(),
-            ));
-            rows.push(row);
+        rows.push(hq_row(folder, point, &region)?);
+        binding.extend(binding_rows(n, "HQ", Some(&point.hq.solution)));
+        for k in 0..point.mla.len() {
+            rows.push(mla_row(folder, point, &region, k)?);
+            let label = format!("MLA w{}", k + 1);
+            binding.extend(binding_rows(n, &label, point.mla[k].solution.as_ref()));
         }
         for (k, p) in point.front.points.iter().enumerate() {
-            pareto.push(pareto_row(folder, n, n_u, k, p)?);
+            pareto.push(pareto_row(folder, n, point.model.spline.n_ctrl_u(), k, p)?);
         }
     }
     write_csv(&folder.join("results.csv"), &rows, "results")?;

@@ -160,7 +160,26 @@ fn range(lp: &mut Lp, prefix: &str, n: usize, cost: f64) -> Range<usize> {
     start..start + n
 }
 
-/// Coefficients of symmetric output row `r` on `[alpha, eta, net...]`, scaled by `sign`.
+/// Coefficients of output row `r` of `matrix` (columns: the `leading` variables, then the
+/// net's control points), scaled by `sign`.
+fn row_terms(
+    matrix: &faer::Mat<f64>,
+    r: usize,
+    leading: &[usize],
+    net: &NetVariables,
+    sign: f64,
+) -> Vec<(usize, f64)> {
+    let k = leading.len();
+    let mut terms: Vec<(usize, f64)> = leading
+        .iter()
+        .enumerate()
+        .map(|(c, &j)| (j, sign * matrix[(r, c)]))
+        .collect();
+    terms.extend(net.terms(sign, |c| matrix[(r, k + c)]));
+    terms
+}
+
+/// Symmetric output row `r` on `[alpha, eta, net...]`.
 fn symmetric_terms(
     model: &AffineModel,
     r: usize,
@@ -169,12 +188,10 @@ fn symmetric_terms(
     net: &NetVariables,
     sign: f64,
 ) -> Vec<(usize, f64)> {
-    let s = &model.symmetric;
-    let mut terms = vec![(alpha, sign * s[(r, 0)]), (eta, sign * s[(r, 1)])];
-    terms.extend(net.terms(sign, |c| s[(r, 2 + c)]));
-    terms
+    row_terms(&model.symmetric, r, &[alpha, eta], net, sign)
 }
 
+/// Antisymmetric output row `r` on `[p, net...]`.
 fn antisymmetric_terms(
     model: &AffineModel,
     r: usize,
@@ -182,10 +199,22 @@ fn antisymmetric_terms(
     net: &NetVariables,
     sign: f64,
 ) -> Vec<(usize, f64)> {
-    let a = &model.antisymmetric;
-    let mut terms = vec![(p, sign * a[(r, 0)])];
-    terms.extend(net.terms(sign, |c| a[(r, 1 + c)]));
-    terms
+    row_terms(&model.antisymmetric, r, &[p], net, sign)
+}
+
+/// `|terms . x + offset| <= scale t` as two rows, `t` being `(variable, scale)`.
+fn push_epigraph(
+    lp: &mut Lp,
+    terms: Vec<(usize, f64)>,
+    offset: f64,
+    (t, scale): (usize, f64),
+    label: &str,
+) {
+    for sign in [1.0, -1.0] {
+        let mut row: Vec<(usize, f64)> = terms.iter().map(|&(j, a)| (j, sign * a)).collect();
+        row.push((t, -scale));
+        lp.push(Sense::AtMost, row, -sign * offset, Family::Epigraph, label);
+    }
 }
 
 /// Trim rows at load factor `n_z`.
@@ -226,40 +255,16 @@ fn push_attitude(lp: &mut Lp, limits: &Limits, alpha: usize, eta: usize) {
     lp.push_range(vec![(eta, 1.0)], [-e, e], Family::Elevator, "eta [rad]");
 }
 
-/// The HQ program of a flaperon at 1 g with the steady roll rate at least `roll_rate_rad_s`.
-pub fn hq(
+/// C_defl of a flaperon at every control point (variable): the flap part within the flap
+/// limits, the aileron part within the aileron limits, `flap +- aileron` within the flaperon
+/// limits; and `u >= |aileron|` for the tie-break.
+fn push_flaperon_limits(
+    lp: &mut Lp,
     model: &AffineModel,
-    limits: &Limits,
-    roll_rate_rad_s: f64,
-    chordwise: Chordwise,
-) -> (Lp, HqIndex) {
-    let n_strips = model.strips.len();
-    let mut lp = Lp::default();
-    let alpha = lp.variable("alpha", 0.0);
-    let eta = lp.variable("eta", 0.0);
-    let p = lp.variable("p", 0.0);
-    let flap = NetVariables::new(&mut lp, "flap", model, chordwise);
-    let aileron = NetVariables::new(&mut lp, "aileron", model, chordwise);
-    let t_right = range(&mut lp, "t_right", n_strips, 1.0);
-    let t_left = range(&mut lp, "t_left", n_strips, 1.0);
-    let u = range(&mut lp, "u", aileron.vars.len(), 0.0);
-    push_trim(&mut lp, model, 1.0, alpha, eta, &flap);
-    lp.push(
-        Sense::Equal,
-        antisymmetric_terms(model, ROLL, p, &aileron, 1.0),
-        0.0,
-        Family::Trim,
-        "rolling moment = 0",
-    );
-    lp.push(
-        Sense::AtMost,
-        vec![(p, -1.0)],
-        -roll_rate_rad_s,
-        Family::RollRate,
-        format!("p >= {:.4} deg/s", roll_rate_rad_s.to_degrees()),
-    );
-    push_attitude(&mut lp, limits, alpha, eta);
-    let m = &limits.movable;
+    m: &MovableLimits,
+    [flap, aileron]: [&NetVariables; 2],
+    u: &Range<usize>,
+) {
     for (k, ((f, c), (a, _))) in flap
         .variables()
         .into_iter()
@@ -297,6 +302,42 @@ pub fn hq(
             );
         }
     }
+}
+
+/// The HQ program of a flaperon at 1 g with the steady roll rate at least `roll_rate_rad_s`.
+pub fn hq(
+    model: &AffineModel,
+    limits: &Limits,
+    roll_rate_rad_s: f64,
+    chordwise: Chordwise,
+) -> (Lp, HqIndex) {
+    let n_strips = model.strips.len();
+    let mut lp = Lp::default();
+    let alpha = lp.variable("alpha", 0.0);
+    let eta = lp.variable("eta", 0.0);
+    let p = lp.variable("p", 0.0);
+    let flap = NetVariables::new(&mut lp, "flap", model, chordwise);
+    let aileron = NetVariables::new(&mut lp, "aileron", model, chordwise);
+    let t_right = range(&mut lp, "t_right", n_strips, 1.0);
+    let t_left = range(&mut lp, "t_left", n_strips, 1.0);
+    let u = range(&mut lp, "u", aileron.vars.len(), 0.0);
+    push_trim(&mut lp, model, 1.0, alpha, eta, &flap);
+    lp.push(
+        Sense::Equal,
+        antisymmetric_terms(model, ROLL, p, &aileron, 1.0),
+        0.0,
+        Family::Trim,
+        "rolling moment = 0",
+    );
+    lp.push(
+        Sense::AtMost,
+        vec![(p, -1.0)],
+        -roll_rate_rad_s,
+        Family::RollRate,
+        format!("p >= {:.4} deg/s", roll_rate_rad_s.to_degrees()),
+    );
+    push_attitude(&mut lp, limits, alpha, eta);
+    push_flaperon_limits(&mut lp, model, &limits.movable, [&flap, &aileron], &u);
     let constant = model.constant(1.0);
     for (j, strip) in model.strips.iter().enumerate() {
         let r = model.strip_row(j);
@@ -304,18 +345,10 @@ pub fn hq(
             (t_right.start + j, 1.0, "starboard"),
             (t_left.start + j, -1.0, "port"),
         ] {
-            for sign in [1.0, -1.0] {
-                let mut terms = symmetric_terms(model, r, alpha, eta, &flap, sign);
-                terms.extend(antisymmetric_terms(model, r, p, &aileron, sign * parity));
-                terms.push((t, -HINGE_UNIT_NM));
-                lp.push(
-                    Sense::AtMost,
-                    terms,
-                    -sign * constant[r],
-                    Family::Epigraph,
-                    format!("|M_strip| at y {:.3} m {wing}", strip.y),
-                );
-            }
+            let mut terms = symmetric_terms(model, r, alpha, eta, &flap, 1.0);
+            terms.extend(antisymmetric_terms(model, r, p, &aileron, parity));
+            let label = format!("|M_strip| at y {:.3} m {wing}", strip.y);
+            push_epigraph(&mut lp, terms, constant[r], (t, HINGE_UNIT_NM), &label);
         }
     }
     let cap_row = lp.push(
@@ -448,30 +481,20 @@ pub fn mla(
     }
     for (j, strip) in model.strips.iter().enumerate() {
         let r = model.strip_row(j);
-        for sign in [1.0, -1.0] {
-            let mut terms = symmetric_terms(model, r, alpha, eta, &net, sign);
-            terms.push((t.start + j, -HINGE_UNIT_NM));
-            lp.push(
-                Sense::AtMost,
-                terms,
-                -sign * constant[r],
-                Family::Epigraph,
-                format!("|M_strip| at y {:.3} m", strip.y),
-            );
-        }
-    }
-    let r = model.rbm_row();
-    for sign in [1.0, -1.0] {
-        let mut terms = symmetric_terms(model, r, alpha, eta, &net, sign / data.rbm_clean_nm);
-        terms.push((rbm, -1.0));
-        lp.push(
-            Sense::AtMost,
+        let terms = symmetric_terms(model, r, alpha, eta, &net, 1.0);
+        let label = format!("|M_strip| at y {:.3} m", strip.y);
+        push_epigraph(
+            &mut lp,
             terms,
-            -sign * constant[r] / data.rbm_clean_nm,
-            Family::Epigraph,
-            "|RBM| / |RBM_clean|",
+            constant[r],
+            (t.start + j, HINGE_UNIT_NM),
+            &label,
         );
     }
+    let r = model.rbm_row();
+    let terms = symmetric_terms(model, r, alpha, eta, &net, 1.0 / data.rbm_clean_nm);
+    let offset = constant[r] / data.rbm_clean_nm;
+    push_epigraph(&mut lp, terms, offset, (rbm, 1.0), "|RBM| / |RBM_clean|");
     let epsilon_row = epsilon.map(|e| {
         lp.push(
             Sense::AtMost,

@@ -10,7 +10,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::export::Exporter;
-use super::lp::{Binding, Family, LpSolver, Solution, Status};
+use super::lp::{Family, LpSolver, Solution, Status};
 use super::outcome::{HqState, MlaState, hq_state, mla_state};
 use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
@@ -199,70 +199,11 @@ impl Context<'_> {
         let model = AffineModel::new(self.setup, point, self.spline.clone(), self.panels.clone())?;
         seconds.affine_s = clock.elapsed().as_secs_f64();
         let n = point.index + 1;
-        let root_mx = |m: Manoeuvre| -> Result<f64, OptimiseError> {
-            let result =
-                trim(self.setup, point, m).map_err(|e| OptimiseError::FlightPoint(n, e))?;
-            Ok(result.section_loads[0].mx)
-        };
         let n_z = self.spec.spec.mla.load_factor;
-        let (clean_alpha, clean_eta) =
-            problem::trim_symmetric(&model, n_z, &vec![0.0; model.n_ctrl()]).ok_or(
-                OptimiseError::FlightPoint(n, crate::trim::TrimError::Untrimmable),
-            )?;
-        let rbm_clean_nm =
-            model.evaluate_symmetric(n_z, clean_alpha, clean_eta, &vec![0.0; model.n_ctrl()])
-                [model.rbm_row()]
-            .abs();
-        let rbm_clean_1g_nm = root_mx(Manoeuvre::LevelFlight)?.abs();
-
+        let (rbm_clean_nm, rbm_clean_1g_nm) = self.clean_rbm(&model, point, n_z)?;
         let clock = Instant::now();
-        let roll_rate = self.spec.spec.hq.roll_rate_deg_s.to_radians();
-        let (lp, index) = problem::hq(&model, &self.limits, roll_rate, self.spec.chordwise());
-        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
-        let mut solution = self.solve(&mut solver, "HQ least-hinge", n);
-        if solution.is_optimal() {
-            // Tie-break among the HQ optima: the least deflection (problem::hq_tiebreak_objective).
-            let least: f64 = index
-                .t_right
-                .clone()
-                .chain(index.t_left.clone())
-                .map(|j| solution.x[j])
-                .sum();
-            let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
-            solver
-                .set_objective(&objective)
-                .map_err(OptimiseError::Solver)?;
-            solver
-                .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
-                .map_err(OptimiseError::Solver)?;
-            let tie_break = self.solve(&mut solver, "HQ least-deflection", n);
-            if tie_break.is_optimal() {
-                // What binds is what holds the hinge moment up: the first stage's rows and
-                // duals, in N m per unit of each row.
-                let binding = solution
-                    .binding
-                    .iter()
-                    .map(|b| Binding {
-                        dual: b.dual * HINGE_UNIT_NM,
-                        ..b.clone()
-                    })
-                    .collect();
-                solution = Solution {
-                    binding,
-                    ..tie_break
-                };
-            }
-        }
-        if let Status::Infeasible { culprits } = &solution.status
-            && culprits.contains(&vec![Family::RollRate])
-        {
-            return Err(self.unreachable_roll_rate(&model, n).into());
-        }
-        let state = solution
-            .is_optimal()
-            .then(|| hq_state(&model, &index, &solution.x));
+        let hq = self.hq(&model, n)?;
         seconds.hq_s = clock.elapsed().as_secs_f64();
-        let hq = HqOutcome { solution, state };
 
         let clock = Instant::now();
         let Some(hq_state) = hq.state.clone() else {
@@ -328,6 +269,64 @@ impl Context<'_> {
             front,
             seconds,
         })
+    }
+
+    /// |RBM| of the clean aircraft: in the pull-up at `n_z` (from the affine model) and in
+    /// level flight (from the trim).
+    fn clean_rbm(
+        &self,
+        model: &AffineModel,
+        point: &FlightPointSetup,
+        n_z: f64,
+    ) -> Result<(f64, f64), OptimiseError> {
+        let n = point.index + 1;
+        let untrimmable = || OptimiseError::FlightPoint(n, crate::trim::TrimError::Untrimmable);
+        let zero = vec![0.0; model.n_ctrl()];
+        let (alpha, eta) = problem::trim_symmetric(model, n_z, &zero).ok_or_else(untrimmable)?;
+        let pull_up = model.evaluate_symmetric(n_z, alpha, eta, &zero)[model.rbm_row()].abs();
+        let level = trim(self.setup, point, Manoeuvre::LevelFlight)
+            .map_err(|e| OptimiseError::FlightPoint(n, e))?;
+        Ok((pull_up, level.section_loads[0].mx.abs()))
+    }
+
+    /// The HQ problem in two stages: the least hinge moment, then the least deflection among
+    /// its optima (problem::hq_tiebreak_objective). The binding rows reported are the first
+    /// stage's, with duals in N m of `M_beta,roll`: what holds the hinge moment up.
+    fn hq(&self, model: &AffineModel, n: usize) -> Result<HqOutcome, OptimiseError> {
+        let roll_rate = self.spec.spec.hq.roll_rate_deg_s.to_radians();
+        let (lp, index) = problem::hq(model, &self.limits, roll_rate, self.spec.chordwise());
+        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+        let mut solution = self.solve(&mut solver, "HQ least-hinge", n);
+        for b in &mut solution.binding {
+            b.dual *= HINGE_UNIT_NM;
+        }
+        if solution.is_optimal() {
+            let t = index.t_right.clone().chain(index.t_left.clone());
+            let least: f64 = t.map(|j| solution.x[j]).sum();
+            let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
+            solver
+                .set_objective(&objective)
+                .map_err(OptimiseError::Solver)?;
+            solver
+                .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
+                .map_err(OptimiseError::Solver)?;
+            let tie_break = self.solve(&mut solver, "HQ least-deflection", n);
+            if tie_break.is_optimal() {
+                solution = Solution {
+                    binding: solution.binding,
+                    ..tie_break
+                };
+            }
+        }
+        if let Status::Infeasible { culprits } = &solution.status
+            && culprits.contains(&vec![Family::RollRate])
+        {
+            return Err(self.unreachable_roll_rate(model, n).into());
+        }
+        let state = solution
+            .is_optimal()
+            .then(|| hq_state(model, &index, &solution.x));
+        Ok(HqOutcome { solution, state })
     }
 
     /// The spec's roll rate when dropping C_p alone makes the HQ problem feasible (no net

@@ -81,27 +81,11 @@ fn text(content: &str, x: f64, y: f64, size: f64, anchor: &str) -> Text {
         .set("text-anchor", anchor)
 }
 
-/// The plot as an SVG document.
-pub fn line_plot(plot: &Plot) -> String {
-    let all = plot.series.iter().flat_map(|s| s.points.iter());
-    let (x0, x1) = range(all.clone().map(|p| p[0]));
-    let (y0, y1) = range(all.map(|p| p[1]));
+/// Ticks, grid lines and axis labels of the plot area `[x0, x1] x [y0, y1]`.
+fn axes(mut doc: Document, plot: &Plot, [x0, x1, y0, y1]: [f64; 4]) -> Document {
     let (w, h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
     let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * w;
     let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * h;
-    let mut doc = Document::new()
-        .set("viewBox", (0, 0, WIDTH, HEIGHT))
-        .set("font-family", "sans-serif")
-        .add(text(&plot.title, LEFT + w / 2.0, 22.0, 15.0, "middle"))
-        .add(
-            Rectangle::new()
-                .set("x", LEFT)
-                .set("y", TOP)
-                .set("width", w)
-                .set("height", h)
-                .set("fill", "none")
-                .set("stroke", "#000"),
-        );
     for t in ticks(x0, x1) {
         doc = doc
             .add(
@@ -146,6 +130,31 @@ pub fn line_plot(plot: &Plot) -> String {
             "transform",
             format!("translate(18,{}) rotate(-90)", TOP + h / 2.0),
         ));
+    doc
+}
+
+/// The plot as an SVG document.
+pub fn line_plot(plot: &Plot) -> String {
+    let all = plot.series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = range(all.clone().map(|p| p[0]));
+    let (y0, y1) = range(all.map(|p| p[1]));
+    let (w, h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
+    let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * w;
+    let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * h;
+    let mut doc = Document::new()
+        .set("viewBox", (0, 0, WIDTH, HEIGHT))
+        .set("font-family", "sans-serif")
+        .add(text(&plot.title, LEFT + w / 2.0, 22.0, 15.0, "middle"))
+        .add(
+            Rectangle::new()
+                .set("x", LEFT)
+                .set("y", TOP)
+                .set("width", w)
+                .set("height", h)
+                .set("fill", "none")
+                .set("stroke", "#000"),
+        );
+    doc = axes(doc, plot, [x0, x1, y0, y1]);
     for (k, series) in plot.series.iter().enumerate() {
         let colour = COLOURS[series.colour % COLOURS.len()];
         let points: Vec<String> = series

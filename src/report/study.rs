@@ -117,88 +117,122 @@ fn kpa(point: &PointOutcome) -> String {
     format!("{:.1} kPa", point.model.q_pa / 1000.0)
 }
 
-/// Every figure of the study.
-pub fn figures(result: &StudyResult) -> Vec<Figure> {
-    let lattice = result.setup.lattice();
-    let mut figures = Vec::new();
-    let mut span_hq = Vec::new();
-    let mut span_mla = Vec::new();
-    let (mut cp_aileron, mut cp_flap, mut cp_all) = (Vec::new(), Vec::new(), Vec::new());
-    let mut effectiveness = Vec::new();
-    let mut hq_points = Vec::new();
-    for (k, point) in result.points.iter().enumerate() {
+impl Series {
+    fn line(label: String, points: Vec<[f64; 2]>, dashed: bool, colour: usize) -> Self {
+        Self {
+            label,
+            points,
+            dashed,
+            markers: false,
+            colour,
+        }
+    }
+}
+
+fn plot(
+    file: &str,
+    title: String,
+    x_label: &str,
+    y_label: &str,
+    series: Vec<Series>,
+) -> Option<Figure> {
+    (!series.is_empty()).then(|| {
+        let plot = Plot {
+            title,
+            x_label: x_label.to_string(),
+            y_label: y_label.to_string(),
+            series,
+        };
+        (file.to_string(), line_plot(&plot))
+    })
+}
+
+/// What the figures collect from the flight points, one after the other.
+#[derive(Default)]
+struct Collector {
+    figures: Vec<Figure>,
+    span_hq: Vec<Series>,
+    span_mla: Vec<Series>,
+    /// Centres of pressure against q: aileron part, flap part, whole movable.
+    centres: [Vec<[f64; 2]>; 3],
+    effectiveness: Vec<Series>,
+    hq_points: Vec<String>,
+}
+
+impl Collector {
+    fn hq(&mut self, result: &StudyResult, k: usize, point: &PointOutcome) {
+        let Some(state) = &point.hq.state else { return };
         let n = point.flight_point;
-        let surface = point.model.panels.surface;
-        let q = point.model.q_pa;
-        if let Some(state) = &point.hq.state {
-            hq_points.push(n.to_string());
-            let nets = ControlNets {
-                flap: Some(state.flap.clone()),
-                aileron: Some(state.aileron.clone()),
-            };
-            if let Some(t) = retrim(result, point, nets, Manoeuvre::LevelFlight) {
-                let title = format!(
-                    "Fig. 9: HQ flaperon downwash, flight point {n}, q {}, p {:.1} deg/s",
-                    kpa(point),
-                    t.result.p_deg_s
-                );
-                figures.push((
-                    format!("fig9_hq_downwash_fp{n}.svg"),
-                    map(result, &t.movable, &title),
-                ));
-                let anti = t
-                    .extra
-                    .antisymmetric
-                    .as_ref()
-                    .map_or(&[][..], |a| &a.dcp[..]);
-                let movable_part = span_lift(lattice, surface, q, &t.extra.symmetric.dcp, anti);
-                let total = span_lift(
-                    lattice,
-                    surface,
-                    q,
-                    &t.result.dcp_symmetric,
-                    &t.result.dcp_antisymmetric,
-                );
-                span_hq.push(Series {
-                    label: format!("fp {n} downwash"),
-                    points: movable_part,
-                    dashed: false,
-                    markers: false,
-                    colour: k,
-                });
-                span_hq.push(Series {
-                    label: format!("fp {n} total"),
-                    points: total,
-                    dashed: true,
-                    markers: false,
-                    colour: k,
-                });
-                let flap = span_lift(lattice, surface, q, &t.extra.symmetric.dcp, &[]);
-                let zero = vec![0.0; t.extra.symmetric.dcp.len()];
-                let aileron = span_lift(lattice, surface, q, &zero, anti);
-                let both = span_lift(lattice, surface, q, &t.extra.symmetric.dcp, anti);
-                // Without high-lift downwash the flap part's centre of pressure is noise.
-                let uses_flap = state.flap.iter().any(|f| f.abs() > 1e-6);
-                let parts = [
-                    (&mut cp_aileron, aileron, true),
-                    (&mut cp_flap, flap, uses_flap),
-                    (&mut cp_all, both, true),
-                ];
-                for (series, lift, _) in parts.into_iter().filter(|p| p.2) {
-                    if let Some(y) = centre_of_pressure(&lift) {
-                        series.push([q / 1000.0, y]);
-                    }
-                }
+        self.hq_points.push(n.to_string());
+        let nets = ControlNets {
+            flap: Some(state.flap.clone()),
+            aileron: Some(state.aileron.clone()),
+        };
+        let Some(t) = retrim(result, point, nets, Manoeuvre::LevelFlight) else {
+            return;
+        };
+        let title = format!(
+            "Fig. 9: HQ flaperon downwash, flight point {n}, q {}, p {:.1} deg/s",
+            kpa(point),
+            t.result.p_deg_s
+        );
+        self.figures.push((
+            format!("fig9_hq_downwash_fp{n}.svg"),
+            map(result, &t.movable, &title),
+        ));
+        let (lattice, surface, q) = (
+            result.setup.lattice(),
+            point.model.panels.surface,
+            point.model.q_pa,
+        );
+        let lift = |symmetric: &[f64], antisymmetric: &[f64]| {
+            span_lift(lattice, surface, q, symmetric, antisymmetric)
+        };
+        let flap_part = &t.extra.symmetric.dcp;
+        let aileron_part = t
+            .extra
+            .antisymmetric
+            .as_ref()
+            .map_or(&[][..], |a| &a.dcp[..]);
+        self.span_hq.push(Series::line(
+            format!("fp {n} downwash"),
+            lift(flap_part, aileron_part),
+            false,
+            k,
+        ));
+        let total = lift(&t.result.dcp_symmetric, &t.result.dcp_antisymmetric);
+        self.span_hq
+            .push(Series::line(format!("fp {n} total"), total, true, k));
+        let zero = vec![0.0; flap_part.len()];
+        // Without high-lift downwash the flap part's centre of pressure is noise.
+        let uses_flap = state.flap.iter().any(|f| f.abs() > 1e-6);
+        let parts = [
+            (lift(&zero, aileron_part), true),
+            (lift(flap_part, &[]), uses_flap),
+            (lift(flap_part, aileron_part), true),
+        ];
+        for (series, (lift, wanted)) in self.centres.iter_mut().zip(parts) {
+            if let (true, Some(y)) = (wanted, centre_of_pressure(&lift)) {
+                series.push([q / 1000.0, y]);
             }
         }
+    }
+
+    fn mla(&mut self, result: &StudyResult, k: usize, point: &PointOutcome) {
         let Some(mla) = point.mla.first().and_then(|m| m.state.as_ref()) else {
-            continue;
+            return;
         };
+        let n = point.flight_point;
         let nets = ControlNets {
             flap: Some(mla.net.clone()),
             aileron: None,
         };
         let setup_point = &result.flight_points[n - 1];
+        let (lattice, surface, q) = (
+            result.setup.lattice(),
+            point.model.panels.surface,
+            point.model.q_pa,
+        );
         if let (Some(t), Ok(clean)) = (
             retrim(result, point, nets, Manoeuvre::PullUp),
             trim(&result.setup, setup_point, Manoeuvre::PullUp),
@@ -208,119 +242,93 @@ pub fn figures(result: &StudyResult) -> Vec<Figure> {
                 kpa(point),
                 100.0 * (1.0 - mla.rbm_ratio)
             );
-            figures.push((
+            self.figures.push((
                 format!("fig13_mla_downwash_fp{n}.svg"),
                 map(result, &t.movable, &title),
             ));
-            let starboard = |points: Vec<[f64; 2]>| {
+            let starboard = |dcp: &[f64]| {
+                let points = span_lift(lattice, surface, q, dcp, &[]);
                 points
                     .into_iter()
                     .filter(|p| p[0] > 0.0)
                     .collect::<Vec<_>>()
             };
-            span_mla.push(Series {
-                label: format!("fp {n} clean"),
-                points: starboard(span_lift(lattice, surface, q, &clean.dcp_symmetric, &[])),
-                dashed: true,
-                markers: false,
-                colour: k,
-            });
-            span_mla.push(Series {
-                label: format!("fp {n} MLA"),
-                points: starboard(span_lift(lattice, surface, q, &t.result.dcp_symmetric, &[])),
-                dashed: false,
-                markers: false,
-                colour: k,
-            });
+            self.span_mla.push(Series::line(
+                format!("fp {n} clean"),
+                starboard(&clean.dcp_symmetric),
+                true,
+                k,
+            ));
+            self.span_mla.push(Series::line(
+                format!("fp {n} MLA"),
+                starboard(&t.result.dcp_symmetric),
+                false,
+                k,
+            ));
         }
+        let c_mov = point.model.spline.region.c_mov;
         if let Ok(e) = result
             .setup
             .flexible
-            .effectiveness(&setup_point.flight, point.model.spline.region.c_mov)
+            .effectiveness(&setup_point.flight, c_mov)
         {
             let points =
                 e.y.iter()
                     .zip(&e.epsilon)
                     .map(|(y, eps)| [*y, *eps])
                     .collect();
-            effectiveness.push(Series {
-                label: format!("fp {n}, {}", kpa(point)),
+            self.effectiveness.push(Series::line(
+                format!("fp {n}, {}", kpa(point)),
                 points,
-                dashed: false,
-                markers: false,
-                colour: k,
-            });
-        }
-    }
-    let plots = [
-        (
-            "fig10_hq_span_loads.svg",
-            "Fig. 10: HQ span loads, 15 deg/s roll at 1 g (solid: downwash part, dashed: total)",
-            "y [m]",
-            "lift per span [N/m]",
-            span_hq,
-        ),
-        (
-            "fig13_mla_span_loads.svg",
-            "Fig. 13b: MLA span loads at 2.5 g (dashed: clean, solid: with MLA)",
-            "y [m]",
-            "lift per span [N/m]",
-            span_mla,
-        ),
-        (
-            "fig14_control_effectiveness.svg",
-            "Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction",
-            "y [m]",
-            "epsilon [-]",
-            effectiveness,
-        ),
-    ];
-    for (file, title, x_label, y_label, series) in plots {
-        if !series.is_empty() {
-            figures.push((
-                file.to_string(),
-                line_plot(&Plot {
-                    title: title.to_string(),
-                    x_label: x_label.to_string(),
-                    y_label: y_label.to_string(),
-                    series,
-                }),
+                false,
+                k,
             ));
         }
     }
-    let cp = [
-        ("aileron part", cp_aileron, 0),
-        ("flap part", cp_flap, 1),
-        ("all movables", cp_all, 2),
-    ]
-    .into_iter()
-    .filter(|(_, p, _)| !p.is_empty())
-    .map(|(label, mut points, colour)| {
-        points.sort_by(|a, b| a[0].total_cmp(&b[0]));
-        Series {
-            label: label.to_string(),
-            points,
-            dashed: false,
-            markers: true,
-            colour,
-        }
-    })
-    .collect::<Vec<_>>();
-    if !cp.is_empty() {
-        figures.push((
-            "fig11_centres_of_pressure.svg".to_string(),
-            line_plot(&Plot {
-                title: format!(
-                    "Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}",
-                    hq_points.join(", ")
+
+    fn finish(self, result: &StudyResult) -> Vec<Figure> {
+        let mut figures = self.figures;
+        let labels = ["aileron part", "flap part", "all movables"];
+        let centres: Vec<Series> = self
+            .centres
+            .into_iter()
+            .zip(labels)
+            .enumerate()
+            .filter(|(_, (p, _))| !p.is_empty())
+            .map(|(colour, (mut points, label))| {
+                points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+                Series {
+                    markers: true,
+                    ..Series::line(label.to_string(), points, false, colour)
+                }
+            })
+            .collect();
+        let lift = "lift per span [N/m]";
+        let title = |t: &str| t.to_string();
+        figures.extend(
+            [
+                plot("fig10_hq_span_loads.svg", title("Fig. 10: HQ span loads, 15 deg/s roll at 1 g (solid: downwash part, dashed: total)"), "y [m]", lift, self.span_hq),
+                plot(
+                    "fig11_centres_of_pressure.svg",
+                    format!("Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}", self.hq_points.join(", ")),
+                    "q [kPa]",
+                    "y_cp [m]",
+                    centres,
                 ),
-                x_label: "q [kPa]".to_string(),
-                y_label: "y_cp [m]".to_string(),
-                series: cp,
-            }),
-        ));
+                plot("fig13_mla_span_loads.svg", title("Fig. 13b: MLA span loads at 2.5 g (dashed: clean, solid: with MLA)"), "y [m]", lift, self.span_mla),
+                plot("fig14_control_effectiveness.svg", title("Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction"), "y [m]", "epsilon [-]", self.effectiveness),
+                plot("pareto_fronts.svg", title("Exact Pareto fronts: RBM reduction against total hinge moment"), "RBM reduction [%]", "M_beta,all [N m]", fronts(result)),
+            ]
+            .into_iter()
+            .flatten(),
+        );
+        figures
     }
-    let fronts: Vec<Series> = result
+}
+
+/// The exact front of every flight point that has one.
+fn fronts(result: &StudyResult) -> Vec<Series> {
+    result
         .points
         .iter()
         .enumerate()
@@ -333,24 +341,24 @@ pub fn figures(result: &StudyResult) -> Vec<Figure> {
                 .map(|f| [100.0 * (1.0 - f.state.rbm_ratio), f.hinge_all_nm])
                 .collect();
             (!points.is_empty()).then(|| Series {
-                label: format!("fp {}, {}", p.flight_point, kpa(p)),
-                points,
-                dashed: false,
                 markers: true,
-                colour: k,
+                ..Series::line(
+                    format!("fp {}, {}", p.flight_point, kpa(p)),
+                    points,
+                    false,
+                    k,
+                )
             })
         })
-        .collect();
-    if !fronts.is_empty() {
-        figures.push((
-            "pareto_fronts.svg".to_string(),
-            line_plot(&Plot {
-                title: "Exact Pareto fronts: RBM reduction against total hinge moment".to_string(),
-                x_label: "RBM reduction [%]".to_string(),
-                y_label: "M_beta,all [N m]".to_string(),
-                series: fronts,
-            }),
-        ));
+        .collect()
+}
+
+/// Every figure of the study.
+pub fn figures(result: &StudyResult) -> Vec<Figure> {
+    let mut collector = Collector::default();
+    for (k, point) in result.points.iter().enumerate() {
+        collector.hq(result, k, point);
+        collector.mla(result, k, point);
     }
-    figures
+    collector.finish(result)
 }
