@@ -550,3 +550,56 @@ fn the_pareto_solver_reuses_one_solver_without_changing_the_answer() {
         );
     }
 }
+
+/// The surface operator's product `H[:, region] B` against the direct solve on the basis
+/// columns, for the paper's region and one whose edges cut panels.
+#[test]
+fn the_surface_operator_product_equals_the_direct_solve_of_the_basis() {
+    use downwash::optimise::operator::SurfaceOperator;
+    let c = case(8, paper_region());
+    let start = std::time::Instant::now();
+    let operator = SurfaceOperator::new(&c.setup, &c.point, 0);
+    eprintln!(
+        "surface operator: {} columns in {:?}",
+        operator.panels.len(),
+        start.elapsed()
+    );
+    let cut = Region {
+        y1: 0.137,
+        y2: 0.861,
+        c_mov: 0.23,
+        dy_cp: 2.5,
+    };
+    for region in [paper_region(), cut] {
+        let spline = SplineSurface::new(region, SurfaceSpec::default(), c.panels.span_m).unwrap();
+        let direct =
+            AffineModel::new(&c.setup, &c.point, spline.clone(), c.panels.clone()).unwrap();
+        let product =
+            AffineModel::from_operator(&c.setup, &c.point, &operator, spline, c.panels.clone())
+                .unwrap();
+        for (a, b, what) in [
+            (&direct.symmetric, &product.symmetric, "symmetric"),
+            (
+                &direct.antisymmetric,
+                &product.antisymmetric,
+                "antisymmetric",
+            ),
+        ] {
+            assert_eq!((a.nrows(), a.ncols()), (b.nrows(), b.ncols()));
+            for r in 0..a.nrows() {
+                let magnitude = (0..a.ncols())
+                    .fold(0.0_f64, |m, k| m.max(a[(r, k)].abs()))
+                    .max(1e-300);
+                for k in 0..a.ncols() {
+                    let error = (a[(r, k)] - b[(r, k)]).abs() / magnitude;
+                    assert!(
+                        error <= 1e-9,
+                        "{region} {what} row {r} column {k}: {} vs {} ({error:.1e})",
+                        b[(r, k)],
+                        a[(r, k)]
+                    );
+                }
+            }
+        }
+    }
+}

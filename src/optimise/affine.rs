@@ -19,6 +19,7 @@
 //! response to `B` is `G = H B`, never one trim per control point.
 
 use super::OptimiseError;
+use super::operator::SurfaceOperator;
 use crate::aero::{LatticeModel, Symmetry};
 use crate::geometry::Side;
 use crate::model::STANDARD_GRAVITY;
@@ -93,58 +94,92 @@ pub struct AffineModel {
 }
 
 impl AffineModel {
-    /// Builds the model of the region `spline` on `panels` at a set-up flight point; the
-    /// set-up must be the half model with a structure.
+    /// Builds the model of the region `spline` on `panels` at a set-up flight point by one
+    /// multi-column solve of the flexible operators on the basis columns; the set-up must be
+    /// the half model with a structure.
     pub fn new(
         setup: &TrimSetup,
         point: &FlightPointSetup,
         spline: SplineSurface,
         panels: SurfacePanels,
     ) -> Result<Self, OptimiseError> {
+        check_setup(setup)?;
         let lattice = setup.lattice();
-        if lattice.model != LatticeModel::Half {
-            return Err(OptimiseError::FullModel);
-        }
-        if setup.structure().is_none() {
-            return Err(OptimiseError::NoStructure);
-        }
         let basis = BasisMatrix::build(&spline, &panels)?;
-        let n_ctrl = basis.n_ctrl;
-        let mut w = Mat::<f64>::zeros(lattice.len(), n_ctrl);
+        let mut w = Mat::<f64>::zeros(lattice.len(), basis.n_ctrl);
         for row in &basis.rows {
             for k in row.start as usize..row.end as usize {
                 w[(row.panel, basis.columns[k] as usize)] += basis.values[k];
             }
         }
-        let symmetric_cp = setup.column_outputs(point, w.as_ref(), Symmetry::Symmetric);
-        let antisymmetric_cp = setup.column_outputs(point, w.as_ref(), Symmetry::Antisymmetric);
-        let stations: Vec<StationPosition> = point.symmetric[ALPHA]
-            .loads
-            .iter()
-            .filter(|l| l.side == Side::Right)
-            .map(|l| StationPosition { eta: l.eta, y: l.y })
-            .collect();
         let strips = hinge_strips(setup, &basis, &panels, spline.region.c_mov, point);
+        let layout = Layout {
+            stations: stations(point).len(),
+            strips: &strips,
+        };
+        let columns = |symmetry| {
+            let outputs = setup.column_outputs(point, w.as_ref(), symmetry);
+            layout.matrix(&outputs.iter().collect::<Vec<_>>())
+        };
+        let cp = [
+            columns(Symmetry::Symmetric),
+            columns(Symmetry::Antisymmetric),
+        ];
+        Self::assemble(setup, point, spline, panels, basis, strips, cp)
+    }
+
+    /// The same model from a flight point's surface operator: `G = H[:, region] B`, one sparse
+    /// product per symmetry and no solve (what a sweep over many regions does).
+    pub fn from_operator(
+        setup: &TrimSetup,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        spline: SplineSurface,
+        panels: SurfacePanels,
+    ) -> Result<Self, OptimiseError> {
+        check_setup(setup)?;
+        let basis = BasisMatrix::build(&spline, &panels)?;
+        let strips = hinge_strips(setup, &basis, &panels, spline.region.c_mov, point);
+        let cp = [
+            operator.affine_columns(&operator.symmetric, &basis, &strips),
+            operator.affine_columns(&operator.antisymmetric, &basis, &strips),
+        ];
+        Self::assemble(setup, point, spline, panels, basis, strips, cp)
+    }
+
+    /// The model from the control-point columns `[symmetric, antisymmetric]` (rows in the
+    /// model's layout) and the flight point's unit responses.
+    fn assemble(
+        setup: &TrimSetup,
+        point: &FlightPointSetup,
+        spline: SplineSurface,
+        panels: SurfacePanels,
+        basis: BasisMatrix,
+        strips: Vec<HingeStrip>,
+        [symmetric_cp, antisymmetric_cp]: [Mat<f64>; 2],
+    ) -> Result<Self, OptimiseError> {
+        let stations = stations(point);
         let layout = Layout {
             stations: stations.len(),
             strips: &strips,
         };
         let s = &point.symmetric;
         let anti = point.antisymmetric.as_ref().ok_or(OptimiseError::NoRoll)?;
-        let symmetric_columns: Vec<&Outputs> = [&s[ALPHA], &s[ELEVATOR]]
-            .into_iter()
-            .chain(&symmetric_cp)
-            .collect();
-        let antisymmetric_columns: Vec<&Outputs> =
-            std::iter::once(&anti[1]).chain(&antisymmetric_cp).collect();
+        let leading = |outputs: &[&Outputs], cp: &Mat<f64>| {
+            let first = layout.matrix(outputs);
+            let k = first.ncols();
+            Mat::from_fn(first.nrows(), k + cp.ncols(), |r, c| {
+                if c < k { first[(r, c)] } else { cp[(r, c - k)] }
+            })
+        };
         Ok(Self {
             flight_point: point.index + 1,
             q_pa: point.flight.q_pa,
             mach: point.flight.mach,
             speed_m_s: point.speed_m_s,
             weight_n: setup.mass.total * STANDARD_GRAVITY,
-            symmetric: layout.matrix(&symmetric_columns),
-            antisymmetric: layout.matrix(&antisymmetric_columns),
+            symmetric: leading(&[&s[ALPHA], &s[ELEVATOR]], &symmetric_cp),
+            antisymmetric: leading(&[&anti[1]], &antisymmetric_cp),
             fixed: [
                 layout.column(&s[PITCH_RATE]),
                 layout.column(&s[TWIST]),
@@ -210,6 +245,26 @@ impl AffineModel {
         );
         &self.antisymmetric * x
     }
+}
+
+fn check_setup(setup: &TrimSetup) -> Result<(), OptimiseError> {
+    if setup.lattice().model != LatticeModel::Half {
+        return Err(OptimiseError::FullModel);
+    }
+    if setup.structure().is_none() {
+        return Err(OptimiseError::NoStructure);
+    }
+    Ok(())
+}
+
+/// The starboard monitoring stations, root first.
+fn stations(point: &FlightPointSetup) -> Vec<StationPosition> {
+    point.symmetric[ALPHA]
+        .loads
+        .iter()
+        .filter(|l| l.side == Side::Right)
+        .map(|l| StationPosition { eta: l.eta, y: l.y })
+        .collect()
 }
 
 /// The hinge-arm weights of the region's starboard strips (as `Movable::hinge_moments` sums

@@ -12,6 +12,7 @@
 pub mod affine;
 pub mod export;
 pub mod lp;
+pub mod operator;
 pub mod outcome;
 pub mod pareto;
 pub mod problem;
