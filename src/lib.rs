@@ -23,6 +23,7 @@
 
 pub mod aero;
 pub mod aeroelastic;
+pub mod backend;
 pub mod cli;
 pub mod geometry;
 pub mod model;

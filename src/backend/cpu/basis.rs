@@ -1,0 +1,53 @@
+//! CPU twin of the `basis` kernel: each region's basis built in f64 by
+//! [`crate::movables::BasisMatrix`] (the one definition of the coverage weighting), then stored
+//! in f32 with the surface's panel columns as row indices. Regions in parallel.
+
+use crate::backend::{BackendError, SparseBasis};
+use crate::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+use rayon::prelude::*;
+
+pub fn basis(
+    panels: &SurfacePanels,
+    regions: &[Region],
+    spec: SurfaceSpec,
+) -> Result<Vec<SparseBasis>, BackendError> {
+    // Lattice panel -> surface column, in the order of the surface's strips' panels sorted by
+    // lattice index (the order of `SurfaceOperator`'s columns).
+    let mut lattice_panels: Vec<usize> = panels
+        .strips
+        .iter()
+        .flat_map(|s| s.panels.iter().map(|(i, _)| *i))
+        .collect();
+    lattice_panels.sort_unstable();
+    let mut column_of = vec![u32::MAX; panels.n_lattice_panels];
+    for (j, &i) in lattice_panels.iter().enumerate() {
+        column_of[i] = j as u32;
+    }
+    regions
+        .par_iter()
+        .enumerate()
+        .map_init(BasisMatrix::default, |scratch, (index, region)| {
+            let spline = SplineSurface::new(*region, spec, panels.span_m)
+                .map_err(|error| BackendError::Region { index, error })?;
+            scratch.build_into(&spline, panels);
+            let mut out = SparseBasis {
+                n_ctrl: scratch.n_ctrl,
+                row_column: Vec::with_capacity(scratch.rows.len()),
+                row_start: Vec::with_capacity(scratch.rows.len() + 1),
+                columns: Vec::with_capacity(scratch.columns.len()),
+                values: Vec::with_capacity(scratch.values.len()),
+            };
+            for row in &scratch.rows {
+                out.row_column.push(column_of[row.panel]);
+                out.row_start.push(out.columns.len() as u32);
+                let range = row.start as usize..row.end as usize;
+                out.columns
+                    .extend_from_slice(&scratch.columns[range.clone()]);
+                out.values
+                    .extend(scratch.values[range].iter().map(|v| *v as f32));
+            }
+            out.row_start.push(out.columns.len() as u32);
+            Ok(out)
+        })
+        .collect()
+}

@@ -1,0 +1,36 @@
+//! The CPU backend: rayon across the regions of a batch, f32 inner loops over contiguous
+//! columns that the compiler vectorises. Each module is the CPU twin of the kernel of the
+//! same name.
+
+pub mod basis;
+pub mod influence;
+
+use super::{Backend, BackendError, DenseF32, SparseBasis};
+use crate::movables::{Region, SurfacePanels, SurfaceSpec};
+
+/// The reference backend.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CpuBackend;
+
+impl Backend for CpuBackend {
+    fn name(&self) -> String {
+        format!("cpu ({} threads)", rayon::current_num_threads())
+    }
+
+    fn bases(
+        &self,
+        panels: &SurfacePanels,
+        regions: &[Region],
+        spec: SurfaceSpec,
+    ) -> Result<Vec<SparseBasis>, BackendError> {
+        basis::basis(panels, regions, spec)
+    }
+
+    fn influence(
+        &self,
+        operator: &DenseF32,
+        bases: &[SparseBasis],
+    ) -> Result<Vec<DenseF32>, BackendError> {
+        influence::influence(operator, bases)
+    }
+}

@@ -1,0 +1,115 @@
+//! The batched work of a design-space sweep behind one coarse trait (DESIGN.md §5): one call
+//! per batch of candidates, never per candidate, so that a GPU implementation pays its
+//! transfers once per batch. The CPU implementation ([`cpu::CpuBackend`]) is the reference;
+//! each kernel has a CPU twin of the same name (`basis`, `influence`).
+//!
+//! - [`Backend::bases`]: the B-spline downwash basis of many regions on one lifting surface
+//!   (paper Eq. 10; at most 9 entries per panel for degree 2, weighted by the coverage), in
+//!   f32 compressed rows whose row indices are the surface's panel columns.
+//! - [`Backend::influence`]: the products `G = H[:, region panels] B` of a flight point's
+//!   surface operator `H` ([`crate::optimise::operator::SurfaceOperator`], in f32) with each
+//!   region's basis.
+//!
+//! Screening is f32 on every backend so that they do the same work; exact solves stay f64
+//! (clarabel) on the CPU.
+
+pub mod cpu;
+
+use crate::movables::{MovableError, Region, SurfaceSpec};
+
+/// One region's basis in f32 compressed rows.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SparseBasis {
+    pub n_ctrl: usize,
+    /// Column of `H` (the surface panel) of each row.
+    pub row_column: Vec<u32>,
+    /// Range of each row's entries: `row_start[r]..row_start[r + 1]`.
+    pub row_start: Vec<u32>,
+    pub columns: Vec<u32>,
+    pub values: Vec<f32>,
+}
+
+impl SparseBasis {
+    pub fn n_rows(&self) -> usize {
+        self.row_column.len()
+    }
+
+    pub fn n_entries(&self) -> usize {
+        self.values.len()
+    }
+}
+
+/// A dense f32 matrix in column-major order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseF32 {
+    pub rows: usize,
+    pub columns: usize,
+    pub data: Vec<f32>,
+}
+
+impl DenseF32 {
+    pub fn zeros(rows: usize, columns: usize) -> Self {
+        Self {
+            rows,
+            columns,
+            data: vec![0.0; rows * columns],
+        }
+    }
+
+    pub fn from_f64(m: &faer::Mat<f64>) -> Self {
+        let (rows, columns) = (m.nrows(), m.ncols());
+        let mut data = Vec::with_capacity(rows * columns);
+        for c in 0..columns {
+            data.extend((0..rows).map(|r| m[(r, c)] as f32));
+        }
+        Self {
+            rows,
+            columns,
+            data,
+        }
+    }
+
+    pub fn get(&self, row: usize, column: usize) -> f32 {
+        self.data[row + self.rows * column]
+    }
+
+    pub fn column(&self, c: usize) -> &[f32] {
+        &self.data[c * self.rows..(c + 1) * self.rows]
+    }
+
+    pub fn column_mut(&mut self, c: usize) -> &mut [f32] {
+        &mut self.data[c * self.rows..(c + 1) * self.rows]
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BackendError {
+    #[error("region {index}: {error}")]
+    Region { index: usize, error: MovableError },
+    #[error("the basis refers to column {column} of an operator with {columns} columns")]
+    Shape { column: usize, columns: usize },
+    #[error("{0}")]
+    Device(String),
+}
+
+/// The batched stages of a sweep.
+pub trait Backend: Send + Sync {
+    /// A short name for reports: `cpu (2 threads)`, or the adapter's.
+    fn name(&self) -> String;
+
+    /// The bases of `regions` on a surface with `panels` (`SurfaceSpec` degrees and chordwise
+    /// count for all of them).
+    fn bases(
+        &self,
+        panels: &crate::movables::SurfacePanels,
+        regions: &[Region],
+        spec: SurfaceSpec,
+    ) -> Result<Vec<SparseBasis>, BackendError>;
+
+    /// `G = H[:, rows of B] B` for every basis.
+    fn influence(
+        &self,
+        operator: &DenseF32,
+        bases: &[SparseBasis],
+    ) -> Result<Vec<DenseF32>, BackendError>;
+}
