@@ -115,3 +115,148 @@ fn influence_products_equal_the_direct_solve_of_each_basis() {
         }
     }
 }
+
+/// The achieved objective and worst relative violation of a screened net, evaluated on the f64
+/// affine model (trim re-solved), not on the f32 screening problem.
+fn achieved(
+    model: &AffineModel,
+    data: &downwash::optimise::problem::MlaData,
+    net: &[f64],
+    w: [f64; 2],
+) -> (f64, f64) {
+    let n_z = data.load_factor;
+    let (alpha, eta) = downwash::optimise::problem::trim_symmetric(model, n_z, net).unwrap();
+    let out = model.evaluate_symmetric(n_z, alpha, eta, net);
+    let hinge: f64 = (0..model.strips.len())
+        .map(|j| out[model.strip_row(j)].abs())
+        .sum();
+    let objective = w[0] * (data.hinge_roll_nm + hinge) / data.hinge_max_nm
+        + w[1] * out[model.rbm_row()].abs() / data.rbm_clean_nm;
+    let mut violation = 0.0_f64;
+    let mut check = |v: f64, lo: f64, hi: f64| {
+        let scale = lo.abs().max(hi.abs()).max(1.0);
+        violation = violation.max((lo - v).max(v - hi).max(0.0) / scale);
+    };
+    check(alpha, -data.limits.alpha_rad, data.limits.alpha_rad);
+    check(eta, -data.limits.elevator_rad, data.limits.elevator_rad);
+    use downwash::optimise::affine::Component;
+    for (k, s) in data.envelope.iter().enumerate() {
+        for (c, b) in [
+            (Component::Fz, &s.fz),
+            (Component::Mx, &s.mx),
+            (Component::My, &s.my),
+        ] {
+            check(out[model.station_row(k, c)], b[0].value, b[1].value);
+        }
+    }
+    (objective, violation)
+}
+
+/// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
+/// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
+/// than what its point achieves on the f64 model plus its violation.
+#[test]
+fn screening_comes_within_one_percent_of_the_exact_optimum() {
+    use downwash::optimise::lp::LpSolver;
+    use downwash::optimise::outcome::mla_state;
+    use downwash::optimise::problem::{self, Chordwise, Limits, MlaData, Weights};
+    use downwash::optimise::screen;
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let setup = TrimSetup::new(&aircraft, "reference", false, false).unwrap();
+    let points: Vec<_> = (0..9).map(|i| setup.flight_point(i).unwrap()).collect();
+    let envelope = downwash::trim::limit_loads_at(&setup, &points).unwrap();
+    let point = &points[7];
+    let operator = SurfaceOperator::new(&setup, point, 0);
+    let panels = SurfacePanels::new(setup.lattice(), 0);
+    let limits = Limits {
+        alpha_rad: 10f64.to_radians(),
+        elevator_rad: 15f64.to_radians(),
+        movable: aircraft.movable_limits.unwrap(),
+    };
+    let weights: Vec<[f32; 2]> = (0..11)
+        .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
+        .collect();
+    let mut cases = Vec::new();
+    for region in regions(20) {
+        let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
+        let model =
+            AffineModel::from_operator(&setup, point, &operator, spline, panels.clone()).unwrap();
+        let budgets = vec![[-0.4, 0.55]; model.n_ctrl()];
+        let zero = vec![0.0; model.n_ctrl()];
+        let (a, e) = problem::trim_symmetric(&model, 2.5, &zero).unwrap();
+        let rbm_clean = model.evaluate_symmetric(2.5, a, e, &zero)[model.rbm_row()].abs();
+        let hinge_max = problem::hinge_reach_nm(&model, 2.5, &budgets).unwrap() + 1.0e4;
+        cases.push((model, budgets, rbm_clean, hinge_max));
+    }
+    fn data_of<'a>(
+        case: &'a (AffineModel, Vec<[f64; 2]>, f64, f64),
+        envelope: &'a [downwash::trim::EnvelopeStation],
+        limits: Limits,
+    ) -> MlaData<'a> {
+        MlaData {
+            limits,
+            load_factor: 2.5,
+            budgets: &case.1,
+            envelope,
+            rbm_clean_nm: case.2,
+            hinge_roll_nm: 1.0e4,
+            hinge_max_nm: case.3,
+            chordwise: Chordwise::Rigid,
+        }
+    }
+    let problems: Vec<_> = cases
+        .iter()
+        .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
+        .collect();
+    for backend in backends() {
+        let screened = backend.screen(&problems, &weights, 2000).unwrap();
+        let (mut within, mut total, mut worst) = (0, 0, 0.0_f64);
+        for (case, results) in cases.iter().zip(&screened) {
+            let (model, data) = (&case.0, data_of(case, &envelope, limits));
+            let n_u = model.spline.n_ctrl_u();
+            for (w, s) in weights.iter().zip(results) {
+                let w64 = [f64::from(w[0]), f64::from(w[1])];
+                let (lp, index) = problem::mla(
+                    model,
+                    &data,
+                    Weights {
+                        hinge: w64[0],
+                        rbm: w64[1],
+                    },
+                    None,
+                );
+                let exact = LpSolver::new(lp).unwrap().solve();
+                assert!(exact.is_optimal(), "{}", exact.status);
+                let state = mla_state(model, 2.5, &index, &exact.x, data.rbm_clean_nm);
+                let optimum = w64[0] * (data.hinge_roll_nm + state.hinge_nm) / data.hinge_max_nm
+                    + w64[1] * state.rbm_ratio;
+                // Rigid chordwise: one screening variable per spanwise station.
+                let net: Vec<f64> = (0..model.n_ctrl())
+                    .map(|c| f64::from(s.x[c / n_u]))
+                    .collect();
+                let (objective, violation) = achieved(model, &data, &net, w64);
+                assert!(
+                    s.score >= objective + violation - 1e-4 * (1.0 + objective),
+                    "{}: score {} better than the point achieves ({objective} + {violation})",
+                    backend.name(),
+                    s.score
+                );
+                worst = worst.max(violation);
+                total += 1;
+                let error = (s.score - optimum).abs();
+                if (error <= 0.01 * optimum.abs() || error <= 1e-3) && violation <= 1e-3 {
+                    within += 1;
+                }
+            }
+        }
+        eprintln!(
+            "{}: {within} of {total} candidates within 1 % of clarabel, worst violation {worst:.1e}",
+            backend.name()
+        );
+        assert!(total >= 200);
+        assert!(
+            within as f64 >= 0.95 * total as f64,
+            "{within} of {total} within 1 %"
+        );
+    }
+}

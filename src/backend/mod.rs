@@ -1,7 +1,7 @@
 //! The batched work of a design-space sweep behind one coarse trait (DESIGN.md §5): one call
 //! per batch of candidates, never per candidate, so that a GPU implementation pays its
 //! transfers once per batch. The CPU implementation ([`cpu::CpuBackend`]) is the reference;
-//! each kernel has a CPU twin of the same name (`basis`, `influence`).
+//! each kernel has a CPU twin of the same name (`basis`, `influence`, `pdhg`).
 //!
 //! - [`Backend::bases`]: the B-spline downwash basis of many regions on one lifting surface
 //!   (paper Eq. 10; at most 9 entries per panel for degree 2, weighted by the coverage), in
@@ -9,11 +9,16 @@
 //! - [`Backend::influence`]: the products `G = H[:, region panels] B` of a flight point's
 //!   surface operator `H` ([`crate::optimise::operator::SurfaceOperator`], in f32) with each
 //!   region's basis.
+//! - [`Backend::screen`]: an approximate solve of many candidates' MLA problems
+//!   ([`screen::ScreenProblem`]) for many weightings at once, by a fixed budget of restarted,
+//!   preconditioned PDHG iterations ([`cpu::pdhg`] says why); every score is what its point
+//!   really achieves plus its worst violation, so a sweep can rank on it.
 //!
 //! Screening is f32 on every backend so that they do the same work; exact solves stay f64
 //! (clarabel) on the CPU.
 
 pub mod cpu;
+pub mod screen;
 
 use crate::movables::{MovableError, Region, SurfaceSpec};
 
@@ -112,4 +117,13 @@ pub trait Backend: Send + Sync {
         operator: &DenseF32,
         bases: &[SparseBasis],
     ) -> Result<Vec<DenseF32>, BackendError>;
+
+    /// Screens every problem for every weighting `[w_hinge, w_rbm]` with a fixed budget of
+    /// `iterations` (one result per problem and weighting, weightings innermost).
+    fn screen(
+        &self,
+        problems: &[screen::ScreenProblem],
+        weights: &[[f32; 2]],
+        iterations: usize,
+    ) -> Result<Vec<Vec<screen::Screened>>, BackendError>;
 }

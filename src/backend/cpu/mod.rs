@@ -4,7 +4,9 @@
 
 pub mod basis;
 pub mod influence;
+pub mod pdhg;
 
+use super::screen::{ScreenProblem, Screened};
 use super::{Backend, BackendError, DenseF32, SparseBasis};
 use crate::movables::{Region, SurfacePanels, SurfaceSpec};
 
@@ -32,5 +34,18 @@ impl Backend for CpuBackend {
         bases: &[SparseBasis],
     ) -> Result<Vec<DenseF32>, BackendError> {
         influence::influence(operator, bases)
+    }
+
+    fn screen(
+        &self,
+        problems: &[ScreenProblem],
+        weights: &[[f32; 2]],
+        iterations: usize,
+    ) -> Result<Vec<Vec<Screened>>, BackendError> {
+        use rayon::prelude::*;
+        Ok(problems
+            .par_iter()
+            .map(|p| pdhg::pdhg(p, weights, iterations))
+            .collect())
     }
 }

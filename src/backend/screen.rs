@@ -1,0 +1,98 @@
+//! The screening problem: one candidate's LP in the saddle form a first-order method needs,
+//! with no epigraph variables (DESIGN.md §4, Screening):
+//!
+//! minimise over `lower <= x <= upper` the sum over objective rows of `w_group |K_r x + d_r|`,
+//! subject to `lo_r <= K_r x + d_r <= hi_r` on the interval rows.
+//!
+//! The objective rows come in two groups, hinge and RBM, whose weights are the candidate's
+//! weighting, so all weightings of one candidate share `K`, `d` and the bounds: a batch of
+//! weightings is a matrix of dual iterates against one `K`. Everything is f32, as both
+//! backends compute it; scores are accumulated in f64.
+
+use super::DenseF32;
+
+/// What a row of `K` is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RowKind {
+    /// `|K_r x + d_r|`, weighted by the weight of group 0 (hinge) or 1 (RBM).
+    Objective { group: u8 },
+    /// `lo <= K_r x + d_r <= hi`.
+    Interval { lo: f32, hi: f32 },
+}
+
+/// One candidate's screening LP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScreenProblem {
+    /// Rows x variables, column-major.
+    pub k: DenseF32,
+    pub offset: Vec<f32>,
+    pub kinds: Vec<RowKind>,
+    pub lower: Vec<f32>,
+    pub upper: Vec<f32>,
+    /// Added to every score (the objective's constant part, weighted by group 0).
+    pub constant_per_hinge_weight: f64,
+}
+
+/// A screened point and what it really achieves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Screened {
+    pub x: Vec<f32>,
+    /// The objective at `x`, constant included.
+    pub objective: f64,
+    /// The worst interval-row violation at `x`, relative to the row's bound magnitude.
+    pub violation: f64,
+    /// `objective + violation`: what a sweep ranks on (never better than the point).
+    pub score: f64,
+}
+
+impl ScreenProblem {
+    pub fn n_variables(&self) -> usize {
+        self.k.columns
+    }
+
+    pub fn n_rows(&self) -> usize {
+        self.k.rows
+    }
+
+    /// `K x + d` in f64.
+    pub fn outputs(&self, x: &[f32]) -> Vec<f64> {
+        let mut out: Vec<f64> = self.offset.iter().map(|d| f64::from(*d)).collect();
+        for (c, xc) in x.iter().enumerate() {
+            let xc = f64::from(*xc);
+            for (o, k) in out.iter_mut().zip(self.k.column(c)) {
+                *o += f64::from(*k) * xc;
+            }
+        }
+        out
+    }
+
+    /// The objective, violation and score of `x` (projected onto the box first).
+    pub fn evaluate(&self, x: &[f32], weights: [f32; 2]) -> Screened {
+        let x: Vec<f32> = x
+            .iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
+            .collect();
+        let outputs = self.outputs(&x);
+        let mut objective = f64::from(weights[0]) * self.constant_per_hinge_weight;
+        let mut violation = 0.0_f64;
+        for (o, kind) in outputs.iter().zip(&self.kinds) {
+            match *kind {
+                RowKind::Objective { group } => {
+                    objective += f64::from(weights[group as usize]) * o.abs()
+                }
+                RowKind::Interval { lo, hi } => {
+                    let (lo, hi) = (f64::from(lo), f64::from(hi));
+                    let scale = lo.abs().max(hi.abs()).max(1e-30);
+                    violation = violation.max((lo - o).max(o - hi).max(0.0) / scale);
+                }
+            }
+        }
+        Screened {
+            x,
+            objective,
+            violation,
+            score: objective + violation,
+        }
+    }
+}
