@@ -209,7 +209,9 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
         .collect();
     for backend in backends() {
-        let screened = backend.screen(&problems, &weights, 2000).unwrap();
+        let screened = backend
+            .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)
+            .unwrap();
         let (mut within, mut total, mut worst) = (0, 0, 0.0_f64);
         for (case, results) in cases.iter().zip(&screened) {
             let (model, data) = (&case.0, data_of(case, &envelope, limits));
@@ -259,4 +261,25 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             "{within} of {total} within 1 %"
         );
     }
+}
+
+#[test]
+fn bench_backends_prints_its_documented_keys() {
+    let value = common::json(&["bench", "backends", "--regions", "8", "--json"]);
+    for key in [
+        "backend",
+        "adapter",
+        "threads",
+        "regions",
+        "candidates_per_s",
+        "influence_gflops",
+        "faer_gemm_gflops",
+        "quality_within_1pct",
+    ] {
+        assert!(value.get(key).is_some(), "missing {key}: {value}");
+    }
+    assert_eq!(value["backend"], "cpu");
+    assert_eq!(value["regions"], 8);
+    let quality = value["quality_within_1pct"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&quality));
 }

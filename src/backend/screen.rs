@@ -11,6 +11,11 @@
 
 use super::DenseF32;
 
+/// The PDHG iterations of a screen: 1500 brings 99-100 % of the reference aircraft's
+/// candidates within 1 % of the exact optimum (1000: 96-97 %, 500: 85 %; `downwash bench
+/// backends` measures it).
+pub const ITERATIONS: usize = 1500;
+
 /// What a row of `K` is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RowKind {

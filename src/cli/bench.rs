@@ -23,6 +23,12 @@ pub struct BenchArgs {
     /// Mach number of the influence matrices.
     #[arg(long, default_value_t = 0.78, allow_negative_numbers = true)]
     pub mach: f64,
+    /// Regions of `bench backends` (each with 11 weightings).
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+    pub regions: i64,
+    /// `bench backends`: print one JSON object.
+    #[arg(long)]
+    pub json: bool,
     /// The optimisation spec of `bench optimise`.
     #[arg(long, default_value = "sweeps/paper.toml")]
     pub spec: std::path::PathBuf,
@@ -38,6 +44,8 @@ pub enum Stage {
     Basis,
     /// The paper study of `--spec` (HQ + MLA at its flight points), one LP, one exact front.
     Optimise,
+    /// The backend's bases, influence products and screening of `--regions` regions.
+    Backends,
 }
 
 /// One row of the `bench aero` table, times in seconds.
@@ -143,6 +151,10 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Stage::Trim => bench_trim(repeats, out)?,
         Stage::Basis => bench_basis(repeats, out)?,
         Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
+        Stage::Backends => {
+            let regions = super::int_flag("--regions", args.regions, 1)?;
+            super::bench_backends::run(regions, args.json, out)?
+        }
     }
     Ok(())
 }

@@ -6,6 +6,7 @@
 
 pub mod aero;
 pub mod bench;
+pub mod bench_backends;
 pub mod mesh;
 pub mod movables;
 pub mod optimise;

@@ -20,6 +20,16 @@
 
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 
+// `f32::clamp` asserts its bounds, which keeps the lane loops from vectorising: the loops
+// below use `max(lo).min(hi)`, the same for ordered bounds.
+
+/// How iterates are compared: the score with the violation counted ten times, so that of two
+/// iterates of about the same score the nearly feasible one is kept (the score reported is
+/// still the objective plus the violation once).
+fn rank(point: &Screened) -> f64 {
+    point.objective + 10.0 * point.violation
+}
+
 /// Iterations between score checks and restart decisions.
 const RESTART: usize = 64;
 
@@ -134,27 +144,100 @@ impl Scaled {
     }
 }
 
+/// Weightings iterated together: one f32 lane each, 16 to an AVX-512 register.
+const LANES: usize = 16;
+type Lane = [f32; LANES];
+
 /// Screens one candidate for each weighting `[w_hinge, w_rbm]` with `iterations` PDHG steps.
+/// The weightings share `K`, so they run as the lanes of one iteration: the products become
+/// `K X` and `K' Y` with one weighting per column.
 pub fn pdhg(problem: &ScreenProblem, weights: &[[f32; 2]], iterations: usize) -> Vec<Screened> {
     let scaled = precondition(problem);
     weights
-        .iter()
-        .map(|w| solve(problem, &scaled, *w, iterations))
+        .chunks(LANES)
+        .flat_map(|chunk| solve(problem, &scaled, chunk, iterations))
         .collect()
 }
 
+fn lane_of(values: &[Lane], lane: usize) -> Vec<f32> {
+    values.iter().map(|v| v[lane]).collect()
+}
+
+/// [`iterate`] compiled for the widest vector unit the CPU has (AVX-512, else AVX2 with FMA),
+/// chosen at run time so that one binary runs everywhere.
 fn solve(
     problem: &ScreenProblem,
     scaled: &Scaled,
-    weights: [f32; 2],
+    weights: &[[f32; 2]],
     iterations: usize,
-) -> Screened {
+) -> Vec<Screened> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            return unsafe { solve_avx512(problem, scaled, weights, iterations) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { solve_avx2(problem, scaled, weights, iterations) };
+        }
+    }
+    iterate(problem, scaled, weights, iterations)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn solve_avx512(
+    problem: &ScreenProblem,
+    scaled: &Scaled,
+    weights: &[[f32; 2]],
+    iterations: usize,
+) -> Vec<Screened> {
+    iterate(problem, scaled, weights, iterations)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn solve_avx2(
+    problem: &ScreenProblem,
+    scaled: &Scaled,
+    weights: &[[f32; 2]],
+    iterations: usize,
+) -> Vec<Screened> {
+    iterate(problem, scaled, weights, iterations)
+}
+
+#[inline(always)]
+fn iterate(
+    problem: &ScreenProblem,
+    scaled: &Scaled,
+    weights: &[[f32; 2]],
+    iterations: usize,
+) -> Vec<Screened> {
     let (rows, columns) = (scaled.rows, scaled.columns);
-    let (tau, sigma) = (scaled.step, scaled.step);
-    let clamp_bound: Vec<f32> = (0..rows)
-        .map(|r| match problem.kinds[r] {
-            RowKind::Objective { group } => weights[group as usize] / scaled.row_scale[r],
-            RowKind::Interval { .. } => 0.0,
+    let used = weights.len();
+    // Per-lane steps, all `0.9 / ||K~||`: PDLP's primal-weight updates made the screens
+    // worse here (84-91 % of a sample within 1 % against 93 % without).
+    let eta = scaled.step;
+    let (tau, sigma, inverse_sigma) = ([eta; LANES], [eta; LANES], [1.0 / eta; LANES]);
+    let objective_rows = problem
+        .kinds
+        .iter()
+        .take_while(|k| matches!(k, RowKind::Objective { .. }))
+        .count();
+    assert!(
+        problem.kinds[objective_rows..]
+            .iter()
+            .all(|k| matches!(k, RowKind::Interval { .. })),
+        "objective rows first"
+    );
+    let clamp_bound: Vec<Lane> = (0..rows)
+        .map(|r| {
+            std::array::from_fn(|l| match (problem.kinds[r], weights.get(l)) {
+                (RowKind::Objective { group }, Some(w)) => w[group as usize] / scaled.row_scale[r],
+                _ => 0.0,
+            })
         })
         .collect();
     let interval: Vec<(f32, f32)> = (0..rows)
@@ -166,54 +249,104 @@ fn solve(
             RowKind::Objective { .. } => (0.0, 0.0),
         })
         .collect();
-    let mut x: Vec<f32> = (0..columns)
-        .map(|c| 0.0_f32.clamp(scaled.lower[c], scaled.upper[c]))
+    let start: Vec<Lane> = (0..columns)
+        .map(|c| [0.0_f32.clamp(scaled.lower[c], scaled.upper[c]); LANES])
         .collect();
-    let mut y = vec![0.0_f32; rows];
-    let (mut x_sum, mut y_sum) = (vec![0.0_f32; columns], vec![0.0_f32; rows]);
+    let mut x = start.clone();
+    let mut y = vec![[0.0_f32; LANES]; rows];
+    let (mut x_sum, mut y_sum) = (
+        vec![[0.0_f32; LANES]; columns],
+        vec![[0.0_f32; LANES]; rows],
+    );
     let mut averaged = 0usize;
-    let (mut kty, mut kx) = (vec![0.0_f32; columns], vec![0.0_f32; rows]);
-    let mut x_bar = vec![0.0_f32; columns];
-    let mut best = problem.evaluate(&scaled.unscale(&x), weights);
+    let (mut kty, mut kx, mut x_bar) = (
+        vec![[0.0_f32; LANES]; columns],
+        vec![[0.0_f32; LANES]; rows],
+        start,
+    );
+    let evaluate =
+        |x: &[Lane], l: usize| problem.evaluate(&scaled.unscale(&lane_of(x, l)), weights[l]);
+    let mut best: Vec<Screened> = (0..used).map(|l| evaluate(&x, l)).collect();
     for k in 1..=iterations {
-        scaled.times_transpose(&y, &mut kty);
+        kty.iter_mut().for_each(|v| *v = [0.0; LANES]);
+        for (r, yr) in y.iter().enumerate() {
+            let row = &scaled.by_row[r * columns..(r + 1) * columns];
+            let yr = *yr;
+            for (out, &a) in kty.iter_mut().zip(row) {
+                // A local copy: LLVM cannot see that `out` and `row` never alias.
+                let mut acc = *out;
+                for l in 0..LANES {
+                    acc[l] = a.mul_add(yr[l], acc[l]);
+                }
+                *out = acc;
+            }
+        }
         for c in 0..columns {
-            let next = (x[c] - tau * kty[c]).clamp(scaled.lower[c], scaled.upper[c]);
-            x_bar[c] = 2.0 * next - x[c];
-            x[c] = next;
+            let (lo, hi) = (scaled.lower[c], scaled.upper[c]);
+            for l in 0..LANES {
+                let next = (-tau[l]).mul_add(kty[c][l], x[c][l]).max(lo).min(hi);
+                x_bar[c][l] = 2.0 * next - x[c][l];
+                x[c][l] = next;
+            }
         }
-        scaled.times(&x_bar, &mut kx);
-        for r in 0..rows {
-            let v = y[r] + sigma * kx[r];
-            y[r] = match problem.kinds[r] {
-                RowKind::Objective { .. } => {
-                    (v + sigma * scaled.offset[r]).clamp(-clamp_bound[r], clamp_bound[r])
+        for (r, out) in kx.iter_mut().enumerate() {
+            let row = &scaled.by_row[r * columns..(r + 1) * columns];
+            let mut acc = [0.0_f32; LANES];
+            for (&a, xb) in row.iter().zip(&x_bar) {
+                for l in 0..LANES {
+                    acc[l] = a.mul_add(xb[l], acc[l]);
                 }
-                RowKind::Interval { .. } => {
-                    let (lo, hi) = interval[r];
-                    v - sigma * (v / sigma).clamp(lo, hi)
-                }
-            };
+            }
+            *out = acc;
         }
-        x_sum.iter_mut().zip(&x).for_each(|(s, v)| *s += v);
-        y_sum.iter_mut().zip(&y).for_each(|(s, v)| *s += v);
+        // Objective rows come first (as `ScreenProblem`s are built), so both loops are
+        // branch-free over the lanes.
+        for r in 0..objective_rows {
+            let offset = scaled.offset[r];
+            let (yr, kr, bound) = (&mut y[r], &kx[r], &clamp_bound[r]);
+            for l in 0..LANES {
+                let v = yr[l] + sigma[l] * (kr[l] + offset);
+                yr[l] = v.max(-bound[l]).min(bound[l]);
+            }
+        }
+        for r in objective_rows..rows {
+            let (lo, hi) = interval[r];
+            let (yr, kr) = (&mut y[r], &kx[r]);
+            for l in 0..LANES {
+                let v = yr[l] + sigma[l] * kr[l];
+                yr[l] = v - sigma[l] * (v * inverse_sigma[l]).max(lo).min(hi);
+            }
+        }
+        for (s, v) in x_sum.iter_mut().zip(&x).chain(y_sum.iter_mut().zip(&y)) {
+            for l in 0..LANES {
+                s[l] += v[l];
+            }
+        }
         averaged += 1;
         if k % RESTART == 0 || k == iterations {
             let n = averaged as f32;
-            let x_avg: Vec<f32> = x_sum.iter().map(|s| s / n).collect();
-            let current = problem.evaluate(&scaled.unscale(&x), weights);
-            let average = problem.evaluate(&scaled.unscale(&x_avg), weights);
-            if average.score < current.score {
-                x = x_avg;
-                y = y_sum.iter().map(|s| s / n).collect();
-            }
-            for candidate in [current, average] {
-                if candidate.score < best.score {
-                    best = candidate;
+            let x_avg: Vec<Lane> = x_sum.iter().map(|s| s.map(|v| v / n)).collect();
+            for l in 0..used {
+                let current = evaluate(&x, l);
+                let average = evaluate(&x_avg, l);
+                if rank(&average) < rank(&current) {
+                    for (xc, xa) in x.iter_mut().zip(&x_avg) {
+                        xc[l] = xa[l];
+                    }
+                    for (yr, ys) in y.iter_mut().zip(&y_sum) {
+                        yr[l] = ys[l] / n;
+                    }
+                }
+                for candidate in [current, average] {
+                    if rank(&candidate) < rank(&best[l]) {
+                        best[l] = candidate;
+                    }
                 }
             }
-            x_sum.iter_mut().for_each(|s| *s = 0.0);
-            y_sum.iter_mut().for_each(|s| *s = 0.0);
+            x_sum
+                .iter_mut()
+                .chain(y_sum.iter_mut())
+                .for_each(|s| *s = [0.0; LANES]);
             averaged = 0;
         }
     }
