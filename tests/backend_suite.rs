@@ -208,6 +208,23 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         .iter()
         .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
         .collect();
+    // The vector path and the portable loops agree (what a CPU without AVX-512 runs).
+    for problem in &problems[..3] {
+        use downwash::backend::cpu::pdhg::{pdhg, pdhg_portable};
+        let iterations = downwash::backend::screen::ITERATIONS;
+        let (simd, portable) = (
+            pdhg(problem, &weights, iterations),
+            pdhg_portable(problem, &weights, iterations),
+        );
+        for (a, b) in simd.iter().zip(&portable) {
+            assert!(
+                (a.score - b.score).abs() <= 1e-3 * (1.0 + b.score.abs()),
+                "vector {} vs portable {}",
+                a.score,
+                b.score
+            );
+        }
+    }
     for backend in backends() {
         let screened = backend
             .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)

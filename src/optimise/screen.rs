@@ -56,6 +56,9 @@ pub fn mla(model: &AffineModel, data: &MlaData) -> Option<ScreenProblem> {
             .collect();
         (offset * scale, g)
     };
+    let bound = |v: usize, side: usize, pick: fn(f64, f64) -> f64, start: f64| {
+        (v * group..(v + 1) * group).fold(start, |acc, c| pick(acc, data.budgets[c][side])) as f32
+    };
     let mut rows: Vec<(f64, Vec<f64>, RowKind)> = Vec::new();
     for j in 0..model.strips.len() {
         let (d, g) = row(model.strip_row(j), 1.0 / data.hinge_max_nm);
@@ -93,15 +96,34 @@ pub fn mla(model: &AffineModel, data: &MlaData) -> Option<ScreenProblem> {
             ));
         }
     }
+    let lower: Vec<f64> = (0..n)
+        .map(|v| f64::from(bound(v, 0, f64::max, f64::NEG_INFINITY)))
+        .collect();
+    let upper: Vec<f64> = (0..n)
+        .map(|v| f64::from(bound(v, 1, f64::min, f64::INFINITY)))
+        .collect();
+    // An interval row that no net in the box can violate is dropped: over the box its value
+    // ranges over d + sum of min/max of g_c x_c, in closed form.
+    let reach = |d: f64, g: &[f64]| -> (f64, f64) {
+        g.iter()
+            .zip(lower.iter().zip(&upper))
+            .fold((d, d), |(lo, hi), (g, (a, b))| {
+                (lo + (g * a).min(g * b), hi + (g * a).max(g * b))
+            })
+    };
+    rows.retain(|(d, g, kind)| match kind {
+        RowKind::Interval { lo, hi } => {
+            let (low, high) = reach(*d, g);
+            !(low >= f64::from(*lo) && high <= f64::from(*hi))
+        }
+        RowKind::Objective { .. } => true,
+    });
     let mut k = DenseF32::zeros(rows.len(), n);
     for (r, (_, g, _)) in rows.iter().enumerate() {
         for (v, value) in g.iter().enumerate() {
             k.column_mut(v)[r] = *value as f32;
         }
     }
-    let bound = |v: usize, side: usize, pick: fn(f64, f64) -> f64, start: f64| {
-        (v * group..(v + 1) * group).fold(start, |acc, c| pick(acc, data.budgets[c][side])) as f32
-    };
     Some(ScreenProblem {
         k,
         offset: rows.iter().map(|(d, _, _)| *d as f32).collect(),

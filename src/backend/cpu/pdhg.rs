@@ -152,15 +152,322 @@ type Lane = [f32; LANES];
 /// The weightings share `K`, so they run as the lanes of one iteration: the products become
 /// `K X` and `K' Y` with one weighting per column.
 pub fn pdhg(problem: &ScreenProblem, weights: &[[f32; 2]], iterations: usize) -> Vec<Screened> {
+    screen_with(problem, weights, iterations, false)
+}
+
+/// [`pdhg`] on the portable loops only (what a CPU without AVX-512 runs); for tests.
+pub fn pdhg_portable(
+    problem: &ScreenProblem,
+    weights: &[[f32; 2]],
+    iterations: usize,
+) -> Vec<Screened> {
+    screen_with(problem, weights, iterations, true)
+}
+
+fn screen_with(
+    problem: &ScreenProblem,
+    weights: &[[f32; 2]],
+    iterations: usize,
+    portable: bool,
+) -> Vec<Screened> {
     let scaled = precondition(problem);
     weights
         .chunks(LANES)
-        .flat_map(|chunk| solve(problem, &scaled, chunk, iterations))
+        .flat_map(|chunk| {
+            if portable {
+                iterate(problem, &scaled, chunk, iterations, &Products::portable())
+            } else {
+                solve(problem, &scaled, chunk, iterations)
+            }
+        })
         .collect()
 }
 
 fn lane_of(values: &[Lane], lane: usize) -> Vec<f32> {
     values.iter().map(|v| v[lane]).collect()
+}
+
+/// `(x, x_bar, K'y, tau, lower, upper)`.
+type PrimalStep = fn(&mut [Lane], &mut [Lane], &[Lane], f32, &[f32], &[f32]);
+/// `(y, K x_bar, sigma, d, w)`.
+type ObjectiveStep = fn(&mut [Lane], &[Lane], f32, &[f32], &[Lane]);
+/// `(y, K x_bar, sigma, [lo - d, hi - d])`.
+type IntervalStep = fn(&mut [Lane], &[Lane], f32, &[(f32, f32)]);
+
+/// `K' Y` and `K X` over lanes, `K` row-major, and the elementwise steps of an iteration.
+struct Products {
+    transpose: fn(&[f32], usize, &[Lane], &mut [Lane]),
+    forward: fn(&[f32], usize, &[Lane], &mut [Lane]),
+    /// `x+ = clamp(x - tau K'y)`, `x_bar = 2 x+ - x`.
+    primal: PrimalStep,
+    /// Objective rows: `y+ = clamp(y + sigma (K x_bar + d), -w, w)`.
+    dual_objective: ObjectiveStep,
+    /// Interval rows: `v = y + sigma K x_bar`, `y+ = v - sigma clamp(v / sigma, lo - d, hi - d)`.
+    dual_interval: IntervalStep,
+    /// `sum += v`.
+    accumulate: fn(&mut [Lane], &[Lane]),
+}
+
+impl Products {
+    fn for_this_cpu() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Self {
+                transpose: |k, n, y, out| {
+                    // SAFETY: the CPU has AVX-512F, checked just above.
+                    unsafe { avx512::transpose(k, n, y, out) }
+                },
+                forward: |k, n, x, out| {
+                    // SAFETY: as above.
+                    unsafe { avx512::forward(k, n, x, out) }
+                },
+                primal: |x, x_bar, kty, tau, lower, upper| {
+                    // SAFETY: as above.
+                    unsafe { avx512::primal(x, x_bar, kty, tau, lower, upper) }
+                },
+                dual_objective: |y, kx, sigma, offset, bound| {
+                    // SAFETY: as above.
+                    unsafe { avx512::dual_objective(y, kx, sigma, offset, bound) }
+                },
+                dual_interval: |y, kx, sigma, interval| {
+                    // SAFETY: as above.
+                    unsafe { avx512::dual_interval(y, kx, sigma, interval) }
+                },
+                accumulate: |sum, v| {
+                    // SAFETY: as above.
+                    unsafe { avx512::accumulate(sum, v) }
+                },
+            };
+        }
+        Self::portable()
+    }
+
+    fn portable() -> Self {
+        Self {
+            transpose: portable_transpose,
+            forward: portable_forward,
+            primal: portable_primal,
+            dual_objective: portable_dual_objective,
+            dual_interval: portable_dual_interval,
+            accumulate: portable_accumulate,
+        }
+    }
+}
+
+fn portable_primal(
+    x: &mut [Lane],
+    x_bar: &mut [Lane],
+    kty: &[Lane],
+    tau: f32,
+    lower: &[f32],
+    upper: &[f32],
+) {
+    for c in 0..x.len() {
+        for l in 0..LANES {
+            let next = (-tau)
+                .mul_add(kty[c][l], x[c][l])
+                .max(lower[c])
+                .min(upper[c]);
+            x_bar[c][l] = 2.0 * next - x[c][l];
+            x[c][l] = next;
+        }
+    }
+}
+
+fn portable_dual_objective(
+    y: &mut [Lane],
+    kx: &[Lane],
+    sigma: f32,
+    offset: &[f32],
+    bound: &[Lane],
+) {
+    for r in 0..y.len() {
+        for l in 0..LANES {
+            let v = y[r][l] + sigma * (kx[r][l] + offset[r]);
+            y[r][l] = v.max(-bound[r][l]).min(bound[r][l]);
+        }
+    }
+}
+
+fn portable_dual_interval(y: &mut [Lane], kx: &[Lane], sigma: f32, interval: &[(f32, f32)]) {
+    for r in 0..y.len() {
+        let (lo, hi) = interval[r];
+        for l in 0..LANES {
+            let v = y[r][l] + sigma * kx[r][l];
+            y[r][l] = v - sigma * (v / sigma).max(lo).min(hi);
+        }
+    }
+}
+
+fn portable_accumulate(sum: &mut [Lane], v: &[Lane]) {
+    for (s, v) in sum.iter_mut().zip(v) {
+        for l in 0..LANES {
+            s[l] += v[l];
+        }
+    }
+}
+
+fn portable_transpose(k: &[f32], columns: usize, y: &[Lane], out: &mut [Lane]) {
+    out.iter_mut().for_each(|v| *v = [0.0; LANES]);
+    for (r, yr) in y.iter().enumerate() {
+        for (o, &a) in out.iter_mut().zip(&k[r * columns..(r + 1) * columns]) {
+            for l in 0..LANES {
+                o[l] = a.mul_add(yr[l], o[l]);
+            }
+        }
+    }
+}
+
+fn portable_forward(k: &[f32], columns: usize, x: &[Lane], out: &mut [Lane]) {
+    for (r, o) in out.iter_mut().enumerate() {
+        let mut acc = [0.0_f32; LANES];
+        for (&a, xc) in k[r * columns..(r + 1) * columns].iter().zip(x) {
+            for l in 0..LANES {
+                acc[l] = a.mul_add(xc[l], acc[l]);
+            }
+        }
+        *o = acc;
+    }
+}
+
+/// The products with one 16-lane register per row or column: left to itself, LLVM vectorises
+/// these loops across rows with scatters instead.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{LANES, Lane};
+    use std::arch::x86_64::{
+        __m512, _mm512_add_ps, _mm512_fmadd_ps, _mm512_fnmadd_ps, _mm512_loadu_ps, _mm512_max_ps,
+        _mm512_min_ps, _mm512_mul_ps, _mm512_set1_ps, _mm512_setzero_ps, _mm512_storeu_ps,
+        _mm512_sub_ps,
+    };
+
+    #[inline(always)]
+    unsafe fn load(v: &Lane) -> __m512 {
+        // SAFETY: `v` is 16 f32s.
+        unsafe { _mm512_loadu_ps(v.as_ptr()) }
+    }
+
+    #[inline(always)]
+    unsafe fn store(v: &mut Lane, x: __m512) {
+        // SAFETY: `v` is 16 f32s.
+        unsafe { _mm512_storeu_ps(v.as_mut_ptr(), x) }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn primal(
+        x: &mut [Lane],
+        x_bar: &mut [Lane],
+        kty: &[Lane],
+        tau: f32,
+        lower: &[f32],
+        upper: &[f32],
+    ) {
+        let t = _mm512_set1_ps(tau);
+        for c in 0..x.len() {
+            // SAFETY: every element is 16 f32s.
+            unsafe {
+                let old = load(&x[c]);
+                let next = _mm512_fnmadd_ps(t, load(&kty[c]), old);
+                let next = _mm512_min_ps(
+                    _mm512_max_ps(next, _mm512_set1_ps(lower[c])),
+                    _mm512_set1_ps(upper[c]),
+                );
+                store(&mut x_bar[c], _mm512_sub_ps(_mm512_add_ps(next, next), old));
+                store(&mut x[c], next);
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn dual_objective(
+        y: &mut [Lane],
+        kx: &[Lane],
+        sigma: f32,
+        offset: &[f32],
+        bound: &[Lane],
+    ) {
+        let s = _mm512_set1_ps(sigma);
+        for r in 0..y.len() {
+            // SAFETY: every element is 16 f32s.
+            unsafe {
+                let v = _mm512_fmadd_ps(
+                    s,
+                    _mm512_add_ps(load(&kx[r]), _mm512_set1_ps(offset[r])),
+                    load(&y[r]),
+                );
+                let b = load(&bound[r]);
+                let negative = _mm512_sub_ps(_mm512_setzero_ps(), b);
+                store(&mut y[r], _mm512_min_ps(_mm512_max_ps(v, negative), b));
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn dual_interval(
+        y: &mut [Lane],
+        kx: &[Lane],
+        sigma: f32,
+        interval: &[(f32, f32)],
+    ) {
+        let (s, inverse) = (_mm512_set1_ps(sigma), _mm512_set1_ps(1.0 / sigma));
+        for r in 0..y.len() {
+            let (lo, hi) = interval[r];
+            // SAFETY: every element is 16 f32s.
+            unsafe {
+                let v = _mm512_fmadd_ps(s, load(&kx[r]), load(&y[r]));
+                let p = _mm512_min_ps(
+                    _mm512_max_ps(_mm512_mul_ps(v, inverse), _mm512_set1_ps(lo)),
+                    _mm512_set1_ps(hi),
+                );
+                store(&mut y[r], _mm512_fnmadd_ps(s, p, v));
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn accumulate(sum: &mut [Lane], v: &[Lane]) {
+        for (s, v) in sum.iter_mut().zip(v) {
+            // SAFETY: every element is 16 f32s.
+            unsafe { store(s, _mm512_add_ps(load(s), load(v))) };
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn transpose(k: &[f32], columns: usize, y: &[Lane], out: &mut [Lane]) {
+        const _: () = assert!(LANES == 16);
+        for o in out.iter_mut() {
+            // SAFETY: `o` is 16 f32s.
+            unsafe { _mm512_storeu_ps(o.as_mut_ptr(), _mm512_setzero_ps()) };
+        }
+        for (r, yr) in y.iter().enumerate() {
+            // SAFETY: `yr` is 16 f32s.
+            let yv = unsafe { _mm512_loadu_ps(yr.as_ptr()) };
+            for (o, &a) in out.iter_mut().zip(&k[r * columns..(r + 1) * columns]) {
+                // SAFETY: `o` is 16 f32s.
+                unsafe {
+                    let acc = _mm512_loadu_ps(o.as_ptr());
+                    _mm512_storeu_ps(o.as_mut_ptr(), _mm512_fmadd_ps(_mm512_set1_ps(a), yv, acc));
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn forward(k: &[f32], columns: usize, x: &[Lane], out: &mut [Lane]) {
+        for (r, o) in out.iter_mut().enumerate() {
+            let mut acc = _mm512_setzero_ps();
+            for (&a, xc) in k[r * columns..(r + 1) * columns].iter().zip(x) {
+                // SAFETY: `xc` is 16 f32s.
+                acc = _mm512_fmadd_ps(
+                    _mm512_set1_ps(a),
+                    unsafe { _mm512_loadu_ps(xc.as_ptr()) },
+                    acc,
+                );
+            }
+            // SAFETY: `o` is 16 f32s.
+            unsafe { _mm512_storeu_ps(o.as_mut_ptr(), acc) };
+        }
+    }
 }
 
 /// [`iterate`] compiled for the widest vector unit the CPU has (AVX-512, else AVX2 with FMA),
@@ -183,7 +490,13 @@ fn solve(
             return unsafe { solve_avx2(problem, scaled, weights, iterations) };
         }
     }
-    iterate(problem, scaled, weights, iterations)
+    iterate(
+        problem,
+        scaled,
+        weights,
+        iterations,
+        &Products::for_this_cpu(),
+    )
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -194,7 +507,13 @@ fn solve_avx512(
     weights: &[[f32; 2]],
     iterations: usize,
 ) -> Vec<Screened> {
-    iterate(problem, scaled, weights, iterations)
+    iterate(
+        problem,
+        scaled,
+        weights,
+        iterations,
+        &Products::for_this_cpu(),
+    )
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -205,7 +524,13 @@ fn solve_avx2(
     weights: &[[f32; 2]],
     iterations: usize,
 ) -> Vec<Screened> {
-    iterate(problem, scaled, weights, iterations)
+    iterate(
+        problem,
+        scaled,
+        weights,
+        iterations,
+        &Products::for_this_cpu(),
+    )
 }
 
 #[inline(always)]
@@ -214,13 +539,13 @@ fn iterate(
     scaled: &Scaled,
     weights: &[[f32; 2]],
     iterations: usize,
+    products: &Products,
 ) -> Vec<Screened> {
     let (rows, columns) = (scaled.rows, scaled.columns);
     let used = weights.len();
     // Per-lane steps, all `0.9 / ||K~||`: PDLP's primal-weight updates made the screens
     // worse here (84-91 % of a sample within 1 % against 93 % without).
-    let eta = scaled.step;
-    let (tau, sigma, inverse_sigma) = ([eta; LANES], [eta; LANES], [1.0 / eta; LANES]);
+    let (tau, sigma) = (scaled.step, scaled.step);
     let objective_rows = problem
         .kinds
         .iter()
@@ -268,60 +593,22 @@ fn iterate(
         |x: &[Lane], l: usize| problem.evaluate(&scaled.unscale(&lane_of(x, l)), weights[l]);
     let mut best: Vec<Screened> = (0..used).map(|l| evaluate(&x, l)).collect();
     for k in 1..=iterations {
-        kty.iter_mut().for_each(|v| *v = [0.0; LANES]);
-        for (r, yr) in y.iter().enumerate() {
-            let row = &scaled.by_row[r * columns..(r + 1) * columns];
-            let yr = *yr;
-            for (out, &a) in kty.iter_mut().zip(row) {
-                // A local copy: LLVM cannot see that `out` and `row` never alias.
-                let mut acc = *out;
-                for l in 0..LANES {
-                    acc[l] = a.mul_add(yr[l], acc[l]);
-                }
-                *out = acc;
-            }
-        }
-        for c in 0..columns {
-            let (lo, hi) = (scaled.lower[c], scaled.upper[c]);
-            for l in 0..LANES {
-                let next = (-tau[l]).mul_add(kty[c][l], x[c][l]).max(lo).min(hi);
-                x_bar[c][l] = 2.0 * next - x[c][l];
-                x[c][l] = next;
-            }
-        }
-        for (r, out) in kx.iter_mut().enumerate() {
-            let row = &scaled.by_row[r * columns..(r + 1) * columns];
-            let mut acc = [0.0_f32; LANES];
-            for (&a, xb) in row.iter().zip(&x_bar) {
-                for l in 0..LANES {
-                    acc[l] = a.mul_add(xb[l], acc[l]);
-                }
-            }
-            *out = acc;
-        }
-        // Objective rows come first (as `ScreenProblem`s are built), so both loops are
-        // branch-free over the lanes.
-        for r in 0..objective_rows {
-            let offset = scaled.offset[r];
-            let (yr, kr, bound) = (&mut y[r], &kx[r], &clamp_bound[r]);
-            for l in 0..LANES {
-                let v = yr[l] + sigma[l] * (kr[l] + offset);
-                yr[l] = v.max(-bound[l]).min(bound[l]);
-            }
-        }
-        for r in objective_rows..rows {
-            let (lo, hi) = interval[r];
-            let (yr, kr) = (&mut y[r], &kx[r]);
-            for l in 0..LANES {
-                let v = yr[l] + sigma[l] * kr[l];
-                yr[l] = v - sigma[l] * (v * inverse_sigma[l]).max(lo).min(hi);
-            }
-        }
-        for (s, v) in x_sum.iter_mut().zip(&x).chain(y_sum.iter_mut().zip(&y)) {
-            for l in 0..LANES {
-                s[l] += v[l];
-            }
-        }
+        (products.transpose)(&scaled.by_row, columns, &y, &mut kty);
+        (products.primal)(&mut x, &mut x_bar, &kty, tau, &scaled.lower, &scaled.upper);
+        (products.forward)(&scaled.by_row, columns, &x_bar, &mut kx);
+        // Objective rows come first (as `ScreenProblem`s are built).
+        let (y_objective, y_interval) = y.split_at_mut(objective_rows);
+        let (kx_objective, kx_interval) = kx.split_at_mut(objective_rows);
+        (products.dual_objective)(
+            y_objective,
+            kx_objective,
+            sigma,
+            &scaled.offset,
+            &clamp_bound,
+        );
+        (products.dual_interval)(y_interval, kx_interval, sigma, &interval[objective_rows..]);
+        (products.accumulate)(&mut x_sum, &x);
+        (products.accumulate)(&mut y_sum, &y);
         averaged += 1;
         if k % RESTART == 0 || k == iterations {
             let n = averaged as f32;
