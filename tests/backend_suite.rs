@@ -152,15 +152,17 @@ fn achieved(
     (objective, violation)
 }
 
-/// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
-/// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
-/// than what its point achieves on the f64 model plus its violation.
-#[test]
-fn screening_comes_within_one_percent_of_the_exact_optimum() {
-    use downwash::optimise::lp::LpSolver;
-    use downwash::optimise::outcome::mla_state;
-    use downwash::optimise::problem::{self, Chordwise, Limits, MlaData, Weights};
-    use downwash::optimise::screen;
+/// The reference aircraft at 12.8 kPa: set-up, the envelope of all flight points, Table 4's
+/// limits, and 20 regions' affine models with budgets `[-0.4, 0.55]`, `|RBM_clean|` and
+/// `M_beta,max` (no roll part).
+struct ScreenCases {
+    envelope: Vec<downwash::trim::EnvelopeStation>,
+    limits: downwash::optimise::problem::Limits,
+    cases: Vec<(AffineModel, Vec<[f64; 2]>, f64, f64)>,
+}
+
+fn screen_cases() -> ScreenCases {
+    use downwash::optimise::problem::{self, Limits};
     let aircraft = downwash::model::reference_aircraft().unwrap();
     let setup = TrimSetup::new(&aircraft, "reference", false, false).unwrap();
     let points: Vec<_> = (0..9).map(|i| setup.flight_point(i).unwrap()).collect();
@@ -173,9 +175,6 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         elevator_rad: 15f64.to_radians(),
         movable: aircraft.movable_limits.unwrap(),
     };
-    let weights: Vec<[f32; 2]> = (0..11)
-        .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
-        .collect();
     let mut cases = Vec::new();
     for region in regions(20) {
         let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
@@ -188,6 +187,30 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         let hinge_max = problem::hinge_reach_nm(&model, 2.5, &budgets).unwrap() + 1.0e4;
         cases.push((model, budgets, rbm_clean, hinge_max));
     }
+    ScreenCases {
+        envelope,
+        limits,
+        cases,
+    }
+}
+
+/// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
+/// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
+/// than what its point achieves on the f64 model plus its violation.
+#[test]
+fn screening_comes_within_one_percent_of_the_exact_optimum() {
+    use downwash::optimise::lp::LpSolver;
+    use downwash::optimise::outcome::mla_state;
+    use downwash::optimise::problem::{self, Chordwise, Limits, MlaData, Weights};
+    use downwash::optimise::screen;
+    let ScreenCases {
+        envelope,
+        limits,
+        cases,
+    } = screen_cases();
+    let weights: Vec<[f32; 2]> = (0..11)
+        .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
+        .collect();
     fn data_of<'a>(
         case: &'a (AffineModel, Vec<[f64; 2]>, f64, f64),
         envelope: &'a [downwash::trim::EnvelopeStation],

@@ -139,7 +139,8 @@ fn quality(c: &Context, sample: &[Candidate], problems: &[ScreenProblem]) -> any
     Ok(within as f64 / total.max(1) as f64)
 }
 
-pub fn run(regions: usize, json: bool, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+/// The reference aircraft set up at flight point 8, with the limit-load envelope of all.
+fn reference_context() -> anyhow::Result<Context> {
     let aircraft = crate::model::reference_aircraft()?;
     let setup = TrimSetup::new(&aircraft, "reference aircraft", false, false)?;
     let points: Vec<_> = (0..aircraft.flight_points.len())
@@ -155,14 +156,18 @@ pub fn run(regions: usize, json: bool, out: &mut dyn std::io::Write) -> anyhow::
             .movable_limits
             .ok_or_else(|| anyhow::anyhow!("the reference aircraft has [movable_limits]"))?,
     };
-    let context = Context {
+    Ok(Context {
         setup,
         envelope,
         operator,
         panels,
         limits,
         points,
-    };
+    })
+}
+
+pub fn run(regions: usize, json: bool, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let context = reference_context()?;
     let backend = CpuBackend;
     let region_list = super::bench::sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
@@ -173,11 +178,12 @@ pub fn run(regions: usize, json: bool, out: &mut dyn std::io::Write) -> anyhow::
     let (_, influence_s) = timed(rayon::current_num_threads(), || {
         backend.influence(&h, &bases)
     })?;
-    let useful: f64 = bases
+    // The GEMM's own flop count (dense B), as faer's rate is measured.
+    let flops: f64 = bases
         .iter()
-        .map(|b| 2.0 * (h.rows * b.n_entries()) as f64)
+        .map(|b| 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64)
         .sum();
-    let influence_gflops = useful / influence_s / 1e9;
+    let influence_gflops = flops / influence_s / 1e9;
     let gemm_gflops = faer_gemm_gflops(&h, &bases);
     let candidates: Vec<Candidate> = region_list
         .iter()

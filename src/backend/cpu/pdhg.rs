@@ -470,26 +470,57 @@ mod avx512 {
     }
 }
 
-/// [`iterate`] compiled for the widest vector unit the CPU has (AVX-512, else AVX2 with FMA),
-/// chosen at run time so that one binary runs everywhere.
+/// What a restart check reads.
+struct Scope<'a> {
+    problem: &'a ScreenProblem,
+    scaled: &'a Scaled,
+    weights: &'a [[f32; 2]],
+}
+
+impl Scope<'_> {
+    fn evaluate(&self, x: &[Lane], l: usize) -> Screened {
+        self.problem
+            .evaluate(&self.scaled.unscale(&lane_of(x, l)), self.weights[l])
+    }
+
+    /// Every lane: score the iterate and the running average of `averaged` iterates
+    /// (`sums`), restart from the average when it ranks better, and keep the best seen.
+    fn restart(
+        &self,
+        x: &mut [Lane],
+        y: &mut [Lane],
+        [x_sum, y_sum]: [&[Lane]; 2],
+        averaged: usize,
+        best: &mut [Screened],
+    ) {
+        let n = averaged as f32;
+        let x_avg: Vec<Lane> = x_sum.iter().map(|s| s.map(|v| v / n)).collect();
+        for (l, best) in best.iter_mut().enumerate() {
+            let current = self.evaluate(x, l);
+            let average = self.evaluate(&x_avg, l);
+            if rank(&average) < rank(&current) {
+                for (xc, xa) in x.iter_mut().zip(&x_avg) {
+                    xc[l] = xa[l];
+                }
+                for (yr, ys) in y.iter_mut().zip(y_sum) {
+                    yr[l] = ys[l] / n;
+                }
+            }
+            for candidate in [current, average] {
+                if rank(&candidate) < rank(best) {
+                    *best = candidate;
+                }
+            }
+        }
+    }
+}
+
 fn solve(
     problem: &ScreenProblem,
     scaled: &Scaled,
     weights: &[[f32; 2]],
     iterations: usize,
 ) -> Vec<Screened> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F, checked just above.
-            return unsafe { solve_avx512(problem, scaled, weights, iterations) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { solve_avx2(problem, scaled, weights, iterations) };
-        }
-    }
     iterate(
         problem,
         scaled,
@@ -499,41 +530,6 @@ fn solve(
     )
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn solve_avx512(
-    problem: &ScreenProblem,
-    scaled: &Scaled,
-    weights: &[[f32; 2]],
-    iterations: usize,
-) -> Vec<Screened> {
-    iterate(
-        problem,
-        scaled,
-        weights,
-        iterations,
-        &Products::for_this_cpu(),
-    )
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn solve_avx2(
-    problem: &ScreenProblem,
-    scaled: &Scaled,
-    weights: &[[f32; 2]],
-    iterations: usize,
-) -> Vec<Screened> {
-    iterate(
-        problem,
-        scaled,
-        weights,
-        iterations,
-        &Products::for_this_cpu(),
-    )
-}
-
-#[inline(always)]
 fn iterate(
     problem: &ScreenProblem,
     scaled: &Scaled,
@@ -589,9 +585,14 @@ fn iterate(
         vec![[0.0_f32; LANES]; rows],
         start,
     );
-    let evaluate =
-        |x: &[Lane], l: usize| problem.evaluate(&scaled.unscale(&lane_of(x, l)), weights[l]);
-    let mut best: Vec<Screened> = (0..used).map(|l| evaluate(&x, l)).collect();
+    let mut best: Vec<Screened> = {
+        let scope = Scope {
+            problem,
+            scaled,
+            weights,
+        };
+        (0..used).map(|l| scope.evaluate(&x, l)).collect()
+    };
     for k in 1..=iterations {
         (products.transpose)(&scaled.by_row, columns, &y, &mut kty);
         (products.primal)(&mut x, &mut x_bar, &kty, tau, &scaled.lower, &scaled.upper);
@@ -611,25 +612,12 @@ fn iterate(
         (products.accumulate)(&mut y_sum, &y);
         averaged += 1;
         if k % RESTART == 0 || k == iterations {
-            let n = averaged as f32;
-            let x_avg: Vec<Lane> = x_sum.iter().map(|s| s.map(|v| v / n)).collect();
-            for l in 0..used {
-                let current = evaluate(&x, l);
-                let average = evaluate(&x_avg, l);
-                if rank(&average) < rank(&current) {
-                    for (xc, xa) in x.iter_mut().zip(&x_avg) {
-                        xc[l] = xa[l];
-                    }
-                    for (yr, ys) in y.iter_mut().zip(&y_sum) {
-                        yr[l] = ys[l] / n;
-                    }
-                }
-                for candidate in [current, average] {
-                    if rank(&candidate) < rank(&best[l]) {
-                        best[l] = candidate;
-                    }
-                }
-            }
+            let scope = Scope {
+                problem,
+                scaled,
+                weights,
+            };
+            scope.restart(&mut x, &mut y, [&x_sum, &y_sum], averaged, &mut best);
             x_sum
                 .iter_mut()
                 .chain(y_sum.iter_mut())
