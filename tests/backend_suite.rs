@@ -323,3 +323,11 @@ fn bench_backends_prints_its_documented_keys() {
     let quality = value["quality_within_1pct"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&quality));
 }
+
+#[test]
+fn a_gpu_backend_without_an_adapter_is_refused() {
+    common::assert_input_error(
+        &["bench", "backends", "--regions", "2", "--backend", "gpu"],
+        &["--backend = gpu", "no GPU adapter"],
+    );
+}

@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// `bench backends`: print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// `bench backends`: which backend screens (auto: a hardware GPU adapter if there is one,
+    /// else the CPU).
+    #[arg(long, value_enum, default_value_t = super::bench_backends::BackendChoice::Auto)]
+    pub backend: super::bench_backends::BackendChoice,
     /// The optimisation spec of `bench optimise`.
     #[arg(long, default_value = "sweeps/paper.toml")]
     pub spec: std::path::PathBuf,
@@ -153,7 +157,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
         Stage::Backends => {
             let regions = super::int_flag("--regions", args.regions, 1)?;
-            super::bench_backends::run(regions, args.json, out)?
+            super::bench_backends::run(regions, args.backend, args.json, out)?
         }
     }
     Ok(())

@@ -166,9 +166,44 @@ fn reference_context() -> anyhow::Result<Context> {
     })
 }
 
-pub fn run(regions: usize, json: bool, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+/// `--backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+/// The backend `--backend` picks. This build has only the CPU backend (the WGSL kernels are
+/// still to come), so `gpu` is refused as a GPU without an adapter is, and `auto` says so.
+pub fn select(choice: BackendChoice, out: &mut dyn std::io::Write) -> anyhow::Result<CpuBackend> {
+    match choice {
+        BackendChoice::Gpu => Err(crate::model::InputError::flag(
+            "--backend",
+            "gpu",
+            "no GPU adapter: this build has no GPU backend yet; use --backend cpu or auto",
+        )
+        .into()),
+        BackendChoice::Auto => {
+            writeln!(out, "backend: cpu (auto: this build has no GPU backend)")?;
+            Ok(CpuBackend)
+        }
+        BackendChoice::Cpu => Ok(CpuBackend),
+    }
+}
+
+pub fn run(
+    regions: usize,
+    choice: BackendChoice,
+    json: bool,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    let backend = if json {
+        select(choice, &mut std::io::sink())?
+    } else {
+        select(choice, out)?
+    };
     let context = reference_context()?;
-    let backend = CpuBackend;
     let region_list = super::bench::sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
     let (bases, basis_s) = timed(rayon::current_num_threads(), || {
