@@ -331,3 +331,56 @@ fn a_gpu_backend_without_an_adapter_is_refused() {
         &["--backend = gpu", "no GPU adapter"],
     );
 }
+
+/// The HQ problems of the same 20 regions (15 deg/s at 1 g): the screened hinge moment within
+/// 1 % of clarabel's least hinge moment for at least 95 % of them.
+#[test]
+fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
+    use downwash::optimise::lp::LpSolver;
+    use downwash::optimise::outcome::hq_state;
+    use downwash::optimise::problem::{self, Chordwise, HINGE_UNIT_NM};
+    use downwash::optimise::screen;
+    let ScreenCases { limits, cases, .. } = screen_cases();
+    let roll = 15f64.to_radians();
+    let problems: Vec<_> = cases
+        .iter()
+        .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Rigid).unwrap())
+        .collect();
+    for backend in backends() {
+        let screened = backend
+            .screen(
+                &problems,
+                &[[1.0, 0.0]],
+                downwash::backend::screen::ITERATIONS,
+            )
+            .unwrap();
+        let (mut within, mut worst) = (0, 0.0_f64);
+        for (case, result) in cases.iter().zip(&screened) {
+            let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Rigid);
+            let exact = LpSolver::new(lp).unwrap().solve();
+            assert!(exact.is_optimal(), "{}", exact.status);
+            let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;
+            let s = &result[0];
+            assert!(
+                s.score >= optimum * (1.0 - 1e-4),
+                "{}: screened {} below the optimum {optimum}",
+                backend.name(),
+                s.score
+            );
+            worst = worst.max(s.violation);
+            if (s.score - optimum).abs() <= 0.01 * optimum && s.violation <= 1e-3 {
+                within += 1;
+            }
+        }
+        eprintln!(
+            "{}: HQ {within} of {} within 1 %, worst violation {worst:.1e}",
+            backend.name(),
+            cases.len()
+        );
+        assert!(
+            within as f64 >= 0.95 * cases.len() as f64,
+            "{within} of {}",
+            cases.len()
+        );
+    }
+}

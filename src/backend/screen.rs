@@ -88,7 +88,9 @@ impl ScreenProblem {
                 }
                 RowKind::Interval { lo, hi } => {
                     let (lo, hi) = (f64::from(lo), f64::from(hi));
-                    let scale = lo.abs().max(hi.abs()).max(1e-30);
+                    // A one-sided row (an infinite bound) is measured against its finite one.
+                    let finite = |v: f64| if v.is_finite() { v.abs() } else { 0.0 };
+                    let scale = finite(lo).max(finite(hi)).max(1e-30);
                     violation = violation.max((lo - o).max(o - hi).max(0.0) / scale);
                 }
             }

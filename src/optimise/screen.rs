@@ -6,8 +6,8 @@
 //! interval rows; the budgets of Eq. 16 are the box. Rigid chordwise nets have one variable
 //! per spanwise station, as in the exact LP.
 
-use super::affine::{AffineModel, Component, FZ, PITCH};
-use super::problem::{Chordwise, MlaData};
+use super::affine::{AffineModel, Component, FZ, PITCH, ROLL};
+use super::problem::{Chordwise, HINGE_UNIT_NM, Limits, MlaData};
 use crate::backend::DenseF32;
 use crate::backend::screen::{RowKind, ScreenProblem};
 
@@ -28,14 +28,15 @@ struct Eliminated<'a> {
 }
 
 impl<'a> Eliminated<'a> {
-    /// `[alpha; eta] = m^-1 (b - c) - m^-1 S_x x`; `None` when `m` is singular.
-    fn new(model: &'a AffineModel, data: &MlaData) -> Option<Self> {
-        let group = match data.chordwise {
+    /// `[alpha; eta] = m^-1 (b - c) - m^-1 S_x x` at load factor `n_z`; `None` when `m` is
+    /// singular.
+    fn new(model: &'a AffineModel, n_z: f64, chordwise: Chordwise) -> Option<Self> {
+        let group = match chordwise {
             Chordwise::Free => 1,
             Chordwise::Rigid => model.spline.n_ctrl_u(),
         };
         let s = &model.symmetric;
-        let constant = model.constant(data.load_factor);
+        let constant = model.constant(n_z);
         let m = [[s[(FZ, 0)], s[(FZ, 1)]], [s[(PITCH, 0)], s[(PITCH, 1)]]];
         let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
         if det == 0.0 || !det.is_finite() {
@@ -47,10 +48,7 @@ impl<'a> Eliminated<'a> {
                 (m[0][0] * b1 - m[1][0] * b0) / det,
             )
         };
-        let (alpha0, eta0) = solve(
-            data.load_factor * model.weight_n - constant[FZ],
-            -constant[PITCH],
-        );
+        let (alpha0, eta0) = solve(n_z * model.weight_n - constant[FZ], -constant[PITCH]);
         let mut out = Self {
             model,
             group,
@@ -86,6 +84,23 @@ impl<'a> Eliminated<'a> {
             })
             .collect();
         (offset * scale, g)
+    }
+
+    /// Antisymmetric output row `r`'s coefficient on aileron variable `v`.
+    fn anti_column(&self, r: usize, v: usize) -> f64 {
+        (v * self.group..(v + 1) * self.group)
+            .map(|c| self.model.antisymmetric[(r, 1 + c)])
+            .sum()
+    }
+
+    /// The roll rate per unit of each aileron variable, from the rolling-moment balance.
+    fn roll_rate(&self) -> Option<Vec<f64>> {
+        let damping = self.model.antisymmetric[(ROLL, 0)];
+        (damping != 0.0).then(|| {
+            (0..self.n)
+                .map(|v| -self.anti_column(ROLL, v) / damping)
+                .collect()
+        })
     }
 
     /// The box of variable `v`: the tightest budget of its control points.
@@ -155,7 +170,7 @@ fn can_bind((d, g, kind): &Row, boxes: &[[f64; 2]]) -> bool {
 /// The screening problem, or `None` when the trim matrix is singular. Interval rows that no
 /// net in the box can violate are dropped.
 pub fn mla(model: &AffineModel, data: &MlaData) -> Option<ScreenProblem> {
-    let e = Eliminated::new(model, data)?;
+    let e = Eliminated::new(model, data.load_factor, data.chordwise)?;
     let mut rows: Vec<Row> = (0..model.strips.len())
         .map(|j| {
             let (d, g) = e.row(model.strip_row(j), 1.0 / data.hinge_max_nm);
@@ -183,5 +198,93 @@ pub fn mla(model: &AffineModel, data: &MlaData) -> Option<ScreenProblem> {
         lower: boxes.iter().map(|b| b[0] as f32).collect(),
         upper: boxes.iter().map(|b| b[1] as f32).collect(),
         constant_per_hinge_weight: data.hinge_roll_nm / data.hinge_max_nm,
+    })
+}
+
+/// The HQ problem of a flaperon region as a screening problem: variables the flap part then
+/// the aileron part (one per control point, or per spanwise station when rigid); objective
+/// rows each strip's hinge moment on both wings in units of [`HINGE_UNIT_NM`] (weight group 0);
+/// interval rows the roll rate (at least the requirement, the roll balance eliminated), alpha,
+/// eta (1 g trim eliminated) and `flap +- aileron` within the flaperon limits; the box the
+/// flap and aileron limits. Screen it with weights `[1, 0]`: the score is `M_beta,roll /
+/// HINGE_UNIT_NM` plus the violation.
+pub fn hq(
+    model: &AffineModel,
+    limits: &Limits,
+    roll_rate_rad_s: f64,
+    chordwise: Chordwise,
+) -> Option<ScreenProblem> {
+    let e = Eliminated::new(model, 1.0, chordwise)?;
+    let dp = e.roll_rate()?;
+    let n = e.n;
+    let a = &model.antisymmetric;
+    let mut rows: Vec<Row> = Vec::new();
+    for j in 0..model.strips.len() {
+        let r = model.strip_row(j);
+        let (d, g_flap) = e.row(r, 1.0 / HINGE_UNIT_NM);
+        let g_aileron: Vec<f64> = (0..n)
+            .map(|v| (e.anti_column(r, v) + a[(r, 0)] * dp[v]) / HINGE_UNIT_NM)
+            .collect();
+        for parity in [1.0, -1.0] {
+            let g = g_flap
+                .iter()
+                .copied()
+                .chain(g_aileron.iter().map(|g| parity * g))
+                .collect();
+            rows.push((d, g, RowKind::Objective { group: 0 }));
+        }
+    }
+    let zeros = vec![0.0; n];
+    let p_row = zeros
+        .iter()
+        .copied()
+        .chain(dp.iter().map(|g| g / roll_rate_rad_s))
+        .collect();
+    rows.push((0.0, p_row, interval(1.0, f64::INFINITY)));
+    let (al, el) = (limits.alpha_rad, limits.elevator_rad);
+    let attitude = |d: f64, g: Vec<f64>, limit: f64| -> Row {
+        (
+            d,
+            g.into_iter().chain(zeros.iter().copied()).collect(),
+            interval(-limit, limit),
+        )
+    };
+    rows.push(attitude(
+        e.alpha0,
+        e.sensitivities.iter().map(|s| s.0).collect(),
+        al,
+    ));
+    rows.push(attitude(
+        e.eta0,
+        e.sensitivities.iter().map(|s| s.1).collect(),
+        el,
+    ));
+    let [lo, hi] = limits.movable.flaperon;
+    for v in 0..n {
+        for sign in [1.0, -1.0] {
+            let mut g = vec![0.0; 2 * n];
+            g[v] = 1.0;
+            g[n + v] = sign;
+            rows.push((0.0, g, interval(lo, hi)));
+        }
+    }
+    let mut k = DenseF32::zeros(rows.len(), 2 * n);
+    for (r, (_, g, _)) in rows.iter().enumerate() {
+        for (v, value) in g.iter().enumerate() {
+            k.column_mut(v)[r] = *value as f32;
+        }
+    }
+    let (flap, aileron) = (limits.movable.flap, limits.movable.aileron);
+    Some(ScreenProblem {
+        k,
+        offset: rows.iter().map(|(d, _, _)| *d as f32).collect(),
+        kinds: rows.iter().map(|(_, _, kind)| *kind).collect(),
+        lower: (0..2 * n)
+            .map(|v| if v < n { flap[0] } else { aileron[0] } as f32)
+            .collect(),
+        upper: (0..2 * n)
+            .map(|v| if v < n { flap[1] } else { aileron[1] } as f32)
+            .collect(),
+        constant_per_hinge_weight: 0.0,
     })
 }
