@@ -7,7 +7,7 @@ use crate::model::{Aircraft, InputError};
 use crate::movables::discretise::{Discretisation, discretise};
 use crate::movables::{
     Movable, MovableCase, MovableError, MovableKind, Region, SplineSurface, SurfacePanels,
-    SurfaceSpec, nets, within_limits,
+    SurfaceSpec, lifting_surface, nets, within_limits,
 };
 use crate::report::{PanelPatch, downwash_map};
 use crate::trim::{Manoeuvre, TrimSetup};
@@ -115,25 +115,6 @@ fn movable_error(args: &MovableArgs, region_text: &str, error: MovableError) -> 
         ),
         other => InputError::flag("--region", region_text, other.to_string()),
     }
-}
-
-/// Which lifting surface carries the region.
-pub fn lifting_surface(
-    aircraft: &Aircraft,
-    requested: Option<&str>,
-    file: &str,
-    key: &str,
-) -> Result<(usize, String), InputError> {
-    let name = requested
-        .map(str::to_string)
-        .or_else(|| aircraft.structure.as_ref().map(|s| s.surface.clone()))
-        .unwrap_or_else(|| "wing".to_string());
-    let index = aircraft
-        .surfaces
-        .iter()
-        .position(|s| s.name == name)
-        .ok_or_else(|| InputError::new(file, key, &name, "no surface has this name"))?;
-    Ok((index, name))
 }
 
 /// The movable that `--region` and `--control-points` describe, with the name of its lifting

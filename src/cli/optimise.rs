@@ -175,22 +175,14 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
     Ok(())
 }
 
+/// Bad input in the error: the spec's own errors as they are, a flight point's trim failure
+/// explained as `downwash trim` explains it (divergence, stiffness, zero speed...).
 fn explain(error: OptimiseError, spec: &LoadedSpec) -> anyhow::Error {
     match error {
         OptimiseError::Input(e) => e.into(),
-        OptimiseError::FlightPoint(
-            n,
-            crate::trim::TrimError::Aeroelastic(crate::aeroelastic::AeroelasticError::Divergence {
-                q_pa,
-                ..
-            }),
-        ) => InputError::new(
-            spec.aircraft_path.display().to_string(),
-            format!("flight_point[{}].q_pa", n.max(1) - 1),
-            q_pa,
-            "the flexible aircraft diverges at this flight point",
-        )
-        .into(),
+        OptimiseError::FlightPoint(n, e) => {
+            super::trim::explain(e, &spec.aircraft_path, (n > 0).then_some(n))
+        }
         other => other.into(),
     }
 }

@@ -96,7 +96,7 @@ fn explain_aeroelastic(
 }
 
 /// Turns a trim failure into an input error where the model or the flags are at fault.
-fn explain(error: TrimError, path: &Path, flight_point: Option<usize>) -> anyhow::Error {
+pub(super) fn explain(error: TrimError, path: &Path, flight_point: Option<usize>) -> anyhow::Error {
     let file = path.display().to_string();
     let input = match &error {
         TrimError::Aeroelastic(e) => explain_aeroelastic(e, &file, flight_point),

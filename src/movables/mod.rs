@@ -21,6 +21,28 @@ pub use movable::{Movable, MovableCase};
 pub use region::{Region, SplineSurface, SurfaceSpec};
 pub use surfaces::{ControlNets, MovableDownwash, MovableKind, within_limits};
 
+use crate::model::{Aircraft, InputError};
+
+/// Which lifting surface carries a region: the one `requested`, else the structure's, else
+/// "wing"; an unknown name is an error on `key` of `file`.
+pub fn lifting_surface(
+    aircraft: &Aircraft,
+    requested: Option<&str>,
+    file: &str,
+    key: &str,
+) -> Result<(usize, String), InputError> {
+    let name = requested
+        .map(str::to_string)
+        .or_else(|| aircraft.structure.as_ref().map(|s| s.surface.clone()))
+        .unwrap_or_else(|| "wing".to_string());
+    let index = aircraft
+        .surfaces
+        .iter()
+        .position(|s| s.name == name)
+        .ok_or_else(|| InputError::new(file, key, &name, "no surface has this name"))?;
+    Ok((index, name))
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MovableError {
     #[error("'{0}' is not of the form key=value")]

@@ -299,6 +299,20 @@ fn hinge_strips(
     strips
 }
 
+/// Row `r` of the model's first rows (resultants, then the starboard stations' loads) in a
+/// trim output.
+pub(super) fn head_value(o: &Outputs, r: usize) -> f64 {
+    match r {
+        FZ => o.fz_n,
+        PITCH => o.pitch_moment_nm,
+        ROLL => o.roll_moment_nm,
+        r => {
+            let load = &o.loads[(r - 3) / 3];
+            [load.fz, load.mx, load.my][(r - 3) % 3]
+        }
+    }
+}
+
 /// How trim outputs become rows.
 struct Layout<'a> {
     stations: usize,
@@ -309,13 +323,7 @@ impl Layout<'_> {
     fn column(&self, o: &Outputs) -> Col<f64> {
         let n = 3 + 3 * self.stations + self.strips.len();
         Col::from_fn(n, |r| match r {
-            FZ => o.fz_n,
-            PITCH => o.pitch_moment_nm,
-            ROLL => o.roll_moment_nm,
-            r if r < 3 + 3 * self.stations => {
-                let load = &o.loads[(r - 3) / 3];
-                [load.fz, load.mx, load.my][(r - 3) % 3]
-            }
+            r if r < 3 + 3 * self.stations => head_value(o, r),
             r => self.strips[r - 3 - 3 * self.stations]
                 .weights
                 .iter()

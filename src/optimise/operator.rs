@@ -9,7 +9,7 @@
 //! are then `G = H[:, region panels] B` (paper Eq. 10's basis, at most 9 entries per panel),
 //! and its hinge rows are sparse sums of the pressure rows: no solve per region.
 
-use super::affine::HingeStrip;
+use super::affine::{HingeStrip, head_value};
 use crate::aero::Symmetry;
 use crate::geometry::Side;
 use crate::movables::BasisMatrix;
@@ -54,15 +54,10 @@ impl SurfaceOperator {
             let rows = 3 + 3 * n_stations + panels.len();
             Mat::from_fn(rows, panels.len(), |r, j| {
                 let o = &outputs[j];
-                match r {
-                    0 => o.fz_n,
-                    1 => o.pitch_moment_nm,
-                    2 => o.roll_moment_nm,
-                    r if r < 3 + 3 * n_stations => {
-                        let load = &o.loads[(r - 3) / 3];
-                        [load.fz, load.mx, load.my][(r - 3) % 3]
-                    }
-                    r => o.dcp[panels[r - 3 - 3 * n_stations]],
+                if r < 3 + 3 * n_stations {
+                    head_value(o, r)
+                } else {
+                    o.dcp[panels[r - 3 - 3 * n_stations]]
                 }
             })
         };

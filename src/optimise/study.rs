@@ -16,7 +16,7 @@ use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
 use super::spec::LoadedSpec;
 use crate::model::{Aircraft, InputError};
-use crate::movables::{SplineSurface, SurfacePanels, SurfaceSpec};
+use crate::movables::{SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
 use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, limit_loads_at, trim};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -109,24 +109,12 @@ pub fn run(spec: &LoadedSpec, export: Option<&Exporter>) -> Result<StudyResult, 
             InputError::new(&file, "structure", "(missing)", "MLA needs a [structure]").into(),
         );
     }
-    let surface_name = spec
-        .spec
-        .lifting_surface
-        .clone()
-        .or_else(|| aircraft.structure.as_ref().map(|s| s.surface.clone()))
-        .unwrap_or_else(|| "wing".to_string());
-    let surface = aircraft
-        .surfaces
-        .iter()
-        .position(|s| s.name == surface_name)
-        .ok_or_else(|| {
-            InputError::new(
-                spec.source(),
-                "lifting_surface",
-                &surface_name,
-                "no surface has this name",
-            )
-        })?;
+    let (surface, surface_name) = lifting_surface(
+        &aircraft,
+        spec.spec.lifting_surface.as_deref(),
+        &spec.source(),
+        "lifting_surface",
+    )?;
     let panels = SurfacePanels::new(setup.lattice(), surface);
     let spline = SplineSurface::new(spec.spec.region, SurfaceSpec::default(), panels.span_m)
         .map_err(|e| InputError::new(spec.source(), "region", spec.spec.region, e.to_string()))?;
@@ -208,13 +196,10 @@ impl Context<'_> {
         let clock = Instant::now();
         let Some(hq_state) = hq.state.clone() else {
             let mla = self
-                .spec
-                .spec
-                .mla
-                .weights
-                .iter()
-                .map(|&[hinge, rbm]| MlaOutcome {
-                    weights: Weights { hinge, rbm },
+                .mla_weights()
+                .into_iter()
+                .map(|weights| MlaOutcome {
+                    weights,
                     solution: None,
                     state: None,
                     objective: None,
@@ -356,6 +341,15 @@ impl Context<'_> {
         )
     }
 
+    /// The spec's MLA weightings.
+    fn mla_weights(&self) -> Vec<Weights> {
+        let pairs = &self.spec.spec.mla.weights;
+        pairs
+            .iter()
+            .map(|&[hinge, rbm]| Weights { hinge, rbm })
+            .collect()
+    }
+
     /// One MLA solver for all weightings: only the objective changes.
     fn mla(
         &self,
@@ -363,14 +357,7 @@ impl Context<'_> {
         data: &MlaData,
         n: usize,
     ) -> Result<Vec<MlaOutcome>, OptimiseError> {
-        let weights: Vec<Weights> = self
-            .spec
-            .spec
-            .mla
-            .weights
-            .iter()
-            .map(|&[hinge, rbm]| Weights { hinge, rbm })
-            .collect();
+        let weights = self.mla_weights();
         let (lp, index) = problem::mla(model, data, weights[0], None);
         let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
         let mut outcomes = Vec::with_capacity(weights.len());
