@@ -13,8 +13,13 @@ use downwash::optimise::AffineModel;
 use downwash::optimise::operator::SurfaceOperator;
 use downwash::trim::TrimSetup;
 
-fn backends() -> Vec<Box<dyn Backend>> {
-    vec![Box::new(CpuBackend)]
+/// The CPU backend, and the GPU backend when there is an adapter (see `common::gpu_backend`).
+fn backends(test: &str) -> Vec<Box<dyn Backend>> {
+    let mut all: Vec<Box<dyn Backend>> = vec![Box::new(CpuBackend)];
+    if let Some(gpu) = common::gpu_backend(test) {
+        all.push(Box::new(gpu));
+    }
+    all
 }
 
 /// Regions spread over the design space (golden-ratio sequences), edges cutting panels.
@@ -39,7 +44,7 @@ fn bases_match_the_movables_basis_and_sum_to_the_coverage() {
     let lattice = downwash::aero::Lattice::half(&aircraft).unwrap();
     let panels = SurfacePanels::new(&lattice, 0);
     let regions = regions(64);
-    for backend in backends() {
+    for backend in backends("bases_match_the_movables_basis_and_sum_to_the_coverage") {
         let bases = backend
             .bases(&panels, &regions, SurfaceSpec::default())
             .unwrap();
@@ -65,14 +70,35 @@ fn bases_match_the_movables_basis_and_sum_to_the_coverage() {
                     region.y2,
                     region.c_mov,
                 );
+                let sum_tolerance = if backend.name().starts_with("cpu") {
+                    1e-6
+                } else {
+                    1e-5
+                };
                 assert!(
-                    (sum - coverage).abs() <= 1e-6,
+                    (sum - coverage).abs() <= sum_tolerance,
                     "{}: row sum {sum} vs geometric coverage {coverage}",
                     backend.name()
                 );
             }
-            for (k, v) in reference.values.iter().enumerate() {
-                assert!((f64::from(basis.values[k]) - v).abs() <= 1e-7 * (1.0 + v.abs()));
+            // f64 values rounded to f32 on the CPU; f32 arithmetic on the GPU.
+            let tolerance = if backend.name().starts_with("cpu") {
+                1e-7
+            } else {
+                1e-5
+            };
+            for (r, reference_row) in reference.dense_rows().iter().enumerate() {
+                let mut row = vec![0.0_f64; basis.n_ctrl];
+                for e in basis.row_start[r] as usize..basis.row_start[r + 1] as usize {
+                    row[basis.columns[e] as usize] += f64::from(basis.values[e]);
+                }
+                for (v, reference) in row.iter().zip(reference_row) {
+                    assert!(
+                        (v - reference).abs() <= tolerance * (1.0 + reference.abs()),
+                        "{}: {region} row {r}: {v} vs {reference}",
+                        backend.name()
+                    );
+                }
             }
         }
     }
@@ -88,7 +114,7 @@ fn influence_products_equal_the_direct_solve_of_each_basis() {
     let panels = SurfacePanels::new(setup.lattice(), 0);
     let regions = regions(6);
     let head = 3 + 3 * operator.n_stations;
-    for backend in backends() {
+    for backend in backends("influence_products_equal_the_direct_solve_of_each_basis") {
         let bases = backend
             .bases(&panels, &regions, SurfaceSpec::default())
             .unwrap();
@@ -248,7 +274,7 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             );
         }
     }
-    for backend in backends() {
+    for backend in backends("screening_comes_within_one_percent_of_the_exact_optimum") {
         let screened = backend
             .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)
             .unwrap();
@@ -346,7 +372,7 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
         .iter()
         .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Rigid).unwrap())
         .collect();
-    for backend in backends() {
+    for backend in backends("hq_screening_comes_within_one_percent_of_the_exact_optimum") {
         let screened = backend
             .screen(
                 &problems,

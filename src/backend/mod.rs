@@ -18,9 +18,11 @@
 //! (clarabel) on the CPU.
 
 pub mod cpu;
+pub mod gpu;
+pub mod scaling;
 pub mod screen;
 
-use crate::movables::{MovableError, Region, SurfaceSpec};
+use crate::movables::{MovableError, Region, SurfacePanels, SurfaceSpec};
 
 /// One region's basis in f32 compressed rows.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -87,6 +89,23 @@ impl DenseF32 {
     }
 }
 
+/// The column of `H` of every lattice panel of the surface (`u32::MAX` off it): the surface's
+/// panels sorted by lattice index, the order of
+/// [`crate::optimise::operator::SurfaceOperator`]'s columns.
+pub fn surface_columns(panels: &SurfacePanels) -> Vec<u32> {
+    let mut lattice_panels: Vec<usize> = panels
+        .strips
+        .iter()
+        .flat_map(|s| s.panels.iter().map(|(i, _)| *i))
+        .collect();
+    lattice_panels.sort_unstable();
+    let mut column_of = vec![u32::MAX; panels.n_lattice_panels];
+    for (j, &i) in lattice_panels.iter().enumerate() {
+        column_of[i] = j as u32;
+    }
+    column_of
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BackendError {
     #[error("region {index}: {error}")]
@@ -106,7 +125,7 @@ pub trait Backend: Send + Sync {
     /// count for all of them).
     fn bases(
         &self,
-        panels: &crate::movables::SurfacePanels,
+        panels: &SurfacePanels,
         regions: &[Region],
         spec: SurfaceSpec,
     ) -> Result<Vec<SparseBasis>, BackendError>;

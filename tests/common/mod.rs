@@ -308,3 +308,34 @@ pub fn assert_input_error(args: &[&str], needles: &[&str]) {
         );
     }
 }
+
+/// The variable that makes a missing GPU adapter a test failure (CI sets it, with lavapipe
+/// installed).
+pub const REQUIRE_GPU: &str = "DOWNWASH_REQUIRE_GPU";
+
+/// The process's GPU backend on any adapter, lavapipe included; `None` (after one skip line
+/// naming the test) when there is none and `DOWNWASH_REQUIRE_GPU` is unset. With it set, a
+/// missing adapter, or one that is not Vulkan, fails the test.
+#[allow(dead_code)]
+pub fn gpu_backend(test: &str) -> Option<downwash::backend::gpu::GpuBackend> {
+    use downwash::backend::gpu::{AdapterPolicy, GpuBackend};
+    let required = std::env::var_os(REQUIRE_GPU).is_some_and(|v| v != "0");
+    match GpuBackend::shared(AdapterPolicy::AnyIncludingSoftware) {
+        Ok(gpu) => {
+            if required {
+                assert_eq!(
+                    gpu.adapter_info().backend,
+                    wgpu::Backend::Vulkan,
+                    "{test}: {REQUIRE_GPU} is set and the adapter is {}",
+                    gpu.adapter()
+                );
+            }
+            Some(gpu)
+        }
+        Err(error) if required => panic!("{test}: {REQUIRE_GPU} is set: {error}"),
+        Err(error) => {
+            eprintln!("skipped the GPU half of {test}: {error}");
+            None
+        }
+    }
+}

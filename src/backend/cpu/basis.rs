@@ -2,7 +2,7 @@
 //! [`crate::movables::BasisMatrix`] (the one definition of the coverage weighting), then stored
 //! in f32 with the surface's panel columns as row indices. Regions in parallel.
 
-use crate::backend::{BackendError, SparseBasis};
+use crate::backend::{BackendError, SparseBasis, surface_columns};
 use crate::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use rayon::prelude::*;
 
@@ -11,18 +11,7 @@ pub fn basis(
     regions: &[Region],
     spec: SurfaceSpec,
 ) -> Result<Vec<SparseBasis>, BackendError> {
-    // Lattice panel -> surface column, in the order of the surface's strips' panels sorted by
-    // lattice index (the order of `SurfaceOperator`'s columns).
-    let mut lattice_panels: Vec<usize> = panels
-        .strips
-        .iter()
-        .flat_map(|s| s.panels.iter().map(|(i, _)| *i))
-        .collect();
-    lattice_panels.sort_unstable();
-    let mut column_of = vec![u32::MAX; panels.n_lattice_panels];
-    for (j, &i) in lattice_panels.iter().enumerate() {
-        column_of[i] = j as u32;
-    }
+    let column_of = surface_columns(panels);
     regions
         .par_iter()
         .enumerate()

@@ -1,0 +1,311 @@
+// The `pdhg` kernel: a fixed budget of restarted PDHG iterations on preconditioned screening
+// problems (src/backend/cpu/pdhg.rs is its CPU twin and says why this method). One workgroup
+// screens one problem for up to LANES weightings: they share the matrix K~ = R K C, so every
+// product is K~ (or K~') times a block of LANES iterates. The iterates that every thread reads
+// (y for K~' y, x_bar for K~ x_bar) live in workgroup memory; each thread owns the same lane's
+// elements throughout, so its running sums and its lane's best point stay private.
+//
+// One dispatch runs one block of iterations [first, last] and keeps the iterates in `state`
+// between blocks: Mesa's lavapipe (22.3) stops any loop nest after 65535 trips in total, and
+// desktop drivers stop long dispatches; the host sizes the blocks to stay below both, and a
+// block always ends on a restart check.
+
+const LANES: u32 = 16u;
+const WORKGROUP: u32 = 128u;
+const THREADS_PER_LANE: u32 = 8u; // WORKGROUP / LANES
+const MAX_ROWS: u32 = 224u;
+const MAX_COLUMNS: u32 = 64u;
+const X_PER_THREAD: u32 = 8u; // MAX_COLUMNS * LANES / WORKGROUP
+const Y_PER_THREAD: u32 = 28u; // MAX_ROWS * LANES / WORKGROUP
+// Score comparisons count the violation ten times (`rank` in the CPU twin).
+const VIOLATION_RANK: f32 = 10.0;
+
+struct Params {
+    problems: u32,
+    weightings: u32,
+    // Workgroups per problem: ceil(weightings / LANES).
+    chunks: u32,
+    iterations: u32,
+    restart: u32,
+    // The block of iterations this dispatch runs (1-based, inclusive).
+    first: u32,
+    last: u32,
+    _pad: u32,
+}
+
+struct Problem {
+    // Offset of K~ (row-major) in `matrix`.
+    matrix: u32,
+    // First row in `row_step` / `row_score`, first column in `column_data`.
+    row: u32,
+    column: u32,
+    rows: u32,
+    columns: u32,
+    // Rows [0, objective_rows) are objective rows, the rest interval rows.
+    objective_rows: u32,
+    step: f32,
+    // Offset of the best points (weightings x columns, unscaled) in `best`.
+    best: u32,
+    // Offset of the iterates between blocks in `state`, for the first block of weightings.
+    state: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> problems: array<Problem>;
+@group(0) @binding(2) var<storage, read> matrix: array<f32>;
+// Per row: (d~, 1 / row scale, lo~ - d~, hi~ - d~); interval rows only use the last two.
+@group(0) @binding(3) var<storage, read> row_step: array<vec4<f32>>;
+// Per row: (lo, hi, 1 / bound magnitude, kind), kind 0 or 1 the objective group, 2 interval.
+@group(0) @binding(4) var<storage, read> row_score: array<vec4<f32>>;
+// Per column: (lower~, upper~, column scale, 0).
+@group(0) @binding(5) var<storage, read> column_data: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> weights: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read_write> best: array<f32>;
+// Per workgroup: x, x_sum (columns x LANES each), y, y_sum (rows x LANES each), each lane's
+// best rank, and the count of averaged iterates.
+@group(0) @binding(8) var<storage, read_write> state: array<f32>;
+
+var<workgroup> y_shared: array<f32, 3584>; // MAX_ROWS * LANES
+var<workgroup> x_shared: array<f32, 1024>; // MAX_COLUMNS * LANES
+var<workgroup> objective_partial: array<f32, WORKGROUP>;
+var<workgroup> violation_partial: array<f32, WORKGROUP>;
+
+// Elements per thread for `n` rows or columns: every thread runs the same trip counts and
+// masks the elements past the end (divergent trip counts around barriers miscompiled on
+// lavapipe, Mesa 22.3: some invocations skipped the code after the main loop). Masked
+// elements read the last row or column and write workgroup slots nobody reads.
+fn count(n: u32) -> u32 {
+    return (n * LANES + WORKGROUP - 1u) / WORKGROUP;
+}
+
+// The rank (objective + 10 x violation) of the point in x_shared for this thread's lane, with
+// `weight` that lane's weighting. Every thread of a lane returns the same value.
+fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
+    let lane = t % LANES;
+    var objective = 0.0;
+    var violation = 0.0;
+    for (var k = 0u; k < count(p.rows); k++) {
+        let e = t + k * WORKGROUP;
+        let valid = e < p.rows * LANES;
+        let r = min(e / LANES, p.rows - 1u);
+        var product = 0.0;
+        let base = p.matrix + r * p.columns;
+        for (var c = 0u; c < p.columns; c++) {
+            product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
+        }
+        let step = row_step[p.row + r];
+        let score = row_score[p.row + r];
+        let output = (product + step.x) * step.y;
+        let is_objective = valid && score.w < 1.5;
+        let is_interval = valid && score.w > 1.5;
+        let group_weight = select(weight.x, weight.y, score.w > 0.5);
+        objective += select(0.0, group_weight * abs(output), is_objective);
+        let excess = max(max(score.x - output, output - score.y), 0.0) * score.z;
+        violation = max(violation, select(0.0, excess, is_interval));
+    }
+    objective_partial[t] = objective;
+    violation_partial[t] = violation;
+    workgroupBarrier();
+    var total = 0.0;
+    var worst = 0.0;
+    for (var j = 0u; j < THREADS_PER_LANE; j++) {
+        total += objective_partial[lane + j * LANES];
+        worst = max(worst, violation_partial[lane + j * LANES]);
+    }
+    workgroupBarrier();
+    return total + VIOLATION_RANK * worst;
+}
+
+// Where this workgroup's iterates live in `state`.
+struct StateLayout {
+    x: u32,
+    x_sum: u32,
+    y: u32,
+    y_sum: u32,
+    best_rank: u32,
+    averaged: u32,
+}
+
+fn state_layout(p: Problem, chunk: u32) -> StateLayout {
+    let n_x = p.columns * LANES;
+    let n_y = p.rows * LANES;
+    let base = p.state + chunk * (2u * (n_x + n_y) + LANES + 1u);
+    return StateLayout(base, base + n_x, base + 2u * n_x, base + 2u * n_x + n_y, base + 2u * (n_x + n_y), base + 2u * (n_x + n_y) + LANES);
+}
+
+@compute @workgroup_size(128)
+fn pdhg(
+    @builtin(workgroup_id) workgroup: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_index) t: u32,
+) {
+    let group = workgroup.x + workgroup.y * groups.x;
+    if (group >= params.problems * params.chunks) {
+        return;
+    }
+    let p = problems[group / params.chunks];
+    let at = state_layout(p, group % params.chunks);
+    let lane = t % LANES;
+    let weighting = (group % params.chunks) * LANES + lane;
+    let used = weighting < params.weightings;
+    let weight = select(vec2<f32>(0.0, 0.0), weights[min(weighting, params.weightings - 1u)], used);
+    let tau = p.step;
+    let sigma = p.step;
+    let x_count = count(p.columns);
+    let y_count = count(p.rows);
+    let n_x = p.columns * LANES;
+    let n_y = p.rows * LANES;
+
+    // Own elements: x element k is column e / LANES, y element k row e / LANES (clamped; see
+    // `count`).
+    var x: array<f32, X_PER_THREAD>;
+    var x_sum: array<f32, X_PER_THREAD>;
+    var y_sum: array<f32, Y_PER_THREAD>;
+    var best_rank: f32;
+    var averaged: f32;
+    if (params.first == 1u) {
+        for (var k = 0u; k < x_count; k++) {
+            let e = t + k * WORKGROUP;
+            let bounds = column_data[p.column + min(e / LANES, p.columns - 1u)];
+            x[k] = clamp(0.0, bounds.x, bounds.y);
+            x_shared[e] = x[k];
+            x_sum[k] = 0.0;
+        }
+        for (var k = 0u; k < y_count; k++) {
+            y_shared[t + k * WORKGROUP] = 0.0;
+            y_sum[k] = 0.0;
+        }
+        workgroupBarrier();
+        best_rank = rank_of_shared(p, t, weight);
+        keep_best(p, t, used, weighting, x_count, x);
+        averaged = 0.0;
+    } else {
+        for (var k = 0u; k < x_count; k++) {
+            let e = min(t + k * WORKGROUP, n_x - 1u);
+            x[k] = state[at.x + e];
+            x_sum[k] = state[at.x_sum + e];
+        }
+        for (var k = 0u; k < y_count; k++) {
+            let e = t + k * WORKGROUP;
+            let stored = min(e, n_y - 1u);
+            y_shared[e] = state[at.y + stored];
+            y_sum[k] = state[at.y_sum + stored];
+        }
+        best_rank = state[at.best_rank + lane];
+        averaged = state[at.averaged];
+        workgroupBarrier();
+    }
+
+    for (var iteration = params.first; iteration <= params.last; iteration++) {
+        // x+ = clamp(x - tau K~' y), x_bar = 2 x+ - x.
+        for (var k = 0u; k < x_count; k++) {
+            let e = t + k * WORKGROUP;
+            let c = min(e / LANES, p.columns - 1u);
+            var product = 0.0;
+            for (var r = 0u; r < p.rows; r++) {
+                product = fma(matrix[p.matrix + r * p.columns + c], y_shared[r * LANES + lane], product);
+            }
+            let bounds = column_data[p.column + c];
+            let next = clamp(x[k] - tau * product, bounds.x, bounds.y);
+            x_shared[e] = 2.0 * next - x[k];
+            x[k] = next;
+            x_sum[k] += next;
+        }
+        workgroupBarrier();
+        // Objective rows: y+ = clamp(y + sigma (K~ x_bar + d~), -w, w); interval rows:
+        // v = y + sigma K~ x_bar, y+ = v - sigma clamp(v / sigma, lo~ - d~, hi~ - d~).
+        for (var k = 0u; k < y_count; k++) {
+            let e = t + k * WORKGROUP;
+            let r = min(e / LANES, p.rows - 1u);
+            var product = 0.0;
+            let base = p.matrix + r * p.columns;
+            for (var c = 0u; c < p.columns; c++) {
+                product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
+            }
+            let step = row_step[p.row + r];
+            let group_weight = select(weight.x, weight.y, row_score[p.row + r].w > 0.5);
+            let bound = group_weight * step.y;
+            let objective_next = clamp(y_shared[e] + sigma * (product + step.x), -bound, bound);
+            let v = y_shared[e] + sigma * product;
+            let interval_next = v - sigma * clamp(v / sigma, step.z, step.w);
+            let next = select(interval_next, objective_next, r < p.objective_rows);
+            y_shared[e] = next;
+            y_sum[k] += next;
+        }
+        averaged += 1.0;
+        workgroupBarrier();
+
+        if (iteration % params.restart == 0u || iteration == params.iterations) {
+            // Rank the current iterate and the running average; restart from the average when
+            // it ranks better; keep the best point seen.
+            for (var k = 0u; k < x_count; k++) {
+                x_shared[t + k * WORKGROUP] = x[k];
+            }
+            workgroupBarrier();
+            let current_rank = rank_of_shared(p, t, weight);
+            var average: array<f32, X_PER_THREAD>;
+            for (var k = 0u; k < x_count; k++) {
+                average[k] = x_sum[k] / averaged;
+                x_shared[t + k * WORKGROUP] = average[k];
+            }
+            workgroupBarrier();
+            let average_rank = rank_of_shared(p, t, weight);
+            if (current_rank < best_rank) {
+                best_rank = current_rank;
+                keep_best(p, t, used, weighting, x_count, x);
+            }
+            if (average_rank < best_rank) {
+                best_rank = average_rank;
+                keep_best(p, t, used, weighting, x_count, average);
+            }
+            let restart = average_rank < current_rank;
+            for (var k = 0u; k < x_count; k++) {
+                x[k] = select(x[k], average[k], restart);
+                x_sum[k] = 0.0;
+            }
+            for (var k = 0u; k < y_count; k++) {
+                let e = t + k * WORKGROUP;
+                y_shared[e] = select(y_shared[e], y_sum[k] / averaged, restart);
+                y_sum[k] = 0.0;
+            }
+            averaged = 0.0;
+            workgroupBarrier();
+        }
+    }
+
+    // Keep the iterates for the next block.
+    for (var k = 0u; k < x_count; k++) {
+        let e = t + k * WORKGROUP;
+        if (e < n_x) {
+            state[at.x + e] = x[k];
+            state[at.x_sum + e] = x_sum[k];
+        }
+    }
+    for (var k = 0u; k < y_count; k++) {
+        let e = t + k * WORKGROUP;
+        if (e < n_y) {
+            state[at.y + e] = y_shared[e];
+            state[at.y_sum + e] = y_sum[k];
+        }
+    }
+    if (t < LANES) {
+        state[at.best_rank + t] = best_rank;
+    }
+    if (t == 0u) {
+        state[at.averaged] = averaged;
+    }
+}
+
+// Writes this thread's elements of `point` (scaled) as its lane's best point (unscaled).
+fn keep_best(p: Problem, t: u32, used: bool, weighting: u32, x_count: u32, point: array<f32, X_PER_THREAD>) {
+    for (var k = 0u; k < x_count; k++) {
+        let e = t + k * WORKGROUP;
+        let c = e / LANES;
+        if (used && c < p.columns) {
+            best[p.best + weighting * p.columns + c] = point[k] * column_data[p.column + c].z;
+        }
+    }
+}
