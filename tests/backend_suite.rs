@@ -344,7 +344,11 @@ fn bench_backends_prints_its_documented_keys() {
     ] {
         assert!(value.get(key).is_some(), "missing {key}: {value}");
     }
-    assert_eq!(value["backend"], "cpu");
+    assert!(
+        value["backend"] == "cpu" || value["backend"] == "gpu",
+        "{}",
+        value["backend"]
+    );
     assert_eq!(value["regions"], 8);
     let quality = value["quality_within_1pct"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&quality));
@@ -352,10 +356,259 @@ fn bench_backends_prints_its_documented_keys() {
 
 #[test]
 fn a_gpu_backend_without_an_adapter_is_refused() {
-    common::assert_input_error(
-        &["bench", "backends", "--regions", "2", "--backend", "gpu"],
-        &["--backend = gpu", "no GPU adapter"],
+    // WGPU_BACKEND names a backend this build does not have, so no adapter is found.
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"))
+        .args(["bench", "backends", "--regions", "2", "--backend", "gpu"])
+        .env("WGPU_BACKEND", "gl")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    for needle in ["--backend = gpu", "no GPU adapter"] {
+        assert!(stderr.contains(needle), "missing {needle:?} in {stderr}");
+    }
+}
+
+#[test]
+fn bench_backends_on_the_gpu_reports_the_adapter() {
+    let Some(gpu) = common::gpu_backend("bench_backends_on_the_gpu_reports_the_adapter") else {
+        return;
+    };
+    let value = common::json(&[
+        "bench",
+        "backends",
+        "--regions",
+        "2",
+        "--backend",
+        "gpu",
+        "--json",
+    ]);
+    assert_eq!(value["backend"], "gpu");
+    assert_eq!(value["adapter"], gpu.adapter());
+    assert!(value["candidates_per_s"].as_f64().unwrap() > 0.0);
+}
+
+/// `auto` never takes a software adapter: on a machine whose only adapter is lavapipe it runs
+/// on the CPU and says why.
+#[test]
+fn auto_takes_only_a_hardware_adapter() {
+    use downwash::backend::select::{BackendChoice, select};
+    let selected = select(BackendChoice::Auto).unwrap();
+    match selected.kind {
+        "cpu" => assert!(
+            selected.note.contains("no hardware GPU adapter"),
+            "{}",
+            selected.note
+        ),
+        "gpu" => assert!(
+            !selected.adapter.contains("software"),
+            "auto took {}",
+            selected.adapter
+        ),
+        other => panic!("unknown backend kind {other}"),
+    }
+}
+
+/// A backend whose device fails from its second call on, as a GPU that is lost mid-run.
+struct FailsAfterOneCall {
+    calls: std::sync::atomic::AtomicUsize,
+}
+
+impl Backend for FailsAfterOneCall {
+    fn name(&self) -> String {
+        "failing".into()
+    }
+
+    fn bases(
+        &self,
+        panels: &SurfacePanels,
+        regions: &[Region],
+        spec: SurfaceSpec,
+    ) -> Result<Vec<downwash::backend::SparseBasis>, downwash::backend::BackendError> {
+        if self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst) > 0 {
+            return Err(downwash::backend::BackendError::Device(
+                "device lost (injected)".into(),
+            ));
+        }
+        // A wrong answer, so that a result from this backend is recognisable.
+        let mut bases = CpuBackend.bases(panels, regions, spec)?;
+        bases.iter_mut().for_each(|b| b.values.fill(0.0));
+        Ok(bases)
+    }
+
+    fn influence(
+        &self,
+        _: &DenseF32,
+        _: &[downwash::backend::SparseBasis],
+    ) -> Result<Vec<DenseF32>, downwash::backend::BackendError> {
+        Err(downwash::backend::BackendError::Device(
+            "unreachable".into(),
+        ))
+    }
+
+    fn screen(
+        &self,
+        _: &[downwash::backend::screen::ScreenProblem],
+        _: &[[f32; 2]],
+        _: usize,
+    ) -> Result<Vec<Vec<downwash::backend::screen::Screened>>, downwash::backend::BackendError>
+    {
+        Err(downwash::backend::BackendError::Device(
+            "unreachable".into(),
+        ))
+    }
+}
+
+/// A device error mid-run: one warning, the failed batch and every later one on the CPU, with
+/// the CPU's results; the batch before the failure kept the primary's.
+#[test]
+fn a_device_failure_mid_run_falls_back_to_the_cpu() {
+    use downwash::backend::select::Fallback;
+    use std::sync::{Arc, Mutex};
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let lattice = downwash::aero::Lattice::half(&aircraft).unwrap();
+    let panels = SurfacePanels::new(&lattice, 0);
+    let regions = regions(8);
+    let spec = SurfaceSpec::default();
+    let cpu = CpuBackend.bases(&panels, &regions, spec).unwrap();
+    let warnings = Arc::new(Mutex::new(Vec::<String>::new()));
+    let sink = warnings.clone();
+    let fallback = Fallback::new(
+        Box::new(FailsAfterOneCall {
+            calls: Default::default(),
+        }),
+        move |w| sink.lock().unwrap().push(w.to_string()),
     );
+    let first = fallback.bases(&panels, &regions, spec).unwrap();
+    assert!(first.iter().all(|b| b.values.iter().all(|v| *v == 0.0)));
+    assert!(!fallback.has_fallen_back());
+    for _ in 0..2 {
+        assert_eq!(fallback.bases(&panels, &regions, spec).unwrap(), cpu);
+    }
+    assert!(fallback.has_fallen_back());
+    let warnings = warnings.lock().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("device lost (injected)") && warnings[0].contains("CPU"),
+        "{}",
+        warnings[0]
+    );
+}
+
+/// The same on a real device: a GPU backend of its own whose device is destroyed between two
+/// batches.
+#[test]
+fn a_destroyed_gpu_device_falls_back_to_the_cpu() {
+    use downwash::backend::gpu::{AdapterPolicy, GpuBackend};
+    use downwash::backend::select::Fallback;
+    if common::gpu_backend("a_destroyed_gpu_device_falls_back_to_the_cpu").is_none() {
+        return;
+    }
+    let gpu = GpuBackend::private(AdapterPolicy::AnyIncludingSoftware).unwrap();
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let lattice = downwash::aero::Lattice::half(&aircraft).unwrap();
+    let panels = SurfacePanels::new(&lattice, 0);
+    let regions = regions(8);
+    let spec = SurfaceSpec::default();
+    let cpu = CpuBackend.bases(&panels, &regions, spec).unwrap();
+    let warned = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let count = warned.clone();
+    let fallback = Fallback::new(Box::new(gpu.clone()), move |_| {
+        count.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    });
+    fallback.bases(&panels, &regions, spec).unwrap();
+    assert!(!fallback.has_fallen_back());
+    gpu.destroy_device();
+    assert_eq!(fallback.bases(&panels, &regions, spec).unwrap(), cpu);
+    assert!(fallback.has_fallen_back());
+    assert_eq!(warned.load(std::sync::atomic::Ordering::SeqCst), 1);
+}
+
+/// The GPU's bases and products equal the CPU's within 1e-5 (relative to each column's
+/// largest entry) and its screened scores are within the screening tolerance of the CPU's.
+#[test]
+fn the_gpu_agrees_with_the_cpu() {
+    let Some(gpu) = common::gpu_backend("the_gpu_agrees_with_the_cpu") else {
+        return;
+    };
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let setup = TrimSetup::new(&aircraft, "reference", false, false).unwrap();
+    let point = setup.flight_point(7).unwrap();
+    let operator = SurfaceOperator::new(&setup, &point, 0);
+    let h = DenseF32::from_f64(&operator.symmetric);
+    let panels = SurfacePanels::new(setup.lattice(), 0);
+    let regions = regions(24);
+    let spec = SurfaceSpec::default();
+    let (cpu_bases, gpu_bases) = (
+        CpuBackend.bases(&panels, &regions, spec).unwrap(),
+        gpu.bases(&panels, &regions, spec).unwrap(),
+    );
+    let dense = |b: &downwash::backend::SparseBasis| -> Vec<Vec<f64>> {
+        (0..b.n_rows())
+            .map(|r| {
+                let mut row = vec![0.0; b.n_ctrl];
+                for e in b.row_start[r] as usize..b.row_start[r + 1] as usize {
+                    row[b.columns[e] as usize] += f64::from(b.values[e]);
+                }
+                row
+            })
+            .collect()
+    };
+    for (c, g) in cpu_bases.iter().zip(&gpu_bases) {
+        assert_eq!(
+            c.row_column, g.row_column,
+            "the same panels, in the same order"
+        );
+        for (rc, rg) in dense(c).iter().zip(&dense(g)) {
+            for (a, b) in rc.iter().zip(rg) {
+                assert!((a - b).abs() <= 1e-5 * a.abs().max(1.0), "basis {a} vs {b}");
+            }
+        }
+    }
+    let (cpu_g, gpu_g) = (
+        CpuBackend.influence(&h, &cpu_bases).unwrap(),
+        gpu.influence(&h, &cpu_bases).unwrap(),
+    );
+    let mut worst = 0.0_f64;
+    for (c, g) in cpu_g.iter().zip(&gpu_g) {
+        for r in 0..c.rows {
+            let scale = (0..c.columns)
+                .map(|k| f64::from(c.get(r, k).abs()))
+                .fold(1e-30, f64::max);
+            for k in 0..c.columns {
+                let error = f64::from((c.get(r, k) - g.get(r, k)).abs()) / scale;
+                worst = worst.max(error);
+            }
+        }
+    }
+    assert!(worst <= 1e-5, "influence products differ by {worst:.1e}");
+    let cases = screen_cases();
+    let problems: Vec<_> = cases
+        .cases
+        .iter()
+        .map(|c| {
+            downwash::optimise::screen::hq(
+                &c.0,
+                &cases.limits,
+                15f64.to_radians(),
+                downwash::optimise::problem::Chordwise::Rigid,
+            )
+            .unwrap()
+        })
+        .collect();
+    let iterations = downwash::backend::screen::ITERATIONS;
+    let weights = [[1.0, 0.0]];
+    let (a, b) = (
+        CpuBackend.screen(&problems, &weights, iterations).unwrap(),
+        gpu.screen(&problems, &weights, iterations).unwrap(),
+    );
+    for (a, b) in a.iter().zip(&b) {
+        let (a, b) = (a[0].score, b[0].score);
+        assert!(
+            (a - b).abs() <= 0.01 * a.abs() || (a - b).abs() <= 1e-3,
+            "screened scores: cpu {a} vs gpu {b}"
+        );
+    }
 }
 
 /// The HQ problems of the same 20 regions (15 deg/s at 1 g): the screened hinge moment within

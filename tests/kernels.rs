@@ -30,7 +30,11 @@ fn every_kernel_validates_with_naga() {
         .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(found, ["basis", "influence", "pdhg"], "the three kernels of DESIGN.md");
+    assert_eq!(
+        found,
+        ["basis", "influence", "pdhg"],
+        "the three kernels of DESIGN.md"
+    );
     let errors: Vec<String> = names.iter().filter_map(|p| validate(p).err()).collect();
     assert!(errors.is_empty(), "{}", errors.join("\n\n"));
 }

@@ -21,6 +21,7 @@ pub mod cpu;
 pub mod gpu;
 pub mod scaling;
 pub mod screen;
+pub mod select;
 
 use crate::movables::{MovableError, Region, SurfacePanels, SurfaceSpec};
 

@@ -31,8 +31,8 @@ pub struct BenchArgs {
     pub json: bool,
     /// `bench backends`: which backend screens (auto: a hardware GPU adapter if there is one,
     /// else the CPU).
-    #[arg(long, value_enum, default_value_t = super::bench_backends::BackendChoice::Auto)]
-    pub backend: super::bench_backends::BackendChoice,
+    #[arg(long, value_enum, default_value_t = crate::backend::select::BackendChoice::Auto)]
+    pub backend: crate::backend::select::BackendChoice,
     /// The optimisation spec of `bench optimise`.
     #[arg(long, default_value = "sweeps/paper.toml")]
     pub spec: std::path::PathBuf,

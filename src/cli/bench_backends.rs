@@ -5,7 +5,8 @@
 
 use crate::backend::cpu::CpuBackend;
 use crate::backend::screen::{ITERATIONS, ScreenProblem};
-use crate::backend::{Backend, DenseF32, SparseBasis};
+use crate::backend::select::{BackendChoice, Selected};
+use crate::backend::{self, Backend, DenseF32, SparseBasis};
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use crate::optimise::lp::LpSolver;
 use crate::optimise::operator::SurfaceOperator;
@@ -111,9 +112,14 @@ fn faer_gemm_gflops(h: &DenseF32, bases: &[SparseBasis]) -> f64 {
 }
 
 /// The share of a sample's candidates within 1 % (or 1e-3) of clarabel with violation <= 1e-3.
-fn quality(c: &Context, sample: &[Candidate], problems: &[ScreenProblem]) -> anyhow::Result<f64> {
+fn quality(
+    backend: &dyn Backend,
+    c: &Context,
+    sample: &[Candidate],
+    problems: &[ScreenProblem],
+) -> anyhow::Result<f64> {
     let weights = weightings();
-    let screened = CpuBackend.screen(problems, &weights, ITERATIONS)?;
+    let screened = backend.screen(problems, &weights, ITERATIONS)?;
     let (mut within, mut total) = (0, 0);
     for (candidate, results) in sample.iter().zip(&screened) {
         let data = candidate.data(c);
@@ -166,30 +172,91 @@ fn reference_context() -> anyhow::Result<Context> {
     })
 }
 
-/// `--backend`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendChoice {
-    Auto,
-    Cpu,
-    Gpu,
-}
-
-/// The backend `--backend` picks. This build has only the CPU backend (the WGSL kernels are
-/// still to come), so `gpu` is refused as a GPU without an adapter is, and `auto` says so.
-pub fn select(choice: BackendChoice, out: &mut dyn std::io::Write) -> anyhow::Result<CpuBackend> {
-    match choice {
-        BackendChoice::Gpu => Err(crate::model::InputError::flag(
+/// The backend `--backend` picks; `gpu` without an adapter is an input error (exit code 2).
+pub fn select(choice: BackendChoice) -> anyhow::Result<Selected> {
+    backend::select::select(choice).map_err(|error| {
+        crate::model::InputError::flag(
             "--backend",
             "gpu",
-            "no GPU adapter: this build has no GPU backend yet; use --backend cpu or auto",
+            format!("{error}; use --backend cpu or auto"),
         )
-        .into()),
-        BackendChoice::Auto => {
-            writeln!(out, "backend: cpu (auto: this build has no GPU backend)")?;
-            Ok(CpuBackend)
-        }
-        BackendChoice::Cpu => Ok(CpuBackend),
-    }
+        .into()
+    })
+}
+
+/// Candidates screened per second by `backend` on `threads` CPU threads.
+fn screening_rate(
+    backend: &dyn Backend,
+    problems: &[ScreenProblem],
+    weights: &[[f32; 2]],
+    threads: usize,
+) -> anyhow::Result<f64> {
+    let (screened, seconds) = timed(threads, || backend.screen(problems, weights, ITERATIONS))?;
+    screened?;
+    Ok((problems.len() * weights.len()) as f64 / seconds)
+}
+
+/// Wall times of the batched stages and the influence product's rates.
+struct Stages {
+    basis_s: f64,
+    influence_s: f64,
+    influence_gflops: f64,
+    gemm_gflops: f64,
+}
+
+fn stages(
+    backend: &dyn Backend,
+    context: &Context,
+    regions: &[Region],
+    h: &DenseF32,
+) -> anyhow::Result<Stages> {
+    let threads = rayon::current_num_threads();
+    let run_bases = || backend.bases(&context.panels, regions, SurfaceSpec::default());
+    // One untimed pass first: a GPU allocates its pooled buffers on first use.
+    let warm = run_bases()?;
+    backend.influence(h, &warm)?;
+    let (bases, basis_s) = timed(threads, run_bases)?;
+    let bases = bases?;
+    let (products, influence_s) = timed(threads, || backend.influence(h, &bases))?;
+    products?;
+    // The GEMM's own flop count (dense B), as faer's rate is measured.
+    let flops: f64 = bases
+        .iter()
+        .map(|b| 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64)
+        .sum();
+    Ok(Stages {
+        basis_s,
+        influence_s,
+        influence_gflops: flops / influence_s / 1e9,
+        gemm_gflops: faer_gemm_gflops(h, &bases),
+    })
+}
+
+/// Screening rates: the CPU on one and on all threads, and the selected backend.
+struct Rates {
+    cpu_one: f64,
+    cpu_all: f64,
+    selected: f64,
+}
+
+fn rates(selected: &Selected, problems: &[ScreenProblem]) -> anyhow::Result<Rates> {
+    let weights = weightings();
+    let all = rayon::current_num_threads();
+    let cpu_one = screening_rate(&CpuBackend, problems, &weights, 1)?;
+    let cpu_all = screening_rate(&CpuBackend, problems, &weights, all)?;
+    let selected = if selected.kind == "gpu" {
+        selected
+            .backend
+            .screen(&problems[..problems.len().min(4)], &weights, ITERATIONS)?;
+        screening_rate(selected.backend.as_ref(), problems, &weights, all)?
+    } else {
+        cpu_all
+    };
+    Ok(Rates {
+        cpu_one,
+        cpu_all,
+        selected,
+    })
 }
 
 pub fn run(
@@ -198,28 +265,12 @@ pub fn run(
     json: bool,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    let backend = if json {
-        select(choice, &mut std::io::sink())?
-    } else {
-        select(choice, out)?
-    };
+    let selected = select(choice)?;
+    let backend = selected.backend.as_ref();
     let context = reference_context()?;
     let region_list = super::bench::sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
-    let (bases, basis_s) = timed(rayon::current_num_threads(), || {
-        backend.bases(&context.panels, &region_list, SurfaceSpec::default())
-    })?;
-    let bases = bases?;
-    let (_, influence_s) = timed(rayon::current_num_threads(), || {
-        backend.influence(&h, &bases)
-    })?;
-    // The GEMM's own flop count (dense B), as faer's rate is measured.
-    let flops: f64 = bases
-        .iter()
-        .map(|b| 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64)
-        .sum();
-    let influence_gflops = flops / influence_s / 1e9;
-    let gemm_gflops = faer_gemm_gflops(&h, &bases);
+    let stage = stages(backend, &context, &region_list, &h)?;
     let candidates: Vec<Candidate> = region_list
         .iter()
         .filter_map(|r| candidate(&context, *r))
@@ -228,55 +279,71 @@ pub fn run(
         .iter()
         .filter_map(|c| screen::mla(&c.model, &c.data(&context)))
         .collect();
-    let weights = weightings();
-    let n_candidates = (problems.len() * weights.len()) as f64;
-    let all = rayon::current_num_threads();
-    let (_, one_s) = timed(1, || backend.screen(&problems, &weights, ITERATIONS))?;
-    let (_, all_s) = timed(all, || backend.screen(&problems, &weights, ITERATIONS))?;
+    let rate = rates(&selected, &problems)?;
     let sample = 20.min(candidates.len());
-    let within = quality(&context, &candidates[..sample], &problems[..sample])?;
-    let value = serde_json::json!({
-        "backend": "cpu",
-        "adapter": std::env::consts::ARCH,
-        "threads": all,
-        "regions": regions,
-        "candidates_per_s": n_candidates / all_s,
-        "candidates_per_s_one_thread": n_candidates / one_s,
-        "influence_gflops": influence_gflops,
-        "faer_gemm_gflops": gemm_gflops,
-        "quality_within_1pct": within,
-        "pdhg_iterations": ITERATIONS,
-    });
+    let within = quality(
+        backend,
+        &context,
+        &candidates[..sample],
+        &problems[..sample],
+    )?;
+    let all = rayon::current_num_threads();
     if json {
+        let value = serde_json::json!({
+            "backend": selected.kind,
+            "adapter": selected.adapter,
+            "threads": all,
+            "regions": regions,
+            "candidates_per_s": rate.selected,
+            "cpu_candidates_per_s": rate.cpu_all,
+            "cpu_candidates_per_s_one_thread": rate.cpu_one,
+            "influence_gflops": stage.influence_gflops,
+            "faer_gemm_gflops": stage.gemm_gflops,
+            "quality_within_1pct": within,
+            "pdhg_iterations": ITERATIONS,
+        });
         writeln!(out, "{}", super::finite_json(&value, "bench backends")?)?;
         return Ok(());
     }
+    writeln!(out, "{}", selected.note)?;
     writeln!(
         out,
-        "bench backends: cpu, reference aircraft, flight point 8, {regions} regions x {} weightings, {ITERATIONS} PDHG iterations",
-        weights.len()
+        "bench backends: {}, reference aircraft, flight point 8, {regions} regions x {} weightings, {ITERATIONS} PDHG iterations",
+        backend.name(),
+        weightings().len()
     )?;
     writeln!(
         out,
         "  bases                          {:>10.3} ms ({:.0} regions/s)",
-        1e3 * basis_s,
-        regions as f64 / basis_s
+        1e3 * stage.basis_s,
+        regions as f64 / stage.basis_s
     )?;
     writeln!(
         out,
-        "  influence products             {:>10.3} ms ({influence_gflops:.1} GFLOP/s, gathering included; faer's GEMM alone on the same shapes, one thread {gemm_gflops:.1} GFLOP/s)",
-        1e3 * influence_s
+        "  influence products             {:>10.3} ms ({:.1} GFLOP/s at the dense GEMM's flop count; faer's GEMM alone on the same shapes, one thread {:.1} GFLOP/s)",
+        1e3 * stage.influence_s,
+        stage.influence_gflops,
+        stage.gemm_gflops
     )?;
     writeln!(
         out,
-        "  screening, 1 thread            {:>10.0} candidates/s",
-        n_candidates / one_s
+        "  screening, cpu 1 thread        {:>10.0} candidates/s",
+        rate.cpu_one
     )?;
     writeln!(
         out,
-        "  screening, {all} threads           {:>10.0} candidates/s (goal >= 10^4 on 2 cores)",
-        n_candidates / all_s
+        "  screening, cpu {all} threads       {:>10.0} candidates/s (goal >= 10^4 on 2 cores)",
+        rate.cpu_all
     )?;
+    if selected.kind == "gpu" {
+        writeln!(
+            out,
+            "  screening, {:<19} {:>10.0} candidates/s ({:.2} x the CPU on {all} threads)",
+            "gpu",
+            rate.selected,
+            rate.selected / rate.cpu_all
+        )?;
+    }
     writeln!(
         out,
         "  quality (sample of {sample} regions)   {:>9.1} % within 1 % of clarabel (goal >= 95 %)",

@@ -69,8 +69,17 @@ pub fn bases(
     for chunk in surfaces.chunks(per_chunk) {
         let (mut knots, mut data) = (Vec::new(), Vec::with_capacity(chunk.len()));
         for s in chunk {
-            let (knots_u, knots_v) = (knots.len() as u32, (knots.len() + s.knots_u.knots.len()) as u32);
-            knots.extend(s.knots_u.knots.iter().chain(&s.knots_v.knots).map(|k| *k as f32));
+            let (knots_u, knots_v) = (
+                knots.len() as u32,
+                (knots.len() + s.knots_u.knots.len()) as u32,
+            );
+            knots.extend(
+                s.knots_u
+                    .knots
+                    .iter()
+                    .chain(&s.knots_v.knots)
+                    .map(|k| *k as f32),
+            );
             data.push(RegionData {
                 y1: s.region.y1 as f32,
                 y2: s.region.y2 as f32,
@@ -111,7 +120,11 @@ pub fn bases(
         let values: &[f32] = bytemuck::cast_slice(&read[1]);
         for (k, surface) in chunk.iter().enumerate() {
             out.push(compact(
-                surface, spec, &order, &column_of, &first[k * order.len()..],
+                surface,
+                spec,
+                &order,
+                &column_of,
+                &first[k * order.len()..],
                 &values[k * order.len() * values_per_panel..],
             ));
         }
@@ -143,8 +156,12 @@ fn compact(
         basis.row_start.push(basis.columns.len() as u32);
         for b in 0..=spec.degree_v {
             for a in 0..=spec.degree_u {
-                basis.columns.push(((iu as usize + a) + n_u * (iv as usize + b)) as u32);
-                basis.values.push(values[j * values_per_panel + a + (spec.degree_u + 1) * b]);
+                basis
+                    .columns
+                    .push(((iu as usize + a) + n_u * (iv as usize + b)) as u32);
+                basis
+                    .values
+                    .push(values[j * values_per_panel + a + (spec.degree_u + 1) * b]);
             }
         }
     }

@@ -24,7 +24,9 @@ pub enum AdapterPolicy {
 pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
     matches!(
         info.device_type,
-        wgpu::DeviceType::DiscreteGpu | wgpu::DeviceType::IntegratedGpu | wgpu::DeviceType::VirtualGpu
+        wgpu::DeviceType::DiscreteGpu
+            | wgpu::DeviceType::IntegratedGpu
+            | wgpu::DeviceType::VirtualGpu
     )
 }
 
@@ -79,7 +81,9 @@ impl Gpu {
     pub fn open(policy: AdapterPolicy) -> Result<Self, BackendError> {
         let mut candidates = adapters();
         let seen: Vec<String> = candidates.iter().map(|a| describe(&a.get_info())).collect();
-        candidates.retain(|a| policy == AdapterPolicy::AnyIncludingSoftware || is_hardware(&a.get_info()));
+        candidates.retain(|a| {
+            policy == AdapterPolicy::AnyIncludingSoftware || is_hardware(&a.get_info())
+        });
         candidates.sort_by_key(|a| match a.get_info().device_type {
             wgpu::DeviceType::DiscreteGpu => 0,
             wgpu::DeviceType::IntegratedGpu => 1,
@@ -179,11 +183,18 @@ impl Gpu {
 
     /// The largest storage binding, in bytes.
     pub fn max_binding(&self) -> u64 {
-        u64::from(self.limits.max_storage_buffer_binding_size).min(self.limits.max_buffer_size)
+        self.limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
     }
 
     fn check_failure(&self) -> Result<(), BackendError> {
-        match self.failure.lock().unwrap_or_else(|e| e.into_inner()).clone() {
+        match self
+            .failure
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+        {
             Some(message) => Err(BackendError::Device(message)),
             None => Ok(()),
         }
@@ -198,7 +209,9 @@ impl Gpu {
         {
             return buffer.clone();
         }
-        let size = bytes.next_power_of_two().min(self.limits.max_buffer_size.max(bytes));
+        let size = bytes
+            .next_power_of_two()
+            .min(self.limits.max_buffer_size.max(bytes));
         let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(name),
             size,
@@ -329,7 +342,11 @@ impl Gpu {
         match receiver.try_recv() {
             Ok(Ok(())) => {}
             Ok(Err(e)) => return Err(device_error("reading back", e)),
-            Err(_) => return Err(BackendError::Device("reading back: the GPU did not finish".into())),
+            Err(_) => {
+                return Err(BackendError::Device(
+                    "reading back: the GPU did not finish".into(),
+                ));
+            }
         }
         let out = {
             let view = mapped

@@ -30,7 +30,11 @@ pub fn influence(
     bases: &[SparseBasis],
 ) -> Result<Vec<DenseF32>, BackendError> {
     for basis in bases {
-        if let Some(&column) = basis.row_column.iter().find(|&&c| c as usize >= operator.columns) {
+        if let Some(&column) = basis
+            .row_column
+            .iter()
+            .find(|&&c| c as usize >= operator.columns)
+        {
             return Err(BackendError::Shape {
                 column: column as usize,
                 columns: operator.columns,
@@ -50,7 +54,9 @@ pub fn influence(
     let mut start = 0;
     while start < bases.len() {
         let (mut end, mut columns) = (start, 0u64);
-        while end < bases.len() && (end == start || columns + (bases[end].n_ctrl as u64) <= max_columns) {
+        while end < bases.len()
+            && (end == start || columns + (bases[end].n_ctrl as u64) <= max_columns)
+        {
             columns += bases[end].n_ctrl as u64;
             end += 1;
         }
@@ -78,7 +84,11 @@ pub fn influence(
             &[
                 &gpu.upload("influence.params", bytemuck::bytes_of(&params), true),
                 &h,
-                &gpu.upload("influence.start", bytemuck::cast_slice(&column_start), false),
+                &gpu.upload(
+                    "influence.start",
+                    bytemuck::cast_slice(&column_start),
+                    false,
+                ),
                 &gpu.upload("influence.panel", bytemuck::cast_slice(&panel), false),
                 &gpu.upload("influence.value", bytemuck::cast_slice(&value), false),
                 &g,

@@ -161,8 +161,9 @@ pub fn screen(
         while end < on_gpu.len()
             && (end == start
                 || (packed.bytes() < budget
-                    && 4 * (packed.best_len + weights.len() * scaled[end].columns) < budget as usize
-                && 4 * packed.state_len < budget as usize
+                    && 4 * (packed.best_len + weights.len() * scaled[end].columns)
+                        < budget as usize
+                    && 4 * packed.state_len < budget as usize
                     && ((end - start + 1) * chunks) as u64 <= max_groups))
         {
             packed.push(&problems[on_gpu[end]], &scaled[end], weights.len(), chunks);
@@ -237,11 +238,27 @@ fn run_chunk(
         &gpu.pipelines.pdhg,
         &[
             &params,
-            &gpu.upload("pdhg.problems", bytemuck::cast_slice(&packed.headers), false),
+            &gpu.upload(
+                "pdhg.problems",
+                bytemuck::cast_slice(&packed.headers),
+                false,
+            ),
             &gpu.upload("pdhg.matrix", bytemuck::cast_slice(&packed.matrix), false),
-            &gpu.upload("pdhg.row_step", bytemuck::cast_slice(&packed.row_step), false),
-            &gpu.upload("pdhg.row_score", bytemuck::cast_slice(&packed.row_score), false),
-            &gpu.upload("pdhg.columns", bytemuck::cast_slice(&packed.column_data), false),
+            &gpu.upload(
+                "pdhg.row_step",
+                bytemuck::cast_slice(&packed.row_step),
+                false,
+            ),
+            &gpu.upload(
+                "pdhg.row_score",
+                bytemuck::cast_slice(&packed.row_score),
+                false,
+            ),
+            &gpu.upload(
+                "pdhg.columns",
+                bytemuck::cast_slice(&packed.column_data),
+                false,
+            ),
             &gpu.upload("pdhg.weights", bytemuck::cast_slice(weights), false),
             &best,
             &state,

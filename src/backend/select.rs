@@ -1,0 +1,155 @@
+//! Which backend a command runs on (`--backend auto|cpu|gpu`), and the fallback that keeps a
+//! run going when the GPU fails.
+//!
+//! - `cpu`: the CPU backend.
+//! - `gpu`: the GPU backend on the best adapter there is, a software one (lavapipe) included;
+//!   no adapter at all is an error.
+//! - `auto`: the GPU backend on a hardware adapter, else the CPU (never a software adapter: on
+//!   a machine without a GPU, lavapipe runs at 1-2 % of the CPU backend's speed).
+//!
+//! A GPU backend is always wrapped in [`Fallback`]: a device error (device lost, out of
+//! memory, a refused batch) prints one warning and the failed batch, and every later one,
+//! runs on the CPU, so a result is never missing or wrong.
+
+use super::cpu::CpuBackend;
+use super::gpu::{AdapterPolicy, GpuBackend};
+use super::screen::{ScreenProblem, Screened};
+use super::{Backend, BackendError, DenseF32, SparseBasis};
+use crate::movables::{Region, SurfacePanels, SurfaceSpec};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `--backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+/// The backend a choice resolved to.
+pub struct Selected {
+    pub backend: Box<dyn Backend>,
+    /// `cpu` or `gpu`.
+    pub kind: &'static str,
+    /// The adapter's description, or the CPU's architecture.
+    pub adapter: String,
+    /// One line for the user: what was picked and why.
+    pub note: String,
+}
+
+fn cpu(note: String) -> Selected {
+    Selected {
+        backend: Box::new(CpuBackend),
+        kind: "cpu",
+        adapter: std::env::consts::ARCH.to_string(),
+        note,
+    }
+}
+
+fn gpu(gpu: GpuBackend, note: String) -> Selected {
+    Selected {
+        adapter: gpu.adapter(),
+        backend: Box::new(Fallback::new(Box::new(gpu), |warning| {
+            eprintln!("{warning}")
+        })),
+        kind: "gpu",
+        note,
+    }
+}
+
+/// Resolves `choice`; `gpu` without any adapter is [`BackendError::Device`].
+pub fn select(choice: BackendChoice) -> Result<Selected, BackendError> {
+    match choice {
+        BackendChoice::Cpu => Ok(cpu("backend: cpu".into())),
+        BackendChoice::Gpu => {
+            let backend = GpuBackend::shared(AdapterPolicy::AnyIncludingSoftware)?;
+            let note = format!("backend: gpu on {}", backend.adapter());
+            Ok(gpu(backend, note))
+        }
+        BackendChoice::Auto => Ok(match GpuBackend::shared(AdapterPolicy::HardwareOnly) {
+            Ok(backend) => {
+                let note = format!("backend: gpu on {} (auto)", backend.adapter());
+                gpu(backend, note)
+            }
+            Err(why) => cpu(format!("backend: cpu (auto: {why})")),
+        }),
+    }
+}
+
+/// A primary backend with the CPU behind it: after the primary's first device error, every
+/// call runs on the CPU.
+pub struct Fallback {
+    primary: Box<dyn Backend>,
+    failed: AtomicBool,
+    warn: Box<dyn Fn(&str) + Send + Sync>,
+}
+
+impl Fallback {
+    pub fn new(primary: Box<dyn Backend>, warn: impl Fn(&str) + Send + Sync + 'static) -> Self {
+        Self {
+            primary,
+            failed: AtomicBool::new(false),
+            warn: Box::new(warn),
+        }
+    }
+
+    /// Whether the primary has failed (and the CPU runs everything).
+    pub fn has_fallen_back(&self) -> bool {
+        self.failed.load(Ordering::SeqCst)
+    }
+
+    fn attempt<T>(
+        &self,
+        call: impl Fn(&dyn Backend) -> Result<T, BackendError>,
+    ) -> Result<T, BackendError> {
+        if !self.has_fallen_back() {
+            match call(self.primary.as_ref()) {
+                Err(BackendError::Device(message)) => {
+                    self.failed.store(true, Ordering::SeqCst);
+                    (self.warn)(&format!(
+                        "warning: {} failed ({message}); this batch and the rest of the run use the CPU",
+                        self.primary.name()
+                    ));
+                }
+                other => return other,
+            }
+        }
+        call(&CpuBackend)
+    }
+}
+
+impl Backend for Fallback {
+    fn name(&self) -> String {
+        if self.has_fallen_back() {
+            CpuBackend.name()
+        } else {
+            self.primary.name()
+        }
+    }
+
+    fn bases(
+        &self,
+        panels: &SurfacePanels,
+        regions: &[Region],
+        spec: SurfaceSpec,
+    ) -> Result<Vec<SparseBasis>, BackendError> {
+        self.attempt(|b| b.bases(panels, regions, spec))
+    }
+
+    fn influence(
+        &self,
+        operator: &DenseF32,
+        bases: &[SparseBasis],
+    ) -> Result<Vec<DenseF32>, BackendError> {
+        self.attempt(|b| b.influence(operator, bases))
+    }
+
+    fn screen(
+        &self,
+        problems: &[ScreenProblem],
+        weights: &[[f32; 2]],
+        iterations: usize,
+    ) -> Result<Vec<Vec<Screened>>, BackendError> {
+        self.attempt(|b| b.screen(problems, weights, iterations))
+    }
+}
