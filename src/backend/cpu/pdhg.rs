@@ -28,8 +28,10 @@ use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 /// iterates of about the same score the nearly feasible one is kept (the score reported is
 /// still the objective plus the violation once).
 fn rank(point: &Screened) -> f64 {
-    point.objective + 10.0 * point.violation
+    point.objective + RANK_VIOLATION * point.violation
 }
+
+const RANK_VIOLATION: f64 = 10.0;
 
 /// Iterations between score checks and restart decisions.
 const RESTART: usize = 64;
@@ -77,25 +79,24 @@ fn lane_of(values: &[Lane], lane: usize) -> Vec<f32> {
     values.iter().map(|v| v[lane]).collect()
 }
 
-/// `(x, x_bar, K'y, tau, lower, upper)`.
-type PrimalStep = fn(&mut [Lane], &mut [Lane], &[Lane], f32, &[f32], &[f32]);
-/// `(y, K x_bar, sigma, d, w)`.
-type ObjectiveStep = fn(&mut [Lane], &[Lane], f32, &[f32], &[Lane]);
-/// `(y, K x_bar, sigma, [lo - d, hi - d])`.
-type IntervalStep = fn(&mut [Lane], &[Lane], f32, &[(f32, f32)]);
+/// `(x, x_bar, K'y, tau, lower, upper, x_sum)`.
+type PrimalStep = fn(&mut [Lane], &mut [Lane], &[Lane], f32, &[f32], &[f32], &mut [Lane]);
+/// `(y, K x_bar, sigma, d, w, y_sum)`.
+type ObjectiveStep = fn(&mut [Lane], &[Lane], f32, &[f32], &[Lane], &mut [Lane]);
+/// `(y, K x_bar, sigma, [lo - d, hi - d], y_sum)`.
+type IntervalStep = fn(&mut [Lane], &[Lane], f32, &[(f32, f32)], &mut [Lane]);
 
 /// `K' Y` and `K X` over lanes, `K` row-major, and the elementwise steps of an iteration.
 struct Products {
     transpose: fn(&[f32], usize, &[Lane], &mut [Lane]),
     forward: fn(&[f32], usize, &[Lane], &mut [Lane]),
-    /// `x+ = clamp(x - tau K'y)`, `x_bar = 2 x+ - x`.
+    /// `x+ = clamp(x - tau K'y)`, `x_bar = 2 x+ - x`, `x_sum += x+`.
     primal: PrimalStep,
-    /// Objective rows: `y+ = clamp(y + sigma (K x_bar + d), -w, w)`.
+    /// Objective rows: `y+ = clamp(y + sigma (K x_bar + d), -w, w)`, `y_sum += y+`.
     dual_objective: ObjectiveStep,
-    /// Interval rows: `v = y + sigma K x_bar`, `y+ = v - sigma clamp(v / sigma, lo - d, hi - d)`.
+    /// Interval rows: `v = y + sigma K x_bar`, `y+ = v - sigma clamp(v / sigma, lo - d, hi - d)`,
+    /// `y_sum += y+`.
     dual_interval: IntervalStep,
-    /// `sum += v`.
-    accumulate: fn(&mut [Lane], &[Lane]),
 }
 
 impl Products {
@@ -111,21 +112,17 @@ impl Products {
                     // SAFETY: as above.
                     unsafe { avx512::forward(k, n, x, out) }
                 },
-                primal: |x, x_bar, kty, tau, lower, upper| {
+                primal: |x, x_bar, kty, tau, lower, upper, sum| {
                     // SAFETY: as above.
-                    unsafe { avx512::primal(x, x_bar, kty, tau, lower, upper) }
+                    unsafe { avx512::primal(x, x_bar, kty, tau, lower, upper, sum) }
                 },
-                dual_objective: |y, kx, sigma, offset, bound| {
+                dual_objective: |y, kx, sigma, offset, bound, sum| {
                     // SAFETY: as above.
-                    unsafe { avx512::dual_objective(y, kx, sigma, offset, bound) }
+                    unsafe { avx512::dual_objective(y, kx, sigma, offset, bound, sum) }
                 },
-                dual_interval: |y, kx, sigma, interval| {
+                dual_interval: |y, kx, sigma, interval, sum| {
                     // SAFETY: as above.
-                    unsafe { avx512::dual_interval(y, kx, sigma, interval) }
-                },
-                accumulate: |sum, v| {
-                    // SAFETY: as above.
-                    unsafe { avx512::accumulate(sum, v) }
+                    unsafe { avx512::dual_interval(y, kx, sigma, interval, sum) }
                 },
             };
         }
@@ -139,7 +136,6 @@ impl Products {
             primal: portable_primal,
             dual_objective: portable_dual_objective,
             dual_interval: portable_dual_interval,
-            accumulate: portable_accumulate,
         }
     }
 }
@@ -151,6 +147,7 @@ fn portable_primal(
     tau: f32,
     lower: &[f32],
     upper: &[f32],
+    sum: &mut [Lane],
 ) {
     for c in 0..x.len() {
         for l in 0..LANES {
@@ -160,6 +157,7 @@ fn portable_primal(
                 .min(upper[c]);
             x_bar[c][l] = 2.0 * next - x[c][l];
             x[c][l] = next;
+            sum[c][l] += next;
         }
     }
 }
@@ -170,29 +168,30 @@ fn portable_dual_objective(
     sigma: f32,
     offset: &[f32],
     bound: &[Lane],
+    sum: &mut [Lane],
 ) {
     for r in 0..y.len() {
         for l in 0..LANES {
             let v = y[r][l] + sigma * (kx[r][l] + offset[r]);
             y[r][l] = v.max(-bound[r][l]).min(bound[r][l]);
+            sum[r][l] += y[r][l];
         }
     }
 }
 
-fn portable_dual_interval(y: &mut [Lane], kx: &[Lane], sigma: f32, interval: &[(f32, f32)]) {
+fn portable_dual_interval(
+    y: &mut [Lane],
+    kx: &[Lane],
+    sigma: f32,
+    interval: &[(f32, f32)],
+    sum: &mut [Lane],
+) {
     for r in 0..y.len() {
         let (lo, hi) = interval[r];
         for l in 0..LANES {
             let v = y[r][l] + sigma * kx[r][l];
             y[r][l] = v - sigma * (v / sigma).max(lo).min(hi);
-        }
-    }
-}
-
-fn portable_accumulate(sum: &mut [Lane], v: &[Lane]) {
-    for (s, v) in sum.iter_mut().zip(v) {
-        for l in 0..LANES {
-            s[l] += v[l];
+            sum[r][l] += y[r][l];
         }
     }
 }
@@ -251,6 +250,7 @@ mod avx512 {
         tau: f32,
         lower: &[f32],
         upper: &[f32],
+        sum: &mut [Lane],
     ) {
         let t = _mm512_set1_ps(tau);
         for c in 0..x.len() {
@@ -264,6 +264,8 @@ mod avx512 {
                 );
                 store(&mut x_bar[c], _mm512_sub_ps(_mm512_add_ps(next, next), old));
                 store(&mut x[c], next);
+                let total = _mm512_add_ps(load(&sum[c]), next);
+                store(&mut sum[c], total);
             }
         }
     }
@@ -275,6 +277,7 @@ mod avx512 {
         sigma: f32,
         offset: &[f32],
         bound: &[Lane],
+        sum: &mut [Lane],
     ) {
         let s = _mm512_set1_ps(sigma);
         for r in 0..y.len() {
@@ -287,7 +290,10 @@ mod avx512 {
                 );
                 let b = load(&bound[r]);
                 let negative = _mm512_sub_ps(_mm512_setzero_ps(), b);
-                store(&mut y[r], _mm512_min_ps(_mm512_max_ps(v, negative), b));
+                let next = _mm512_min_ps(_mm512_max_ps(v, negative), b);
+                store(&mut y[r], next);
+                let total = _mm512_add_ps(load(&sum[r]), next);
+                store(&mut sum[r], total);
             }
         }
     }
@@ -298,6 +304,7 @@ mod avx512 {
         kx: &[Lane],
         sigma: f32,
         interval: &[(f32, f32)],
+        sum: &mut [Lane],
     ) {
         let (s, inverse) = (_mm512_set1_ps(sigma), _mm512_set1_ps(1.0 / sigma));
         for r in 0..y.len() {
@@ -309,53 +316,100 @@ mod avx512 {
                     _mm512_max_ps(_mm512_mul_ps(v, inverse), _mm512_set1_ps(lo)),
                     _mm512_set1_ps(hi),
                 );
-                store(&mut y[r], _mm512_fnmadd_ps(s, p, v));
+                let next = _mm512_fnmadd_ps(s, p, v);
+                store(&mut y[r], next);
+                let total = _mm512_add_ps(load(&sum[r]), next);
+                store(&mut sum[r], total);
             }
         }
     }
 
+    /// `out[c..c + N] = sum over r of K[r, c..c + N] y[r]`: N independent accumulators, so
+    /// that the FMAs do not wait on each other's latency.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn accumulate(sum: &mut [Lane], v: &[Lane]) {
-        for (s, v) in sum.iter_mut().zip(v) {
+    unsafe fn transpose_block<const N: usize>(
+        k: &[f32],
+        columns: usize,
+        y: &[Lane],
+        out: &mut [Lane],
+        c: usize,
+    ) {
+        let mut acc = [_mm512_setzero_ps(); N];
+        for (r, yr) in y.iter().enumerate() {
+            let row = &k[r * columns + c..r * columns + c + N];
+            // SAFETY: `yr` is 16 f32s.
+            let yv = unsafe { load(yr) };
+            for j in 0..N {
+                acc[j] = _mm512_fmadd_ps(_mm512_set1_ps(row[j]), yv, acc[j]);
+            }
+        }
+        for j in 0..N {
             // SAFETY: every element is 16 f32s.
-            unsafe { store(s, _mm512_add_ps(load(s), load(v))) };
+            unsafe { store(&mut out[c + j], acc[j]) };
         }
     }
 
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn transpose(k: &[f32], columns: usize, y: &[Lane], out: &mut [Lane]) {
         const _: () = assert!(LANES == 16);
-        for o in out.iter_mut() {
-            // SAFETY: `o` is 16 f32s.
-            unsafe { _mm512_storeu_ps(o.as_mut_ptr(), _mm512_setzero_ps()) };
+        let mut c = 0;
+        // SAFETY (all three): the CPU has AVX-512F, as the caller checked.
+        while c + 8 <= columns {
+            unsafe { transpose_block::<8>(k, columns, y, out, c) };
+            c += 8;
         }
-        for (r, yr) in y.iter().enumerate() {
-            // SAFETY: `yr` is 16 f32s.
-            let yv = unsafe { _mm512_loadu_ps(yr.as_ptr()) };
-            for (o, &a) in out.iter_mut().zip(&k[r * columns..(r + 1) * columns]) {
-                // SAFETY: `o` is 16 f32s.
-                unsafe {
-                    let acc = _mm512_loadu_ps(o.as_ptr());
-                    _mm512_storeu_ps(o.as_mut_ptr(), _mm512_fmadd_ps(_mm512_set1_ps(a), yv, acc));
-                }
+        if c + 4 <= columns {
+            unsafe { transpose_block::<4>(k, columns, y, out, c) };
+            c += 4;
+        }
+        while c < columns {
+            unsafe { transpose_block::<1>(k, columns, y, out, c) };
+            c += 1;
+        }
+    }
+
+    /// `out[r..r + N] = K[r..r + N, :] x`, N independent accumulators.
+    #[target_feature(enable = "avx512f")]
+    unsafe fn forward_block<const N: usize>(
+        k: &[f32],
+        columns: usize,
+        x: &[Lane],
+        out: &mut [Lane],
+        r: usize,
+    ) {
+        let block = &k[r * columns..(r + N) * columns];
+        let mut acc = [_mm512_setzero_ps(); N];
+        for (c, xc) in x.iter().enumerate().take(columns) {
+            // SAFETY: `xc` is 16 f32s.
+            let xv = unsafe { load(xc) };
+            for (i, acc) in acc.iter_mut().enumerate() {
+                // SAFETY: i < N and c < columns, so the index is below `block.len()`.
+                let a = unsafe { *block.get_unchecked(i * columns + c) };
+                *acc = _mm512_fmadd_ps(_mm512_set1_ps(a), xv, *acc);
             }
+        }
+        for i in 0..N {
+            // SAFETY: every element is 16 f32s.
+            unsafe { store(&mut out[r + i], acc[i]) };
         }
     }
 
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn forward(k: &[f32], columns: usize, x: &[Lane], out: &mut [Lane]) {
-        for (r, o) in out.iter_mut().enumerate() {
-            let mut acc = _mm512_setzero_ps();
-            for (&a, xc) in k[r * columns..(r + 1) * columns].iter().zip(x) {
-                // SAFETY: `xc` is 16 f32s.
-                acc = _mm512_fmadd_ps(
-                    _mm512_set1_ps(a),
-                    unsafe { _mm512_loadu_ps(xc.as_ptr()) },
-                    acc,
-                );
-            }
-            // SAFETY: `o` is 16 f32s.
-            unsafe { _mm512_storeu_ps(o.as_mut_ptr(), acc) };
+        let rows = out.len();
+        let mut r = 0;
+        // SAFETY (all three): the CPU has AVX-512F, as the caller checked.
+        while r + 8 <= rows {
+            unsafe { forward_block::<8>(k, columns, x, out, r) };
+            r += 8;
+        }
+        if r + 4 <= rows {
+            unsafe { forward_block::<4>(k, columns, x, out, r) };
+            r += 4;
+        }
+        while r < rows {
+            unsafe { forward_block::<1>(k, columns, x, out, r) };
+            r += 1;
         }
     }
 }
@@ -373,8 +427,54 @@ impl Scope<'_> {
             .evaluate(&self.scaled.unscale(&lane_of(x, l)), self.weights[l])
     }
 
-    /// Every lane: score the iterate and the running average of `averaged` iterates
-    /// (`sums`), restart from the average when it ranks better, and keep the best seen.
+    /// The rank of every lane's point at once, in f64, as [`ScreenProblem::evaluate`] and
+    /// [`rank`] compute it one lane at a time (the same operations in the same order), with
+    /// no allocation per lane.
+    fn ranks(&self, x: &[Lane]) -> [f64; LANES] {
+        let p = self.problem;
+        let point: Vec<[f64; LANES]> = x
+            .iter()
+            .enumerate()
+            .map(|(c, xc)| {
+                let s = self.scaled.column_scale[c];
+                xc.map(|v| f64::from((v * s).clamp(p.lower[c], p.upper[c])))
+            })
+            .collect();
+        let weight =
+            |l: usize, group: usize| self.weights.get(l).map_or(0.0, |w| f64::from(w[group]));
+        let mut objective: [f64; LANES] =
+            std::array::from_fn(|l| weight(l, 0) * p.constant_per_hinge_weight);
+        let mut violation = [0.0_f64; LANES];
+        for (r, kind) in p.kinds.iter().enumerate() {
+            let mut out = [f64::from(p.offset[r]); LANES];
+            for (c, xc) in point.iter().enumerate() {
+                let k = f64::from(p.k.get(r, c));
+                for l in 0..LANES {
+                    out[l] += k * xc[l];
+                }
+            }
+            match *kind {
+                RowKind::Objective { group } => {
+                    for l in 0..LANES {
+                        objective[l] += weight(l, group as usize) * out[l].abs();
+                    }
+                }
+                RowKind::Interval { lo, hi } => {
+                    let (lo, hi) = (f64::from(lo), f64::from(hi));
+                    let finite = |v: f64| if v.is_finite() { v.abs() } else { 0.0 };
+                    let scale = finite(lo).max(finite(hi)).max(1e-30);
+                    for l in 0..LANES {
+                        let excess = (lo - out[l]).max(out[l] - hi).max(0.0) / scale;
+                        violation[l] = violation[l].max(excess);
+                    }
+                }
+            }
+        }
+        std::array::from_fn(|l| objective[l] + RANK_VIOLATION * violation[l])
+    }
+
+    /// Every lane: rank the iterate and the running average of `averaged` iterates (`sums`),
+    /// restart from the average when it ranks better, and keep the best seen.
     fn restart(
         &self,
         x: &mut [Lane],
@@ -385,20 +485,21 @@ impl Scope<'_> {
     ) {
         let n = averaged as f32;
         let x_avg: Vec<Lane> = x_sum.iter().map(|s| s.map(|v| v / n)).collect();
+        let (current, average) = (self.ranks(x), self.ranks(&x_avg));
         for (l, best) in best.iter_mut().enumerate() {
-            let current = self.evaluate(x, l);
-            let average = self.evaluate(&x_avg, l);
-            if rank(&average) < rank(&current) {
+            // Scored in full only when they beat the best, in the order the ranks compare.
+            if current[l] < rank(best) {
+                *best = self.evaluate(x, l);
+            }
+            if average[l] < rank(best) {
+                *best = self.evaluate(&x_avg, l);
+            }
+            if average[l] < current[l] {
                 for (xc, xa) in x.iter_mut().zip(&x_avg) {
                     xc[l] = xa[l];
                 }
                 for (yr, ys) in y.iter_mut().zip(y_sum) {
                     yr[l] = ys[l] / n;
-                }
-            }
-            for candidate in [current, average] {
-                if rank(&candidate) < rank(best) {
-                    *best = candidate;
                 }
             }
         }
@@ -485,21 +586,35 @@ fn iterate(
     };
     for k in 1..=iterations {
         (products.transpose)(&scaled.by_row, columns, &y, &mut kty);
-        (products.primal)(&mut x, &mut x_bar, &kty, tau, &scaled.lower, &scaled.upper);
+        (products.primal)(
+            &mut x,
+            &mut x_bar,
+            &kty,
+            tau,
+            &scaled.lower,
+            &scaled.upper,
+            &mut x_sum,
+        );
         (products.forward)(&scaled.by_row, columns, &x_bar, &mut kx);
         // Objective rows come first (as `ScreenProblem`s are built).
         let (y_objective, y_interval) = y.split_at_mut(objective_rows);
         let (kx_objective, kx_interval) = kx.split_at_mut(objective_rows);
+        let (sum_objective, sum_interval) = y_sum.split_at_mut(objective_rows);
         (products.dual_objective)(
             y_objective,
             kx_objective,
             sigma,
             &scaled.offset,
             &clamp_bound,
+            sum_objective,
         );
-        (products.dual_interval)(y_interval, kx_interval, sigma, &interval[objective_rows..]);
-        (products.accumulate)(&mut x_sum, &x);
-        (products.accumulate)(&mut y_sum, &y);
+        (products.dual_interval)(
+            y_interval,
+            kx_interval,
+            sigma,
+            &interval[objective_rows..],
+            sum_interval,
+        );
         averaged += 1;
         if k % RESTART == 0 || k == iterations {
             let scope = Scope {
