@@ -119,10 +119,46 @@ fn influence_products_equal_the_direct_solve_of_each_basis() {
             .bases(&panels, &regions, SurfaceSpec::default())
             .unwrap();
         let products = backend.influence(&h, &bases).unwrap();
-        for (region, g) in regions.iter().zip(&products) {
+        let anti = backend
+            .influence(&DenseF32::from_f64(&operator.antisymmetric), &bases)
+            .unwrap();
+        for ((region, g), a) in regions.iter().zip(&products).zip(&anti) {
             let spline =
                 SplineSurface::new(*region, SurfaceSpec::default(), panels.span_m).unwrap();
-            let direct = AffineModel::new(&setup, &point, spline, panels.clone()).unwrap();
+            let direct = AffineModel::new(&setup, &point, spline.clone(), panels.clone()).unwrap();
+            // The model a sweep builds from the backend's products: every row (strip hinge
+            // moments included) of both parts against the direct solve.
+            let swept = AffineModel::from_influence(
+                &setup,
+                &point,
+                &operator,
+                spline,
+                panels.clone(),
+                [g, a],
+            )
+            .unwrap();
+            for (built, exact) in [
+                (&swept.symmetric, &direct.symmetric),
+                (&swept.antisymmetric, &direct.antisymmetric),
+            ] {
+                let first = exact.ncols() - g.columns;
+                for r in 0..exact.nrows() {
+                    let magnitude = (first..exact.ncols())
+                        .fold(0.0_f64, |m, c| m.max(exact[(r, c)].abs()))
+                        .max(1e-300);
+                    for c in 0..exact.ncols() {
+                        let error = (built[(r, c)] - exact[(r, c)]).abs()
+                            / magnitude.max(exact[(r, c)].abs());
+                        assert!(
+                            error <= 1e-5,
+                            "{}: {region} model row {r} column {c}: {} vs {} ({error:.1e})",
+                            backend.name(),
+                            built[(r, c)],
+                            exact[(r, c)]
+                        );
+                    }
+                }
+            }
             for r in 0..head {
                 let magnitude = (0..g.columns)
                     .fold(0.0_f64, |m, c| m.max(direct.symmetric[(r, 2 + c)].abs()))

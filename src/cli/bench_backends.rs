@@ -36,6 +36,7 @@ struct Context {
 const POINT: usize = 7;
 
 struct Candidate {
+    region: Region,
     model: AffineModel,
     budgets: Vec<[f64; 2]>,
     rbm_clean_nm: f64,
@@ -57,15 +58,15 @@ impl Candidate {
     }
 }
 
-fn candidate(c: &Context, region: Region) -> Option<Candidate> {
+/// A region's candidate: its affine model from a backend's influence products (`products`,
+/// symmetric and antisymmetric), or from the exact f64 products when `None`.
+fn candidate(c: &Context, region: Region, products: Option<[&DenseF32; 2]>) -> Option<Candidate> {
     let spline = SplineSurface::new(region, SurfaceSpec::default(), c.panels.span_m).ok()?;
-    let model = AffineModel::from_operator(
-        &c.setup,
-        &c.points[POINT],
-        &c.operator,
-        spline,
-        c.panels.clone(),
-    )
+    let (setup, point, panels) = (&c.setup, &c.points[POINT], c.panels.clone());
+    let model = match products {
+        Some(g) => AffineModel::from_influence(setup, point, &c.operator, spline, panels, g),
+        None => AffineModel::from_operator(setup, point, &c.operator, spline, panels),
+    }
     .ok()?;
     let budgets = vec![c.limits.movable.flaperon; model.n_ctrl()];
     let zero = vec![0.0; model.n_ctrl()];
@@ -73,6 +74,7 @@ fn candidate(c: &Context, region: Region) -> Option<Candidate> {
     let rbm_clean_nm = model.evaluate_symmetric(2.5, a, e, &zero)[model.rbm_row()].abs();
     let hinge_max_nm = problem::hinge_reach_nm(&model, 2.5, &budgets)?;
     Some(Candidate {
+        region,
         model,
         budgets,
         rbm_clean_nm,
@@ -121,7 +123,11 @@ fn quality(
     let weights = weightings();
     let screened = backend.screen(problems, &weights, ITERATIONS)?;
     let (mut within, mut total) = (0, 0);
-    for (candidate, results) in sample.iter().zip(&screened) {
+    for (screened_candidate, results) in sample.iter().zip(&screened) {
+        // The reference: clarabel on the exact f64 model of the same region.
+        let Some(candidate) = candidate(c, screened_candidate.region, None) else {
+            continue;
+        };
         let data = candidate.data(c);
         for (w, s) in weights.iter().zip(results) {
             let w = Weights {
@@ -204,12 +210,13 @@ struct Stages {
     gemm_gflops: f64,
 }
 
+/// The stages' timings, the bases and the symmetric products.
 fn stages(
     backend: &dyn Backend,
     context: &Context,
     regions: &[Region],
     h: &DenseF32,
-) -> anyhow::Result<Stages> {
+) -> anyhow::Result<(Stages, Vec<SparseBasis>, Vec<DenseF32>)> {
     let threads = rayon::current_num_threads();
     let run_bases = || backend.bases(&context.panels, regions, SurfaceSpec::default());
     // One untimed pass first: a GPU allocates its pooled buffers on first use.
@@ -218,18 +225,19 @@ fn stages(
     let (bases, basis_s) = timed(threads, run_bases)?;
     let bases = bases?;
     let (products, influence_s) = timed(threads, || backend.influence(h, &bases))?;
-    products?;
+    let products = products?;
     // The GEMM's own flop count (dense B), as faer's rate is measured.
     let flops: f64 = bases
         .iter()
         .map(|b| 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64)
         .sum();
-    Ok(Stages {
+    let stages = Stages {
         basis_s,
         influence_s,
         influence_gflops: flops / influence_s / 1e9,
         gemm_gflops: faer_gemm_gflops(h, &bases),
-    })
+    };
+    Ok((stages, bases, products))
 }
 
 /// Screening rates: the CPU on one and on all threads, and the selected backend.
@@ -270,10 +278,14 @@ pub fn run(
     let context = reference_context()?;
     let region_list = super::bench::sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
-    let stage = stages(backend, &context, &region_list, &h)?;
+    let (stage, bases, symmetric) = stages(backend, &context, &region_list, &h)?;
+    // The screening problems come from the backend's own products, as in a sweep.
+    let antisymmetric =
+        backend.influence(&DenseF32::from_f64(&context.operator.antisymmetric), &bases)?;
     let candidates: Vec<Candidate> = region_list
         .iter()
-        .filter_map(|r| candidate(&context, *r))
+        .zip(symmetric.iter().zip(&antisymmetric))
+        .filter_map(|(r, (s, a))| candidate(&context, *r, Some([s, a])))
         .collect();
     let problems: Vec<ScreenProblem> = candidates
         .iter()
@@ -338,7 +350,7 @@ pub fn run(
     if selected.kind == "gpu" {
         writeln!(
             out,
-            "  screening, {:<19} {:>10.0} candidates/s ({:.2} x the CPU on {all} threads)",
+            "  screening, {:<19} {:>10.0} candidates/s ({:.2e} x the CPU on {all} threads)",
             "gpu",
             rate.selected,
             rate.selected / rate.cpu_all

@@ -147,6 +147,41 @@ impl AffineModel {
         Self::assemble(setup, point, spline, panels, basis, strips, cp)
     }
 
+    /// [`Self::from_operator`] with the products `H B` of the operator's symmetric and
+    /// antisymmetric parts already computed, in f32, by a backend
+    /// ([`crate::backend::Backend::influence`]): the sweep's path, where the products of many
+    /// regions come from one batched call.
+    pub fn from_influence(
+        setup: &TrimSetup,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        spline: SplineSurface,
+        panels: SurfacePanels,
+        [symmetric, antisymmetric]: [&crate::backend::DenseF32; 2],
+    ) -> Result<Self, OptimiseError> {
+        check_setup(setup)?;
+        for g in [symmetric, antisymmetric] {
+            if g.rows != operator.symmetric.nrows() || g.columns != spline.n_ctrl() {
+                return Err(OptimiseError::InfluenceShape {
+                    rows: g.rows,
+                    columns: g.columns,
+                    expected_rows: operator.symmetric.nrows(),
+                    expected_columns: spline.n_ctrl(),
+                });
+            }
+        }
+        let basis = BasisMatrix::build(&spline, &panels)?;
+        let strips = hinge_strips(setup, &basis, &panels, spline.region.c_mov, point);
+        let widen = |g: &crate::backend::DenseF32| {
+            Mat::from_fn(g.rows, g.columns, |r, c| f64::from(g.get(r, c)))
+        };
+        let cp = [
+            operator.affine_columns_of(&widen(symmetric), &strips),
+            operator.affine_columns_of(&widen(antisymmetric), &strips),
+        ];
+        Self::assemble(setup, point, spline, panels, basis, strips, cp)
+    }
+
     /// The model from the control-point columns `[symmetric, antisymmetric]` (rows in the
     /// model's layout) and the flight point's unit responses.
     fn assemble(

@@ -43,4 +43,13 @@ pub enum OptimiseError {
     NoStructure,
     #[error("the flight point has no antisymmetric set-up (roll)")]
     NoRoll,
+    #[error(
+        "an influence product of {rows} x {columns} where the region needs {expected_rows} x {expected_columns}"
+    )]
+    InfluenceShape {
+        rows: usize,
+        columns: usize,
+        expected_rows: usize,
+        expected_columns: usize,
+    },
 }

@@ -96,9 +96,14 @@ impl SurfaceOperator {
         basis: &BasisMatrix,
         strips: &[HingeStrip],
     ) -> Mat<f64> {
-        let product = self.times_basis(h, basis);
+        self.affine_columns_of(&self.times_basis(h, basis), strips)
+    }
+
+    /// [`Self::affine_columns`] from a product `H B` computed elsewhere (a backend's
+    /// influence product, rows of `H` by columns of `B`).
+    pub fn affine_columns_of(&self, product: &Mat<f64>, strips: &[HingeStrip]) -> Mat<f64> {
         let head = 3 + 3 * self.n_stations;
-        Mat::from_fn(head + strips.len(), basis.n_ctrl, |r, c| {
+        Mat::from_fn(head + strips.len(), product.ncols(), |r, c| {
             if r < head {
                 return product[(r, c)];
             }
