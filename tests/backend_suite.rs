@@ -293,23 +293,6 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         .iter()
         .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
         .collect();
-    // The vector path and the portable loops agree (what a CPU without AVX-512 runs).
-    for problem in &problems[..3] {
-        use downwash::backend::cpu::pdhg::{pdhg, pdhg_portable};
-        let iterations = downwash::backend::screen::ITERATIONS;
-        let (simd, portable) = (
-            pdhg(problem, &weights, iterations),
-            pdhg_portable(problem, &weights, iterations),
-        );
-        for (a, b) in simd.iter().zip(&portable) {
-            assert!(
-                (a.score - b.score).abs() <= 1e-3 * (1.0 + b.score.abs()),
-                "vector {} vs portable {}",
-                a.score,
-                b.score
-            );
-        }
-    }
     for backend in backends("screening_comes_within_one_percent_of_the_exact_optimum") {
         let screened = backend
             .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)
@@ -362,6 +345,48 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             within as f64 >= 0.95 * total as f64,
             "{within} of {total} within 1 %"
         );
+    }
+}
+
+/// The AVX-512 path and the portable loops (what a CPU without AVX-512 runs) screen to the same
+/// scores.
+#[test]
+fn the_vector_and_portable_cpu_loops_agree() {
+    use downwash::backend::cpu::pdhg::{pdhg, pdhg_portable};
+    use downwash::optimise::problem::{Chordwise, MlaData};
+    let ScreenCases {
+        envelope,
+        limits,
+        cases,
+    } = screen_cases();
+    let weights: Vec<[f32; 2]> = (0..11)
+        .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
+        .collect();
+    for case in &cases[..3] {
+        let data = MlaData {
+            limits,
+            load_factor: 2.5,
+            budgets: &case.1,
+            envelope: &envelope,
+            rbm_clean_nm: case.2,
+            hinge_roll_nm: 1.0e4,
+            hinge_max_nm: case.3,
+            chordwise: Chordwise::Rigid,
+        };
+        let problem = downwash::optimise::screen::mla(&case.0, &data).unwrap();
+        let iterations = downwash::backend::screen::ITERATIONS;
+        let (simd, portable) = (
+            pdhg(&problem, &weights, iterations),
+            pdhg_portable(&problem, &weights, iterations),
+        );
+        for (a, b) in simd.iter().zip(&portable) {
+            assert!(
+                (a.score - b.score).abs() <= 1e-3 * (1.0 + b.score.abs()),
+                "vector {} vs portable {}",
+                a.score,
+                b.score
+            );
+        }
     }
 }
 
@@ -697,5 +722,62 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
             "{within} of {}",
             cases.len()
         );
+    }
+}
+
+/// A two-variable screening LP solved by hand: minimise `w0 |x0 - 1| + w1 |x1 + 0.5|` over
+/// `[-1, 1]^2` with `-0.2 <= x0 + x1 <= 0.3`. The unconstrained optimum (1, -0.5) sums to 0.5,
+/// so the cheaper variable gives up 0.2: the optimum is `0.2 min(w0, w1)`. Every backend gets it
+/// within 1e-4, with the interval row first or last (the order of rows does not matter).
+#[test]
+fn a_hand_solved_screening_lp() {
+    use downwash::backend::screen::{RowKind, ScreenProblem};
+    let objective = |group| RowKind::Objective { group };
+    let interval = RowKind::Interval { lo: -0.2, hi: 0.3 };
+    let problem = |interval_first: bool| {
+        let mut rows = vec![
+            ([1.0, 0.0], -1.0, objective(0)),
+            ([0.0, 1.0], 0.5, objective(1)),
+        ];
+        let sum = ([1.0, 1.0], 0.0, interval);
+        if interval_first {
+            rows.insert(0, sum);
+        } else {
+            rows.push(sum);
+        }
+        let mut k = DenseF32::zeros(3, 2);
+        for (r, (g, _, _)) in rows.iter().enumerate() {
+            k.column_mut(0)[r] = g[0];
+            k.column_mut(1)[r] = g[1];
+        }
+        ScreenProblem {
+            k,
+            offset: rows.iter().map(|r| r.1).collect(),
+            kinds: rows.iter().map(|r| r.2).collect(),
+            lower: vec![-1.0; 2],
+            upper: vec![1.0; 2],
+            constant_per_hinge_weight: 0.0,
+        }
+    };
+    let weights = [[1.0, 1.0], [1.0, 3.0], [2.0, 0.5]];
+    for backend in backends("a_hand_solved_screening_lp") {
+        let screened = backend
+            .screen(
+                &[problem(false), problem(true)],
+                &weights,
+                downwash::backend::screen::ITERATIONS,
+            )
+            .unwrap();
+        for results in &screened {
+            for (w, s) in weights.iter().zip(results) {
+                let optimum = 0.2 * f64::from(w[0].min(w[1]));
+                assert!(
+                    (s.score - optimum).abs() <= 1e-4,
+                    "{}: weights {w:?}: {} vs {optimum}",
+                    backend.name(),
+                    s.score
+                );
+            }
+        }
     }
 }

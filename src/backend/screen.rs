@@ -59,6 +59,43 @@ impl ScreenProblem {
         self.k.rows
     }
 
+    /// The number of leading objective rows.
+    pub fn objective_rows(&self) -> usize {
+        self.kinds
+            .iter()
+            .take_while(|k| matches!(k, RowKind::Objective { .. }))
+            .count()
+    }
+
+    /// The same problem with its objective rows moved before its interval rows, or `None`
+    /// when they already are (scores do not depend on the order of rows).
+    pub fn with_objective_rows_first(&self) -> Option<ScreenProblem> {
+        let leading = self.objective_rows();
+        if self.kinds[leading..]
+            .iter()
+            .all(|k| matches!(k, RowKind::Interval { .. }))
+        {
+            return None;
+        }
+        let (objective, interval): (Vec<usize>, Vec<usize>) =
+            (0..self.n_rows()).partition(|&r| matches!(self.kinds[r], RowKind::Objective { .. }));
+        let order: Vec<usize> = objective.into_iter().chain(interval).collect();
+        let mut k = DenseF32::zeros(self.n_rows(), self.n_variables());
+        for c in 0..self.n_variables() {
+            for (to, &from) in order.iter().enumerate() {
+                k.column_mut(c)[to] = self.k.get(from, c);
+            }
+        }
+        Some(ScreenProblem {
+            k,
+            offset: order.iter().map(|&r| self.offset[r]).collect(),
+            kinds: order.iter().map(|&r| self.kinds[r]).collect(),
+            lower: self.lower.clone(),
+            upper: self.upper.clone(),
+            constant_per_hinge_weight: self.constant_per_hinge_weight,
+        })
+    }
+
     /// `K x + d` in f64.
     pub fn outputs(&self, x: &[f32]) -> Vec<f64> {
         let mut out: Vec<f64> = self.offset.iter().map(|d| f64::from(*d)).collect();

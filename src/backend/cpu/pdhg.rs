@@ -62,6 +62,9 @@ fn screen_with(
     iterations: usize,
     portable: bool,
 ) -> Vec<Screened> {
+    // The iteration takes the objective rows first (as the problems are built).
+    let reordered = problem.with_objective_rows_first();
+    let problem = reordered.as_ref().unwrap_or(problem);
     let scaled = precondition(problem);
     weights
         .chunks(LANES)
@@ -521,29 +524,14 @@ fn solve(
     )
 }
 
-fn iterate(
+/// Per row, the dual clamp bound of each lane (objective rows: the lane's weight, scaled) and
+/// the projection interval `[lo - d, hi - d]` (interval rows), on the scaled problem.
+fn dual_bounds(
     problem: &ScreenProblem,
     scaled: &Scaled,
     weights: &[[f32; 2]],
-    iterations: usize,
-    products: &Products,
-) -> Vec<Screened> {
-    let (rows, columns) = (scaled.rows, scaled.columns);
-    let used = weights.len();
-    // Per-lane steps, all `0.9 / ||K~||`: PDLP's primal-weight updates made the screens
-    // worse here (84-91 % of a sample within 1 % against 93 % without).
-    let (tau, sigma) = (scaled.step, scaled.step);
-    let objective_rows = problem
-        .kinds
-        .iter()
-        .take_while(|k| matches!(k, RowKind::Objective { .. }))
-        .count();
-    assert!(
-        problem.kinds[objective_rows..]
-            .iter()
-            .all(|k| matches!(k, RowKind::Interval { .. })),
-        "objective rows first"
-    );
+) -> (Vec<Lane>, Vec<(f32, f32)>) {
+    let rows = scaled.rows;
     let clamp_bound: Vec<Lane> = (0..rows)
         .map(|r| {
             std::array::from_fn(|l| match (problem.kinds[r], weights.get(l)) {
@@ -561,6 +549,23 @@ fn iterate(
             RowKind::Objective { .. } => (0.0, 0.0),
         })
         .collect();
+    (clamp_bound, interval)
+}
+
+fn iterate(
+    problem: &ScreenProblem,
+    scaled: &Scaled,
+    weights: &[[f32; 2]],
+    iterations: usize,
+    products: &Products,
+) -> Vec<Screened> {
+    let (rows, columns) = (scaled.rows, scaled.columns);
+    let used = weights.len();
+    // Per-lane steps, all `0.9 / ||K~||`: PDLP's primal-weight updates made the screens
+    // worse here (84-91 % of a sample within 1 % against 93 % without).
+    let (tau, sigma) = (scaled.step, scaled.step);
+    let objective_rows = problem.objective_rows();
+    let (clamp_bound, interval) = dual_bounds(problem, scaled, weights);
     let start: Vec<Lane> = (0..columns)
         .map(|c| [0.0_f32.clamp(scaled.lower[c], scaled.upper[c]); LANES])
         .collect();

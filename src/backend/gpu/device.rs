@@ -323,42 +323,54 @@ impl Gpu {
             offset += bytes.next_multiple_of(256);
         }
         self.queue.submit([encoder.finish()]);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        let mapped = staging.slice(..offset.max(16));
-        mapped.map_async(wgpu::MapMode::Read, move |result| {
-            let _ = sender.send(result);
-        });
-        let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
+        let read = self.read_staging(&staging, offset.max(16), &ranges);
         let errors = [
             pollster::block_on(validation.pop()),
             pollster::block_on(memory.pop()),
         ];
         if let Some(error) = errors.into_iter().flatten().next() {
-            staging.unmap();
             return Err(device_error("the GPU refused the batch", error));
         }
-        polled.map_err(|e| device_error("waiting for the GPU", e))?;
-        self.check_failure()?;
-        match receiver.try_recv() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(device_error("reading back", e)),
-            Err(_) => {
-                return Err(BackendError::Device(
-                    "reading back: the GPU did not finish".into(),
-                ));
+        read
+    }
+
+    /// Maps the first `length` bytes of `staging` once the queue is done and copies `ranges`
+    /// out of it; the buffer is unmapped again whatever happens.
+    fn read_staging(
+        &self,
+        staging: &wgpu::Buffer,
+        length: u64,
+        ranges: &[std::ops::Range<u64>],
+    ) -> Result<Vec<Vec<u8>>, BackendError> {
+        let (sender, receiver) = std::sync::mpsc::channel();
+        let mapped = staging.slice(..length);
+        mapped.map_async(wgpu::MapMode::Read, move |result| {
+            let _ = sender.send(result);
+        });
+        let read = (|| {
+            self.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| device_error("waiting for the GPU", e))?;
+            self.check_failure()?;
+            match receiver.try_recv() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => return Err(device_error("reading back", e)),
+                Err(_) => {
+                    return Err(BackendError::Device(
+                        "reading back: the GPU did not finish".into(),
+                    ));
+                }
             }
-        }
-        let out = {
             let view = mapped
                 .get_mapped_range()
                 .map_err(|e| device_error("reading back", e))?;
-            ranges
+            Ok(ranges
                 .iter()
                 .map(|r| view[r.start as usize..r.end as usize].to_vec())
-                .collect()
-        };
+                .collect())
+        })();
         staging.unmap();
-        Ok(out)
+        read
     }
 }
 

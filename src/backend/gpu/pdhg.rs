@@ -70,11 +70,7 @@ fn finite(v: f32) -> f32 {
 
 impl Packed {
     fn push(&mut self, problem: &ScreenProblem, scaled: &Scaled, weightings: usize, chunks: usize) {
-        let objective_rows = problem
-            .kinds
-            .iter()
-            .take_while(|k| matches!(k, RowKind::Objective { .. }))
-            .count();
+        let objective_rows = problem.objective_rows();
         self.headers.push(Header {
             matrix: self.matrix.len() as u32,
             row: self.row_step.len() as u32,
@@ -128,12 +124,9 @@ impl Packed {
 }
 
 fn fits_kernel(problem: &ScreenProblem) -> bool {
-    let objective_first = problem
-        .kinds
-        .iter()
-        .skip_while(|k| matches!(k, RowKind::Objective { .. }))
-        .all(|k| matches!(k, RowKind::Interval { .. }));
-    problem.n_rows() <= MAX_ROWS && problem.n_variables() <= MAX_COLUMNS && objective_first
+    problem.n_rows() <= MAX_ROWS
+        && problem.n_variables() <= MAX_COLUMNS
+        && problem.with_objective_rows_first().is_none()
 }
 
 pub fn screen(
