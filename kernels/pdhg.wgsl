@@ -81,6 +81,16 @@ fn count(n: u32) -> u32 {
     return (n * LANES + WORKGROUP - 1u) / WORKGROUP;
 }
 
+// Row r of K~ times the lane's point in x_shared.
+fn row_times_shared_x(p: Problem, r: u32, lane: u32) -> f32 {
+    var product = 0.0;
+    let base = p.matrix + r * p.columns;
+    for (var c = 0u; c < p.columns; c++) {
+        product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
+    }
+    return product;
+}
+
 // The rank (objective + 10 x violation) of the point in x_shared for this thread's lane, with
 // `weight` that lane's weighting. Every thread of a lane returns the same value.
 fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
@@ -91,11 +101,7 @@ fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
         let e = t + k * WORKGROUP;
         let valid = e < p.rows * LANES;
         let r = min(e / LANES, p.rows - 1u);
-        var product = 0.0;
-        let base = p.matrix + r * p.columns;
-        for (var c = 0u; c < p.columns; c++) {
-            product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
-        }
+        let product = row_times_shared_x(p, r, lane);
         let step = row_step[p.row + r];
         let score = row_score[p.row + r];
         let output = (product + step.x) * step.y;
@@ -220,11 +226,7 @@ fn pdhg(
         for (var k = 0u; k < y_count; k++) {
             let e = t + k * WORKGROUP;
             let r = min(e / LANES, p.rows - 1u);
-            var product = 0.0;
-            let base = p.matrix + r * p.columns;
-            for (var c = 0u; c < p.columns; c++) {
-                product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
-            }
+            let product = row_times_shared_x(p, r, lane);
             let step = row_step[p.row + r];
             let group_weight = select(weight.x, weight.y, row_score[p.row + r].w > 0.5);
             let bound = group_weight * step.y;

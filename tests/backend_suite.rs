@@ -256,6 +256,24 @@ fn screen_cases() -> ScreenCases {
     }
 }
 
+/// The MLA data of one of `screen_cases`' cases (hinge moment of the roll 1e4 N m).
+fn data_of<'a>(
+    case: &'a (AffineModel, Vec<[f64; 2]>, f64, f64),
+    envelope: &'a [downwash::trim::EnvelopeStation],
+    limits: downwash::optimise::problem::Limits,
+) -> downwash::optimise::problem::MlaData<'a> {
+    downwash::optimise::problem::MlaData {
+        limits,
+        load_factor: 2.5,
+        budgets: &case.1,
+        envelope,
+        rbm_clean_nm: case.2,
+        hinge_roll_nm: 1.0e4,
+        hinge_max_nm: case.3,
+        chordwise: downwash::optimise::problem::Chordwise::Rigid,
+    }
+}
+
 /// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
 /// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
 /// than what its point achieves on the f64 model plus its violation.
@@ -263,7 +281,7 @@ fn screen_cases() -> ScreenCases {
 fn screening_comes_within_one_percent_of_the_exact_optimum() {
     use downwash::optimise::lp::LpSolver;
     use downwash::optimise::outcome::mla_state;
-    use downwash::optimise::problem::{self, Chordwise, Limits, MlaData, Weights};
+    use downwash::optimise::problem::{self, Weights};
     use downwash::optimise::screen;
     let ScreenCases {
         envelope,
@@ -273,22 +291,6 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
     let weights: Vec<[f32; 2]> = (0..11)
         .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
         .collect();
-    fn data_of<'a>(
-        case: &'a (AffineModel, Vec<[f64; 2]>, f64, f64),
-        envelope: &'a [downwash::trim::EnvelopeStation],
-        limits: Limits,
-    ) -> MlaData<'a> {
-        MlaData {
-            limits,
-            load_factor: 2.5,
-            budgets: &case.1,
-            envelope,
-            rbm_clean_nm: case.2,
-            hinge_roll_nm: 1.0e4,
-            hinge_max_nm: case.3,
-            chordwise: Chordwise::Rigid,
-        }
-    }
     let problems: Vec<_> = cases
         .iter()
         .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
@@ -353,7 +355,6 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
 #[test]
 fn the_vector_and_portable_cpu_loops_agree() {
     use downwash::backend::cpu::pdhg::{pdhg, pdhg_portable};
-    use downwash::optimise::problem::{Chordwise, MlaData};
     let ScreenCases {
         envelope,
         limits,
@@ -363,16 +364,7 @@ fn the_vector_and_portable_cpu_loops_agree() {
         .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
         .collect();
     for case in &cases[..3] {
-        let data = MlaData {
-            limits,
-            load_factor: 2.5,
-            budgets: &case.1,
-            envelope: &envelope,
-            rbm_clean_nm: case.2,
-            hinge_roll_nm: 1.0e4,
-            hinge_max_nm: case.3,
-            chordwise: Chordwise::Rigid,
-        };
+        let data = data_of(case, &envelope, limits);
         let problem = downwash::optimise::screen::mla(&case.0, &data).unwrap();
         let iterations = downwash::backend::screen::ITERATIONS;
         let (simd, portable) = (
