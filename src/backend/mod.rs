@@ -1,7 +1,10 @@
 //! The batched work of a design-space sweep behind one coarse trait (DESIGN.md §5): one call
 //! per batch of candidates, never per candidate, so that a GPU implementation pays its
-//! transfers once per batch. The CPU implementation ([`cpu::CpuBackend`]) is the reference;
-//! each kernel has a CPU twin of the same name (`basis`, `influence`, `pdhg`).
+//! transfers once per batch. Two implementations: [`cpu::CpuBackend`] (rayon across the
+//! batch, faer, AVX-512) and [`gpu::GpuBackend`] (the WGSL kernels of `kernels/` through
+//! wgpu); each kernel has a CPU twin of the same name (`basis`, `influence`, `pdhg`).
+//! [`select`] picks one for `--backend auto|cpu|gpu` and falls back to the CPU on a GPU error;
+//! [`scaling`] preconditions screening problems for both.
 //!
 //! - [`Backend::bases`]: the B-spline downwash basis of many regions on one lifting surface
 //!   (paper Eq. 10; at most 9 entries per panel for degree 2, weighted by the coverage), in
@@ -9,7 +12,7 @@
 //! - [`Backend::influence`]: the products `G = H[:, region panels] B` of a flight point's
 //!   surface operator `H` ([`crate::optimise::operator::SurfaceOperator`], in f32) with each
 //!   region's basis.
-//! - [`Backend::screen`]: an approximate solve of many candidates' MLA problems
+//! - [`Backend::screen`]: an approximate solve of many candidates' MLA or HQ problems
 //!   ([`screen::ScreenProblem`]) for many weightings at once, by a fixed budget of restarted,
 //!   preconditioned PDHG iterations ([`cpu::pdhg`] says why); every score is what its point
 //!   really achieves plus its worst violation, so a sweep can rank on it.
