@@ -37,11 +37,25 @@ pub struct Selected {
     pub note: String,
 }
 
+/// The processor's name (`model name` of `/proc/cpuinfo`), or its architecture elsewhere.
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, name)| name.trim().to_string())
+        })
+        .filter(|name| !name.is_empty())
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
 fn cpu(note: String) -> Selected {
     Selected {
         backend: Box::new(CpuBackend),
         kind: "cpu",
-        adapter: std::env::consts::ARCH.to_string(),
+        adapter: cpu_name(),
         note,
     }
 }

@@ -334,7 +334,12 @@ pub fn gpu_backend(test: &str) -> Option<downwash::backend::gpu::GpuBackend> {
         }
         Err(error) if required => panic!("{test}: {REQUIRE_GPU} is set: {error}"),
         Err(error) => {
-            eprintln!("skipped the GPU half of {test}: {error}");
+            // Straight to stderr: the test harness captures `eprintln!` of passing tests.
+            use std::io::Write;
+            let line = format!(
+                "skipped the GPU half of {test}: {error} (set {REQUIRE_GPU}=1 to fail instead)\n"
+            );
+            let _ = std::io::stderr().write_all(line.as_bytes());
             None
         }
     }

@@ -11,6 +11,10 @@ use std::sync::{Arc, Mutex};
 /// reduction arrays).
 pub const PDHG_WORKGROUP_BYTES: u32 = (3584 + 1024 + 2 * 128) * 4;
 
+/// How a missing adapter is reported (`--backend gpu` looks for the first, `auto` the second).
+pub const NO_ADAPTER: &str = "no GPU adapter";
+pub const NO_HARDWARE_ADAPTER: &str = "no hardware GPU adapter";
+
 /// Which adapters may be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AdapterPolicy {
@@ -98,8 +102,8 @@ impl Gpu {
                 format!("found only {}", seen.join(", "))
             };
             let wanted = match policy {
-                AdapterPolicy::HardwareOnly => "no hardware GPU adapter",
-                AdapterPolicy::AnyIncludingSoftware => "no GPU adapter",
+                AdapterPolicy::HardwareOnly => NO_HARDWARE_ADAPTER,
+                AdapterPolicy::AnyIncludingSoftware => NO_ADAPTER,
             };
             return Err(BackendError::Device(format!("{wanted} ({found})")));
         };

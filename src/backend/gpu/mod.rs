@@ -37,12 +37,24 @@ impl GpuBackend {
     /// The process's device on the best adapter there is (hardware first), opened and compiled
     /// on first use; `HardwareOnly` refuses it when that adapter is a software one.
     pub fn shared(policy: AdapterPolicy) -> Result<Self, BackendError> {
-        let gpu = SHARED
+        let gpu = match SHARED
             .get_or_init(|| Gpu::open(AdapterPolicy::AnyIncludingSoftware).map(Arc::new))
-            .clone()?;
+            .clone()
+        {
+            Ok(gpu) => gpu,
+            Err(BackendError::Device(why)) if policy == AdapterPolicy::HardwareOnly => {
+                return Err(BackendError::Device(why.replacen(
+                    device::NO_ADAPTER,
+                    device::NO_HARDWARE_ADAPTER,
+                    1,
+                )));
+            }
+            Err(error) => return Err(error),
+        };
         if policy == AdapterPolicy::HardwareOnly && !device::is_hardware(&gpu.info) {
             return Err(BackendError::Device(format!(
-                "no hardware GPU adapter (found only {})",
+                "{} (found only {})",
+                device::NO_HARDWARE_ADAPTER,
                 device::describe(&gpu.info)
             )));
         }
