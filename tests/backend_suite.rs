@@ -773,3 +773,55 @@ fn a_hand_solved_screening_lp() {
         }
     }
 }
+
+/// Batches cut into many chunks (storage bindings of 4 MiB for the bases and products, 64 KiB
+/// for the screens, instead of the adapter's 128 MiB) give the same bases, products and screens
+/// as whole batches.
+#[test]
+fn chunked_gpu_batches_equal_whole_ones() {
+    use downwash::backend::gpu::{AdapterPolicy, GpuBackend};
+    let Some(whole) = common::gpu_backend("chunked_gpu_batches_equal_whole_ones") else {
+        return;
+    };
+    let limited = |bytes| {
+        GpuBackend::private_with_binding_limit(AdapterPolicy::AnyIncludingSoftware, bytes).unwrap()
+    };
+    let chunked = limited(4 << 20);
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let setup = TrimSetup::new(&aircraft, "reference", false, false).unwrap();
+    let point = setup.flight_point(7).unwrap();
+    let operator = SurfaceOperator::new(&setup, &point, 0);
+    let h = DenseF32::from_f64(&operator.symmetric);
+    let panels = SurfacePanels::new(setup.lattice(), 0);
+    // About 26 kB of basis values and 130 kB of products per region.
+    let regions = regions(400);
+    let spec = SurfaceSpec::default();
+    let bases = whole.bases(&panels, &regions, spec).unwrap();
+    assert_eq!(chunked.bases(&panels, &regions, spec).unwrap(), bases);
+    let bases = &bases[..100];
+    assert_eq!(
+        chunked.influence(&h, bases).unwrap(),
+        whole.influence(&h, bases).unwrap()
+    );
+    let chunked = limited(64 << 10);
+    let ScreenCases {
+        envelope,
+        limits,
+        cases,
+    } = screen_cases();
+    let problems: Vec<_> = cases
+        .iter()
+        .map(|c| downwash::optimise::screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
+        .collect();
+    let weights = [[1.0, 0.5], [0.5, 1.0]];
+    let iterations = 256;
+    let (a, b) = (
+        whole.screen(&problems, &weights, iterations).unwrap(),
+        chunked.screen(&problems, &weights, iterations).unwrap(),
+    );
+    for (a, b) in a.iter().zip(&b) {
+        for (a, b) in a.iter().zip(b) {
+            assert_eq!(a.x, b.x);
+        }
+    }
+}

@@ -72,6 +72,7 @@ pub struct Gpu {
     pool: Mutex<HashMap<&'static str, wgpu::Buffer>>,
     /// Held for a whole batch: pooled buffers are shared by every call.
     batch: Mutex<()>,
+    binding_limit: Option<u64>,
     /// Set by the device-lost callback or an uncaptured error.
     failure: Arc<Mutex<Option<String>>>,
 }
@@ -170,6 +171,7 @@ impl Gpu {
             pipelines,
             pool: Mutex::new(HashMap::new()),
             batch: Mutex::new(()),
+            binding_limit: None,
             failure,
         })
     }
@@ -187,9 +189,17 @@ impl Gpu {
 
     /// The largest storage binding, in bytes.
     pub fn max_binding(&self) -> u64 {
-        self.limits
+        let adapter = self
+            .limits
             .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size)
+            .min(self.limits.max_buffer_size);
+        self.binding_limit
+            .map_or(adapter, |limit| limit.min(adapter))
+    }
+
+    /// Lowers the largest storage binding the batches are cut to (for tests of the chunking).
+    pub fn limit_bindings(&mut self, bytes: u64) {
+        self.binding_limit = Some(bytes);
     }
 
     fn check_failure(&self) -> Result<(), BackendError> {

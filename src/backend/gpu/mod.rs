@@ -68,6 +68,17 @@ impl GpuBackend {
         })
     }
 
+    /// [`Self::private`] with batches cut to storage bindings of at most `bytes` (for tests of
+    /// the chunking).
+    pub fn private_with_binding_limit(
+        policy: AdapterPolicy,
+        bytes: u64,
+    ) -> Result<Self, BackendError> {
+        let mut gpu = Gpu::open(policy)?;
+        gpu.limit_bindings(bytes);
+        Ok(Self { gpu: Arc::new(gpu) })
+    }
+
     /// The adapter: `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, software)`.
     pub fn adapter(&self) -> String {
         device::describe(&self.gpu.info)
