@@ -31,4 +31,5 @@ pub mod movables;
 pub mod optimise;
 pub mod report;
 pub mod structure;
+pub mod sweep;
 pub mod trim;
