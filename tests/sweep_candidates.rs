@@ -35,7 +35,8 @@ fn a_latin_hypercube_puts_one_sample_in_every_stratum_of_every_axis() {
                 c_mov = { min = 0.1, max = 0.35 }\ndy_cp = { min = 1.5, max = 4.5 }";
     let c = space(text).candidates("spec.toml").unwrap();
     assert_eq!(c.regions.len(), 50, "every sample is a region here");
-    let axes: [(fn(&downwash::movables::Region) -> f64, f64, f64); 4] = [
+    type Value = fn(&downwash::movables::Region) -> f64;
+    let axes: [(Value, f64, f64); 4] = [
         (|r| r.y1, 0.0, 0.4),
         (|r| r.y2, 0.6, 1.0),
         (|r| r.c_mov, 0.1, 0.35),
