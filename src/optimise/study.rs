@@ -279,30 +279,17 @@ impl Context<'_> {
     /// stage's, with duals in N m of `M_beta,roll`: what holds the hinge moment up.
     fn hq(&self, model: &AffineModel, n: usize) -> Result<HqOutcome, OptimiseError> {
         let roll_rate = self.spec.spec.hq.roll_rate_deg_s.to_radians();
-        let (lp, index) = problem::hq(model, &self.limits, roll_rate, self.spec.chordwise());
-        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
-        let mut solution = self.solve(&mut solver, "HQ least-hinge", n);
-        for b in &mut solution.binding {
-            b.dual *= HINGE_UNIT_NM;
-        }
-        if solution.is_optimal() {
-            let t = index.t_right.clone().chain(index.t_left.clone());
-            let least: f64 = t.map(|j| solution.x[j]).sum();
-            let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
-            solver
-                .set_objective(&objective)
-                .map_err(OptimiseError::Solver)?;
-            solver
-                .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
-                .map_err(OptimiseError::Solver)?;
-            let tie_break = self.solve(&mut solver, "HQ least-deflection", n);
-            if tie_break.is_optimal() {
-                solution = Solution {
-                    binding: solution.binding,
-                    ..tie_break
-                };
-            }
-        }
+        let (solution, index) = solve_hq(
+            model,
+            &self.limits,
+            roll_rate,
+            self.spec.chordwise(),
+            |label, solver, solution| {
+                if let Some(export) = self.export {
+                    export.record(label, n, solver, solution);
+                }
+            },
+        )?;
         if let Status::Infeasible { culprits } = &solution.status
             && culprits.contains(&vec![Family::RollRate])
         {
@@ -450,6 +437,45 @@ impl Context<'_> {
         outcome.solves = solver.solves();
         Ok(outcome)
     }
+}
+
+/// The HQ problem in two stages: the least hinge moment, then the least deflection among its
+/// optima (`problem::hq_tiebreak_objective`). The binding rows are the first stage's, with
+/// duals in N m of `M_beta,roll`: what holds the hinge moment up. `record` sees every solve.
+pub fn solve_hq(
+    model: &AffineModel,
+    limits: &Limits,
+    roll_rate_rad_s: f64,
+    chordwise: problem::Chordwise,
+    mut record: impl FnMut(&str, &LpSolver, &Solution),
+) -> Result<(Solution, problem::HqIndex), OptimiseError> {
+    let (lp, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise);
+    let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+    let mut solution = solver.solve();
+    record("HQ least-hinge", &solver, &solution);
+    for b in &mut solution.binding {
+        b.dual *= HINGE_UNIT_NM;
+    }
+    if solution.is_optimal() {
+        let t = index.t_right.clone().chain(index.t_left.clone());
+        let least: f64 = t.map(|j| solution.x[j]).sum();
+        let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
+        solver
+            .set_objective(&objective)
+            .map_err(OptimiseError::Solver)?;
+        solver
+            .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
+            .map_err(OptimiseError::Solver)?;
+        let tie_break = solver.solve();
+        record("HQ least-deflection", &solver, &tie_break);
+        if tie_break.is_optimal() {
+            solution = Solution {
+                binding: solution.binding,
+                ..tie_break
+            };
+        }
+    }
+    Ok((solution, index))
 }
 
 impl PointOutcome {
