@@ -10,6 +10,7 @@ pub mod bench_backends;
 pub mod mesh;
 pub mod movables;
 pub mod optimise;
+pub mod sweep;
 pub mod trim;
 
 use crate::aero::Lattice;
@@ -44,6 +45,9 @@ pub enum Command {
     Effectiveness(trim::EffectivenessArgs),
     /// The paper's HQ and MLA optimisation as exact linear programs, with Pareto fronts.
     Optimise(optimise::OptimiseArgs),
+    /// Sweep candidate movable regions and weightings: screen all on a backend, solve the best
+    /// exactly, map the front of RBM reduction against hinge moment.
+    Sweep(sweep::SweepArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
 }
@@ -60,6 +64,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Divergence(args) => trim::run_divergence(&args, out),
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
         Command::Optimise(args) => optimise::run(&args, out),
+        Command::Sweep(args) => sweep::run(&args, out),
         Command::Bench(args) => bench::run(&args, out),
     }
 }

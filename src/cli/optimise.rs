@@ -85,7 +85,7 @@ pub fn region_text(r: &Region) -> String {
     )
 }
 
-fn folder_error(path: &Path, e: impl std::fmt::Display) -> InputError {
+pub(crate) fn folder_error(path: &Path, e: impl std::fmt::Display) -> InputError {
     InputError::new(
         "command line",
         "--out",
@@ -95,7 +95,7 @@ fn folder_error(path: &Path, e: impl std::fmt::Display) -> InputError {
 }
 
 /// Writes a CSV of rows that must all be finite.
-fn write_csv<T: Serialize>(path: &Path, rows: &[T], what: &str) -> anyhow::Result<()> {
+pub(crate) fn write_csv<T: Serialize>(path: &Path, rows: &[T], what: &str) -> anyhow::Result<()> {
     crate::report::finite::check(rows).map_err(|found| {
         anyhow::anyhow!("{what}: a non-finite number, {found}; nothing was written")
     })?;
@@ -109,7 +109,7 @@ fn write_csv<T: Serialize>(path: &Path, rows: &[T], what: &str) -> anyhow::Resul
 }
 
 /// A net file: `i,l,value` or `i,l,flap,aileron`, every control point once.
-fn net_csv(n_u: usize, columns: &[&[f64]]) -> String {
+pub(crate) fn net_csv(n_u: usize, columns: &[&[f64]]) -> String {
     let mut text = if columns.len() == 2 {
         "i,l,flap,aileron\n".to_string()
     } else {

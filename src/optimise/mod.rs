@@ -43,6 +43,8 @@ pub enum OptimiseError {
     NoStructure,
     #[error("the flight point has no antisymmetric set-up (roll)")]
     NoRoll,
+    #[error("backend: {0}")]
+    Backend(#[from] crate::backend::BackendError),
     #[error(
         "an influence product of {rows} x {columns} where the region needs {expected_rows} x {expected_columns}"
     )]

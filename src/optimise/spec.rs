@@ -147,10 +147,16 @@ impl LoadedSpec {
 
     /// 0-based flight points of a model with `count` of them.
     pub fn flight_points(&self, count: usize) -> Result<Vec<usize>, InputError> {
-        let bad = |value: String, reason: String| {
-            InputError::new(self.source(), "flight_points", value, reason)
-        };
-        match &self.spec.flight_points {
+        self.spec.flight_points.resolve(&self.source(), count)
+    }
+}
+
+impl FlightPoints {
+    /// 0-based flight points of a model with `count` of them; errors name `source`.
+    pub fn resolve(&self, source: &str, count: usize) -> Result<Vec<usize>, InputError> {
+        let bad =
+            |value: String, reason: String| InputError::new(source, "flight_points", value, reason);
+        match self {
             FlightPoints::All => Ok((0..count).collect()),
             FlightPoints::Named(name) if name == "all" => Ok((0..count).collect()),
             FlightPoints::Named(name) => Err(bad(
@@ -184,7 +190,7 @@ impl LoadedSpec {
     }
 }
 
-fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Result<(), InputError> {
+pub(crate) fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Result<(), InputError> {
     for (k, [hinge, rbm]) in pairs.iter().enumerate() {
         let value = format!("[{hinge}, {rbm}]");
         let key = format!("{key}[{k}]");

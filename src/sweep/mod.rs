@@ -2,5 +2,9 @@
 //! weightings x flight points, screened in batches on a backend, the best solved exactly.
 //!
 //! - [`candidates`]: the candidate regions (grid or Latin hypercube) and sharding.
+//! - [`spec`]: the sweep spec.
+//! - [`execute`]: the screen and the exact solves, and the Pareto rows.
 
 pub mod candidates;
+pub mod execute;
+pub mod spec;

@@ -1,0 +1,216 @@
+//! `downwash sweep SPEC --out DIR`: runs a sweep ([`crate::sweep`]) and writes `results.csv`
+//! (one row per region x weighting x flight point), `pareto.csv` (the non-dominated exact
+//! rows per flight point), `nets/` (the exact rows' MLA nets, for `downwash trim`) and
+//! `summary.json`, and prints the best layout of every weighting.
+
+use super::optimise::{folder_error, net_csv, region_text, write_csv};
+use crate::backend::select::{self, BackendChoice};
+use crate::model::InputError;
+use crate::sweep::candidates::Shard;
+use crate::sweep::execute::{self, Row, Stage};
+use crate::sweep::spec;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// The sweep spec (`sweeps/layout.toml`).
+    pub spec: PathBuf,
+    /// Output folder (created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The backend, over the spec's `backend`.
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendChoice>,
+    /// Run the `i`-th of `N` deterministic shares of the candidates (`i/N`, from 0).
+    #[arg(long)]
+    pub shard: Option<String>,
+}
+
+/// One row of `results.csv` and `pareto.csv`.
+#[derive(Debug, Clone, Serialize)]
+struct CsvRow {
+    y1: f64,
+    y2: f64,
+    c_mov: f64,
+    dy_cp: f64,
+    w_hinge: f64,
+    w_rbm: f64,
+    flight_point: usize,
+    q_pa: f64,
+    objective: Option<f64>,
+    rbm_reduction_pct: Option<f64>,
+    hinge_roll_nm: Option<f64>,
+    hinge_mla_nm: Option<f64>,
+    hinge_all_nm: Option<f64>,
+    feasible: bool,
+    status: String,
+    stage: &'static str,
+    region: String,
+    surface: &'static str,
+    manoeuvre: &'static str,
+    net: String,
+}
+
+fn net_path(row: &Row, weighting: usize) -> String {
+    format!(
+        "nets/fp{}_r{}_w{}.csv",
+        row.flight_point,
+        row.region_index,
+        weighting + 1
+    )
+}
+
+fn csv_row(row: &Row, weighting: usize) -> CsvRow {
+    let exact = row.net.is_some();
+    CsvRow {
+        y1: row.region.y1,
+        y2: row.region.y2,
+        c_mov: row.region.c_mov,
+        dy_cp: row.region.dy_cp,
+        w_hinge: row.weights[0],
+        w_rbm: row.weights[1],
+        flight_point: row.flight_point,
+        q_pa: row.q_pa,
+        objective: row.objective,
+        rbm_reduction_pct: row.rbm_reduction_pct,
+        hinge_roll_nm: row.hinge_roll_nm,
+        hinge_mla_nm: row.hinge_mla_nm,
+        hinge_all_nm: row.hinge_all_nm,
+        feasible: row.feasible,
+        status: row.status.clone(),
+        stage: row.stage.name(),
+        region: if exact {
+            region_text(&row.region)
+        } else {
+            String::new()
+        },
+        surface: if exact { "flap" } else { "" },
+        manoeuvre: if exact { "M1b" } else { "" },
+        net: if exact {
+            net_path(row, weighting)
+        } else {
+            String::new()
+        },
+    }
+}
+
+pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let sweep = spec::load(&args.spec)?;
+    let shard = match &args.shard {
+        Some(text) => Shard::parse(text)?,
+        None => Shard::WHOLE,
+    };
+    let selected = select::select(args.backend.unwrap_or(sweep.backend)).map_err(|e| {
+        InputError::flag(
+            "--backend",
+            "gpu",
+            format!("{e}; use --backend cpu or auto"),
+        )
+    })?;
+    writeln!(out, "{}", selected.note)?;
+    let result = execute::run(&sweep, selected.backend.as_ref(), shard)?;
+    let folder = &args.out;
+    std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
+    let n_w = sweep.spec.mla.weights.len();
+    let weighting = |row: &Row| {
+        sweep
+            .spec
+            .mla
+            .weights
+            .iter()
+            .position(|w| *w == row.weights)
+            .unwrap_or(0)
+    };
+    for row in result.rows.iter().filter(|r| r.stage == Stage::Exact) {
+        if let Some(net) = &row.net {
+            let path = folder.join(net_path(row, weighting(row)));
+            std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
+                .map_err(|e| folder_error(&path, e))?;
+        }
+    }
+    let rows: Vec<CsvRow> = result
+        .rows
+        .iter()
+        .map(|r| csv_row(r, weighting(r)))
+        .collect();
+    write_csv(&folder.join("results.csv"), &rows, "results.csv")?;
+    let front: Vec<CsvRow> = execute::pareto(&result.rows)
+        .into_iter()
+        .map(|r| csv_row(r, weighting(r)))
+        .collect();
+    write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
+    let summary = serde_json::json!({
+        "spec": sweep.source(),
+        "regions": sweep.candidates.regions.len(),
+        "regions_left_out": sweep.candidates.left_out,
+        "shard": format!("{}/{}", shard.index, shard.count),
+        "weightings": n_w,
+        "screened": result.screened,
+        "exact": result.solved,
+        "pareto": front.len(),
+        "backend": selected.kind,
+        "adapter": selected.adapter,
+        "candidates_per_s": result.screened as f64 / result.times.screen_s.max(1e-9),
+        "setup_s": result.times.setup_s,
+        "screen_s": result.times.screen_s,
+        "exact_s": result.times.exact_s,
+    });
+    std::fs::write(
+        folder.join("summary.json"),
+        super::finite_json(&summary, "summary.json")?,
+    )
+    .map_err(|e| folder_error(folder, e))?;
+    report(out, &sweep, &result, folder)
+}
+
+/// The best exact layout of every flight point and weighting.
+fn report(
+    out: &mut dyn std::io::Write,
+    sweep: &spec::LoadedSweep,
+    result: &execute::SweepResult,
+    folder: &Path,
+) -> anyhow::Result<()> {
+    writeln!(
+        out,
+        "sweep {}: {} regions x {} weightings: {} candidates screened in {:.1} s ({:.0}/s), {} solved exactly in {:.1} s",
+        sweep.source(),
+        sweep.candidates.regions.len(),
+        sweep.spec.mla.weights.len(),
+        result.screened,
+        result.times.screen_s,
+        result.screened as f64 / result.times.screen_s.max(1e-9),
+        result.solved,
+        result.times.exact_s
+    )?;
+    let mut points: Vec<usize> = result.rows.iter().map(|r| r.flight_point).collect();
+    points.dedup();
+    for n in points {
+        for w in &sweep.spec.mla.weights {
+            let best = result
+                .rows
+                .iter()
+                .filter(|r| r.flight_point == n && r.weights == *w)
+                .filter(|r| r.stage == Stage::Exact && r.feasible)
+                .min_by(|a, b| {
+                    a.objective
+                        .unwrap_or(f64::INFINITY)
+                        .total_cmp(&b.objective.unwrap_or(f64::INFINITY))
+                });
+            match best {
+                Some(r) => writeln!(
+                    out,
+                    "  fp {n} w {:?}: best {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
+                    w,
+                    region_text(&r.region),
+                    r.objective.unwrap_or(f64::NAN),
+                    r.rbm_reduction_pct.unwrap_or(f64::NAN),
+                    r.hinge_all_nm.unwrap_or(f64::NAN)
+                )?,
+                None => writeln!(out, "  fp {n} w {w:?}: no feasible exact layout")?,
+            }
+        }
+    }
+    writeln!(out, "wrote {}", folder.join("results.csv").display())?;
+    Ok(())
+}

@@ -1,0 +1,178 @@
+//! The sweep spec (`sweeps/layout.toml`): the aircraft, the flight points, the candidate regions
+//! ([`super::candidates::RegionSpace`]), the HQ and MLA settings of the optimisation spec, the
+//! backend and how many screened candidates are solved exactly. Unknown keys are errors; every
+//! error names the file, the key and the value.
+//!
+//! Decisions where the issue is silent: `chordwise` defaults to `"rigid"` (the paper's results
+//! used constant chordwise downwash, and rigid nets screen fastest); `screening.top_k` (per
+//! weighting and flight point) defaults to 10 when neither it nor `top_fraction` is given.
+
+use super::candidates::{Candidates, RegionSpace};
+use crate::backend::select::BackendChoice;
+use crate::model::InputError;
+use crate::model::parse::from_toml;
+use crate::optimise::problem::Chordwise;
+use crate::optimise::spec::{FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_weights};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The aircraft model, relative to the spec file.
+    pub aircraft: PathBuf,
+    #[serde(default)]
+    pub flight_points: FlightPoints,
+    /// The lifting surface that carries the regions (default: the structure's).
+    #[serde(default)]
+    pub lifting_surface: Option<String>,
+    /// `"rigid"` or `"free"`, as in the optimisation spec.
+    #[serde(default = "rigid")]
+    pub chordwise: String,
+    pub regions: RegionSpace,
+    #[serde(default)]
+    pub hq: HqSpec,
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    #[serde(default)]
+    pub mla: MlaSpec,
+    /// `"auto"`, `"cpu"` or `"gpu"`; `--backend` overrides it.
+    #[serde(default = "auto")]
+    pub backend: String,
+    #[serde(default)]
+    pub screening: ScreeningSpec,
+}
+
+fn rigid() -> String {
+    "rigid".to_string()
+}
+
+fn auto() -> String {
+    "auto".to_string()
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ScreeningSpec {
+    /// The best screened candidates solved exactly, per weighting and flight point.
+    #[serde(default)]
+    pub top_k: Option<usize>,
+    /// Or that fraction of the regions (at least one).
+    #[serde(default)]
+    pub top_fraction: Option<f64>,
+}
+
+/// A sweep spec read and checked, with its candidates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedSweep {
+    pub path: PathBuf,
+    pub spec: SweepSpec,
+    pub aircraft_path: PathBuf,
+    pub candidates: Candidates,
+    pub backend: BackendChoice,
+    pub chordwise: Chordwise,
+}
+
+impl LoadedSweep {
+    pub fn source(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    /// How many screened candidates are solved exactly per weighting and flight point.
+    pub fn top_k(&self) -> usize {
+        let n = self.candidates.regions.len();
+        match (self.spec.screening.top_k, self.spec.screening.top_fraction) {
+            (Some(k), _) => k.min(n),
+            (None, Some(f)) => ((f * n as f64).ceil() as usize).clamp(1, n),
+            (None, None) => 10.min(n),
+        }
+    }
+}
+
+/// Reads and checks a sweep spec.
+pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(path, format!("cannot read the sweep spec: {e}")))?;
+    let spec: SweepSpec = from_toml(&text, &source)?;
+    let chordwise = match spec.chordwise.as_str() {
+        "rigid" => Chordwise::Rigid,
+        "free" => Chordwise::Free,
+        other => {
+            return Err(InputError::new(
+                &source,
+                "chordwise",
+                format!("\"{other}\""),
+                "expected \"rigid\" or \"free\"",
+            ));
+        }
+    };
+    let backend = match spec.backend.as_str() {
+        "auto" => BackendChoice::Auto,
+        "cpu" => BackendChoice::Cpu,
+        "gpu" => BackendChoice::Gpu,
+        other => {
+            return Err(InputError::new(
+                &source,
+                "backend",
+                format!("\"{other}\""),
+                "expected \"auto\", \"cpu\" or \"gpu\"",
+            ));
+        }
+    };
+    let positive = |key: &str, value: f64, max: f64| {
+        if value.is_finite() && value > 0.0 && value <= max {
+            Ok(())
+        } else {
+            Err(InputError::new(
+                &source,
+                key,
+                value,
+                format!("must lie in (0, {max}]"),
+            ))
+        }
+    };
+    positive("hq.roll_rate_deg_s", spec.hq.roll_rate_deg_s, 360.0)?;
+    positive("limits.alpha_deg", spec.limits.alpha_deg, 45.0)?;
+    positive("limits.elevator_deg", spec.limits.elevator_deg, 45.0)?;
+    positive("mla.load_factor", spec.mla.load_factor, 10.0)?;
+    if spec.mla.weights.is_empty() {
+        return Err(InputError::new(
+            &source,
+            "mla.weights",
+            "[]",
+            "needs at least one [w_hinge, w_rbm] pair",
+        ));
+    }
+    check_weights(&source, "mla.weights", &spec.mla.weights)?;
+    match (spec.screening.top_k, spec.screening.top_fraction) {
+        (Some(_), Some(_)) => {
+            return Err(InputError::new(
+                &source,
+                "screening.top_fraction",
+                spec.screening.top_fraction.unwrap_or_default(),
+                "give top_k or top_fraction, not both",
+            ));
+        }
+        (Some(0), None) => {
+            return Err(InputError::new(
+                &source,
+                "screening.top_k",
+                0,
+                "must be at least 1",
+            ));
+        }
+        (None, Some(f)) => positive("screening.top_fraction", f, 1.0)?,
+        _ => {}
+    }
+    let candidates = spec.regions.candidates(&source)?;
+    let folder = path.parent().unwrap_or(Path::new(""));
+    Ok(LoadedSweep {
+        aircraft_path: folder.join(&spec.aircraft),
+        path: path.to_path_buf(),
+        candidates,
+        backend,
+        chordwise,
+        spec,
+    })
+}
