@@ -14,6 +14,8 @@ fn main() -> ExitCode {
             "downwash: internal error: {info}; please report this with the command that caused it"
         );
     }));
+    // Results must not depend on the thread count (see `aero::FAER_TASKS`).
+    faer::set_global_parallelism(downwash::aero::faer_par());
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(error) => return usage_error(&error),

@@ -18,6 +18,17 @@ pub mod steady;
 pub mod vortex;
 
 pub use crate::geometry::{Side, Vec3};
+
+/// The parallel tasks of every faer factorisation and solve: a fixed number, not the thread
+/// count, so that results are the same to the last bit on one thread or many (faer splits its
+/// work, and so its rounding, by the tasks it is given; a pool with fewer threads runs the
+/// same tasks in turn).
+pub const FAER_TASKS: usize = 8;
+
+/// [`FAER_TASKS`] as faer's parallelism.
+pub fn faer_par() -> faer::Par {
+    faer::Par::rayon(FAER_TASKS)
+}
 pub use analysis::{SteadyAnalysis, steady_analysis};
 pub use lattice::{Lattice, LatticeModel, NotMirrored, Panel, Strip};
 pub use steady::{Influence, SteadyVlm};

@@ -86,7 +86,7 @@ impl Influence {
 impl SteadyVlm {
     /// Assembles and factors in one go, in parallel on the global rayon pool.
     pub fn new(lattice: &Lattice, mach: f64, symmetry: Symmetry) -> Result<Self, AeroError> {
-        Influence::assemble(lattice, mach, symmetry)?.factor(Par::rayon(0))
+        Influence::assemble(lattice, mach, symmetry)?.factor(super::faer_par())
     }
 
     pub fn len(&self) -> usize {

@@ -23,7 +23,7 @@ use faer::{Mat, MatRef, Par};
 /// `Qjj D T`, `n_panels x n_dof`, per flight Mach number and symmetry.
 pub fn pressure_per_displacement(vlm: &SteadyVlm, coupling: &Coupling) -> Mat<f64> {
     let mut qw = coupling.rotation_to_downwash.clone();
-    vlm.dcp_in_place(qw.as_mut(), Par::rayon(0));
+    vlm.dcp_in_place(qw.as_mut(), crate::aero::faer_par());
     qw
 }
 

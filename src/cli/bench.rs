@@ -10,7 +10,6 @@ use crate::aero::{Influence, Lattice, Symmetry};
 use crate::model::{InputError, reference_aircraft, reference_aircraft_with_panels};
 use crate::trim::{Manoeuvre, TrimSetup, trim};
 use clap::{Args, ValueEnum};
-use faer::Par;
 use std::time::Instant;
 
 #[derive(Debug, Args)]
@@ -90,7 +89,7 @@ pub fn time_aero(
         let influence = Influence::assemble(&lattice, mach, Symmetry::Symmetric)?;
         assemble.push(start.elapsed().as_secs_f64());
         let start = Instant::now();
-        let vlm = influence.factor(Par::rayon(0))?;
+        let vlm = influence.factor(crate::aero::faer_par())?;
         factor.push(start.elapsed().as_secs_f64());
         let start = Instant::now();
         let dcp = vlm.dcp(&w);

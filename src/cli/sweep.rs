@@ -109,7 +109,10 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         )
     })?;
     writeln!(out, "{}", selected.note)?;
-    let result = execute::run(&sweep, selected.backend.as_ref(), shard)?;
+    let result = execute::run(&sweep, selected.backend.as_ref(), shard).map_err(|e| match e {
+        crate::optimise::OptimiseError::Input(e) => e.into(),
+        other => anyhow::Error::from(other),
+    })?;
     let folder = &args.out;
     std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
     let n_w = sweep.spec.mla.weights.len();

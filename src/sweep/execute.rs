@@ -155,10 +155,7 @@ pub fn run(
 ) -> Result<SweepResult, OptimiseError> {
     let start = Instant::now();
     let (context, points) = context(sweep)?;
-    let selected = sweep
-        .spec
-        .flight_points
-        .resolve(&sweep.source(), points.len())?;
+    let selected = &sweep.flight_points;
     let regions: Vec<(usize, Region)> = sweep
         .candidates
         .regions
@@ -173,7 +170,7 @@ pub fn run(
     };
     let mut rows = Vec::new();
     let (mut screened, mut solved) = (0, 0);
-    for &i in &selected {
+    for &i in selected {
         let clock = Instant::now();
         let point = &points[i];
         let operator = SurfaceOperator::new(&context.setup, point, context.surface);

@@ -69,6 +69,8 @@ pub struct LoadedSweep {
     pub spec: SweepSpec,
     pub aircraft_path: PathBuf,
     pub candidates: Candidates,
+    /// The selected flight points, counted from 0.
+    pub flight_points: Vec<usize>,
     pub backend: BackendChoice,
     pub chordwise: Chordwise,
 }
@@ -167,8 +169,14 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
     }
     let candidates = spec.regions.candidates(&source)?;
     let folder = path.parent().unwrap_or(Path::new(""));
+    let aircraft_path = folder.join(&spec.aircraft);
+    let aircraft = crate::model::Aircraft::from_file(&aircraft_path)?;
+    let flight_points = spec
+        .flight_points
+        .resolve(&source, aircraft.flight_points.len())?;
     Ok(LoadedSweep {
-        aircraft_path: folder.join(&spec.aircraft),
+        aircraft_path,
+        flight_points,
         path: path.to_path_buf(),
         candidates,
         backend,

@@ -1,0 +1,236 @@
+//! The sweeper: the screen's recall of the exact ranking (every region also solved exactly),
+//! exact rows reproduced by `downwash trim` in a separate process, runs that are byte-identical
+//! on one thread and on two, and spec errors that name the key.
+
+mod common;
+
+use common::{Scratch, downwash, json};
+use downwash::backend::cpu::CpuBackend;
+use downwash::sweep::candidates::Shard;
+use downwash::sweep::execute::{self, Stage};
+use downwash::sweep::spec;
+use std::collections::HashMap;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn spec_text(regions: &str, points: &str, weights: &str, top_k: usize) -> String {
+    format!(
+        "aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\"\nflight_points = {points}\n\
+         [regions]\n{regions}\n[mla]\nload_factor = 2.5\nweights = {weights}\n\
+         [screening]\ntop_k = {top_k}\n"
+    )
+}
+
+const ELEVEN: &str = "[[1.05, 0.05], [0.95, 0.15], [0.85, 0.25], [0.75, 0.35], [0.65, 0.45], \
+                      [0.55, 0.55], [0.45, 0.65], [0.35, 0.75], [0.25, 0.85], [0.15, 0.95], [0.05, 1.05]]";
+
+/// 300 regions at 12.8 kPa, all solved exactly: for every weighting, the exact top 10 lie
+/// within the screen's top 100 (recall >= 0.95 over all weightings).
+#[test]
+fn the_screen_recalls_the_exact_top_ten() {
+    let scratch = Scratch::new("sweep-recall");
+    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
+                   c_mov = [0.15, 0.2, 0.25, 0.3]\ndy_cp = [2.0, 3.0, 4.0]";
+    let path = scratch.file("recall.toml", &spec_text(regions, "[8]", ELEVEN, 300));
+    let everything = spec::load(std::path::Path::new(&path)).unwrap();
+    assert_eq!(everything.candidates.regions.len(), 300);
+    let exhaustive = execute::run(&everything, &CpuBackend, Shard::WHOLE).unwrap();
+    let mut screened = everything.clone();
+    screened.spec.screening.top_k = Some(100);
+    let top_hundred = execute::run(&screened, &CpuBackend, Shard::WHOLE).unwrap();
+    let weights = &everything.spec.mla.weights;
+    let (mut found, mut wanted) = (0, 0);
+    for w in weights {
+        let mut exact: Vec<(f64, usize)> = exhaustive
+            .rows
+            .iter()
+            .filter(|r| r.weights == *w && r.feasible && r.stage == Stage::Exact)
+            .map(|r| (r.objective.unwrap(), r.region_index))
+            .collect();
+        exact.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The screen's top 100 are the rows it passed on to the exact stage.
+        let passed: Vec<usize> = top_hundred
+            .rows
+            .iter()
+            .filter(|r| r.weights == *w && r.stage == Stage::Exact)
+            .map(|r| r.region_index)
+            .collect();
+        assert!(passed.len() <= 100);
+        for (_, region) in exact.iter().take(10) {
+            wanted += 1;
+            if passed.contains(region) {
+                found += 1;
+            }
+        }
+    }
+    let recall = found as f64 / wanted as f64;
+    eprintln!("recall of the exact top 10 in the screen's top 100: {found} of {wanted}");
+    assert!(recall >= 0.95, "recall {recall}");
+}
+
+fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            headers
+                .iter()
+                .zip(r.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn small_spec(scratch: &Scratch) -> String {
+    let regions = "y1 = [0.0, 0.3]\ny2 = [0.7, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0";
+    scratch.file(
+        "small.toml",
+        &spec_text(regions, "[6, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 2),
+    )
+}
+
+/// The documented columns, the exact rows' hinge moments reproduced by `downwash trim` on
+/// their own nets (1e-6), and a summary with its counts.
+#[test]
+fn exact_sweep_rows_are_reproduced_by_trim() {
+    let scratch = Scratch::new("sweep-trim");
+    let spec = small_spec(&scratch);
+    let out = scratch.0.join("out");
+    let run = downwash(&[
+        "sweep",
+        &spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let rows = read_csv(&out.join("results.csv"));
+    assert_eq!(
+        rows.len(),
+        8 * 2 * 2,
+        "regions x weightings x flight points"
+    );
+    let columns = "y1,y2,c_mov,dy_cp,w_hinge,w_rbm,flight_point,q_pa,objective,rbm_reduction_pct,\
+                   hinge_roll_nm,hinge_mla_nm,hinge_all_nm,feasible,status,stage,region,surface,manoeuvre,net";
+    let header = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(header.lines().next().unwrap(), columns);
+    let model = format!("{ROOT}/sweeps/aircraft/uharw.toml");
+    let mut checked = 0;
+    for row in rows
+        .iter()
+        .filter(|r| r["stage"] == "exact" && r["status"] == "optimal")
+    {
+        let net = out.join(&row["net"]);
+        let result = json(&[
+            "trim",
+            &model,
+            "--flight-point",
+            &row["flight_point"],
+            "--manoeuvre",
+            &row["manoeuvre"],
+            "--region",
+            &row["region"],
+            "--control-points",
+            net.to_str().unwrap(),
+            "--surface",
+            &row["surface"],
+            "--json",
+        ]);
+        let trim = result["hinge_moment_total"].as_f64().unwrap();
+        let sweep: f64 = row["hinge_mla_nm"].parse().unwrap();
+        assert!(
+            (trim - sweep).abs() <= 1e-6 * sweep.abs().max(1.0),
+            "{}: trim {trim} vs sweep {sweep}",
+            row["region"]
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "only {checked} exact rows");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["screened"], 32);
+    assert_eq!(summary["backend"], "cpu");
+    assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
+}
+
+/// The same spec on one thread and on two: byte-identical results.csv and pareto.csv.
+#[test]
+fn a_sweep_is_the_same_on_one_thread_and_on_two() {
+    let scratch = Scratch::new("sweep-threads");
+    let spec = small_spec(&scratch);
+    let mut files = Vec::new();
+    for threads in ["1", "2"] {
+        let out = scratch.0.join(format!("out{threads}"));
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"))
+            .args([
+                "sweep",
+                &spec,
+                "--out",
+                out.to_str().unwrap(),
+                "--backend",
+                "cpu",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        files.push(["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap()));
+    }
+    assert!(
+        files[0] == files[1],
+        "the files differ between 1 and 2 threads"
+    );
+}
+
+#[test]
+fn bad_sweep_specs_name_the_key() {
+    let scratch = Scratch::new("sweep-errors");
+    let regions = "y1 = 0.0\ny2 = 1.0\nc_mov = 0.2\ndy_cp = 3.0";
+    let base = spec_text(regions, "[8]", "[[1.0, 1.0]]", 2);
+    let cases = [
+        (base.replace("top_k = 2", "top_k = 0"), "screening.top_k"),
+        (
+            base.replace("top_k = 2", "top_k = 2\ntop_fraction = 0.1"),
+            "screening.top_fraction",
+        ),
+        (
+            base.replace(
+                "flight_points = [8]",
+                "flight_points = [8]\nbackend = \"tpu\"",
+            ),
+            "backend",
+        ),
+        (
+            base.replace("flight_points = [8]", "flight_points = [8]\nrefine = true"),
+            "refine",
+        ),
+        (
+            base.replace("flight_points = [8]", "flight_points = [12]"),
+            "flight_points",
+        ),
+    ];
+    for (k, (text, key)) in cases.iter().enumerate() {
+        let path = scratch.file(&format!("bad{k}.toml"), text);
+        common::assert_input_error(
+            &[
+                "sweep",
+                &path,
+                "--out",
+                scratch.0.join("o").to_str().unwrap(),
+            ],
+            &[&path, key],
+        );
+    }
+}
