@@ -9,6 +9,7 @@ use downwash::backend::cpu::CpuBackend;
 use downwash::sweep::candidates::Shard;
 use downwash::sweep::execute::{self, Stage};
 use downwash::sweep::spec;
+use downwash::sweep::store::MemoryJournal;
 use std::collections::HashMap;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -34,10 +35,22 @@ fn the_screen_recalls_the_exact_top_ten() {
     let path = scratch.file("recall.toml", &spec_text(regions, "[8]", ELEVEN, 300));
     let everything = spec::load(std::path::Path::new(&path)).unwrap();
     assert_eq!(everything.candidates.regions.len(), 300);
-    let exhaustive = execute::run(&everything, &CpuBackend, Shard::WHOLE).unwrap();
+    let exhaustive = execute::run(
+        &everything,
+        &CpuBackend,
+        Shard::WHOLE,
+        &mut MemoryJournal::default(),
+    )
+    .unwrap();
     let mut screened = everything.clone();
     screened.spec.screening.top_k = Some(100);
-    let top_hundred = execute::run(&screened, &CpuBackend, Shard::WHOLE).unwrap();
+    let top_hundred = execute::run(
+        &screened,
+        &CpuBackend,
+        Shard::WHOLE,
+        &mut MemoryJournal::default(),
+    )
+    .unwrap();
     let weights = &everything.spec.mla.weights;
     let (mut found, mut wanted) = (0, 0);
     for w in weights {
@@ -233,4 +246,109 @@ fn bad_sweep_specs_name_the_key() {
             &[&path, key],
         );
     }
+}
+
+/// A sweep killed (SIGKILL) at several points and resumed each time ends with exactly the files
+/// of an uninterrupted run: no row lost, none twice. A resume with another spec is refused.
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
+    let scratch = Scratch::new("sweep-kill");
+    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
+                   c_mov = [0.2, 0.3]\ndy_cp = [2.0, 3.0]";
+    let spec = scratch.file(
+        "kill.toml",
+        &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
+    );
+    let sweep = |out: &std::path::Path, resume: bool| {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"));
+        command.args([
+            "sweep",
+            &spec,
+            "--out",
+            out.to_str().unwrap(),
+            "--backend",
+            "cpu",
+        ]);
+        if resume {
+            command.arg("--resume");
+        }
+        command
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped());
+        command
+    };
+    let whole = scratch.0.join("whole");
+    assert!(sweep(&whole, false).status().unwrap().success());
+    let killed = scratch.0.join("killed");
+    // Kill points spread over a run (the first before the store even exists).
+    let mut state = 0x2545_f491_u64;
+    for k in 0..4 {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        let wait_ms = 100 + (state >> 33) % 1500;
+        let mut child = sweep(&killed, k > 0).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    let finish = sweep(&killed, true).output().unwrap();
+    assert!(
+        finish.status.success(),
+        "{}",
+        String::from_utf8_lossy(&finish.stderr)
+    );
+    for file in ["results.csv", "pareto.csv"] {
+        assert!(
+            std::fs::read(whole.join(file)).unwrap() == std::fs::read(killed.join(file)).unwrap(),
+            "{file} differs after kills and resumes"
+        );
+    }
+    let other = scratch.file(
+        "other.toml",
+        &std::fs::read_to_string(&spec)
+            .unwrap()
+            .replace("top_k = 4", "top_k = 3"),
+    );
+    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"))
+        .args([
+            "sweep",
+            &other,
+            "--out",
+            killed.to_str().unwrap(),
+            "--resume",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("another spec"));
+}
+
+/// `downwash export` writes the same files again from the store alone.
+#[test]
+fn export_rewrites_the_files_from_the_store() {
+    let scratch = Scratch::new("sweep-export");
+    let spec = small_spec(&scratch);
+    let out = scratch.0.join("out");
+    let run = downwash(&[
+        "sweep",
+        &spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(run.status.success());
+    let before = ["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap());
+    for f in ["results.csv", "pareto.csv"] {
+        std::fs::remove_file(out.join(f)).unwrap();
+    }
+    let export = downwash(&["export", out.to_str().unwrap()]);
+    assert!(
+        export.status.success(),
+        "{}",
+        String::from_utf8_lossy(&export.stderr)
+    );
+    let after = ["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap());
+    assert!(before == after, "export differs from the run's own files");
 }

@@ -48,6 +48,8 @@ pub enum Command {
     /// Sweep candidate movable regions and weightings: screen all on a backend, solve the best
     /// exactly, map the front of RBM reduction against hinge moment.
     Sweep(sweep::SweepArgs),
+    /// Write a sweep's results.csv, pareto.csv and nets/ again from its results.sqlite.
+    Export(sweep::ExportArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
 }
@@ -65,6 +67,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
         Command::Optimise(args) => optimise::run(&args, out),
         Command::Sweep(args) => sweep::run(&args, out),
+        Command::Export(args) => sweep::run_export(&args, out),
         Command::Bench(args) => bench::run(&args, out),
     }
 }

@@ -6,9 +6,11 @@
 use super::optimise::{folder_error, net_csv, region_text, write_csv};
 use crate::backend::select::{self, BackendChoice};
 use crate::model::InputError;
+use crate::sweep::SweepError;
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute::{self, Row, Stage};
 use crate::sweep::spec;
+use crate::sweep::store::{Store, StoreError};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -25,6 +27,16 @@ pub struct SweepArgs {
     /// Run the `i`-th of `N` deterministic shares of the candidates (`i/N`, from 0).
     #[arg(long)]
     pub shard: Option<String>,
+    /// Continue the sweep in `--out` (killed or finished) instead of refusing the folder.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// A sweep's output folder: writes its results.csv, pareto.csv and nets/ again from its
+    /// results.sqlite.
+    pub folder: PathBuf,
 }
 
 /// One row of `results.csv` and `pareto.csv`.
@@ -95,6 +107,41 @@ fn csv_row(row: &Row, weighting: usize) -> CsvRow {
     }
 }
 
+/// What a run's rows depend on: the spec's and the model's bytes, the shard and this version.
+fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> anyhow::Result<String> {
+    use sha2::Digest;
+    let mut hash = sha2::Sha256::new();
+    for path in [&sweep.path, &sweep.aircraft_path] {
+        let bytes =
+            std::fs::read(path).map_err(|e| InputError::file(path, format!("cannot read: {e}")))?;
+        hash.update((bytes.len() as u64).to_le_bytes());
+        hash.update(&bytes);
+    }
+    hash.update(format!(
+        "{}/{} {}",
+        shard.index,
+        shard.count,
+        env!("CARGO_PKG_VERSION")
+    ));
+    Ok(format!("{:x}", hash.finalize()))
+}
+
+/// A refused output folder is bad input (exit code 2).
+fn store_error(folder: &Path, error: StoreError) -> anyhow::Error {
+    match error {
+        StoreError::Refused(why) => InputError::flag("--out", folder.display(), why).into(),
+        other => other.into(),
+    }
+}
+
+fn sweep_error(folder: &Path, error: SweepError) -> anyhow::Error {
+    match error {
+        SweepError::Optimise(crate::optimise::OptimiseError::Input(e)) => e.into(),
+        SweepError::Store(e) => store_error(folder, e),
+        other => other.into(),
+    }
+}
+
 pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let sweep = spec::load(&args.spec)?;
     let shard = match &args.shard {
@@ -109,52 +156,31 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         )
     })?;
     writeln!(out, "{}", selected.note)?;
-    let result = execute::run(&sweep, selected.backend.as_ref(), shard).map_err(|e| match e {
-        crate::optimise::OptimiseError::Input(e) => e.into(),
-        other => anyhow::Error::from(other),
-    })?;
     let folder = &args.out;
-    std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
-    let n_w = sweep.spec.mla.weights.len();
-    let weighting = |row: &Row| {
-        sweep
-            .spec
-            .mla
-            .weights
-            .iter()
-            .position(|w| *w == row.weights)
-            .unwrap_or(0)
-    };
-    for row in result.rows.iter().filter(|r| r.stage == Stage::Exact) {
-        if let Some(net) = &row.net {
-            let path = folder.join(net_path(row, weighting(row)));
-            std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
-                .map_err(|e| folder_error(&path, e))?;
-        }
+    std::fs::create_dir_all(folder).map_err(|e| folder_error(folder, e))?;
+    let print = fingerprint(&sweep, shard)?;
+    let mut store = if args.resume {
+        Store::resume(folder, &print)
+    } else {
+        Store::create(folder, &print)
     }
-    let rows: Vec<CsvRow> = result
-        .rows
-        .iter()
-        .map(|r| csv_row(r, weighting(r)))
-        .collect();
-    write_csv(&folder.join("results.csv"), &rows, "results.csv")?;
-    let front: Vec<CsvRow> = execute::pareto(&result.rows)
-        .into_iter()
-        .map(|r| csv_row(r, weighting(r)))
-        .collect();
-    write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
+    .map_err(|e| store_error(folder, e))?;
+    let result = execute::run(&sweep, selected.backend.as_ref(), shard, &mut store)
+        .map_err(|e| sweep_error(folder, e))?;
+    let front = write_outputs(folder, &result.rows)?;
     let summary = serde_json::json!({
         "spec": sweep.source(),
         "regions": sweep.candidates.regions.len(),
         "regions_left_out": sweep.candidates.left_out,
         "shard": format!("{}/{}", shard.index, shard.count),
-        "weightings": n_w,
+        "weightings": sweep.spec.mla.weights.len(),
         "screened": result.screened,
         "exact": result.solved,
-        "pareto": front.len(),
+        "pareto": front,
         "backend": selected.kind,
         "adapter": selected.adapter,
-        "candidates_per_s": result.screened as f64 / result.times.screen_s.max(1e-9),
+        "screened_now": result.screened_now,
+        "candidates_per_s": result.screened_now as f64 / result.times.screen_s.max(1e-9),
         "setup_s": result.times.setup_s,
         "screen_s": result.times.screen_s,
         "exact_s": result.times.exact_s,
@@ -167,6 +193,56 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     report(out, &sweep, &result, folder)
 }
 
+/// Writes `nets/`, `results.csv` and `pareto.csv` of `rows`; returns the Pareto rows' count.
+fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
+    std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
+    for row in rows.iter().filter(|r| r.stage == Stage::Exact) {
+        if let Some(net) = &row.net {
+            let path = folder.join(net_path(row, row.weighting));
+            std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
+                .map_err(|e| folder_error(&path, e))?;
+        }
+    }
+    let table: Vec<CsvRow> = rows.iter().map(|r| csv_row(r, r.weighting)).collect();
+    write_csv(&folder.join("results.csv"), &table, "results.csv")?;
+    let front: Vec<CsvRow> = execute::pareto(rows)
+        .into_iter()
+        .map(|r| csv_row(r, r.weighting))
+        .collect();
+    write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
+    Ok(front.len())
+}
+
+/// The rows of a store as the run that wrote it returned them: per (flight point, region,
+/// weighting) the exact row when there is one, else the screen row, in that order.
+fn stored_rows(store: &Store) -> anyhow::Result<Vec<Row>> {
+    let mut latest: std::collections::BTreeMap<(usize, usize, usize), Row> = Default::default();
+    for (_, _, _, row) in store.all_rows()? {
+        let key = (row.flight_point, row.region_index, row.weighting);
+        match latest.get(&key) {
+            Some(kept) if kept.stage >= row.stage => {}
+            _ => {
+                latest.insert(key, row);
+            }
+        }
+    }
+    Ok(latest.into_values().collect())
+}
+
+/// `downwash export DIR`.
+pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let store = Store::existing(&args.folder).map_err(|e| store_error(&args.folder, e))?;
+    let rows = stored_rows(&store)?;
+    let front = write_outputs(&args.folder, &rows)?;
+    writeln!(
+        out,
+        "exported {} rows ({front} on the fronts) to {}",
+        rows.len(),
+        args.folder.join("results.csv").display()
+    )?;
+    Ok(())
+}
+
 /// The best exact layout of every flight point and weighting.
 fn report(
     out: &mut dyn std::io::Write,
@@ -176,13 +252,14 @@ fn report(
 ) -> anyhow::Result<()> {
     writeln!(
         out,
-        "sweep {}: {} regions x {} weightings: {} candidates screened in {:.1} s ({:.0}/s), {} solved exactly in {:.1} s",
+        "sweep {}: {} regions x {} weightings: {} candidates screened ({} in this run, in {:.1} s: {:.0}/s), {} solved exactly in {:.1} s",
         sweep.source(),
         sweep.candidates.regions.len(),
         sweep.spec.mla.weights.len(),
         result.screened,
+        result.screened_now,
         result.times.screen_s,
-        result.screened as f64 / result.times.screen_s.max(1e-9),
+        result.screened_now as f64 / result.times.screen_s.max(1e-9),
         result.solved,
         result.times.exact_s
     )?;

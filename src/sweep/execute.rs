@@ -9,8 +9,10 @@
 //! the solved ones, `screen` for the rest. Rows come in a fixed order (flight point, region,
 //! weighting), so a run is the same whatever the thread count.
 
+use super::SweepError;
 use super::candidates::Shard;
 use super::spec::LoadedSweep;
+use super::store::Journal;
 use crate::backend::screen::{ITERATIONS, ScreenProblem, Screened};
 use crate::backend::{Backend, DenseF32};
 use crate::model::{Aircraft, InputError};
@@ -25,12 +27,14 @@ use crate::trim::{EnvelopeStation, FlightPointSetup, TrimSetup, limit_loads_at};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Regions per backend batch.
+/// Regions per backend batch (and per screen batch of the journal).
 const BATCH: usize = 256;
+/// Regions per exact batch of the journal.
+const EXACT_BATCH: usize = 8;
 /// A screened point with a worse relative violation is not counted feasible.
 const FEASIBLE_VIOLATION: f64 = 1e-3;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Stage {
     Screen,
     Exact,
@@ -67,6 +71,8 @@ pub struct Row {
     /// Exact rows: the MLA net (every control point) and the chordwise count.
     pub net: Option<Vec<f64>>,
     pub n_ctrl_u: usize,
+    /// Index of the weighting in the spec's `mla.weights`.
+    pub weighting: usize,
 }
 
 /// Wall times of the stages [s].
@@ -81,8 +87,10 @@ pub struct StageTimes {
 pub struct SweepResult {
     pub rows: Vec<Row>,
     pub times: StageTimes,
-    /// Candidates (region x weighting x flight point) screened.
+    /// Candidates (region x weighting x flight point) screened, and of those screened in this
+    /// run (not taken from the journal).
     pub screened: usize,
+    pub screened_now: usize,
     pub solved: usize,
     pub backend: String,
 }
@@ -147,15 +155,16 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
     Ok((context, points))
 }
 
-/// Runs the sweep (this shard's candidates) on `backend`.
+/// Runs the sweep (this shard's candidates) on `backend`, recording every finished batch in
+/// `journal` and taking the batches it already holds from it.
 pub fn run(
     sweep: &LoadedSweep,
     backend: &dyn Backend,
     shard: Shard,
-) -> Result<SweepResult, OptimiseError> {
+    journal: &mut dyn Journal,
+) -> Result<SweepResult, SweepError> {
     let start = Instant::now();
     let (context, points) = context(sweep)?;
-    let selected = &sweep.flight_points;
     let regions: Vec<(usize, Region)> = sweep
         .candidates
         .regions
@@ -169,23 +178,36 @@ pub fn run(
         ..StageTimes::default()
     };
     let mut rows = Vec::new();
-    let (mut screened, mut solved) = (0, 0);
-    for &i in selected {
+    let (mut screened, mut screened_now, mut solved) = (0, 0, 0);
+    for &i in &sweep.flight_points {
         let clock = Instant::now();
         let point = &points[i];
         let operator = SurfaceOperator::new(&context.setup, point, context.surface);
-        let mut screen_rows = context.screen_point(backend, point, &operator, &regions)?;
-        screened += screen_rows.len();
+        let mut point_rows = Vec::with_capacity(regions.len() * context.weights.len());
+        for (b, batch) in regions.chunks(BATCH).enumerate() {
+            let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
+                Some(done) => done,
+                None => {
+                    let fresh = context.screen_batch(backend, point, &operator, batch)?;
+                    journal.record(i + 1, Stage::Screen, b, &fresh)?;
+                    screened_now += fresh.len();
+                    fresh
+                }
+            };
+            point_rows.extend(batch_rows);
+        }
+        screened += point_rows.len();
         times.screen_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        solved += context.solve_best(point, &operator, &regions, &mut screen_rows)?;
+        solved += context.solve_best(point, &operator, &regions, &mut point_rows, journal)?;
         times.exact_s += clock.elapsed().as_secs_f64();
-        rows.extend(screen_rows);
+        rows.extend(point_rows);
     }
     Ok(SweepResult {
         rows,
         times,
         screened,
+        screened_now,
         solved,
         backend: backend.name(),
     })
@@ -248,45 +270,40 @@ impl Context<'_> {
         })
     }
 
-    /// Every region of `regions` screened at `point`, one row per weighting.
-    fn screen_point(
+    /// One batch of regions screened at `point`, one row per region and weighting.
+    fn screen_batch(
         &self,
         backend: &dyn Backend,
         point: &FlightPointSetup,
         operator: &SurfaceOperator,
-        regions: &[(usize, Region)],
+        batch: &[(usize, Region)],
     ) -> Result<Vec<Row>, OptimiseError> {
         let h = [
             DenseF32::from_f64(&operator.symmetric),
             DenseF32::from_f64(&operator.antisymmetric),
         ];
-        let mut rows = Vec::with_capacity(regions.len() * self.weights.len());
-        for batch in regions.chunks(BATCH) {
-            let list: Vec<Region> = batch.iter().map(|(_, r)| *r).collect();
-            let bases = backend.bases(&self.panels, &list, SurfaceSpec::default())?;
-            let sym = backend.influence(&h[0], &bases)?;
-            let anti = backend.influence(&h[1], &bases)?;
-            let models: Vec<Option<AffineModel>> = (0..batch.len())
-                .into_par_iter()
-                .map(|k| {
-                    let spline =
-                        SplineSurface::new(list[k], SurfaceSpec::default(), self.panels.span_m)
-                            .ok()?;
-                    AffineModel::from_influence(
-                        &self.setup,
-                        point,
-                        operator,
-                        spline,
-                        self.panels.clone(),
-                        [&sym[k], &anti[k]],
-                    )
-                    .ok()
-                })
-                .collect();
-            let screenings = self.screen_roll(backend, models)?;
-            rows.extend(self.screen_mla(backend, point, batch, &screenings)?);
-        }
-        Ok(rows)
+        let list: Vec<Region> = batch.iter().map(|(_, r)| *r).collect();
+        let bases = backend.bases(&self.panels, &list, SurfaceSpec::default())?;
+        let sym = backend.influence(&h[0], &bases)?;
+        let anti = backend.influence(&h[1], &bases)?;
+        let models: Vec<Option<AffineModel>> = (0..batch.len())
+            .into_par_iter()
+            .map(|k| {
+                let spline =
+                    SplineSurface::new(list[k], SurfaceSpec::default(), self.panels.span_m).ok()?;
+                AffineModel::from_influence(
+                    &self.setup,
+                    point,
+                    operator,
+                    spline,
+                    self.panels.clone(),
+                    [&sym[k], &anti[k]],
+                )
+                .ok()
+            })
+            .collect();
+        let screenings = self.screen_roll(backend, models)?;
+        self.screen_mla(backend, point, batch, &screenings)
     }
 
     /// The HQ screen of each model and the MLA inputs from its roll nets.
@@ -384,6 +401,7 @@ impl Context<'_> {
             stage: Stage::Screen,
             net: None,
             n_ctrl_u: 0,
+            weighting: self.weights.iter().position(|x| *x == w).unwrap_or(0),
         }
     }
 
@@ -459,7 +477,8 @@ impl Context<'_> {
         operator: &SurfaceOperator,
         regions: &[(usize, Region)],
         rows: &mut [Row],
-    ) -> Result<usize, OptimiseError> {
+        journal: &mut dyn Journal,
+    ) -> Result<usize, SweepError> {
         let n_w = self.weights.len();
         let top_k = self.sweep.top_k();
         let mut chosen = vec![vec![false; n_w]; regions.len()];
@@ -478,17 +497,30 @@ impl Context<'_> {
         let picked: Vec<usize> = (0..regions.len())
             .filter(|&k| chosen[k].contains(&true))
             .collect();
-        let solved: Vec<Vec<Option<Row>>> = picked
-            .par_iter()
-            .map(|&k| self.exact(point, operator, regions[k], &chosen[k]))
-            .collect::<Result<_, _>>()?;
         let mut count = 0;
-        for (&k, region_rows) in picked.iter().zip(solved) {
-            for (w_i, row) in region_rows.into_iter().enumerate() {
-                if let Some(row) = row {
-                    rows[k * n_w + w_i] = row;
-                    count += 1;
+        for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
+            let fp = point.index + 1;
+            let exact_rows = match journal.done(fp, Stage::Exact, b)? {
+                Some(done) => done,
+                None => {
+                    let solved: Vec<Vec<Option<Row>>> = chunk
+                        .par_iter()
+                        .map(|&k| self.exact(point, operator, regions[k], &chosen[k]))
+                        .collect::<Result<_, _>>()?;
+                    let fresh: Vec<Row> = solved.into_iter().flatten().flatten().collect();
+                    journal.record(fp, Stage::Exact, b, &fresh)?;
+                    fresh
                 }
+            };
+            for row in exact_rows {
+                let k = chunk
+                    .iter()
+                    .copied()
+                    .find(|&k| regions[k].0 == row.region_index)
+                    .expect("an exact row of a region of its chunk");
+                let at = k * n_w + row.weighting;
+                rows[at] = row;
+                count += 1;
             }
         }
         Ok(count)

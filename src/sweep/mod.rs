@@ -4,7 +4,18 @@
 //! - [`candidates`]: the candidate regions (grid or Latin hypercube) and sharding.
 //! - [`spec`]: the sweep spec.
 //! - [`execute`]: the screen and the exact solves, and the Pareto rows.
+//! - [`store`]: the journal of finished batches (`results.sqlite`), for resuming.
 
 pub mod candidates;
 pub mod execute;
 pub mod spec;
+pub mod store;
+
+/// What can stop a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Optimise(#[from] crate::optimise::OptimiseError),
+    #[error(transparent)]
+    Store(#[from] store::StoreError),
+}

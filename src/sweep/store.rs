@@ -1,0 +1,373 @@
+//! Where a sweep's rows go as they are produced, so that nothing is lost (DESIGN.md §5).
+//!
+//! A sweep runs in batches: the screen of a batch of regions at a flight point, and the exact
+//! solves of a chunk of the chosen regions. [`Journal`] records each finished batch with its
+//! rows, atomically, and answers whether a batch is already done (with its rows), which is all
+//! a resumed run needs: it redoes only the batches that were not recorded, and gets exactly the
+//! rows of an uninterrupted run, since every batch's rows depend only on the batch.
+//!
+//! [`Store`] is the journal on disk: `results.sqlite` in the output folder (SQLite in WAL mode,
+//! one transaction per batch), with the spec's and model's fingerprint, so that `--resume`
+//! refuses a folder started from other inputs. Its `rows` table can be queried with SQL.
+//! [`MemoryJournal`] keeps them in memory (tests, library use).
+
+use super::execute::{Row, Stage};
+use crate::movables::Region;
+use rusqlite::{Connection, OptionalExtension, params};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{path}: {error}")]
+    Sqlite {
+        path: PathBuf,
+        error: rusqlite::Error,
+    },
+    #[error("{0}")]
+    Refused(String),
+}
+
+/// The batches of a sweep that are done, with their rows.
+pub trait Journal {
+    /// The rows of batch `batch` of `stage` at flight point `flight_point`, if it is done.
+    fn done(
+        &self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+    ) -> Result<Option<Vec<Row>>, StoreError>;
+
+    /// Records a finished batch and its rows, all or nothing.
+    fn record(
+        &mut self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+        rows: &[Row],
+    ) -> Result<(), StoreError>;
+}
+
+/// A journal in memory.
+#[derive(Debug, Default)]
+pub struct MemoryJournal {
+    batches: HashMap<(usize, Stage, usize), Vec<Row>>,
+}
+
+impl Journal for MemoryJournal {
+    fn done(
+        &self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+    ) -> Result<Option<Vec<Row>>, StoreError> {
+        Ok(self.batches.get(&(flight_point, stage, batch)).cloned())
+    }
+
+    fn record(
+        &mut self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+        rows: &[Row],
+    ) -> Result<(), StoreError> {
+        self.batches
+            .insert((flight_point, stage, batch), rows.to_vec());
+        Ok(())
+    }
+}
+
+/// The file name of the store in an output folder.
+pub const FILE: &str = "results.sqlite";
+
+/// The journal in `results.sqlite`.
+pub struct Store {
+    connection: Connection,
+    path: PathBuf,
+}
+
+const SCHEMA: &str = "
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS batches (
+    flight_point INTEGER NOT NULL, stage TEXT NOT NULL, batch INTEGER NOT NULL,
+    PRIMARY KEY (flight_point, stage, batch));
+CREATE TABLE IF NOT EXISTS rows (
+    flight_point INTEGER NOT NULL, stage TEXT NOT NULL, batch INTEGER NOT NULL,
+    position INTEGER NOT NULL,
+    region_index INTEGER NOT NULL, weighting INTEGER NOT NULL,
+    y1 REAL NOT NULL, y2 REAL NOT NULL, c_mov REAL NOT NULL, dy_cp REAL NOT NULL,
+    w_hinge REAL NOT NULL, w_rbm REAL NOT NULL, q_pa REAL NOT NULL,
+    objective REAL, rbm_reduction_pct REAL, hinge_roll_nm REAL, hinge_mla_nm REAL,
+    hinge_all_nm REAL, feasible INTEGER NOT NULL, status TEXT NOT NULL,
+    net TEXT, n_ctrl_u INTEGER NOT NULL,
+    PRIMARY KEY (flight_point, stage, batch, position));
+";
+
+fn stage_name(stage: Stage) -> &'static str {
+    stage.name()
+}
+
+impl Store {
+    fn sqlite(&self, error: rusqlite::Error) -> StoreError {
+        StoreError::Sqlite {
+            path: self.path.clone(),
+            error,
+        }
+    }
+
+    fn open(path: &Path) -> Result<Self, StoreError> {
+        let at = |error| StoreError::Sqlite {
+            path: path.to_path_buf(),
+            error,
+        };
+        let connection = Connection::open(path).map_err(at)?;
+        connection
+            .pragma_update(None, "journal_mode", "WAL")
+            .map_err(at)?;
+        connection
+            .pragma_update(None, "synchronous", "NORMAL")
+            .map_err(at)?;
+        connection.execute_batch(SCHEMA).map_err(at)?;
+        Ok(Self {
+            connection,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// A new store in `folder` for a run with `fingerprint`; refused when the folder already
+    /// holds one.
+    pub fn create(folder: &Path, fingerprint: &str) -> Result<Self, StoreError> {
+        let path = folder.join(FILE);
+        if path.exists() {
+            return Err(StoreError::Refused(format!(
+                "{} already holds a sweep: add --resume to continue it, or choose another --out",
+                folder.display()
+            )));
+        }
+        let store = Self::open(&path)?;
+        store
+            .connection
+            .execute(
+                "INSERT INTO meta (key, value) VALUES ('fingerprint', ?1)",
+                params![fingerprint],
+            )
+            .map_err(|e| store.sqlite(e))?;
+        Ok(store)
+    }
+
+    /// The store of an earlier run in `folder`, which must have the same `fingerprint`.
+    pub fn resume(folder: &Path, fingerprint: &str) -> Result<Self, StoreError> {
+        let path = folder.join(FILE);
+        if !path.exists() {
+            return Self::create(folder, fingerprint);
+        }
+        let store = Self::open(&path)?;
+        let found = store.fingerprint()?;
+        // A run killed between creating the file and writing its fingerprint recorded nothing.
+        if found.is_none() {
+            store.set_meta("fingerprint", fingerprint)?;
+            return Ok(store);
+        }
+        if found.as_deref() != Some(fingerprint) {
+            return Err(StoreError::Refused(format!(
+                "{} holds a sweep of another spec, model or shard (fingerprint {} here, {fingerprint} now): resume it with the inputs it was started with, or choose another --out",
+                folder.display(),
+                found.unwrap_or_else(|| "(none)".into())
+            )));
+        }
+        Ok(store)
+    }
+
+    /// Opens an existing store as it is (export, merge).
+    pub fn existing(folder: &Path) -> Result<Self, StoreError> {
+        let path = folder.join(FILE);
+        if !path.exists() {
+            return Err(StoreError::Refused(format!(
+                "{} holds no {FILE}",
+                folder.display()
+            )));
+        }
+        Self::open(&path)
+    }
+
+    pub fn fingerprint(&self) -> Result<Option<String>, StoreError> {
+        self.meta("fingerprint")
+    }
+
+    pub fn meta(&self, key: &str) -> Result<Option<String>, StoreError> {
+        self.connection
+            .query_row("SELECT value FROM meta WHERE key = ?1", params![key], |r| {
+                r.get(0)
+            })
+            .optional()
+            .map_err(|e| self.sqlite(e))
+    }
+
+    pub fn set_meta(&self, key: &str, value: &str) -> Result<(), StoreError> {
+        self.connection
+            .execute(
+                "INSERT OR REPLACE INTO meta (key, value) VALUES (?1, ?2)",
+                params![key, value],
+            )
+            .map(|_| ())
+            .map_err(|e| self.sqlite(e))
+    }
+
+    /// Every recorded row, in recording order within each batch.
+    pub fn all_rows(&self) -> Result<Vec<(usize, Stage, usize, Row)>, StoreError> {
+        let mut statement = self
+            .connection
+            .prepare("SELECT flight_point, stage, batch FROM batches ORDER BY flight_point, stage, batch")
+            .map_err(|e| self.sqlite(e))?;
+        let keys: Vec<(usize, String, usize)> = statement
+            .query_map([], |r| {
+                Ok((
+                    r.get::<_, i64>(0)? as usize,
+                    r.get(1)?,
+                    r.get::<_, i64>(2)? as usize,
+                ))
+            })
+            .map_err(|e| self.sqlite(e))?
+            .collect::<Result<_, _>>()
+            .map_err(|e| self.sqlite(e))?;
+        let mut out = Vec::new();
+        for (fp, stage, batch) in keys {
+            let stage = if stage == "exact" {
+                Stage::Exact
+            } else {
+                Stage::Screen
+            };
+            for row in self.done(fp, stage, batch)?.unwrap_or_default() {
+                out.push((fp, stage, batch, row));
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn row_from(r: &rusqlite::Row, stage: Stage) -> rusqlite::Result<Row> {
+    let net: Option<String> = r.get(17)?;
+    Ok(Row {
+        flight_point: r.get::<_, i64>(0)? as usize,
+        region_index: r.get::<_, i64>(1)? as usize,
+        region: Region {
+            y1: r.get(3)?,
+            y2: r.get(4)?,
+            c_mov: r.get(5)?,
+            dy_cp: r.get(6)?,
+        },
+        weights: [r.get(7)?, r.get(8)?],
+        q_pa: r.get(9)?,
+        objective: r.get(10)?,
+        rbm_reduction_pct: r.get(11)?,
+        hinge_roll_nm: r.get(12)?,
+        hinge_mla_nm: r.get(13)?,
+        hinge_all_nm: r.get(14)?,
+        feasible: r.get::<_, i64>(15)? != 0,
+        status: r.get(16)?,
+        stage,
+        net: net.and_then(|text| serde_json::from_str(&text).ok()),
+        n_ctrl_u: r.get::<_, i64>(18)? as usize,
+        weighting: r.get::<_, i64>(2)? as usize,
+    })
+}
+
+impl Journal for Store {
+    fn done(
+        &self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+    ) -> Result<Option<Vec<Row>>, StoreError> {
+        let key = params![flight_point as i64, stage_name(stage), batch as i64];
+        let recorded: Option<i64> = self
+            .connection
+            .query_row(
+                "SELECT 1 FROM batches WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3",
+                key,
+                |r| r.get(0),
+            )
+            .optional()
+            .map_err(|e| self.sqlite(e))?;
+        if recorded.is_none() {
+            return Ok(None);
+        }
+        let mut statement = self
+            .connection
+            .prepare_cached(
+                "SELECT flight_point, region_index, weighting, y1, y2, c_mov, dy_cp, w_hinge, w_rbm, q_pa,
+                        objective, rbm_reduction_pct, hinge_roll_nm, hinge_mla_nm, hinge_all_nm,
+                        feasible, status, net, n_ctrl_u
+                 FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3 ORDER BY position",
+            )
+            .map_err(|e| self.sqlite(e))?;
+        let rows = statement
+            .query_map(key, |r| row_from(r, stage))
+            .map_err(|e| self.sqlite(e))?
+            .collect::<Result<Vec<Row>, _>>()
+            .map_err(|e| self.sqlite(e))?;
+        Ok(Some(rows))
+    }
+
+    fn record(
+        &mut self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+        rows: &[Row],
+    ) -> Result<(), StoreError> {
+        let path = self.path.clone();
+        let at = |error| StoreError::Sqlite {
+            path: path.clone(),
+            error,
+        };
+        let transaction = self.connection.transaction().map_err(at)?;
+        {
+            let mut insert = transaction
+                .prepare_cached(
+                    "INSERT OR REPLACE INTO rows VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,
+                     ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22)",
+                )
+                .map_err(at)?;
+            for (position, row) in rows.iter().enumerate() {
+                let net = row
+                    .net
+                    .as_ref()
+                    .map(|n| serde_json::to_string(n).unwrap_or_default());
+                insert
+                    .execute(params![
+                        flight_point as i64,
+                        stage_name(stage),
+                        batch as i64,
+                        position as i64,
+                        row.region_index as i64,
+                        row.weighting as i64,
+                        row.region.y1,
+                        row.region.y2,
+                        row.region.c_mov,
+                        row.region.dy_cp,
+                        row.weights[0],
+                        row.weights[1],
+                        row.q_pa,
+                        row.objective,
+                        row.rbm_reduction_pct,
+                        row.hinge_roll_nm,
+                        row.hinge_mla_nm,
+                        row.hinge_all_nm,
+                        row.feasible as i64,
+                        row.status,
+                        net,
+                        row.n_ctrl_u as i64,
+                    ])
+                    .map_err(at)?;
+            }
+            transaction
+                .execute(
+                    "INSERT OR REPLACE INTO batches VALUES (?1, ?2, ?3)",
+                    params![flight_point as i64, stage_name(stage), batch as i64],
+                )
+                .map_err(at)?;
+        }
+        transaction.commit().map_err(at)
+    }
+}
