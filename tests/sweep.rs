@@ -352,3 +352,52 @@ fn export_rewrites_the_files_from_the_store() {
     let after = ["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap());
     assert!(before == after, "export differs from the run's own files");
 }
+
+/// Two shards merged give exactly the files of one unsharded run; a missing shard is refused.
+#[test]
+fn merged_shards_equal_one_run() {
+    let scratch = Scratch::new("sweep-shards");
+    let regions =
+        "y1 = { min = 0.0, max = 0.4, n = 3 }\ny2 = [0.7, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0";
+    let spec = scratch.file(
+        "shards.toml",
+        &spec_text(regions, "[8, 3]", "[[1.0, 1.0], [0.2, 1.0]]", 3),
+    );
+    let folder = |name: &str| scratch.0.join(name).display().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["sweep", &spec, "--backend", "cpu"];
+        args.extend_from_slice(extra);
+        let output = downwash(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    };
+    let (whole, shard0, shard1, merged) = (
+        folder("whole"),
+        folder("s0"),
+        folder("s1"),
+        folder("merged"),
+    );
+    run(&["--out", &whole]);
+    run(&["--out", &shard0, "--shard", "0/2"]);
+    run(&["--out", &shard1, "--shard", "1/2"]);
+    let merge = downwash(&["merge", &shard0, &shard1, "--out", &merged]);
+    assert!(
+        merge.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merge.stderr)
+    );
+    for file in ["results.csv", "pareto.csv"] {
+        let read = |dir: &str| std::fs::read(std::path::Path::new(dir).join(file)).unwrap();
+        assert!(
+            read(&whole) == read(&merged),
+            "{file}: merged shards differ from one run"
+        );
+    }
+    common::assert_input_error(
+        &["merge", &shard0, "--out", &folder("half")],
+        &["shard 1/2 is missing"],
+    );
+}

@@ -50,6 +50,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Write a sweep's results.csv, pareto.csv and nets/ again from its results.sqlite.
     Export(sweep::ExportArgs),
+    /// Combine the shards of a sharded sweep (`--shard i/N`) into what one run writes.
+    Merge(sweep::MergeArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
 }
@@ -68,6 +70,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Optimise(args) => optimise::run(&args, out),
         Command::Sweep(args) => sweep::run(&args, out),
         Command::Export(args) => sweep::run_export(&args, out),
+        Command::Merge(args) => sweep::run_merge(&args, out),
         Command::Bench(args) => bench::run(&args, out),
     }
 }

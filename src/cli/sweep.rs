@@ -126,6 +126,11 @@ fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> anyhow::Result<String
     Ok(format!("{:x}", hash.finalize()))
 }
 
+/// The spec's flight points, counted from 1, in its order.
+fn flight_points(sweep: &spec::LoadedSweep) -> Vec<usize> {
+    sweep.flight_points.iter().map(|i| i + 1).collect()
+}
+
 /// A refused output folder is bad input (exit code 2).
 fn store_error(folder: &Path, error: StoreError) -> anyhow::Error {
     match error {
@@ -165,8 +170,22 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Store::create(folder, &print)
     }
     .map_err(|e| store_error(folder, e))?;
+    let meta = [
+        ("inputs", fingerprint(&sweep, Shard::WHOLE)?),
+        ("shard", format!("{}/{}", shard.index, shard.count)),
+        ("top_k", sweep.top_k().to_string()),
+        (
+            "flight_points",
+            serde_json::to_string(&flight_points(&sweep))?,
+        ),
+        ("spec", sweep.source()),
+    ];
+    for (key, value) in &meta {
+        store.set_meta(key, value)?;
+    }
     let result = execute::run(&sweep, selected.backend.as_ref(), shard, &mut store)
         .map_err(|e| sweep_error(folder, e))?;
+    store.set_meta("complete", "true")?;
     let front = write_outputs(folder, &result.rows)?;
     let summary = serde_json::json!({
         "spec": sweep.source(),
@@ -213,26 +232,27 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     Ok(front.len())
 }
 
-/// The rows of a store as the run that wrote it returned them: per (flight point, region,
-/// weighting) the exact row when there is one, else the screen row, in that order.
-fn stored_rows(store: &Store) -> anyhow::Result<Vec<Row>> {
-    let mut latest: std::collections::BTreeMap<(usize, usize, usize), Row> = Default::default();
-    for (_, _, _, row) in store.all_rows()? {
-        let key = (row.flight_point, row.region_index, row.weighting);
-        match latest.get(&key) {
-            Some(kept) if kept.stage >= row.stage => {}
-            _ => {
-                latest.insert(key, row);
-            }
-        }
+/// The rows of stores as one run returns them (see [`crate::sweep::merge`]); for a single
+/// store, the exact row of each (flight point, region, weighting) when there is one.
+fn stored_rows(stores: &[Store]) -> anyhow::Result<Vec<Row>> {
+    let meta = |key: &str| -> anyhow::Result<String> {
+        stores[0]
+            .meta(key)?
+            .ok_or_else(|| anyhow::anyhow!("the store has no {key}: written by an older downwash?"))
+    };
+    let points: Vec<usize> = serde_json::from_str(&meta("flight_points")?)?;
+    let top_k: usize = meta("top_k")?.parse()?;
+    let mut rows = Vec::new();
+    for store in stores {
+        rows.extend(store.all_rows()?.into_iter().map(|(_, _, _, row)| row));
     }
-    Ok(latest.into_values().collect())
+    Ok(crate::sweep::merge::merge(rows, &points, top_k))
 }
 
 /// `downwash export DIR`.
 pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let store = Store::existing(&args.folder).map_err(|e| store_error(&args.folder, e))?;
-    let rows = stored_rows(&store)?;
+    let rows = stored_rows(&[store])?;
     let front = write_outputs(&args.folder, &rows)?;
     writeln!(
         out,
@@ -292,5 +312,74 @@ fn report(
         }
     }
     writeln!(out, "wrote {}", folder.join("results.csv").display())?;
+    Ok(())
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shards' output folders (`--shard 0/N` ... `--shard N-1/N` of one spec), all finished.
+    #[arg(required = true)]
+    pub folders: Vec<PathBuf>,
+    /// The merged output folder: results.csv, pareto.csv and nets/ as one unsharded run writes.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `downwash merge DIR... --out DIR`.
+pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let stores: Vec<Store> = args
+        .folders
+        .iter()
+        .map(|f| Store::existing(f).map_err(|e| store_error(f, e)))
+        .collect::<Result<_, _>>()?;
+    let bad = |folder: &Path, why: String| -> anyhow::Error {
+        InputError::new("command line", "merge", folder.display(), why).into()
+    };
+    let read = |store: &Store, key: &str| store.meta(key).ok().flatten().unwrap_or_default();
+    let inputs = read(&stores[0], "inputs");
+    let mut shards = Vec::new();
+    for (folder, store) in args.folders.iter().zip(&stores) {
+        if read(store, "inputs") != inputs {
+            return Err(bad(
+                folder,
+                "is a sweep of another spec or model than the first folder".into(),
+            ));
+        }
+        if read(store, "complete") != "true" {
+            return Err(bad(
+                folder,
+                "is not finished: run its shard again with --resume".into(),
+            ));
+        }
+        shards.push(Shard::parse(&read(store, "shard"))?);
+    }
+    let count = shards[0].count;
+    let mut seen = vec![false; count];
+    for (folder, shard) in args.folders.iter().zip(&shards) {
+        if shard.count != count || std::mem::replace(&mut seen[shard.index], true) {
+            return Err(bad(
+                folder,
+                format!(
+                    "shard {}/{} does not complete the others",
+                    shard.index, shard.count
+                ),
+            ));
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        return Err(bad(
+            &args.out,
+            format!("shard {missing}/{count} is missing"),
+        ));
+    }
+    let rows = stored_rows(&stores)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| folder_error(&args.out, e))?;
+    let front = write_outputs(&args.out, &rows)?;
+    writeln!(
+        out,
+        "merged {count} shards: {} rows ({front} on the fronts) to {}",
+        rows.len(),
+        args.out.join("results.csv").display()
+    )?;
     Ok(())
 }

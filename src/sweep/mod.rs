@@ -5,9 +5,11 @@
 //! - [`spec`]: the sweep spec.
 //! - [`execute`]: the screen and the exact solves, and the Pareto rows.
 //! - [`store`]: the journal of finished batches (`results.sqlite`), for resuming.
+//! - [`merge`]: shards back into one sweep.
 
 pub mod candidates;
 pub mod execute;
+pub mod merge;
 pub mod spec;
 pub mod store;
 
