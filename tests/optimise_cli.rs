@@ -5,26 +5,10 @@
 
 mod common;
 
-use common::{Scratch, assert_input_error, downwash, json};
+use common::{Scratch, assert_input_error, downwash, json, read_csv};
 use std::collections::HashMap;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let headers = reader.headers().unwrap().clone();
-    reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            headers
-                .iter()
-                .zip(r.iter())
-                .map(|(h, v)| (h.to_string(), v.to_string()))
-                .collect()
-        })
-        .collect()
-}
 
 fn number(row: &HashMap<String, String>, key: &str) -> f64 {
     row[key]

@@ -4,13 +4,12 @@
 
 mod common;
 
-use common::{Scratch, downwash, json};
+use common::{Scratch, downwash, json, read_csv};
 use downwash::backend::cpu::CpuBackend;
 use downwash::sweep::candidates::Shard;
 use downwash::sweep::execute::{self, Stage};
 use downwash::sweep::spec;
 use downwash::sweep::store::MemoryJournal;
-use std::collections::HashMap;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -79,22 +78,6 @@ fn the_screen_recalls_the_exact_top_ten() {
     let recall = found as f64 / wanted as f64;
     eprintln!("recall of the exact top 10 in the screen's top 100: {found} of {wanted}");
     assert!(recall >= 0.95, "recall {recall}");
-}
-
-fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let headers = reader.headers().unwrap().clone();
-    reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            headers
-                .iter()
-                .zip(r.iter())
-                .map(|(h, v)| (h.to_string(), v.to_string()))
-                .collect()
-        })
-        .collect()
 }
 
 fn small_spec(scratch: &Scratch) -> String {

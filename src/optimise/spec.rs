@@ -190,6 +190,42 @@ impl FlightPoints {
     }
 }
 
+/// `value` in `(0, max]`, or an error naming the key.
+pub(crate) fn positive(source: &str, key: &str, value: f64, max: f64) -> Result<(), InputError> {
+    if value.is_finite() && value > 0.0 && value <= max {
+        Ok(())
+    } else {
+        Err(InputError::new(
+            source,
+            key,
+            value,
+            format!("must lie in (0, {max}]"),
+        ))
+    }
+}
+
+/// The HQ, limits and MLA settings that an optimisation spec and a sweep spec share.
+pub(crate) fn check_settings(
+    source: &str,
+    hq: &HqSpec,
+    limits: &LimitsSpec,
+    mla: &MlaSpec,
+) -> Result<(), InputError> {
+    positive(source, "hq.roll_rate_deg_s", hq.roll_rate_deg_s, 360.0)?;
+    positive(source, "limits.alpha_deg", limits.alpha_deg, 45.0)?;
+    positive(source, "limits.elevator_deg", limits.elevator_deg, 45.0)?;
+    positive(source, "mla.load_factor", mla.load_factor, 10.0)?;
+    if mla.weights.is_empty() {
+        return Err(InputError::new(
+            source,
+            "mla.weights",
+            "[]",
+            "needs at least one [w_hinge, w_rbm] pair",
+        ));
+    }
+    check_weights(source, "mla.weights", &mla.weights)
+}
+
 pub(crate) fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Result<(), InputError> {
     for (k, [hinge, rbm]) in pairs.iter().enumerate() {
         let value = format!("[{hinge}, {rbm}]");
@@ -239,31 +275,7 @@ pub fn load(path: &Path) -> Result<LoadedSpec, InputError> {
     spec.region
         .validate()
         .map_err(|e| InputError::new(&source, "region", spec.region, e.to_string()))?;
-    let positive = |key: &str, value: f64, max: f64| {
-        if value.is_finite() && value > 0.0 && value <= max {
-            Ok(())
-        } else {
-            Err(InputError::new(
-                &source,
-                key,
-                value,
-                format!("must lie in (0, {max}]"),
-            ))
-        }
-    };
-    positive("hq.roll_rate_deg_s", spec.hq.roll_rate_deg_s, 360.0)?;
-    positive("limits.alpha_deg", spec.limits.alpha_deg, 45.0)?;
-    positive("limits.elevator_deg", spec.limits.elevator_deg, 45.0)?;
-    positive("mla.load_factor", spec.mla.load_factor, 10.0)?;
-    if spec.mla.weights.is_empty() {
-        return Err(InputError::new(
-            &source,
-            "mla.weights",
-            "[]",
-            "needs at least one [w_hinge, w_rbm] pair",
-        ));
-    }
-    check_weights(&source, "mla.weights", &spec.mla.weights)?;
+    check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
     if let Some(pareto) = &spec.pareto {
         if let Some(method) = &pareto.method
             && method != "exact"

@@ -90,25 +90,50 @@ pub struct StudyResult {
 }
 
 /// Runs the study; with `export`, every LP solved is written there too.
-pub fn run(spec: &LoadedSpec, export: Option<&Exporter>) -> Result<StudyResult, OptimiseError> {
-    let start = Instant::now();
-    let aircraft = Aircraft::from_file(&spec.aircraft_path)?;
-    let file = spec.aircraft_path.display().to_string();
-    let selected = spec.flight_points(aircraft.flight_points.len())?;
+/// The flexible aircraft of a study or a sweep, checked: it must have `[movable_limits]` (the
+/// downwash limits of Table 4, returned) and a `[structure]` (MLA limits section loads).
+pub fn study_setup(
+    aircraft: &Aircraft,
+    file: &str,
+) -> Result<(TrimSetup, crate::model::MovableLimits), OptimiseError> {
     let movable = aircraft.movable_limits.ok_or_else(|| {
         InputError::new(
-            &file,
+            file,
             "movable_limits",
             "(missing)",
             "the optimisation needs the downwash limits of Table 4",
         )
     })?;
-    let setup = TrimSetup::new(&aircraft, &file, false, false)?;
+    let setup = TrimSetup::new(aircraft, file, false, false)?;
     if setup.structure().is_none() {
         return Err(
-            InputError::new(&file, "structure", "(missing)", "MLA needs a [structure]").into(),
+            InputError::new(file, "structure", "(missing)", "MLA needs a [structure]").into(),
         );
     }
+    Ok((setup, movable))
+}
+
+/// Every flight point's set-up, in parallel.
+pub fn flight_point_setups(
+    setup: &TrimSetup,
+    count: usize,
+) -> Result<Vec<FlightPointSetup>, OptimiseError> {
+    (0..count)
+        .into_par_iter()
+        .map(|i| {
+            setup
+                .flight_point(i)
+                .map_err(|e| OptimiseError::FlightPoint(i + 1, e))
+        })
+        .collect()
+}
+
+pub fn run(spec: &LoadedSpec, export: Option<&Exporter>) -> Result<StudyResult, OptimiseError> {
+    let start = Instant::now();
+    let aircraft = Aircraft::from_file(&spec.aircraft_path)?;
+    let file = spec.aircraft_path.display().to_string();
+    let selected = spec.flight_points(aircraft.flight_points.len())?;
+    let (setup, movable) = study_setup(&aircraft, &file)?;
     let (surface, surface_name) = lifting_surface(
         &aircraft,
         spec.spec.lifting_surface.as_deref(),
@@ -118,14 +143,7 @@ pub fn run(spec: &LoadedSpec, export: Option<&Exporter>) -> Result<StudyResult, 
     let panels = SurfacePanels::new(setup.lattice(), surface);
     let spline = SplineSurface::new(spec.spec.region, SurfaceSpec::default(), panels.span_m)
         .map_err(|e| InputError::new(spec.source(), "region", spec.spec.region, e.to_string()))?;
-    let flight_points: Vec<FlightPointSetup> = (0..aircraft.flight_points.len())
-        .into_par_iter()
-        .map(|i| {
-            setup
-                .flight_point(i)
-                .map_err(|e| OptimiseError::FlightPoint(i + 1, e))
-        })
-        .collect::<Result<_, _>>()?;
+    let flight_points = flight_point_setups(&setup, aircraft.flight_points.len())?;
     let setup_s = start.elapsed().as_secs_f64();
     let envelope =
         limit_loads_at(&setup, &flight_points).map_err(|e| OptimiseError::FlightPoint(0, e))?;

@@ -15,13 +15,13 @@ use super::spec::LoadedSweep;
 use super::store::Journal;
 use crate::backend::screen::{ITERATIONS, ScreenProblem, Screened};
 use crate::backend::{Backend, DenseF32};
-use crate::model::{Aircraft, InputError};
+use crate::model::Aircraft;
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
 use crate::optimise::lp::LpSolver;
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::{hq_state, mla_state};
 use crate::optimise::problem::{self, Chordwise, HINGE_UNIT_NM, Limits, MlaData, Weights};
-use crate::optimise::study::solve_hq;
+use crate::optimise::study::{flight_point_setups, solve_hq, study_setup};
 use crate::optimise::{AffineModel, OptimiseError, screen};
 use crate::trim::{EnvelopeStation, FlightPointSetup, TrimSetup, limit_loads_at};
 use rayon::prelude::*;
@@ -109,34 +109,14 @@ struct Context<'a> {
 fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), OptimiseError> {
     let aircraft = Aircraft::from_file(&sweep.aircraft_path)?;
     let file = sweep.aircraft_path.display().to_string();
-    let movable = aircraft.movable_limits.ok_or_else(|| {
-        InputError::new(
-            &file,
-            "movable_limits",
-            "(missing)",
-            "a sweep needs the downwash limits",
-        )
-    })?;
-    let setup = TrimSetup::new(&aircraft, &file, false, false)?;
-    if setup.structure().is_none() {
-        return Err(
-            InputError::new(&file, "structure", "(missing)", "MLA needs a [structure]").into(),
-        );
-    }
+    let (setup, movable) = study_setup(&aircraft, &file)?;
     let (surface, _) = lifting_surface(
         &aircraft,
         sweep.spec.lifting_surface.as_deref(),
         &sweep.source(),
         "lifting_surface",
     )?;
-    let points: Vec<FlightPointSetup> = (0..aircraft.flight_points.len())
-        .into_par_iter()
-        .map(|i| {
-            setup
-                .flight_point(i)
-                .map_err(|e| OptimiseError::FlightPoint(i + 1, e))
-        })
-        .collect::<Result<_, _>>()?;
+    let points = flight_point_setups(&setup, aircraft.flight_points.len())?;
     let envelope = limit_loads_at(&setup, &points).map_err(|e| OptimiseError::FlightPoint(0, e))?;
     let limits = Limits {
         alpha_rad: sweep.spec.limits.alpha_deg.to_radians(),

@@ -12,7 +12,7 @@ use crate::backend::select::BackendChoice;
 use crate::model::InputError;
 use crate::model::parse::from_toml;
 use crate::optimise::problem::Chordwise;
-use crate::optimise::spec::{FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_weights};
+use crate::optimise::spec::{FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_settings, positive};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -122,31 +122,7 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
             ));
         }
     };
-    let positive = |key: &str, value: f64, max: f64| {
-        if value.is_finite() && value > 0.0 && value <= max {
-            Ok(())
-        } else {
-            Err(InputError::new(
-                &source,
-                key,
-                value,
-                format!("must lie in (0, {max}]"),
-            ))
-        }
-    };
-    positive("hq.roll_rate_deg_s", spec.hq.roll_rate_deg_s, 360.0)?;
-    positive("limits.alpha_deg", spec.limits.alpha_deg, 45.0)?;
-    positive("limits.elevator_deg", spec.limits.elevator_deg, 45.0)?;
-    positive("mla.load_factor", spec.mla.load_factor, 10.0)?;
-    if spec.mla.weights.is_empty() {
-        return Err(InputError::new(
-            &source,
-            "mla.weights",
-            "[]",
-            "needs at least one [w_hinge, w_rbm] pair",
-        ));
-    }
-    check_weights(&source, "mla.weights", &spec.mla.weights)?;
+    check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
     match (spec.screening.top_k, spec.screening.top_fraction) {
         (Some(_), Some(_)) => {
             return Err(InputError::new(
@@ -164,7 +140,7 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
                 "must be at least 1",
             ));
         }
-        (None, Some(f)) => positive("screening.top_fraction", f, 1.0)?,
+        (None, Some(f)) => positive(&source, "screening.top_fraction", f, 1.0)?,
         _ => {}
     }
     let candidates = spec.regions.candidates(&source)?;

@@ -344,3 +344,21 @@ pub fn gpu_backend(test: &str) -> Option<downwash::backend::gpu::GpuBackend> {
         }
     }
 }
+
+/// A CSV file as rows of column name -> text.
+#[allow(dead_code)]
+pub fn read_csv(path: &std::path::Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            headers
+                .iter()
+                .zip(r.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
