@@ -108,6 +108,11 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !stderr.contains("ETA"),
+        "no progress bars when stderr is not a terminal: {stderr}"
+    );
     let rows = read_csv(&out.join("results.csv"));
     assert_eq!(
         rows.len(),

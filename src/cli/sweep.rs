@@ -30,6 +30,39 @@ pub struct SweepArgs {
     /// Continue the sweep in `--out` (killed or finished) instead of refusing the folder.
     #[arg(long)]
     pub resume: bool,
+    /// No progress bars (there are none either when standard error is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Progress bars on standard error, with rate and ETA.
+struct Bars {
+    bar: std::cell::RefCell<Option<indicatif::ProgressBar>>,
+}
+
+impl execute::Progress for Bars {
+    fn start(&self, stage: &str, total: usize) {
+        let bar = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg:>14} [{bar:30}] {pos}/{len} regions, {per_sec}, ETA {eta}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(stage.to_string());
+        *self.bar.borrow_mut() = Some(bar);
+    }
+
+    fn advance(&self, done: usize) {
+        if let Some(bar) = self.bar.borrow().as_ref() {
+            bar.inc(done as u64);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.bar.borrow_mut().take() {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -183,7 +216,16 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     for (key, value) in &meta {
         store.set_meta(key, value)?;
     }
-    let result = execute::run(&sweep, selected.backend.as_ref(), shard, &mut store)
+    let bars: Box<dyn execute::Progress> =
+        if args.quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            Box::new(execute::Silent)
+        } else {
+            Box::new(Bars {
+                bar: Default::default(),
+            })
+        };
+    let backend = selected.backend.as_ref();
+    let result = execute::run_with_progress(&sweep, backend, shard, &mut store, bars.as_ref())
         .map_err(|e| sweep_error(folder, e))?;
     store.set_meta("complete", "true")?;
     let front = write_outputs(folder, &result.rows)?;

@@ -135,6 +135,24 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
     Ok((context, points))
 }
 
+/// What a sweep reports as it goes (the CLI draws progress bars from it).
+pub trait Progress {
+    /// A stage of `total` units begins: `screen fp 8` (regions) or `exact fp 8` (regions).
+    fn start(&self, stage: &str, total: usize);
+    /// `done` more units of the current stage are finished.
+    fn advance(&self, done: usize);
+    fn finish(&self);
+}
+
+/// No progress reports.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn start(&self, _: &str, _: usize) {}
+    fn advance(&self, _: usize) {}
+    fn finish(&self) {}
+}
+
 /// Runs the sweep (this shard's candidates) on `backend`, recording every finished batch in
 /// `journal` and taking the batches it already holds from it.
 pub fn run(
@@ -142,6 +160,17 @@ pub fn run(
     backend: &dyn Backend,
     shard: Shard,
     journal: &mut dyn Journal,
+) -> Result<SweepResult, SweepError> {
+    run_with_progress(sweep, backend, shard, journal, &Silent)
+}
+
+/// [`run`], reporting to `progress`.
+pub fn run_with_progress(
+    sweep: &LoadedSweep,
+    backend: &dyn Backend,
+    shard: Shard,
+    journal: &mut dyn Journal,
+    progress: &dyn Progress,
 ) -> Result<SweepResult, SweepError> {
     let start = Instant::now();
     let (context, points) = context(sweep)?;
@@ -164,6 +193,7 @@ pub fn run(
         let point = &points[i];
         let operator = SurfaceOperator::new(&context.setup, point, context.surface);
         let mut point_rows = Vec::with_capacity(regions.len() * context.weights.len());
+        progress.start(&format!("screen fp {}", i + 1), regions.len());
         for (b, batch) in regions.chunks(BATCH).enumerate() {
             let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
                 Some(done) => done,
@@ -175,11 +205,20 @@ pub fn run(
                 }
             };
             point_rows.extend(batch_rows);
+            progress.advance(batch.len());
         }
+        progress.finish();
         screened += point_rows.len();
         times.screen_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        solved += context.solve_best(point, &operator, &regions, &mut point_rows, journal)?;
+        solved += context.solve_best(
+            point,
+            &operator,
+            &regions,
+            &mut point_rows,
+            journal,
+            progress,
+        )?;
         times.exact_s += clock.elapsed().as_secs_f64();
         rows.extend(point_rows);
     }
@@ -458,6 +497,7 @@ impl Context<'_> {
         regions: &[(usize, Region)],
         rows: &mut [Row],
         journal: &mut dyn Journal,
+        progress: &dyn Progress,
     ) -> Result<usize, SweepError> {
         let n_w = self.weights.len();
         let top_k = self.sweep.top_k();
@@ -478,6 +518,7 @@ impl Context<'_> {
             .filter(|&k| chosen[k].contains(&true))
             .collect();
         let mut count = 0;
+        progress.start(&format!("exact fp {}", point.index + 1), picked.len());
         for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
             let fp = point.index + 1;
             let exact_rows = match journal.done(fp, Stage::Exact, b)? {
@@ -502,7 +543,9 @@ impl Context<'_> {
                 rows[at] = row;
                 count += 1;
             }
+            progress.advance(chunk.len());
         }
+        progress.finish();
         Ok(count)
     }
 
