@@ -664,8 +664,9 @@ fn the_gpu_agrees_with_the_cpu() {
     }
 }
 
-/// The HQ problems of the same 20 regions (15 deg/s at 1 g): the screened hinge moment within
-/// 1 % of clarabel's least hinge moment for at least 95 % of them.
+/// The HQ problems of the same 20 regions (15 deg/s at 1 g), screened with the sweep's
+/// `HQ_ITERATIONS`: the screened hinge moment within 1 % of clarabel's least hinge moment for
+/// at least 95 % of them.
 #[test]
 fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
     use downwash::optimise::lp::LpSolver;
@@ -683,7 +684,7 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
             .screen(
                 &problems,
                 &[[1.0, 0.0]],
-                downwash::backend::screen::ITERATIONS,
+                downwash::backend::screen::HQ_ITERATIONS,
             )
             .unwrap();
         let (mut within, mut worst) = (0, 0.0_f64);

@@ -16,6 +16,11 @@ use super::DenseF32;
 /// backends` measures it).
 pub const ITERATIONS: usize = 1500;
 
+/// The PDHG iterations of an HQ screen (one weighting, smaller problems): 500 bring 20 of 20
+/// of the reference aircraft's HQ problems within 1 % of the exact optimum, as 1500 do
+/// (`tests/backend_suite.rs`).
+pub const HQ_ITERATIONS: usize = 500;
+
 /// What a row of `K` is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RowKind {

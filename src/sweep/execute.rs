@@ -13,7 +13,7 @@ use super::SweepError;
 use super::candidates::Shard;
 use super::spec::LoadedSweep;
 use super::store::Journal;
-use crate::backend::screen::{ITERATIONS, ScreenProblem, Screened};
+use crate::backend::screen::{HQ_ITERATIONS, ITERATIONS, ScreenProblem, Screened};
 use crate::backend::{Backend, DenseF32};
 use crate::model::Aircraft;
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
@@ -342,7 +342,7 @@ impl Context<'_> {
             .collect();
         let present: Vec<ScreenProblem> = problems.iter().flatten().cloned().collect();
         let mut screened = backend
-            .screen(&present, &[[1.0, 0.0]], ITERATIONS)?
+            .screen(&present, &[[1.0, 0.0]], HQ_ITERATIONS)?
             .into_iter();
         let results: Vec<Option<Screened>> = problems
             .iter()
