@@ -158,6 +158,11 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["screened"], 32);
+    let figure = std::fs::read_to_string(out.join("figures/pareto_fronts.svg")).unwrap();
+    assert!(
+        figure.contains("<svg") && figure.contains("fp 8"),
+        "the fronts' figure"
+    );
     assert_eq!(summary["backend"], "cpu");
     assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
 }

@@ -266,11 +266,15 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     }
     let table: Vec<CsvRow> = rows.iter().map(|r| csv_row(r, r.weighting)).collect();
     write_csv(&folder.join("results.csv"), &table, "results.csv")?;
-    let front: Vec<CsvRow> = execute::pareto(rows)
-        .into_iter()
-        .map(|r| csv_row(r, r.weighting))
-        .collect();
+    let pareto = execute::pareto(rows);
+    let front: Vec<CsvRow> = pareto.iter().map(|r| csv_row(r, r.weighting)).collect();
     write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
+    if let Some(svg) = crate::report::sweep::fronts(&pareto) {
+        let figures = folder.join("figures");
+        std::fs::create_dir_all(&figures).map_err(|e| folder_error(&figures, e))?;
+        let path = figures.join("pareto_fronts.svg");
+        std::fs::write(&path, svg).map_err(|e| folder_error(&path, e))?;
+    }
     Ok(front.len())
 }
 

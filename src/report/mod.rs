@@ -9,6 +9,7 @@
 pub mod finite;
 pub mod plot;
 pub mod study;
+pub mod sweep;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};

@@ -1,0 +1,44 @@
+//! The figure of a sweep: the front of RBM reduction against total hinge moment of every flight
+//! point, over all the regions solved exactly (the rows of `pareto.csv`).
+
+use super::plot::{Plot, Series, line_plot};
+use crate::sweep::execute::Row;
+
+/// `figures/pareto_fronts.svg` of a sweep's Pareto rows, or `None` when there are none.
+pub fn fronts(front: &[&Row]) -> Option<String> {
+    let mut points: Vec<usize> = front.iter().map(|r| r.flight_point).collect();
+    points.sort_unstable();
+    points.dedup();
+    let series: Vec<Series> = points
+        .iter()
+        .enumerate()
+        .map(|(k, &n)| {
+            let mut line: Vec<[f64; 2]> = front
+                .iter()
+                .filter(|r| r.flight_point == n)
+                .filter_map(|r| Some([r.rbm_reduction_pct?, r.hinge_all_nm?]))
+                .collect();
+            line.sort_by(|a, b| a[0].total_cmp(&b[0]));
+            let q = front
+                .iter()
+                .find(|r| r.flight_point == n)
+                .map_or(0.0, |r| r.q_pa / 1000.0);
+            Series {
+                label: format!("fp {n}, {q:.1} kPa"),
+                points: line,
+                dashed: false,
+                markers: true,
+                colour: k,
+            }
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    (!series.is_empty()).then(|| {
+        line_plot(&Plot {
+            title: "Sweep: non-dominated layouts, RBM reduction against hinge moment".into(),
+            x_label: "RBM reduction [%]".into(),
+            y_label: "M_beta,all [N m]".into(),
+            series,
+        })
+    })
+}
