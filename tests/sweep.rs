@@ -389,6 +389,20 @@ fn merged_shards_equal_one_run() {
             "{file}: merged shards differ from one run"
         );
     }
+    // The merged store is the store of one run: resuming it there redoes nothing.
+    run(&["--out", &merged, "--resume"]);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(std::path::Path::new(&merged).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["screened_now"], 0, "{summary}");
+    for file in ["results.csv", "pareto.csv"] {
+        let read = |dir: &str| std::fs::read(std::path::Path::new(dir).join(file)).unwrap();
+        assert!(
+            read(&whole) == read(&merged),
+            "{file} after resuming the merged store"
+        );
+    }
     common::assert_input_error(
         &["merge", &shard0, "--out", &folder("half")],
         &["shard 1/2 is missing"],

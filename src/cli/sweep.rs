@@ -420,6 +420,27 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     }
     let rows = stored_rows(&stores)?;
     std::fs::create_dir_all(&args.out).map_err(|e| folder_error(&args.out, e))?;
+    // The merged folder holds the store an unsharded run would have written.
+    let mut merged = Store::create(&args.out, &inputs).map_err(|e| store_error(&args.out, e))?;
+    let mut screen = Vec::new();
+    for store in &stores {
+        for (_, stage, _, row) in store.all_rows()? {
+            if stage == Stage::Screen {
+                screen.push(row);
+            }
+        }
+    }
+    let points: Vec<usize> = serde_json::from_str(&read(&stores[0], "flight_points"))?;
+    for (fp, stage, batch, batch_rows) in
+        crate::sweep::merge::single_run_batches(&screen, &rows, &points)
+    {
+        crate::sweep::store::Journal::record(&mut merged, fp, stage, batch, &batch_rows)?;
+    }
+    for key in ["inputs", "top_k", "flight_points", "spec"] {
+        merged.set_meta(key, &read(&stores[0], key))?;
+    }
+    merged.set_meta("shard", "0/1")?;
+    merged.set_meta("complete", "true")?;
     let front = write_outputs(&args.out, &rows)?;
     writeln!(
         out,

@@ -28,9 +28,9 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Regions per backend batch (and per screen batch of the journal).
-const BATCH: usize = 256;
+pub const BATCH: usize = 256;
 /// Regions per exact batch of the journal.
-const EXACT_BATCH: usize = 8;
+pub const EXACT_BATCH: usize = 8;
 /// A screened point with a worse relative violation is not counted feasible.
 const FEASIBLE_VIOLATION: f64 = 1e-3;
 
@@ -519,8 +519,8 @@ impl Context<'_> {
             .collect();
         let mut count = 0;
         progress.start(&format!("exact fp {}", point.index + 1), picked.len());
+        let fp = point.index + 1;
         for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
-            let fp = point.index + 1;
             let exact_rows = match journal.done(fp, Stage::Exact, b)? {
                 Some(done) => done,
                 None => {
@@ -534,11 +534,17 @@ impl Context<'_> {
                 }
             };
             for row in exact_rows {
-                let k = chunk
+                let Some(k) = chunk
                     .iter()
                     .copied()
                     .find(|&k| regions[k].0 == row.region_index)
-                    .expect("an exact row of a region of its chunk");
+                else {
+                    return Err(super::store::StoreError::Refused(format!(
+                        "the journal's exact batch {b} of flight point {fp} holds region {}, which this run did not choose: the store is not this run's",
+                        row.region_index
+                    ))
+                    .into());
+                };
                 let at = k * n_w + row.weighting;
                 rows[at] = row;
                 count += 1;

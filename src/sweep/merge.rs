@@ -7,7 +7,7 @@
 //! would solve; exact rows of regions that are not in the overall top `k` go back to their
 //! screen rows. The Pareto front is then recomputed over all.
 
-use super::execute::{Row, Stage};
+use super::execute::{BATCH, EXACT_BATCH, Row, Stage};
 use std::collections::BTreeMap;
 
 /// Per (flight point, region, weighting), the row a whole run reports, given every stored row
@@ -49,4 +49,46 @@ pub fn merge(rows: Vec<Row>, flight_points: &[usize], top_k: usize) -> Vec<Row> 
             _ => row,
         })
         .collect()
+}
+
+/// One journal batch: flight point (from 1), stage, batch index and rows.
+pub type Batch = (usize, Stage, usize, Vec<Row>);
+
+/// The batches an unsharded run of all candidates records, from every shard's screen rows and
+/// the merged rows: screen batches of [`BATCH`] consecutive regions, then the exact batches of
+/// [`EXACT_BATCH`] chosen regions, in the executor's order. A store holding them is the store
+/// of that run (`--resume` finds every batch done).
+pub fn single_run_batches(screen: &[Row], merged: &[Row], flight_points: &[usize]) -> Vec<Batch> {
+    let mut batches = Vec::new();
+    for &fp in flight_points {
+        let mut grouped: BTreeMap<usize, Vec<Row>> = BTreeMap::new();
+        let mut rows: Vec<&Row> = screen.iter().filter(|r| r.flight_point == fp).collect();
+        rows.sort_by_key(|r| (r.region_index, r.weighting));
+        for row in rows {
+            grouped
+                .entry(row.region_index / BATCH)
+                .or_default()
+                .push(row.clone());
+        }
+        batches.extend(
+            grouped
+                .into_iter()
+                .map(|(b, rows)| (fp, Stage::Screen, b, rows)),
+        );
+        let exact: Vec<&Row> = merged
+            .iter()
+            .filter(|r| r.flight_point == fp && r.stage == Stage::Exact)
+            .collect();
+        let mut regions: Vec<usize> = exact.iter().map(|r| r.region_index).collect();
+        regions.dedup();
+        for (b, chunk) in regions.chunks(EXACT_BATCH).enumerate() {
+            let rows = exact
+                .iter()
+                .filter(|r| chunk.contains(&r.region_index))
+                .map(|r| (*r).clone())
+                .collect();
+            batches.push((fp, Stage::Exact, b, rows));
+        }
+    }
+    batches
 }
