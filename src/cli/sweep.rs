@@ -251,7 +251,83 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         super::finite_json(&summary, "summary.json")?,
     )
     .map_err(|e| folder_error(folder, e))?;
-    report(out, &sweep, &result, folder)
+    let best = best_rows(&sweep, &result.rows);
+    best_maps(folder, &sweep, &best)?;
+    report(out, &sweep, &result, &best, folder)
+}
+
+/// The best feasible exact row of every flight point and weighting (`None` where none is).
+type Best<'a> = Vec<(usize, usize, Option<&'a Row>)>;
+
+fn best_rows<'a>(sweep: &spec::LoadedSweep, rows: &'a [Row]) -> Best<'a> {
+    let mut out = Vec::new();
+    for &i in &sweep.flight_points {
+        for k in 0..sweep.spec.mla.weights.len() {
+            let best = rows
+                .iter()
+                .filter(|r| r.flight_point == i + 1 && r.weighting == k)
+                .filter(|r| r.stage == Stage::Exact && r.feasible)
+                .min_by(|a, b| {
+                    let value = |r: &Row| r.objective.unwrap_or(f64::INFINITY);
+                    value(a).total_cmp(&value(b))
+                });
+            out.push((i + 1, k, best));
+        }
+    }
+    out
+}
+
+/// `figures/best_fp{n}_w{k}.svg`: the downwash of every best layout's MLA net on the lattice.
+fn best_maps(folder: &Path, sweep: &spec::LoadedSweep, best: &Best) -> anyhow::Result<()> {
+    use crate::movables::{
+        BasisMatrix, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface,
+    };
+    use crate::report::{PanelPatch, downwash_map};
+    let (aircraft, lattice) = super::load_lattice(&sweep.aircraft_path, false)?;
+    let file = sweep.aircraft_path.display().to_string();
+    let (surface, _) = lifting_surface(
+        &aircraft,
+        sweep.spec.lifting_surface.as_deref(),
+        &file,
+        "lifting_surface",
+    )?;
+    let panels = SurfacePanels::new(&lattice, surface);
+    let outline: Vec<[[f64; 2]; 4]> = lattice
+        .panels
+        .iter()
+        .filter(|p| p.surface == surface)
+        .map(|p| p.corners.map(|c| [c.x, c.y]))
+        .collect();
+    let figures = folder.join("figures");
+    std::fs::create_dir_all(&figures).map_err(|e| folder_error(&figures, e))?;
+    for &(n, k, row) in best {
+        let Some((row, net)) = row.and_then(|r| Some((r, r.net.as_ref()?))) else {
+            continue;
+        };
+        let spline = SplineSurface::new(row.region, SurfaceSpec::default(), panels.span_m)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let basis = BasisMatrix::build(&spline, &panels).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let w = basis.row_downwash(net);
+        let patches: Vec<PanelPatch> = basis
+            .rows
+            .iter()
+            .zip(&w)
+            .map(|(r, w)| PanelPatch {
+                corners: lattice.panels[r.panel].corners.map(|c| [c.x, c.y]),
+                w: *w,
+            })
+            .collect();
+        let title = format!(
+            "best layout, fp {n}, w = [{}, {}]: {}",
+            row.weights[0],
+            row.weights[1],
+            region_text(&row.region)
+        );
+        let path = figures.join(format!("best_fp{n}_w{}.svg", k + 1));
+        std::fs::write(&path, downwash_map(&title, &outline, &patches))
+            .map_err(|e| folder_error(&path, e))?;
+    }
+    Ok(())
 }
 
 /// Writes `nets/`, `results.csv` and `pareto.csv` of `rows`; returns the Pareto rows' count.
@@ -309,15 +385,18 @@ pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Re
     Ok(())
 }
 
-/// The best exact layout of every flight point and weighting.
+/// The best exact layout of every flight point and weighting, printed and in `report.txt`.
 fn report(
     out: &mut dyn std::io::Write,
     sweep: &spec::LoadedSweep,
     result: &execute::SweepResult,
+    best: &Best,
     folder: &Path,
 ) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
+    let mut text = String::new();
     writeln!(
-        out,
+        text,
         "sweep {}: {} regions x {} weightings: {} candidates screened ({} in this run, in {:.1} s: {:.0}/s), {} solved exactly in {:.1} s",
         sweep.source(),
         sweep.candidates.regions.len(),
@@ -329,34 +408,23 @@ fn report(
         result.solved,
         result.times.exact_s
     )?;
-    let mut points: Vec<usize> = result.rows.iter().map(|r| r.flight_point).collect();
-    points.dedup();
-    for n in points {
-        for w in &sweep.spec.mla.weights {
-            let best = result
-                .rows
-                .iter()
-                .filter(|r| r.flight_point == n && r.weights == *w)
-                .filter(|r| r.stage == Stage::Exact && r.feasible)
-                .min_by(|a, b| {
-                    a.objective
-                        .unwrap_or(f64::INFINITY)
-                        .total_cmp(&b.objective.unwrap_or(f64::INFINITY))
-                });
-            match best {
-                Some(r) => writeln!(
-                    out,
-                    "  fp {n} w {:?}: best {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
-                    w,
-                    region_text(&r.region),
-                    r.objective.unwrap_or(f64::NAN),
-                    r.rbm_reduction_pct.unwrap_or(f64::NAN),
-                    r.hinge_all_nm.unwrap_or(f64::NAN)
-                )?,
-                None => writeln!(out, "  fp {n} w {w:?}: no feasible exact layout")?,
-            }
+    for &(n, k, row) in best {
+        let w = sweep.spec.mla.weights[k];
+        match row {
+            Some(r) => writeln!(
+                text,
+                "  fp {n} w {w:?}: best {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
+                region_text(&r.region),
+                r.objective.unwrap_or(f64::NAN),
+                r.rbm_reduction_pct.unwrap_or(f64::NAN),
+                r.hinge_all_nm.unwrap_or(f64::NAN)
+            )?,
+            None => writeln!(text, "  fp {n} w {w:?}: no feasible exact layout")?,
         }
     }
+    let path = folder.join("report.txt");
+    std::fs::write(&path, &text).map_err(|e| folder_error(&path, e))?;
+    write!(out, "{text}")?;
     writeln!(out, "wrote {}", folder.join("results.csv").display())?;
     Ok(())
 }
