@@ -72,14 +72,17 @@ impl ScreenProblem {
             .count()
     }
 
+    /// Whether every objective row comes before every interval row.
+    pub fn has_objective_rows_first(&self) -> bool {
+        self.kinds[self.objective_rows()..]
+            .iter()
+            .all(|k| matches!(k, RowKind::Interval { .. }))
+    }
+
     /// The same problem with its objective rows moved before its interval rows, or `None`
     /// when they already are (scores do not depend on the order of rows).
     pub fn with_objective_rows_first(&self) -> Option<ScreenProblem> {
-        let leading = self.objective_rows();
-        if self.kinds[leading..]
-            .iter()
-            .all(|k| matches!(k, RowKind::Interval { .. }))
-        {
+        if self.has_objective_rows_first() {
             return None;
         }
         let (objective, interval): (Vec<usize>, Vec<usize>) =

@@ -97,16 +97,16 @@ struct CsvRow {
     net: String,
 }
 
-fn net_path(row: &Row, weighting: usize) -> String {
+fn net_path(row: &Row) -> String {
     format!(
         "nets/fp{}_r{}_w{}.csv",
         row.flight_point,
         row.region_index,
-        weighting + 1
+        row.weighting + 1
     )
 }
 
-fn csv_row(row: &Row, weighting: usize) -> CsvRow {
+fn csv_row(row: &Row) -> CsvRow {
     let exact = row.net.is_some();
     CsvRow {
         y1: row.region.y1,
@@ -132,11 +132,7 @@ fn csv_row(row: &Row, weighting: usize) -> CsvRow {
         },
         surface: if exact { "flap" } else { "" },
         manoeuvre: if exact { "M1b" } else { "" },
-        net: if exact {
-            net_path(row, weighting)
-        } else {
-            String::new()
-        },
+        net: if exact { net_path(row) } else { String::new() },
     }
 }
 
@@ -335,15 +331,15 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
     for row in rows.iter().filter(|r| r.stage == Stage::Exact) {
         if let Some(net) = &row.net {
-            let path = folder.join(net_path(row, row.weighting));
+            let path = folder.join(net_path(row));
             std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
                 .map_err(|e| folder_error(&path, e))?;
         }
     }
-    let table: Vec<CsvRow> = rows.iter().map(|r| csv_row(r, r.weighting)).collect();
+    let table: Vec<CsvRow> = rows.iter().map(csv_row).collect();
     write_csv(&folder.join("results.csv"), &table, "results.csv")?;
     let pareto = execute::pareto(rows);
-    let front: Vec<CsvRow> = pareto.iter().map(|r| csv_row(r, r.weighting)).collect();
+    let front: Vec<CsvRow> = pareto.iter().copied().map(csv_row).collect();
     write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
     if let Some(svg) = crate::report::sweep::fronts(&pareto) {
         let figures = folder.join("figures");
@@ -366,7 +362,7 @@ fn stored_rows(stores: &[Store]) -> anyhow::Result<Vec<Row>> {
     let top_k: usize = meta("top_k")?.parse()?;
     let mut rows = Vec::new();
     for store in stores {
-        rows.extend(store.all_rows()?.into_iter().map(|(_, _, _, row)| row));
+        rows.extend(store.all_rows()?);
     }
     Ok(crate::sweep::merge::merge(rows, &points, top_k))
 }
@@ -492,8 +488,8 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     let mut merged = Store::create(&args.out, &inputs).map_err(|e| store_error(&args.out, e))?;
     let mut screen = Vec::new();
     for store in &stores {
-        for (_, stage, _, row) in store.all_rows()? {
-            if stage == Stage::Screen {
+        for row in store.all_rows()? {
+            if row.stage == Stage::Screen {
                 screen.push(row);
             }
         }

@@ -192,13 +192,18 @@ pub fn run_with_progress(
         let clock = Instant::now();
         let point = &points[i];
         let operator = SurfaceOperator::new(&context.setup, point, context.surface);
+        // The backend's f32 copies of the operator, made once for all batches.
+        let h = [
+            DenseF32::from_f64(&operator.symmetric),
+            DenseF32::from_f64(&operator.antisymmetric),
+        ];
         let mut point_rows = Vec::with_capacity(regions.len() * context.weights.len());
         progress.start(&format!("screen fp {}", i + 1), regions.len());
         for (b, batch) in regions.chunks(BATCH).enumerate() {
             let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
                 Some(done) => done,
                 None => {
-                    let fresh = context.screen_batch(backend, point, &operator, batch)?;
+                    let fresh = context.screen_batch(backend, point, &operator, &h, batch)?;
                     journal.record(i + 1, Stage::Screen, b, &fresh)?;
                     screened_now += fresh.len();
                     fresh
@@ -295,12 +300,9 @@ impl Context<'_> {
         backend: &dyn Backend,
         point: &FlightPointSetup,
         operator: &SurfaceOperator,
+        h: &[DenseF32; 2],
         batch: &[(usize, Region)],
     ) -> Result<Vec<Row>, OptimiseError> {
-        let h = [
-            DenseF32::from_f64(&operator.symmetric),
-            DenseF32::from_f64(&operator.antisymmetric),
-        ];
         let list: Vec<Region> = batch.iter().map(|(_, r)| *r).collect();
         let bases = backend.bases(&self.panels, &list, SurfaceSpec::default())?;
         let sym = backend.influence(&h[0], &bases)?;

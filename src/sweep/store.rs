@@ -103,31 +103,29 @@ CREATE TABLE IF NOT EXISTS rows (
     PRIMARY KEY (flight_point, stage, batch, position));
 ";
 
-fn stage_name(stage: Stage) -> &'static str {
-    stage.name()
+/// SQLite errors of the store at `path`.
+fn at(path: &Path) -> impl Fn(rusqlite::Error) -> StoreError + '_ {
+    move |error| StoreError::Sqlite {
+        path: path.to_path_buf(),
+        error,
+    }
 }
 
 impl Store {
     fn sqlite(&self, error: rusqlite::Error) -> StoreError {
-        StoreError::Sqlite {
-            path: self.path.clone(),
-            error,
-        }
+        at(&self.path)(error)
     }
 
     fn open(path: &Path) -> Result<Self, StoreError> {
-        let at = |error| StoreError::Sqlite {
-            path: path.to_path_buf(),
-            error,
-        };
-        let connection = Connection::open(path).map_err(at)?;
+        let at = at(path);
+        let connection = Connection::open(path).map_err(&at)?;
         connection
             .pragma_update(None, "journal_mode", "WAL")
-            .map_err(at)?;
+            .map_err(&at)?;
         connection
             .pragma_update(None, "synchronous", "NORMAL")
-            .map_err(at)?;
-        connection.execute_batch(SCHEMA).map_err(at)?;
+            .map_err(&at)?;
+        connection.execute_batch(SCHEMA).map_err(&at)?;
         Ok(Self {
             connection,
             path: path.to_path_buf(),
@@ -213,8 +211,8 @@ impl Store {
             .map_err(|e| self.sqlite(e))
     }
 
-    /// Every recorded row, in recording order within each batch.
-    pub fn all_rows(&self) -> Result<Vec<(usize, Stage, usize, Row)>, StoreError> {
+    /// Every recorded row, batch by batch, in recording order within each batch.
+    pub fn all_rows(&self) -> Result<Vec<Row>, StoreError> {
         let mut statement = self
             .connection
             .prepare("SELECT flight_point, stage, batch FROM batches ORDER BY flight_point, stage, batch")
@@ -237,9 +235,7 @@ impl Store {
             } else {
                 Stage::Screen
             };
-            for row in self.done(fp, stage, batch)?.unwrap_or_default() {
-                out.push((fp, stage, batch, row));
-            }
+            out.extend(self.done(fp, stage, batch)?.unwrap_or_default());
         }
         Ok(out)
     }
@@ -279,7 +275,7 @@ impl Journal for Store {
         stage: Stage,
         batch: usize,
     ) -> Result<Option<Vec<Row>>, StoreError> {
-        let key = params![flight_point as i64, stage_name(stage), batch as i64];
+        let key = params![flight_point as i64, stage.name(), batch as i64];
         let recorded: Option<i64> = self
             .connection
             .query_row(
@@ -317,18 +313,15 @@ impl Journal for Store {
         rows: &[Row],
     ) -> Result<(), StoreError> {
         let path = self.path.clone();
-        let at = |error| StoreError::Sqlite {
-            path: path.clone(),
-            error,
-        };
-        let transaction = self.connection.transaction().map_err(at)?;
+        let at = at(&path);
+        let transaction = self.connection.transaction().map_err(&at)?;
         {
             let mut insert = transaction
                 .prepare_cached(
                     "INSERT OR REPLACE INTO rows VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,
                      ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22)",
                 )
-                .map_err(at)?;
+                .map_err(&at)?;
             for (position, row) in rows.iter().enumerate() {
                 let net = row
                     .net
@@ -337,7 +330,7 @@ impl Journal for Store {
                 insert
                     .execute(params![
                         flight_point as i64,
-                        stage_name(stage),
+                        stage.name(),
                         batch as i64,
                         position as i64,
                         row.region_index as i64,
@@ -359,15 +352,15 @@ impl Journal for Store {
                         net,
                         row.n_ctrl_u as i64,
                     ])
-                    .map_err(at)?;
+                    .map_err(&at)?;
             }
             transaction
                 .execute(
                     "INSERT OR REPLACE INTO batches VALUES (?1, ?2, ?3)",
-                    params![flight_point as i64, stage_name(stage), batch as i64],
+                    params![flight_point as i64, stage.name(), batch as i64],
                 )
-                .map_err(at)?;
+                .map_err(&at)?;
         }
-        transaction.commit().map_err(at)
+        transaction.commit().map_err(&at)
     }
 }

@@ -126,7 +126,7 @@ impl Packed {
 fn fits_kernel(problem: &ScreenProblem) -> bool {
     problem.n_rows() <= MAX_ROWS
         && problem.n_variables() <= MAX_COLUMNS
-        && problem.with_objective_rows_first().is_none()
+        && problem.has_objective_rows_first()
 }
 
 pub fn screen(
