@@ -32,8 +32,9 @@ fn the_screen_recalls_the_exact_top_ten() {
     let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
                    c_mov = [0.15, 0.2, 0.25, 0.3]\ndy_cp = [2.0, 3.0, 4.0]";
     let path = scratch.file("recall.toml", &spec_text(regions, "[8]", ELEVEN, 300));
-    let everything = spec::load(std::path::Path::new(&path)).unwrap();
+    let mut everything = spec::load(std::path::Path::new(&path)).unwrap();
     assert_eq!(everything.candidates.regions.len(), 300);
+    everything.spec.refinement.sqp = false;
     let exhaustive = execute::run(
         &everything,
         &CpuBackend,
@@ -84,12 +85,13 @@ fn small_spec(scratch: &Scratch) -> String {
     let regions = "y1 = [0.0, 0.3]\ny2 = [0.7, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0";
     scratch.file(
         "small.toml",
-        &spec_text(regions, "[6, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 2),
+        &spec_text(regions, "[6, 8]", "[[1.05, 0.05], [0.05, 1.05]]", 2),
     )
 }
 
-/// The documented columns, the exact rows' hinge moments reproduced by `downwash trim` on
-/// their own nets (1e-6), and a summary with its counts.
+/// The documented columns, the exact and refined rows' hinge moments reproduced by
+/// `downwash trim` on their own nets (1e-6), refined rows never worse than the exact row they
+/// started from, and a summary with its counts.
 #[test]
 fn exact_sweep_rows_are_reproduced_by_trim() {
     let scratch = Scratch::new("sweep-trim");
@@ -114,11 +116,30 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         "no progress bars when stderr is not a terminal: {stderr}"
     );
     let rows = read_csv(&out.join("results.csv"));
+    let refined: Vec<_> = rows.iter().filter(|r| r["stage"] == "refined").collect();
     assert_eq!(
-        rows.len(),
+        rows.len() - refined.len(),
         8 * 2 * 2,
         "regions x weightings x flight points"
     );
+    assert_eq!(refined.len(), 2 * 2, "one per weighting and flight point");
+    // No refined layout is worse than the best exact row of its weighting, which it started
+    // from; at least one is better.
+    let mut better = 0;
+    for r in &refined {
+        let best = rows
+            .iter()
+            .filter(|e| e["stage"] == "exact" && e["status"] == "optimal")
+            .filter(|e| e["flight_point"] == r["flight_point"] && e["w_hinge"] == r["w_hinge"])
+            .map(|e| e["objective"].parse::<f64>().unwrap())
+            .fold(f64::INFINITY, f64::min);
+        let value: f64 = r["objective"].parse().unwrap();
+        assert!(value <= best, "refined {value} against exact {best}");
+        if value < best * (1.0 - 1e-6) {
+            better += 1;
+        }
+    }
+    assert!(better >= 1, "no refinement improved a layout");
     let columns = "y1,y2,c_mov,dy_cp,w_hinge,w_rbm,flight_point,q_pa,objective,rbm_reduction_pct,\
                    hinge_roll_nm,hinge_mla_nm,hinge_all_nm,feasible,status,stage,region,surface,manoeuvre,net";
     let header = std::fs::read_to_string(out.join("results.csv")).unwrap();
@@ -127,7 +148,7 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
     let mut checked = 0;
     for row in rows
         .iter()
-        .filter(|r| r["stage"] == "exact" && r["status"] == "optimal")
+        .filter(|r| r["stage"] != "screen" && r["status"].starts_with("optimal"))
     {
         let net = out.join(&row["net"]);
         let result = json(&[
@@ -154,7 +175,27 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         );
         checked += 1;
     }
-    assert!(checked >= 4, "only {checked} exact rows");
+    assert!(checked >= 8, "only {checked} exact and refined rows");
+    // The front as rigid flaps: K = 0, the continuous net re-trimmed by the full flexible trim,
+    // gives the front row's RBM reduction and hinge moment (computed on the affine model).
+    let front = read_csv(&out.join("pareto.csv"));
+    let discretised = read_csv(&out.join("discretised.csv"));
+    let continuous: Vec<_> = discretised.iter().filter(|r| r["k"] == "0").collect();
+    assert_eq!(continuous.len(), front.len());
+    assert_eq!(
+        discretised.len(),
+        4 * front.len(),
+        "K = 0..=3 per front row"
+    );
+    for (d, f) in continuous.iter().zip(&front) {
+        for (a, b) in [("rbm_reduction_pct", 1e-6), ("hinge_mla_nm", 1e-6)] {
+            let (x, y): (f64, f64) = (d[a].parse().unwrap(), f[a].parse().unwrap());
+            assert!(
+                (x - y).abs() <= b * y.abs().max(1.0),
+                "{a}: discretised K = 0 {x} against the front's {y}"
+            );
+        }
+    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["screened"], 32);
@@ -225,6 +266,18 @@ fn bad_sweep_specs_name_the_key() {
         (
             base.replace("flight_points = [8]", "flight_points = [12]"),
             "flight_points",
+        ),
+        (
+            format!("{base}[refinement]\nmax_iter = 0\n"),
+            "refinement.max_iter",
+        ),
+        (
+            format!("{base}[refinement]\nsqp = true\nmethod = \"newton\"\n"),
+            "method",
+        ),
+        (
+            format!("{base}[outputs]\ndiscretise_k_max = 40\n"),
+            "outputs.discretise_k_max",
         ),
     ];
     for (k, (text, key)) in cases.iter().enumerate() {

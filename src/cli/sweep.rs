@@ -99,10 +99,15 @@ struct CsvRow {
 
 fn net_path(row: &Row) -> String {
     format!(
-        "nets/fp{}_r{}_w{}.csv",
+        "nets/fp{}_r{}_w{}{}.csv",
         row.flight_point,
         row.region_index,
-        row.weighting + 1
+        row.weighting + 1,
+        if row.stage == Stage::Refined {
+            "_refined"
+        } else {
+            ""
+        }
     )
 }
 
@@ -207,7 +212,14 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             "flight_points",
             serde_json::to_string(&flight_points(&sweep))?,
         ),
-        ("spec", sweep.source()),
+        // Absolute, so that `downwash merge` finds it from anywhere.
+        (
+            "spec",
+            std::fs::canonicalize(&sweep.path)
+                .unwrap_or_else(|_| sweep.path.clone())
+                .display()
+                .to_string(),
+        ),
     ];
     for (key, value) in &meta {
         store.set_meta(key, value)?;
@@ -225,6 +237,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         .map_err(|e| sweep_error(folder, e))?;
     store.set_meta("complete", "true")?;
     let front = write_outputs(folder, &result.rows)?;
+    let clock = std::time::Instant::now();
+    let discretised = write_discretised(folder, &sweep, &result.rows)?;
+    let discretise_s = clock.elapsed().as_secs_f64();
     let summary = serde_json::json!({
         "spec": sweep.source(),
         "regions": sweep.candidates.regions.len(),
@@ -233,6 +248,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "weightings": sweep.spec.mla.weights.len(),
         "screened": result.screened,
         "exact": result.solved,
+        "refined": result.refined,
         "pareto": front,
         "backend": selected.kind,
         "adapter": selected.adapter,
@@ -241,6 +257,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "setup_s": result.times.setup_s,
         "screen_s": result.times.screen_s,
         "exact_s": result.times.exact_s,
+        "refine_s": result.times.refine_s,
+        "discretised": discretised,
+        "discretise_s": discretise_s,
     });
     std::fs::write(
         folder.join("summary.json"),
@@ -248,7 +267,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     )
     .map_err(|e| folder_error(folder, e))?;
     let best = best_rows(&sweep, &result.rows);
-    best_maps(folder, &sweep, &best)?;
+    if sweep.spec.outputs.maps {
+        best_maps(folder, &sweep, &best)?;
+    }
     report(out, &sweep, &result, &best, folder)
 }
 
@@ -262,7 +283,7 @@ fn best_rows<'a>(sweep: &spec::LoadedSweep, rows: &'a [Row]) -> Best<'a> {
             let best = rows
                 .iter()
                 .filter(|r| r.flight_point == i + 1 && r.weighting == k)
-                .filter(|r| r.stage == Stage::Exact && r.feasible)
+                .filter(|r| r.stage != Stage::Screen && r.feasible)
                 .min_by(|a, b| {
                     let value = |r: &Row| r.objective.unwrap_or(f64::INFINITY);
                     value(a).total_cmp(&value(b))
@@ -329,7 +350,7 @@ fn best_maps(folder: &Path, sweep: &spec::LoadedSweep, best: &Best) -> anyhow::R
 /// Writes `nets/`, `results.csv` and `pareto.csv` of `rows`; returns the Pareto rows' count.
 fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
-    for row in rows.iter().filter(|r| r.stage == Stage::Exact) {
+    for row in rows.iter().filter(|r| r.stage != Stage::Screen) {
         if let Some(net) = &row.net {
             let path = folder.join(net_path(row));
             std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
@@ -347,6 +368,25 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
         let path = figures.join("pareto_fronts.svg");
         std::fs::write(&path, svg).map_err(|e| folder_error(&path, e))?;
     }
+    Ok(front.len())
+}
+
+/// `discretised.csv`: every Pareto row as K = 0 (continuous) ..= `outputs.discretise_k_max`
+/// rigid flaps, re-trimmed in the pull-up; returns how many front rows it holds. Nothing when
+/// `discretise_k_max` is 0, or when the MLA case is not the pull-up M1b that `trim` knows.
+fn write_discretised(
+    folder: &Path,
+    sweep: &spec::LoadedSweep,
+    rows: &[Row],
+) -> anyhow::Result<usize> {
+    let k_max = sweep.spec.outputs.discretise_k_max;
+    let pull_up = crate::trim::Manoeuvre::PullUp.load_factor();
+    if k_max == 0 || sweep.spec.mla.load_factor != pull_up {
+        return Ok(0);
+    }
+    let front = execute::pareto(rows);
+    let table = crate::sweep::discretise::discretise_front(sweep, &front, k_max)?;
+    write_csv(&folder.join("discretised.csv"), &table, "discretised.csv")?;
     Ok(front.len())
 }
 
@@ -393,7 +433,7 @@ fn report(
     let mut text = String::new();
     writeln!(
         text,
-        "sweep {}: {} regions x {} weightings: {} candidates screened ({} in this run, in {:.1} s: {:.0}/s), {} solved exactly in {:.1} s",
+        "sweep {}: {} regions x {} weightings: {} candidates screened ({} in this run, in {:.1} s: {:.0}/s), {} solved exactly in {:.1} s, {} layouts refined in {:.1} s",
         sweep.source(),
         sweep.candidates.regions.len(),
         sweep.spec.mla.weights.len(),
@@ -402,14 +442,17 @@ fn report(
         result.times.screen_s,
         result.screened_now as f64 / result.times.screen_s.max(1e-9),
         result.solved,
-        result.times.exact_s
+        result.times.exact_s,
+        result.refined,
+        result.times.refine_s
     )?;
     for &(n, k, row) in best {
         let w = sweep.spec.mla.weights[k];
         match row {
             Some(r) => writeln!(
                 text,
-                "  fp {n} w {w:?}: best {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
+                "  fp {n} w {w:?}: best ({}) {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
+                r.stage.name(),
                 region_text(&r.region),
                 r.objective.unwrap_or(f64::NAN),
                 r.rbm_reduction_pct.unwrap_or(f64::NAN),
@@ -505,12 +548,21 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     }
     merged.set_meta("shard", "0/1")?;
     merged.set_meta("complete", "true")?;
-    let front = write_outputs(&args.out, &rows)?;
+    drop(merged);
     writeln!(
         out,
-        "merged {count} shards: {} rows ({front} on the fronts) to {}",
+        "merged {count} shards ({} rows) into {}; finishing it as one run",
         rows.len(),
-        args.out.join("results.csv").display()
+        args.out.display()
     )?;
-    Ok(())
+    // Every batch is done except the refinements of bests that no shard had as its own.
+    let resumed = SweepArgs {
+        spec: PathBuf::from(read(&stores[0], "spec")),
+        out: args.out.clone(),
+        backend: Some(BackendChoice::Cpu),
+        shard: None,
+        resume: true,
+        quiet: true,
+    };
+    run(&resumed, out)
 }

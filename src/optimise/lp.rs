@@ -149,6 +149,35 @@ impl Lp {
         );
     }
 
+    /// `c'x + sum_i y_i (a_i'x - b_i)`: at an optimal primal-dual pair, the optimal value; at
+    /// that pair held fixed and this program's data moved, the Lagrangian whose derivative in
+    /// the data is the optimal value's (the envelope theorem).
+    pub fn lagrangian(&self, x: &[f64], duals: &[f64]) -> f64 {
+        let cost: f64 = self.objective.iter().zip(x).map(|(c, x)| c * x).sum();
+        let rows: f64 = self
+            .rows
+            .iter()
+            .zip(duals)
+            .map(|(row, y)| {
+                let ax: f64 = row.coefficients.iter().map(|&(j, a)| a * x[j]).sum();
+                y * (ax - row.rhs)
+            })
+            .sum();
+        cost + rows
+    }
+
+    /// Whether `other` has the same variables and the same kinds of rows in the same order, so
+    /// that a primal-dual pair of one is a point of the other's Lagrangian.
+    pub fn same_shape(&self, other: &Lp) -> bool {
+        self.variables == other.variables
+            && self.rows.len() == other.rows.len()
+            && self
+                .rows
+                .iter()
+                .zip(&other.rows)
+                .all(|(a, b)| a.sense == b.sense && a.family == b.family)
+    }
+
     /// The same program without the rows of `families`.
     pub fn without(&self, families: &[Family]) -> Lp {
         Lp {
@@ -231,6 +260,10 @@ pub struct Solution {
     pub gap: f64,
     pub iterations: u32,
     pub binding: Vec<Binding>,
+    /// The Lagrange multiplier of every row of the [`Lp`], in its order and units: the optimum
+    /// is a stationary point of `c'x + sum_i y_i (a_i'x - b_i)`, with `y_i >= 0` for `AtMost`
+    /// rows (`d objective / d b_i = -y_i`). Empty unless the solve reached an optimum.
+    pub duals: Vec<f64>,
 }
 
 impl Solution {
@@ -389,6 +422,7 @@ impl LpSolver {
             gap: f64::NAN,
             iterations: raw.iterations,
             binding: Vec::new(),
+            duals: Vec::new(),
         };
         match raw.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
@@ -416,8 +450,10 @@ impl LpSolver {
         let mut dual = self.lp.objective.clone();
         let mut atz = vec![0.0; n];
         let mut bz = 0.0;
+        solution.duals = vec![0.0; self.lp.rows.len()];
         for (r, (&i, s)) in self.order.iter().zip(&self.scale).enumerate() {
             let row = &self.lp.rows[i];
+            solution.duals[i] = z[r] / s;
             let ax: f64 = row.coefficients.iter().map(|&(j, a)| a * x[j]).sum::<f64>() / s;
             let b = row.rhs / s;
             let violation = if r < self.n_equal {

@@ -11,16 +11,19 @@
 
 use super::SweepError;
 use super::candidates::Shard;
+use super::refine::{self, Constraints, Objective};
 use super::spec::LoadedSweep;
 use super::store::Journal;
 use crate::backend::screen::{HQ_ITERATIONS, ITERATIONS, ScreenProblem, Screened};
 use crate::backend::{Backend, DenseF32};
 use crate::model::Aircraft;
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
-use crate::optimise::lp::LpSolver;
+use crate::optimise::lp::{Lp, LpSolver, Solution};
 use crate::optimise::operator::SurfaceOperator;
-use crate::optimise::outcome::{hq_state, mla_state};
-use crate::optimise::problem::{self, Chordwise, HINGE_UNIT_NM, Limits, MlaData, Weights};
+use crate::optimise::outcome::{HqState, hq_state, mla_state};
+use crate::optimise::problem::{
+    self, Chordwise, HINGE_UNIT_NM, Limits, MlaData, MlaIndex, Weights,
+};
 use crate::optimise::study::{flight_point_setups, solve_hq, study_setup};
 use crate::optimise::{AffineModel, OptimiseError, screen};
 use crate::trim::{EnvelopeStation, FlightPointSetup, TrimSetup, limit_loads_at};
@@ -38,6 +41,7 @@ const FEASIBLE_VIOLATION: f64 = 1e-3;
 pub enum Stage {
     Screen,
     Exact,
+    Refined,
 }
 
 impl Stage {
@@ -45,7 +49,14 @@ impl Stage {
         match self {
             Stage::Screen => "screen",
             Stage::Exact => "exact",
+            Stage::Refined => "refined",
         }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        [Stage::Screen, Stage::Exact, Stage::Refined]
+            .into_iter()
+            .find(|s| s.name() == name)
     }
 }
 
@@ -81,6 +92,7 @@ pub struct StageTimes {
     pub setup_s: f64,
     pub screen_s: f64,
     pub exact_s: f64,
+    pub refine_s: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -92,6 +104,8 @@ pub struct SweepResult {
     pub screened: usize,
     pub screened_now: usize,
     pub solved: usize,
+    /// Layouts refined (one per flight point and weighting with a feasible exact row).
+    pub refined: usize,
     pub backend: String,
 }
 
@@ -104,6 +118,8 @@ struct Context<'a> {
     surface: usize,
     limits: Limits,
     weights: Vec<[f64; 2]>,
+    /// The candidates' least and greatest `y1`, `y2` and `c_mov`: where a refinement may go.
+    bounds: [[f64; 2]; refine::N],
 }
 
 fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), OptimiseError> {
@@ -131,6 +147,7 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
         surface,
         limits,
         weights: sweep.spec.mla.weights.clone(),
+        bounds: parameter_bounds(&sweep.candidates.regions),
     };
     Ok((context, points))
 }
@@ -187,7 +204,7 @@ pub fn run_with_progress(
         ..StageTimes::default()
     };
     let mut rows = Vec::new();
-    let (mut screened, mut screened_now, mut solved) = (0, 0, 0);
+    let (mut screened, mut screened_now, mut solved, mut refined) = (0, 0, 0, 0);
     for &i in &sweep.flight_points {
         let clock = Instant::now();
         let point = &points[i];
@@ -225,7 +242,12 @@ pub fn run_with_progress(
             progress,
         )?;
         times.exact_s += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let refined_rows = context.refine_best(point, &operator, &point_rows, journal, progress)?;
+        refined += refined_rows.len();
+        times.refine_s += clock.elapsed().as_secs_f64();
         rows.extend(point_rows);
+        rows.extend(refined_rows);
     }
     Ok(SweepResult {
         rows,
@@ -233,6 +255,7 @@ pub fn run_with_progress(
         screened,
         screened_now,
         solved,
+        refined,
         backend: backend.name(),
     })
 }
@@ -557,6 +580,88 @@ impl Context<'_> {
         Ok(count)
     }
 
+    /// The exact programs of `region` at `point`: its model, its exact roll (HQ in two
+    /// stages), the MLA inputs from that roll and the MLA program (weights unset); or the
+    /// status of a region that has no MLA program (no HQ optimum, no MLA trim).
+    fn programs(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        region: Region,
+    ) -> Result<Result<Programs, String>, OptimiseError> {
+        let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
+        let model =
+            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?;
+        let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
+        let chordwise = self.sweep.chordwise;
+        let (hq, hq_index) = solve_hq(&model, &self.limits, roll_rate, chordwise, |_, _, _| {})?;
+        if !hq.is_optimal() {
+            return Ok(Err(format!("HQ {}", hq.status)));
+        }
+        let roll = hq_state(&model, &hq_index, &hq.x);
+        let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron, roll.hinge_nm) else {
+            return Ok(Err("no MLA trim".into()));
+        };
+        let unit = Weights {
+            hinge: 1.0,
+            rbm: 1.0,
+        };
+        let (lp, index) = problem::mla(&model, &self.data(&parts, roll.hinge_nm), unit, None);
+        Ok(Ok(Programs {
+            model,
+            roll,
+            parts,
+            lp,
+            index,
+        }))
+    }
+
+    /// The MLA objective of weighting `w` on `programs`' variables, and the constant that
+    /// makes its optimal value the row's objective (`w_hinge M_beta,roll / M_beta,max`).
+    fn objective(&self, programs: &Programs, w: [f64; 2]) -> (Vec<f64>, f64) {
+        let data = self.data(&programs.parts, programs.roll.hinge_nm);
+        let weights = Weights {
+            hinge: w[0],
+            rbm: w[1],
+        };
+        let c = problem::mla_objective(&programs.lp, &programs.index, &data, weights);
+        (
+            c,
+            w[0] * programs.roll.hinge_nm / programs.parts.hinge_max_nm,
+        )
+    }
+
+    /// A region's row of weighting `w` from its MLA solution.
+    fn exact_row(&self, blank: Row, programs: &Programs, solution: &Solution) -> Row {
+        let mut row = Row {
+            status: solution.status.to_string(),
+            ..blank
+        };
+        if !solution.is_optimal() {
+            return row;
+        }
+        let w = row.weights;
+        let (roll, parts) = (&programs.roll, &programs.parts);
+        let n_z = self.n_z();
+        let s = mla_state(
+            &programs.model,
+            n_z,
+            &programs.index,
+            &solution.x,
+            parts.rbm_clean_nm,
+        );
+        row.objective =
+            Some(w[0] * (roll.hinge_nm + s.hinge_nm) / parts.hinge_max_nm + w[1] * s.rbm_ratio);
+        row.rbm_reduction_pct = Some(100.0 * (1.0 - s.rbm_ratio));
+        row.hinge_roll_nm = Some(roll.hinge_nm);
+        row.hinge_mla_nm = Some(s.hinge_nm);
+        row.hinge_all_nm = Some(roll.hinge_nm + s.hinge_nm);
+        row.feasible = true;
+        row.status = "optimal".into();
+        row.net = Some(s.net);
+        row
+    }
+
     /// The exact HQ and MLA solutions of one region for the weightings in `which`.
     fn exact(
         &self,
@@ -565,91 +670,346 @@ impl Context<'_> {
         (index, region): (usize, Region),
         which: &[bool],
     ) -> Result<Vec<Option<Row>>, OptimiseError> {
-        let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
-        let model =
-            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?;
-        let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
-        let chordwise = self.sweep.chordwise;
-        let (hq, hq_index) = solve_hq(&model, &self.limits, roll_rate, chordwise, |_, _, _| {})?;
-        let blank = |w: [f64; 2], status: String| Row {
+        let blank = |w: [f64; 2]| Row {
             stage: Stage::Exact,
-            status,
-            n_ctrl_u: model.spline.n_ctrl_u(),
+            n_ctrl_u: SurfaceSpec::default().n_ctrl_u,
             ..self.blank(point, (index, region), w)
         };
-        let failed = |status: String| {
-            Ok(self
-                .weights
-                .iter()
-                .zip(which)
-                .map(|(w, &on)| on.then(|| blank(*w, status.clone())))
-                .collect())
+        let programs = match self.programs(point, operator, region)? {
+            Ok(programs) => programs,
+            Err(status) => {
+                return Ok(self
+                    .weights
+                    .iter()
+                    .zip(which)
+                    .map(|(w, &on)| {
+                        on.then(|| Row {
+                            status: status.clone(),
+                            ..blank(*w)
+                        })
+                    })
+                    .collect());
+            }
         };
-        if !hq.is_optimal() {
-            return failed(format!("HQ {}", hq.status));
-        }
-        let roll = hq_state(&model, &hq_index, &hq.x);
-        let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron, roll.hinge_nm) else {
-            return failed("no MLA trim".into());
-        };
-        let data = self.data(&parts, roll.hinge_nm);
-        let (lp, mla_index) = problem::mla(
-            &model,
-            &data,
-            Weights {
-                hinge: 1.0,
-                rbm: 1.0,
-            },
-            None,
-        );
-        let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+        let mut solver = LpSolver::new(programs.lp.clone()).map_err(OptimiseError::Solver)?;
         let mut out = Vec::with_capacity(self.weights.len());
         for (&w, &on) in self.weights.iter().zip(which) {
             if !on {
                 out.push(None);
                 continue;
             }
-            let weights = Weights {
-                hinge: w[0],
-                rbm: w[1],
-            };
-            let objective = problem::mla_objective(solver.lp(), &mla_index, &data, weights);
+            let (objective, _) = self.objective(&programs, w);
             solver
                 .set_objective(&objective)
                 .map_err(OptimiseError::Solver)?;
             let solution = solver.solve();
-            let mut row = blank(w, solution.status.to_string());
-            if solution.is_optimal() {
-                let s = mla_state(
-                    &model,
-                    data.load_factor,
-                    &mla_index,
-                    &solution.x,
-                    parts.rbm_clean_nm,
-                );
-                row.objective = Some(
-                    w[0] * (roll.hinge_nm + s.hinge_nm) / parts.hinge_max_nm + w[1] * s.rbm_ratio,
-                );
-                row.rbm_reduction_pct = Some(100.0 * (1.0 - s.rbm_ratio));
-                row.hinge_roll_nm = Some(roll.hinge_nm);
-                row.hinge_mla_nm = Some(s.hinge_nm);
-                row.hinge_all_nm = Some(roll.hinge_nm + s.hinge_nm);
-                row.feasible = true;
-                row.status = "optimal".into();
-                row.net = Some(s.net);
-            }
-            out.push(Some(row));
+            out.push(Some(self.exact_row(blank(w), &programs, &solution)));
         }
         Ok(out)
     }
 }
 
-/// The rows no other feasible exact row of the same flight point beats in both RBM reduction
+/// The exact programs of a region at a flight point ([`Context::programs`]).
+struct Programs {
+    model: AffineModel,
+    roll: HqState,
+    parts: MlaParts,
+    lp: Lp,
+    index: MlaIndex,
+}
+
+/// The least and greatest `y1`, `y2` and `c_mov` of `regions`.
+fn parameter_bounds(regions: &[Region]) -> [[f64; 2]; refine::N] {
+    let mut bounds = [[f64::INFINITY, f64::NEG_INFINITY]; refine::N];
+    for r in regions {
+        for (b, v) in bounds.iter_mut().zip([r.y1, r.y2, r.c_mov]) {
+            *b = [b[0].min(v), b[1].max(v)];
+        }
+    }
+    bounds
+}
+
+/// The step of the central differences of the data map, in fractions of span and chord: far
+/// below a panel strip's width, far above the solver's tolerance.
+const DATA_STEP: f64 = 1e-5;
+
+/// The exact value of one layout's MLA program as a function of `(y1, y2, c_mov)`.
+struct Layout<'a> {
+    context: &'a Context<'a>,
+    point: &'a FlightPointSetup,
+    operator: &'a SurfaceOperator,
+    start: &'a Row,
+    /// The last point evaluated, its programs and its MLA solution.
+    last: Option<([f64; refine::N], Programs, Solution)>,
+    /// The best row so far.
+    best: Option<Row>,
+}
+
+impl Layout<'_> {
+    fn region(&self, theta: &[f64; refine::N]) -> Region {
+        Region {
+            y1: theta[0],
+            y2: theta[1],
+            c_mov: theta[2],
+            dy_cp: self.start.region.dy_cp,
+        }
+    }
+
+    /// The programs at `theta` with the weighting's objective set, if there are any.
+    fn programs(&self, theta: &[f64; refine::N]) -> Option<(Programs, f64)> {
+        let mut programs = self
+            .context
+            .programs(self.point, self.operator, self.region(theta))
+            .ok()?
+            .ok()?;
+        let (objective, constant) = self.context.objective(&programs, self.start.weights);
+        programs.lp.objective = objective;
+        Some((programs, constant))
+    }
+}
+
+impl Objective for Layout<'_> {
+    fn value(&mut self, theta: &[f64; refine::N]) -> Option<f64> {
+        self.last = None;
+        let (programs, _) = self.programs(theta)?;
+        let mut solver = LpSolver::new(programs.lp.clone()).ok()?;
+        let solution = solver.solve();
+        let blank = Row {
+            stage: Stage::Refined,
+            n_ctrl_u: programs.model.spline.n_ctrl_u(),
+            ..self.context.blank(
+                self.point,
+                (self.start.region_index, self.region(theta)),
+                self.start.weights,
+            )
+        };
+        let row = self.context.exact_row(blank, &programs, &solution);
+        let value = row.objective?;
+        if self
+            .best
+            .as_ref()
+            .is_none_or(|b| b.objective.is_some_and(|v| value < v))
+        {
+            self.best = Some(row);
+        }
+        self.last = Some((*theta, programs, solution));
+        Some(value)
+    }
+
+    fn gradient(&mut self, theta: &[f64; refine::N]) -> Option<[f64; refine::N]> {
+        if self.last.as_ref().is_none_or(|(t, _, _)| t != theta) {
+            self.value(theta)?;
+        }
+        let (_, base, solution) = self.last.as_ref()?;
+        let (x, y) = (&solution.x, &solution.duals);
+        let (_, constant) = self.context.objective(base, self.start.weights);
+        let value = base.lp.lagrangian(x, y) + constant;
+        refine::envelope_gradient(theta, DATA_STEP, value, |t| {
+            let (moved, constant) = self.programs(t)?;
+            base.lp
+                .same_shape(&moved.lp)
+                .then(|| moved.lp.lagrangian(x, y) + constant)
+        })
+    }
+}
+
+impl Context<'_> {
+    /// Where the refinement of `start` may go: the candidates' ranges, and the spans at which
+    /// the region keeps its number of spanwise control points at its `dy_cp`.
+    fn constraints(&self, start: &Region) -> Constraints {
+        let span_m = self.panels.span_m;
+        let spacing = start.dy_cp / span_m;
+        let count = ((start.y2 - start.y1) / spacing).round();
+        // `n_ctrl_v = max(3, count + 1)`: the band of spans with the same `count`.
+        let margin = 1e-9;
+        let span = if count <= 2.0 {
+            [1e-3, 2.5 * spacing - margin]
+        } else {
+            [
+                (count - 0.5) * spacing + margin,
+                (count + 0.5) * spacing - margin,
+            ]
+        };
+        Constraints {
+            lower: self.bounds.map(|b| b[0]),
+            upper: self.bounds.map(|b| b[1]),
+            span,
+        }
+    }
+
+    /// The refinement of `start` (an exact row): the best layout the SQP found, never worse.
+    fn refine(&self, point: &FlightPointSetup, operator: &SurfaceOperator, start: &Row) -> Row {
+        let mut layout = Layout {
+            context: self,
+            point,
+            operator,
+            start,
+            last: None,
+            best: None,
+        };
+        let theta = [start.region.y1, start.region.y2, start.region.c_mov];
+        let constraints = self.constraints(&start.region);
+        let outcome = layout.value(&theta).map(|value| {
+            refine::minimise(
+                &mut layout,
+                theta,
+                value,
+                &constraints,
+                self.sweep.spec.refinement.max_iter,
+            )
+        });
+        let moved = outcome.is_some_and(|o| o.steps > 0);
+        let mut row = match layout.best.take() {
+            Some(best) if moved && best.objective <= start.objective => best,
+            _ => Row {
+                stage: Stage::Refined,
+                ..start.clone()
+            },
+        };
+        row.status = match outcome {
+            Some(o) => format!(
+                "optimal (refined from region {}: {} steps, {} trials)",
+                start.region_index, o.steps, o.trials
+            ),
+            None => format!(
+                "optimal (not refined: no value at region {})",
+                start.region_index
+            ),
+        };
+        row
+    }
+
+    /// Refines the best exact layout of every weighting at `point` (journal batch: the
+    /// weighting's index); returns the refined rows in weighting order.
+    fn refine_best(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        rows: &[Row],
+        journal: &mut dyn Journal,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Row>, SweepError> {
+        if !self.sweep.spec.refinement.sqp {
+            return Ok(Vec::new());
+        }
+        let fp = point.index + 1;
+        let starts: Vec<(usize, &Row)> = (0..self.weights.len())
+            .filter_map(|w_i| best_exact(rows, fp, w_i).map(|r| (w_i, r)))
+            .collect();
+        progress.start(&format!("refine fp {fp}"), starts.len());
+        let mut out = Vec::with_capacity(starts.len());
+        for chunk in starts.chunks(rayon::current_num_threads().max(1)) {
+            let mut todo = Vec::new();
+            for &(w_i, start) in chunk {
+                match journal.done(fp, Stage::Refined, w_i)? {
+                    Some(done) => {
+                        if done.iter().any(|r| r.region_index != start.region_index) {
+                            return Err(super::store::StoreError::Refused(format!(
+                                "the journal's refinement of weighting {} at flight point {fp} started from another region than this run's best: the store is not this run's",
+                                w_i + 1
+                            ))
+                            .into());
+                        }
+                        out.extend(done);
+                    }
+                    None => todo.push((w_i, start)),
+                }
+            }
+            let fresh: Vec<(usize, Row)> = todo
+                .par_iter()
+                .map(|&(w_i, start)| (w_i, self.refine(point, operator, start)))
+                .collect();
+            for (w_i, row) in fresh {
+                journal.record(fp, Stage::Refined, w_i, std::slice::from_ref(&row))?;
+                out.push(row);
+            }
+            progress.advance(chunk.len());
+        }
+        progress.finish();
+        out.sort_by_key(|r| r.weighting);
+        Ok(out)
+    }
+}
+
+/// One flight point's exact layouts, for library use and tests: the exact value of a layout
+/// for a weighting and its gradient in `(y1, y2, c_mov)` from the duals, as the refinement
+/// sees them.
+pub struct LayoutProbe<'a> {
+    context: Context<'a>,
+    point: FlightPointSetup,
+    operator: SurfaceOperator,
+}
+
+impl<'a> LayoutProbe<'a> {
+    /// The probe of flight point `flight_point` (from 1) of `sweep`'s aircraft.
+    pub fn new(sweep: &'a LoadedSweep, flight_point: usize) -> Result<Self, SweepError> {
+        let (context, mut points) = context(sweep)?;
+        if !(1..=points.len()).contains(&flight_point) {
+            return Err(OptimiseError::Solver(format!(
+                "flight point {flight_point} of {}",
+                points.len()
+            ))
+            .into());
+        }
+        let point = points.swap_remove(flight_point - 1);
+        let operator = SurfaceOperator::new(&context.setup, &point, context.surface);
+        Ok(Self {
+            context,
+            point,
+            operator,
+        })
+    }
+
+    fn layout<'b>(&'b self, start: &'b Row) -> Layout<'b> {
+        Layout {
+            context: &self.context,
+            point: &self.point,
+            operator: &self.operator,
+            start,
+            last: None,
+            best: None,
+        }
+    }
+
+    fn start(&self, region: Region, weights: [f64; 2]) -> Row {
+        self.context.blank(&self.point, (0, region), weights)
+    }
+
+    /// The exact objective of `region` for `weights` (the row objective), if it has one.
+    pub fn value(&self, region: Region, weights: [f64; 2]) -> Option<f64> {
+        let start = self.start(region, weights);
+        self.layout(&start)
+            .value(&[region.y1, region.y2, region.c_mov])
+    }
+
+    /// The envelope-theorem gradient of [`Self::value`] in `(y1, y2, c_mov)`.
+    pub fn gradient(&self, region: Region, weights: [f64; 2]) -> Option<[f64; refine::N]> {
+        let start = self.start(region, weights);
+        self.layout(&start)
+            .gradient(&[region.y1, region.y2, region.c_mov])
+    }
+}
+
+/// The best feasible exact row of weighting `w_i` at flight point `fp` (lowest objective, then
+/// lowest region index).
+pub fn best_exact(rows: &[Row], fp: usize, w_i: usize) -> Option<&Row> {
+    rows.iter()
+        .filter(|r| r.flight_point == fp && r.weighting == w_i)
+        .filter(|r| r.stage == Stage::Exact && r.feasible && r.objective.is_some())
+        .min_by(|a, b| {
+            let value = |r: &Row| r.objective.unwrap_or(f64::INFINITY);
+            value(a)
+                .total_cmp(&value(b))
+                .then(a.region_index.cmp(&b.region_index))
+        })
+}
+
+/// The rows no other feasible exact or refined row of the same flight point beats in both RBM reduction
 /// (higher) and total hinge moment (lower); in row order.
 pub fn pareto(rows: &[Row]) -> Vec<&Row> {
     let candidates: Vec<&Row> = rows
         .iter()
-        .filter(|r| r.stage == Stage::Exact && r.feasible)
+        .filter(|r| r.stage != Stage::Screen && r.feasible)
         .filter(|r| r.rbm_reduction_pct.is_some() && r.hinge_all_nm.is_some())
         .collect();
     let key = |r: &Row| {

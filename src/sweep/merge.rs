@@ -6,8 +6,13 @@
 //! is part of the whole ranking), so the shards together hold the exact rows the whole run
 //! would solve; exact rows of regions that are not in the overall top `k` go back to their
 //! screen rows. The Pareto front is then recomputed over all.
+//!
+//! A refined row is kept when it started from the best exact row of its flight point and
+//! weighting over all shards. A shard whose own best was another region refined that one
+//! instead; `downwash merge` then resumes the merged store as one run, which refines what is
+//! missing (and nothing else: every other batch is found done).
 
-use super::execute::{BATCH, EXACT_BATCH, Row, Stage};
+use super::execute::{BATCH, EXACT_BATCH, Row, Stage, best_exact};
 use std::collections::BTreeMap;
 
 /// Per (flight point, region, weighting), the row a whole run reports, given every stored row
@@ -21,11 +26,13 @@ pub fn merge(rows: Vec<Row>, flight_points: &[usize], top_k: usize) -> Vec<Row> 
     };
     let mut screen: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
     let mut exact: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
+    let mut refined: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
     for row in rows {
         let key = (order(row.flight_point), row.region_index, row.weighting);
         match row.stage {
             Stage::Screen => screen.insert(key, row),
             Stage::Exact => exact.insert(key, row),
+            Stage::Refined => refined.insert((key.0, key.2, key.1), row),
         };
     }
     // The overall top k of every (flight point, weighting), as the executor ranks them.
@@ -42,13 +49,31 @@ pub fn merge(rows: Vec<Row>, flight_points: &[usize], top_k: usize) -> Vec<Row> 
             chosen.insert((fp, region, w));
         }
     }
-    screen
+    let merged: Vec<Row> = screen
         .into_iter()
         .map(|(key, row)| match exact.remove(&key) {
             Some(solved) if chosen.contains(&key) => solved,
             _ => row,
         })
-        .collect()
+        .collect();
+    let mut out = Vec::with_capacity(merged.len() + refined.len());
+    for (position, &fp) in flight_points.iter().enumerate() {
+        let at_point: Vec<Row> = merged
+            .iter()
+            .filter(|r| r.flight_point == fp)
+            .cloned()
+            .collect();
+        let weightings = at_point.iter().map(|r| r.weighting + 1).max().unwrap_or(0);
+        let kept: Vec<Row> = (0..weightings)
+            .filter_map(|w| {
+                let start = best_exact(&at_point, fp, w)?;
+                refined.remove(&(position, w, start.region_index))
+            })
+            .collect();
+        out.extend(at_point);
+        out.extend(kept);
+    }
+    out
 }
 
 /// One journal batch: flight point (from 1), stage, batch index and rows.
@@ -56,8 +81,9 @@ pub type Batch = (usize, Stage, usize, Vec<Row>);
 
 /// The batches an unsharded run of all candidates records, from every shard's screen rows and
 /// the merged rows: screen batches of [`BATCH`] consecutive regions, then the exact batches of
-/// [`EXACT_BATCH`] chosen regions, in the executor's order. A store holding them is the store
-/// of that run (`--resume` finds every batch done).
+/// [`EXACT_BATCH`] chosen regions, then the refined rows there are, in the executor's order. A
+/// store holding them is the store of that run, less the refinements no shard made (`--resume`
+/// finds every other batch done).
 pub fn single_run_batches(screen: &[Row], merged: &[Row], flight_points: &[usize]) -> Vec<Batch> {
     let mut batches = Vec::new();
     for &fp in flight_points {
@@ -89,6 +115,12 @@ pub fn single_run_batches(screen: &[Row], merged: &[Row], flight_points: &[usize
                 .collect();
             batches.push((fp, Stage::Exact, b, rows));
         }
+        batches.extend(
+            merged
+                .iter()
+                .filter(|r| r.flight_point == fp && r.stage == Stage::Refined)
+                .map(|r| (fp, Stage::Refined, r.weighting, vec![r.clone()])),
+        );
     }
     batches
 }

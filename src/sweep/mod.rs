@@ -5,11 +5,15 @@
 //! - [`spec`]: the sweep spec.
 //! - [`execute`]: the screen and the exact solves, and the Pareto rows.
 //! - [`store`]: the journal of finished batches (`results.sqlite`), for resuming.
+//! - [`refine`]: the SQP on the geometry of the best layouts, with envelope-theorem gradients.
+//! - [`discretise`]: the Pareto layouts as K rigid movables, re-trimmed.
 //! - [`merge`]: shards back into one sweep.
 
 pub mod candidates;
+pub mod discretise;
 pub mod execute;
 pub mod merge;
+pub mod refine;
 pub mod spec;
 pub mod store;
 

@@ -5,7 +5,9 @@
 //!
 //! Decisions where the issue is silent: `chordwise` defaults to `"rigid"` (the paper's results
 //! used constant chordwise downwash, and rigid nets screen fastest); `screening.top_k` (per
-//! weighting and flight point) defaults to 10 when neither it nor `top_fraction` is given.
+//! weighting and flight point) defaults to 10 when neither it nor `top_fraction` is given;
+//! `refinement` defaults to `sqp = true, max_iter = 12`; `outputs` to `discretise_k_max = 3`
+//! and `maps = true`.
 
 use super::candidates::{Candidates, RegionSpace};
 use crate::backend::select::BackendChoice;
@@ -41,6 +43,10 @@ pub struct SweepSpec {
     pub backend: String,
     #[serde(default)]
     pub screening: ScreeningSpec,
+    #[serde(default)]
+    pub refinement: RefinementSpec,
+    #[serde(default)]
+    pub outputs: OutputsSpec,
 }
 
 fn rigid() -> String {
@@ -61,6 +67,64 @@ pub struct ScreeningSpec {
     #[serde(default)]
     pub top_fraction: Option<f64>,
 }
+
+/// `[refinement]`: the SQP on the region geometry of the best exact layouts
+/// ([`super::refine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementSpec {
+    #[serde(default = "yes")]
+    pub sqp: bool,
+    /// The most trial geometries per refined layout (each a full exact solve).
+    #[serde(default = "default_max_iter")]
+    pub max_iter: usize,
+}
+
+impl Default for RefinementSpec {
+    fn default() -> Self {
+        Self {
+            sqp: true,
+            max_iter: default_max_iter(),
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_max_iter() -> usize {
+    12
+}
+
+/// `[outputs]`: what is written beside `results.csv` and `pareto.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputsSpec {
+    /// `discretised.csv`: each Pareto layout as K = 1..=k_max rigid movables, re-trimmed
+    /// (0: none).
+    #[serde(default = "default_k_max")]
+    pub discretise_k_max: usize,
+    /// `figures/best_fp{n}_w{k}.svg`, the downwash of every best layout.
+    #[serde(default = "yes")]
+    pub maps: bool,
+}
+
+impl Default for OutputsSpec {
+    fn default() -> Self {
+        Self {
+            discretise_k_max: default_k_max(),
+            maps: true,
+        }
+    }
+}
+
+fn default_k_max() -> usize {
+    3
+}
+
+/// The most rigid movables `outputs.discretise_k_max` may ask for.
+pub const MAX_DISCRETE_MOVABLES: usize = 12;
 
 /// A sweep spec read and checked, with its candidates.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,6 +206,22 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
         }
         (None, Some(f)) => positive(&source, "screening.top_fraction", f, 1.0)?,
         _ => {}
+    }
+    if spec.refinement.sqp && spec.refinement.max_iter == 0 {
+        return Err(InputError::new(
+            &source,
+            "refinement.max_iter",
+            0,
+            "must be at least 1 (or set refinement.sqp = false)",
+        ));
+    }
+    if spec.outputs.discretise_k_max > MAX_DISCRETE_MOVABLES {
+        return Err(InputError::new(
+            &source,
+            "outputs.discretise_k_max",
+            spec.outputs.discretise_k_max,
+            format!("at most {MAX_DISCRETE_MOVABLES} rigid movables per layout"),
+        ));
     }
     let candidates = spec.regions.candidates(&source)?;
     let folder = path.parent().unwrap_or(Path::new(""));

@@ -230,10 +230,11 @@ impl Store {
             .map_err(|e| self.sqlite(e))?;
         let mut out = Vec::new();
         for (fp, stage, batch) in keys {
-            let stage = if stage == "exact" {
-                Stage::Exact
-            } else {
-                Stage::Screen
+            let Some(stage) = Stage::parse(&stage) else {
+                return Err(StoreError::Refused(format!(
+                    "{}: a batch of unknown stage \"{stage}\": written by another version of downwash?",
+                    self.path.display()
+                )));
             };
             out.extend(self.done(fp, stage, batch)?.unwrap_or_default());
         }
