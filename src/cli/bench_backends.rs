@@ -320,7 +320,7 @@ pub fn run(
     writeln!(out, "{}", selected.note)?;
     writeln!(
         out,
-        "bench backends: {}, reference aircraft, flight point 8, {regions} regions x {} weightings, {ITERATIONS} PDHG iterations",
+        "bench backends: {}, reference aircraft, flight point 8, {regions} regions x {} weightings, at most {ITERATIONS} PDHG iterations",
         backend.name(),
         weightings().len()
     )?;

@@ -1,4 +1,4 @@
-//! CPU twin of the `pdhg` kernel: a fixed budget of primal-dual hybrid gradient iterations
+//! CPU twin of the `pdhg` kernel: a budget of primal-dual hybrid gradient iterations
 //! (Chambolle and Pock, 2011) on the saddle form of a screening problem, as PDLP does on GPUs
 //! (Applegate et al., 2021; cuPDLP, Lu and Yang, 2023):
 //!
@@ -17,6 +17,11 @@
 //! (when the average scores better) are what make a fixed budget of iterations enough. The
 //! point returned is the best-scoring iterate seen, scored honestly by
 //! [`ScreenProblem::evaluate`] on the unscaled problem: objective plus worst violation.
+//!
+//! Unlike the kernel, which runs the whole budget (uniform trip counts across a workgroup),
+//! the CPU twin ends a problem early when no lane's best score has moved for
+//! [`STALLED_CHECKS`] restart checks: per problem, so its results do not depend on the
+//! thread count.
 
 use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
@@ -35,6 +40,16 @@ const RANK_VIOLATION: f64 = 10.0;
 
 /// Iterations between score checks and restart decisions.
 const RESTART: usize = 64;
+
+/// A screen ends early once every lane's best rank has improved by less than this (relative)
+/// at [`STALLED_CHECKS`] restart checks in a row. Measured on `downwash bench backends
+/// --regions 200` (20-region sample against clarabel): the fixed 1500 iterations gave 98.6 %
+/// of the sample within 1 % at 1.1e4 candidates/s; stopping after 6 stalled checks, 96.8 % at
+/// 1.6e4/s; after 4, 95.9 %; after 2, 92.3 % (the best rank often rests for a few checks
+/// before a restart moves it on, so the count matters far more than the tolerance).
+const STALL: f64 = 1e-5;
+const STALL_FLOOR: f64 = 1e-2;
+const STALLED_CHECKS: usize = 6;
 
 /// Weightings iterated together: one f32 lane each, 16 to an AVX-512 register.
 const LANES: usize = 16;
@@ -589,6 +604,7 @@ fn iterate(
         };
         (0..used).map(|l| scope.evaluate(&x, l)).collect()
     };
+    let (mut previous, mut stalls) = (Vec::new(), 0);
     for k in 1..=iterations {
         (products.transpose)(&scaled.by_row, columns, &y, &mut kty);
         (products.primal)(
@@ -633,7 +649,26 @@ fn iterate(
                 .chain(y_sum.iter_mut())
                 .for_each(|s| *s = [0.0; LANES]);
             averaged = 0;
+            let ranks: Vec<f64> = best.iter().map(rank).collect();
+            if stalled(&previous, &ranks) {
+                stalls += 1;
+                if stalls >= STALLED_CHECKS {
+                    break;
+                }
+            } else {
+                stalls = 0;
+            }
+            previous = ranks;
         }
     }
     best
+}
+
+/// Whether no lane's best rank improved by more than [`STALL`] (relative) since the last check.
+fn stalled(previous: &[f64], now: &[f64]) -> bool {
+    previous.len() == now.len()
+        && previous
+            .iter()
+            .zip(now)
+            .all(|(p, n)| p - n <= STALL * (n.abs() + STALL_FLOOR))
 }
