@@ -729,7 +729,7 @@ fn parameter_bounds(regions: &[Region]) -> [[f64; 2]; refine::N] {
     bounds
 }
 
-/// The step of the central differences of the data map, in fractions of span and chord: far
+/// The step of the differences of the data map, in fractions of span and chord: far
 /// below a panel strip's width, far above the solver's tolerance.
 const DATA_STEP: f64 = 1e-5;
 
@@ -898,32 +898,32 @@ impl Context<'_> {
             .collect();
         progress.start(&format!("refine fp {fp}"), starts.len());
         let mut out = Vec::with_capacity(starts.len());
-        for chunk in starts.chunks(rayon::current_num_threads().max(1)) {
-            let mut todo = Vec::new();
-            for &(w_i, start) in chunk {
-                match journal.done(fp, Stage::Refined, w_i)? {
-                    Some(done) => {
-                        if done.iter().any(|r| r.region_index != start.region_index) {
-                            return Err(super::store::StoreError::Refused(format!(
-                                "the journal's refinement of weighting {} at flight point {fp} started from another region than this run's best: the store is not this run's",
-                                w_i + 1
-                            ))
-                            .into());
-                        }
-                        out.extend(done);
+        let mut todo = Vec::new();
+        for &(w_i, start) in &starts {
+            match journal.done(fp, Stage::Refined, w_i)? {
+                Some(done) => {
+                    if done.iter().any(|r| r.region_index != start.region_index) {
+                        return Err(super::store::StoreError::Refused(format!(
+                            "the journal's refinement of weighting {} at flight point {fp} started from another region than this run's best: the store is not this run's",
+                            w_i + 1
+                        ))
+                        .into());
                     }
-                    None => todo.push((w_i, start)),
+                    out.extend(done);
+                    progress.advance(1);
                 }
+                None => todo.push((w_i, start)),
             }
-            let fresh: Vec<(usize, Row)> = todo
-                .par_iter()
-                .map(|&(w_i, start)| (w_i, self.refine(point, operator, start)))
-                .collect();
-            for (w_i, row) in fresh {
-                journal.record(fp, Stage::Refined, w_i, std::slice::from_ref(&row))?;
-                out.push(row);
-            }
-            progress.advance(chunk.len());
+        }
+        // All at once, so that work stealing balances refinements of very different lengths.
+        let fresh: Vec<(usize, Row)> = todo
+            .par_iter()
+            .map(|&(w_i, start)| (w_i, self.refine(point, operator, start)))
+            .collect();
+        for (w_i, row) in fresh {
+            journal.record(fp, Stage::Refined, w_i, std::slice::from_ref(&row))?;
+            out.push(row);
+            progress.advance(1);
         }
         progress.finish();
         out.sort_by_key(|r| r.weighting);

@@ -11,9 +11,10 @@
 //! panels (the coverage of a panel is continuous in the region's edges, so the data are), the
 //! affine model built from it, and the HQ roll re-solved on that model (its budgets, Eq. 16,
 //! and `M_beta,roll`, `M_beta,max`). [`envelope_gradient`] differentiates that data map by
-//! central differences and contracts it with `(x*, y*)`: the MLA program is solved once per
-//! gradient, never at the perturbed regions. A side whose program has another shape (a strip
-//! entering the region, a region off the surface) is left out: the difference is one-sided.
+//! forward differences and contracts it with `(x*, y*)`: the MLA program is solved once per
+//! gradient, never at the perturbed regions (each perturbed side costs the model and the HQ
+//! re-solve only). A side whose program has another shape (a strip entering the region, a
+//! region off the surface) is replaced by the backward side.
 //!
 //! **The SQP.** The constraints are linear: the spec's ranges of `y1`, `y2` and `c_mov`, and the
 //! band of spans `y2 - y1` in which the region keeps its number of spanwise control points (so
@@ -261,29 +262,33 @@ fn qp_step(
 /// `dJ/dtheta` by the envelope theorem: `lagrangian(theta)` is the Lagrangian of the program
 /// at `theta` evaluated at the base point's optimal primal-dual pair (plus any constant term of
 /// the value), `None` where the program there has no such point or another shape; `base` is
-/// its value at `theta` itself. Central differences of step `h`, one-sided where one side is
-/// missing; `None` for a parameter with neither side.
+/// its value at `theta` itself. Forward differences of step `h` (the data map is smooth on that
+/// scale, and each side costs an HQ re-solve), backward where the forward side is missing;
+/// `None` for a parameter with neither side.
 pub fn envelope_gradient(
     theta: &[f64; N],
     h: f64,
     base: f64,
-    mut lagrangian: impl FnMut(&[f64; N]) -> Option<f64>,
+    lagrangian: impl Fn(&[f64; N]) -> Option<f64> + Sync,
 ) -> Option<[f64; N]> {
+    use rayon::prelude::*;
+    let moved = |k: usize, step: f64| {
+        let mut t = *theta;
+        t[k] += step;
+        t
+    };
+    // The perturbed programs are independent: built side by side.
+    let sides: Vec<Option<f64>> = (0..N)
+        .into_par_iter()
+        .map(|k| {
+            lagrangian(&moved(k, h))
+                .map(|p| (p - base) / h)
+                .or_else(|| lagrangian(&moved(k, -h)).map(|m| (base - m) / h))
+        })
+        .collect();
     let mut gradient = [0.0; N];
-    for k in 0..N {
-        let moved = |sign: f64| {
-            let mut t = *theta;
-            t[k] += sign * h;
-            t
-        };
-        let plus = lagrangian(&moved(1.0));
-        let minus = lagrangian(&moved(-1.0));
-        gradient[k] = match (plus, minus) {
-            (Some(p), Some(m)) => (p - m) / (2.0 * h),
-            (Some(p), None) => (p - base) / h,
-            (None, Some(m)) => (base - m) / h,
-            (None, None) => return None,
-        };
+    for (g, side) in gradient.iter_mut().zip(sides) {
+        *g = side?;
     }
     Some(gradient)
 }
@@ -357,7 +362,7 @@ mod tests {
         for (g, e) in gradient.iter().zip([-1.0, -2.0, 0.0]) {
             assert!((g - e).abs() < 1e-9, "{gradient:?}");
         }
-        // One side missing: one-sided, still exact for data linear in theta.
+        // The forward side missing: backward, still exact for data linear in theta.
         let one_sided =
             envelope_gradient(&theta, 1e-5, -x, |t| (t[0] <= theta[0]).then(|| -rhs(t)))
                 .expect("a gradient");
