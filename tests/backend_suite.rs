@@ -826,3 +826,44 @@ fn chunked_gpu_batches_equal_whole_ones() {
         }
     }
 }
+
+/// The HQ screens pool 16 problems to a register (one problem per lane): the same iteration
+/// per lane as one problem with its weighting alone in the register, so the same scores to
+/// f32 rounding, on the vector and on the portable loops; pools of 16, of fewer (the last
+/// one) and problems of different sizes in one pool.
+#[test]
+fn pooled_screens_equal_one_problem_at_a_time() {
+    use downwash::backend::cpu::pdhg::pdhg;
+    use downwash::backend::cpu::pooled::{pdhg_pooled, pdhg_pooled_portable};
+    use downwash::backend::screen::HQ_ITERATIONS;
+    use downwash::optimise::problem::Chordwise;
+    use downwash::optimise::screen;
+    let ScreenCases { limits, cases, .. } = screen_cases();
+    let roll = 15f64.to_radians();
+    let problems: Vec<_> = cases
+        .iter()
+        .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Rigid).unwrap())
+        .map(|p| p.with_objective_rows_first().unwrap_or(p))
+        .collect();
+    let sizes: std::collections::BTreeSet<_> = problems
+        .iter()
+        .map(|p| (p.n_rows(), p.n_variables()))
+        .collect();
+    assert!(sizes.len() > 1, "problems of different sizes share a pool");
+    let refs: Vec<_> = problems.iter().collect();
+    let weight = [1.0, 0.0];
+    let pooled = pdhg_pooled(&refs, weight, HQ_ITERATIONS);
+    let portable = pdhg_pooled_portable(&refs, weight, HQ_ITERATIONS);
+    assert_eq!(pooled.len(), problems.len());
+    for ((p, a), b) in problems.iter().zip(&pooled).zip(&portable) {
+        let alone = &pdhg(p, &[weight], HQ_ITERATIONS)[0];
+        for (what, s) in [("vector", a), ("portable", b)] {
+            assert!(
+                (s.score - alone.score).abs() <= 1e-4 * alone.score.abs(),
+                "{what}: pooled {} against alone {}",
+                s.score,
+                alone.score
+            );
+        }
+    }
+}

@@ -5,6 +5,7 @@
 pub mod basis;
 pub mod influence;
 pub mod pdhg;
+pub mod pooled;
 
 use super::screen::{ScreenProblem, Screened};
 use super::{Backend, BackendError, DenseF32, SparseBasis};
@@ -43,9 +44,37 @@ impl Backend for CpuBackend {
         iterations: usize,
     ) -> Result<Vec<Vec<Screened>>, BackendError> {
         use rayon::prelude::*;
+        if let [weight] = weights {
+            return Ok(screen_pooled(problems, *weight, iterations)
+                .into_iter()
+                .map(|s| vec![s])
+                .collect());
+        }
         Ok(problems
             .par_iter()
             .map(|p| pdhg::pdhg(p, weights, iterations))
             .collect())
     }
+}
+
+/// One weighting: 16 problems to a register ([`pooled`]), pools across threads.
+pub fn screen_pooled(
+    problems: &[ScreenProblem],
+    weight: [f32; 2],
+    iterations: usize,
+) -> Vec<Screened> {
+    use rayon::prelude::*;
+    let reordered: Vec<Option<ScreenProblem>> = problems
+        .par_iter()
+        .map(|p| p.with_objective_rows_first())
+        .collect();
+    let ordered: Vec<&ScreenProblem> = problems
+        .iter()
+        .zip(&reordered)
+        .map(|(p, r)| r.as_ref().unwrap_or(p))
+        .collect();
+    ordered
+        .par_chunks(16)
+        .flat_map_iter(|pool| pooled::pdhg_pooled(pool, weight, iterations))
+        .collect()
 }

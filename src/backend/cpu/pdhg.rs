@@ -32,14 +32,14 @@ use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 /// How iterates are compared: the score with the violation counted ten times, so that of two
 /// iterates of about the same score the nearly feasible one is kept (the score reported is
 /// still the objective plus the violation once).
-fn rank(point: &Screened) -> f64 {
+pub(super) fn rank(point: &Screened) -> f64 {
     point.objective + RANK_VIOLATION * point.violation
 }
 
-const RANK_VIOLATION: f64 = 10.0;
+pub(super) const RANK_VIOLATION: f64 = 10.0;
 
 /// Iterations between score checks and restart decisions.
-const RESTART: usize = 64;
+pub(super) const RESTART: usize = 64;
 
 /// A screen ends early once every lane's best rank has improved by less than this (relative)
 /// at [`STALLED_CHECKS`] restart checks in a row. Measured on `downwash bench backends
@@ -49,7 +49,7 @@ const RESTART: usize = 64;
 /// before a restart moves it on, so the count matters far more than the tolerance).
 const STALL: f64 = 1e-5;
 const STALL_FLOOR: f64 = 1e-2;
-const STALLED_CHECKS: usize = 6;
+pub(super) const STALLED_CHECKS: usize = 6;
 
 /// Weightings iterated together: one f32 lane each, 16 to an AVX-512 register.
 const LANES: usize = 16;
@@ -665,7 +665,7 @@ fn iterate(
 }
 
 /// Whether no lane's best rank improved by more than [`STALL`] (relative) since the last check.
-fn stalled(previous: &[f64], now: &[f64]) -> bool {
+pub(super) fn stalled(previous: &[f64], now: &[f64]) -> bool {
     previous.len() == now.len()
         && previous
             .iter()
