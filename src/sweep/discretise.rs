@@ -11,15 +11,11 @@
 //! moment's reduction is against the clean aircraft trimmed in the same pull-up; a front row
 //! whose region covers fewer strips than K stops at its strip count.
 
-use super::execute::Row;
+use super::execute::{Row, SweepAircraft};
 use super::spec::LoadedSweep;
-use crate::model::Aircraft;
 use crate::movables::discretise::{Discretisation, discretise};
-use crate::movables::{
-    ControlNets, Movable, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface,
-};
+use crate::movables::{ControlNets, Movable, SplineSurface, SurfacePanels, SurfaceSpec};
 use crate::optimise::OptimiseError;
-use crate::optimise::study::{flight_point_setups, study_setup};
 use crate::trim::{Manoeuvre, trim_with};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -54,16 +50,12 @@ pub fn discretise_front(
     front: &[&Row],
     k_max: usize,
 ) -> Result<Vec<DiscreteRow>, OptimiseError> {
-    let aircraft = Aircraft::from_file(&sweep.aircraft_path)?;
-    let file = sweep.aircraft_path.display().to_string();
-    let (setup, _) = study_setup(&aircraft, &file)?;
-    let (surface, _) = lifting_surface(
-        &aircraft,
-        sweep.spec.lifting_surface.as_deref(),
-        &sweep.source(),
-        "lifting_surface",
-    )?;
-    let points = flight_point_setups(&setup, aircraft.flight_points.len())?;
+    let SweepAircraft {
+        setup,
+        surface,
+        points,
+        ..
+    } = SweepAircraft::load(sweep)?;
     let panels = SurfacePanels::new(setup.lattice(), surface);
     let clean: Vec<Option<f64>> = points
         .par_iter()

@@ -3,11 +3,15 @@
 //! affine model, the HQ screen (15 deg/s roll at least hinge moment), the MLA budgets of
 //! Eq. 16 from the screened roll, and the MLA screen of every weighting; then the best
 //! `top_k` screened regions of every weighting solved exactly (HQ in two stages, then MLA,
-//! clarabel on the f64 model, as `downwash optimise` solves them).
+//! clarabel on the f64 model, as `downwash optimise` solves them); then the best exact layout
+//! of every weighting refined ([`super::refine`]: SQP over `(y1, y2, c_mov)` with
+//! envelope-theorem gradients from the MLA program's duals).
 //!
 //! A row is one (region, weighting, flight point) at the last stage it reached: `exact` for
-//! the solved ones, `screen` for the rest. Rows come in a fixed order (flight point, region,
-//! weighting), so a run is the same whatever the thread count.
+//! the solved ones, `screen` for the rest; and one `refined` row per flight point and
+//! weighting, whose region is where the SQP ended and whose `region_index` is the region it
+//! started from. Rows come in a fixed order (flight point; region, weighting; then the refined
+//! rows by weighting), so a run is the same whatever the thread count.
 
 use super::SweepError;
 use super::candidates::Shard;
@@ -16,7 +20,7 @@ use super::spec::LoadedSweep;
 use super::store::Journal;
 use crate::backend::screen::{HQ_ITERATIONS, ITERATIONS, ScreenProblem, Screened};
 use crate::backend::{Backend, DenseF32};
-use crate::model::Aircraft;
+use crate::model::{Aircraft, MovableLimits};
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
 use crate::optimise::lp::{Lp, LpSolver, Solution};
 use crate::optimise::operator::SurfaceOperator;
@@ -122,17 +126,43 @@ struct Context<'a> {
     bounds: [[f64; 2]; refine::N],
 }
 
+/// What a sweep's aircraft gives every stage: the trim set-up, the movable limits, the lifting
+/// surface that carries the regions and every flight point's set-up.
+pub struct SweepAircraft {
+    pub setup: TrimSetup,
+    pub movable: MovableLimits,
+    pub surface: usize,
+    pub points: Vec<FlightPointSetup>,
+}
+
+impl SweepAircraft {
+    pub fn load(sweep: &LoadedSweep) -> Result<Self, OptimiseError> {
+        let aircraft = Aircraft::from_file(&sweep.aircraft_path)?;
+        let file = sweep.aircraft_path.display().to_string();
+        let (setup, movable) = study_setup(&aircraft, &file)?;
+        let (surface, _) = lifting_surface(
+            &aircraft,
+            sweep.spec.lifting_surface.as_deref(),
+            &sweep.source(),
+            "lifting_surface",
+        )?;
+        let points = flight_point_setups(&setup, aircraft.flight_points.len())?;
+        Ok(Self {
+            setup,
+            movable,
+            surface,
+            points,
+        })
+    }
+}
+
 fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), OptimiseError> {
-    let aircraft = Aircraft::from_file(&sweep.aircraft_path)?;
-    let file = sweep.aircraft_path.display().to_string();
-    let (setup, movable) = study_setup(&aircraft, &file)?;
-    let (surface, _) = lifting_surface(
-        &aircraft,
-        sweep.spec.lifting_surface.as_deref(),
-        &sweep.source(),
-        "lifting_surface",
-    )?;
-    let points = flight_point_setups(&setup, aircraft.flight_points.len())?;
+    let SweepAircraft {
+        setup,
+        movable,
+        surface,
+        points,
+    } = SweepAircraft::load(sweep)?;
     let envelope = limit_loads_at(&setup, &points).map_err(|e| OptimiseError::FlightPoint(0, e))?;
     let limits = Limits {
         alpha_rad: sweep.spec.limits.alpha_deg.to_radians(),

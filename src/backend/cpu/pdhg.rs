@@ -49,7 +49,7 @@ pub(super) const RESTART: usize = 64;
 /// before a restart moves it on, so the count matters far more than the tolerance).
 const STALL: f64 = 1e-5;
 const STALL_FLOOR: f64 = 1e-2;
-pub(super) const STALLED_CHECKS: usize = 6;
+const STALLED_CHECKS: usize = 6;
 
 /// Weightings iterated together: one f32 lane each, 16 to an AVX-512 register.
 const LANES: usize = 16;
@@ -604,7 +604,7 @@ fn iterate(
         };
         (0..used).map(|l| scope.evaluate(&x, l)).collect()
     };
-    let (mut previous, mut stalls) = (Vec::new(), 0);
+    let mut stall = Stall::default();
     for k in 1..=iterations {
         (products.transpose)(&scaled.by_row, columns, &y, &mut kty);
         (products.primal)(
@@ -649,26 +649,33 @@ fn iterate(
                 .chain(y_sum.iter_mut())
                 .for_each(|s| *s = [0.0; LANES]);
             averaged = 0;
-            let ranks: Vec<f64> = best.iter().map(rank).collect();
-            if stalled(&previous, &ranks) {
-                stalls += 1;
-                if stalls >= STALLED_CHECKS {
-                    break;
-                }
-            } else {
-                stalls = 0;
+            if stall.ended(best.iter().map(rank).collect()) {
+                break;
             }
-            previous = ranks;
         }
     }
     best
 }
 
-/// Whether no lane's best rank improved by more than [`STALL`] (relative) since the last check.
-pub(super) fn stalled(previous: &[f64], now: &[f64]) -> bool {
-    previous.len() == now.len()
-        && previous
-            .iter()
-            .zip(now)
-            .all(|(p, n)| p - n <= STALL * (n.abs() + STALL_FLOOR))
+/// The early end of a screen: counts the restart checks in a row at which no lane's best
+/// rank improved by more than [`STALL`] (relative).
+#[derive(Default)]
+pub(super) struct Stall {
+    previous: Vec<f64>,
+    checks: usize,
+}
+
+impl Stall {
+    /// Records the best ranks of a check; true once [`STALLED_CHECKS`] in a row have stalled.
+    pub(super) fn ended(&mut self, ranks: Vec<f64>) -> bool {
+        let stalled = self.previous.len() == ranks.len()
+            && self
+                .previous
+                .iter()
+                .zip(&ranks)
+                .all(|(p, n)| p - n <= STALL * (n.abs() + STALL_FLOOR));
+        self.checks = if stalled { self.checks + 1 } else { 0 };
+        self.previous = ranks;
+        self.checks >= STALLED_CHECKS
+    }
 }

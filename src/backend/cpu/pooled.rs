@@ -15,7 +15,7 @@
 //! points in f64 per check cost more than the iterations); the point kept is scored in f64 on
 //! the unscaled problem at the end, so its score is as honest as [`super::pdhg`]'s.
 
-use super::pdhg::{RANK_VIOLATION, RESTART, STALLED_CHECKS, stalled};
+use super::pdhg::{RANK_VIOLATION, RESTART, Stall};
 use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 
@@ -460,7 +460,7 @@ fn iterate(pool: &Pool, weight: [f32; 2], iterations: usize, steps: &Steps) -> V
     // Per lane, the best point seen (scaled) and its f32 rank.
     let mut best_rank = pool.ranks(&x, &mut kx, steps);
     let mut best_x = x.clone();
-    let (mut previous, mut stalls) = (Vec::new(), 0);
+    let mut stall = Stall::default();
     for k in 1..=iterations {
         (steps.transpose)(&pool.k, columns, &y, &mut kty);
         (steps.primal)(pool, &kty, &mut x, &mut x_bar, &mut x_sum);
@@ -493,16 +493,9 @@ fn iterate(pool: &Pool, weight: [f32; 2], iterations: usize, steps: &Steps) -> V
                 .chain(y_sum.iter_mut())
                 .for_each(|s| *s = zero);
             averaged = 0;
-            let ranks: Vec<f64> = best_rank[..used].iter().map(|&r| f64::from(r)).collect();
-            if stalled(&previous, &ranks) {
-                stalls += 1;
-                if stalls >= STALLED_CHECKS {
-                    break;
-                }
-            } else {
-                stalls = 0;
+            if stall.ended(best_rank[..used].iter().map(|&r| f64::from(r)).collect()) {
+                break;
             }
-            previous = ranks;
         }
     }
     (0..used)
