@@ -984,3 +984,54 @@ fn a_trim_result_finds_its_model_after_the_folder_moves() {
         ],
     );
 }
+
+/// Completion scripts name every subcommand and the sweep's flags; the bash one parses.
+#[test]
+fn completions_cover_every_command() {
+    let commands = [
+        "mesh",
+        "aero",
+        "field",
+        "discretise",
+        "trim",
+        "loads",
+        "divergence",
+        "effectiveness",
+        "optimise",
+        "sweep",
+        "export",
+        "merge",
+        "bench",
+        "completions",
+    ];
+    for shell in ["bash", "zsh", "fish"] {
+        let run = common::downwash(&["completions", shell]);
+        assert!(
+            run.status.success(),
+            "{shell}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let script = String::from_utf8(run.stdout).unwrap();
+        for name in commands.iter().chain(&["resume", "shard", "backend"]) {
+            assert!(script.contains(name), "{shell}: no {name}");
+        }
+        if shell == "bash" {
+            let dir =
+                std::env::temp_dir().join(format!("downwash-completions-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let path = dir.join("downwash.bash");
+            std::fs::write(&path, &script).unwrap();
+            let check = std::process::Command::new("bash")
+                .arg("-n")
+                .arg(&path)
+                .output()
+                .unwrap();
+            assert!(
+                check.status.success(),
+                "bash -n: {}",
+                String::from_utf8_lossy(&check.stderr)
+            );
+        }
+    }
+    common::assert_input_error(&["completions", "tcsh"], &["tcsh", "zsh"]);
+}

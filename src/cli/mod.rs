@@ -54,6 +54,26 @@ pub enum Command {
     Merge(sweep::MergeArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
+    /// Print a shell's completion script: `downwash completions bash > ~/.local/share/bash-completion/completions/downwash`.
+    Completions(CompletionsArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CompletionsArgs {
+    /// `bash`, `zsh`, `fish`, `elvish` or `powershell`.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+/// The completion script of `shell` for every command and flag, from the same clap definitions
+/// that parse them.
+fn run_completions(args: &CompletionsArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    use clap::CommandFactory;
+    let mut command = Cli::command();
+    let mut script = Vec::new();
+    clap_complete::generate(args.shell, &mut command, "downwash", &mut script);
+    out.write_all(&script)?;
+    Ok(())
 }
 
 /// Runs one command; output goes to `out`.
@@ -72,6 +92,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Export(args) => sweep::run_export(&args, out),
         Command::Merge(args) => sweep::run_merge(&args, out),
         Command::Bench(args) => bench::run(&args, out),
+        Command::Completions(args) => run_completions(&args, out),
     }
 }
 
