@@ -14,6 +14,12 @@ fn main() -> ExitCode {
             "downwash: internal error: {info}; please report this with the command that caused it"
         );
     }));
+    // Mesa's Vulkan loader prints "XDG_RUNTIME_DIR is invalid" twice when a backend probe
+    // runs without one; it draws nothing there, so any existing folder will do.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // SAFETY: no other thread exists yet, so nothing reads the environment concurrently.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir()) };
+    }
     // Results must not depend on the thread count (see `aero::FAER_TASKS`).
     faer::set_global_parallelism(downwash::aero::faer_par());
     let cli = match Cli::try_parse() {

@@ -1035,3 +1035,61 @@ fn completions_cover_every_command() {
     }
     common::assert_input_error(&["completions", "tcsh"], &["tcsh", "zsh"]);
 }
+
+/// `downwash check` reads each kind of file with the commands' loaders and reports what a run
+/// would do: the model's panel count as `downwash mesh` writes it, a grid sweep's candidates
+/// counted by hand, and a file of no known kind or a bad spec refused with exit code 2.
+#[test]
+fn check_reports_what_a_run_would_do() {
+    let run = downwash(&["check", REFERENCE]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = String::from_utf8(run.stdout).unwrap();
+    let mesh = json(&["mesh", REFERENCE]);
+    let panels = mesh["panels"].as_array().unwrap().len();
+    assert!(
+        text.contains(&format!("lattice: {panels} panels on the half model")),
+        "{text}"
+    );
+    assert!(text.contains("flight points: 9"), "{text}");
+    let scratch = Scratch::new("check");
+    // 2 x 2 x 2 grid, of which y1 = 0.6 > y2 = 0.5 is not a region: 6 regions x 3 weightings x
+    // 2 flight points = 36 candidates.
+    let spec = scratch.file(
+        "sweep.toml",
+        &format!(
+            "aircraft = \"{REFERENCE}\"\nflight_points = [6, 8]\n[regions]\ny1 = [0.0, 0.6]\n\
+             y2 = [0.5, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0\n[mla]\nload_factor = 2.5\n\
+             weights = [[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\n"
+        ),
+    );
+    let run = downwash(&["check", &spec]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = String::from_utf8(run.stdout).unwrap();
+    for needle in [
+        "regions: 6 (2 combinations left out",
+        "candidates: 36 screened",
+        "flight points: 6, 8",
+    ] {
+        assert!(text.contains(needle), "no {needle:?} in {text}");
+    }
+    let unknown = scratch.file("other.toml", "colour = \"blue\"\n");
+    assert_input_error(
+        &["check", &unknown],
+        &[&unknown, "cannot tell what this file is"],
+    );
+    let bad = scratch.file(
+        "bad.toml",
+        &std::fs::read_to_string(&spec)
+            .unwrap()
+            .replace("load_factor = 2.5", "load_factor = -3.0"),
+    );
+    assert_input_error(&["check", &bad], &[&bad, "mla.load_factor"]);
+}

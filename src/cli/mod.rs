@@ -7,6 +7,7 @@
 pub mod aero;
 pub mod bench;
 pub mod bench_backends;
+pub mod check;
 pub mod mesh;
 pub mod movables;
 pub mod optimise;
@@ -54,6 +55,8 @@ pub enum Command {
     Merge(sweep::MergeArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
+    /// Validate a model or a spec and print what a run would do, without running it.
+    Check(check::CheckArgs),
     /// Print a shell's completion script: `downwash completions bash > ~/.local/share/bash-completion/completions/downwash`.
     Completions(CompletionsArgs),
 }
@@ -93,6 +96,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Merge(args) => sweep::run_merge(&args, out),
         Command::Bench(args) => bench::run(&args, out),
         Command::Completions(args) => run_completions(&args, out),
+        Command::Check(args) => check::run(&args, out),
     }
 }
 

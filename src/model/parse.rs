@@ -11,16 +11,20 @@ pub fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, Inp
     serde_path_to_error::deserialize(deserializer).map_err(|e| {
         let key = e.path().to_string();
         let inner = e.into_inner();
-        let position = inner.span().map(|s| line_of(text, s.start));
+        let position = inner.span().map(|s| position_of(text, s.start));
         // For an unknown key the span is the key itself, which the path already names.
         let value = match inner.span() {
             Some(_) if inner.message().starts_with("unknown field") => String::new(),
             Some(span) => snippet(text, span),
             None => String::new(),
         };
-        let reason = match position {
-            Some(line) => format!("{} (line {line})", inner.message()),
+        let message = match suggestion(inner.message()) {
+            Some(near) => format!("{}; did you mean `{near}`?", inner.message()),
             None => inner.message().to_string(),
+        };
+        let reason = match position {
+            Some((line, column)) => format!("{message} (line {line}, column {column})"),
+            None => message,
         };
         let key = if key == "." { String::new() } else { key };
         InputError::new(source, key, value, reason)
@@ -29,18 +33,53 @@ pub fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, Inp
 
 fn syntax_error(text: &str, source: &str, error: &toml::de::Error) -> InputError {
     let reason = match error.span() {
-        Some(span) => format!(
-            "not valid TOML at line {}: {}",
-            line_of(text, span.start),
-            error.message()
-        ),
+        Some(span) => {
+            let (line, column) = position_of(text, span.start);
+            format!(
+                "not valid TOML at line {line}, column {column}: {}",
+                error.message()
+            )
+        }
         None => format!("not valid TOML: {}", error.message()),
     };
     InputError::new(source, "", "", reason)
 }
 
-fn line_of(text: &str, byte: usize) -> usize {
-    text[..byte.min(text.len())].matches('\n').count() + 1
+/// Line and column (both from 1, the column in characters) of a byte offset.
+fn position_of(text: &str, byte: usize) -> (usize, usize) {
+    let before = text.get(..byte.min(text.len())).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    (line, column)
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`" (or "expected `a`"), the expected
+/// name nearest to `x` when it is near enough to be a typo.
+fn suggestion(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (unknown, expected) = rest.split_once('`')?;
+    let names: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    let (distance, near) = names
+        .iter()
+        .map(|n| (edit_distance(unknown, n), *n))
+        .min()?;
+    (distance <= (unknown.chars().count() / 3).max(2)).then(|| near.to_string())
+}
+
+/// Levenshtein distance in characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != *cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
 }
 
 /// The offending text, shortened to one line.

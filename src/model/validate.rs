@@ -380,6 +380,15 @@ fn movable_limits(check: &Checker, limits: &MovableLimits) -> Result<(), InputEr
                 "the lower limit exceeds the upper",
             ));
         }
+        // The clean aircraft (no downwash) must be admissible: the MLA budgets (Eq. 16) and the
+        // RBM reference both start from it.
+        if lo > 0.0 || hi < 0.0 {
+            return Err(check.bad(
+                &key,
+                format!("[{lo}, {hi}]"),
+                "must contain 0, the undeflected movable",
+            ));
+        }
     }
     Ok(())
 }

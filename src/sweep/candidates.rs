@@ -166,7 +166,10 @@ impl RegionSpace {
         let mut points = vec![[0.0; 4]; count];
         for (d, (axis, name)) in self.axes().iter().zip(NAMES).enumerate() {
             let (min, max) = match axis {
-                Axis::Value(v) => (*v, *v),
+                Axis::Value(v) => {
+                    let v = finite(*v, source, &format!("regions.{name}"))?;
+                    (v, v)
+                }
                 Axis::Range(RangeAxis { min, max, n: None }) => {
                     check_range(*min, *max, source, name)?;
                     (*min, *max)
@@ -204,14 +207,28 @@ fn check_range(min: f64, max: f64, source: &str, name: &str) -> Result<(), Input
     }
 }
 
+/// A single value or a list's entry must be a finite number.
+fn finite(value: f64, source: &str, key: &str) -> Result<f64, InputError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InputError::new(
+            source,
+            key,
+            value,
+            "must be a finite number",
+        ))
+    }
+}
+
 fn grid_values(axis: &Axis, source: &str, name: &str) -> Result<Vec<f64>, InputError> {
     let key = format!("regions.{name}");
     match axis {
-        Axis::Value(v) => Ok(vec![*v]),
+        Axis::Value(v) => Ok(vec![finite(*v, source, &key)?]),
         Axis::List(list) if list.is_empty() => {
             Err(InputError::new(source, key, "[]", "lists no value"))
         }
-        Axis::List(list) => Ok(list.clone()),
+        Axis::List(list) => list.iter().map(|v| finite(*v, source, &key)).collect(),
         Axis::Range(RangeAxis { min, max, n }) => {
             check_range(*min, *max, source, name)?;
             match n {

@@ -117,8 +117,14 @@ impl Store {
     }
 
     fn open(path: &Path) -> Result<Self, StoreError> {
-        let at = at(path);
-        let connection = Connection::open(path).map_err(&at)?;
+        // A file that SQLite cannot open as a store is a bad output folder, not a failure.
+        let at = |error: rusqlite::Error| {
+            StoreError::Refused(format!(
+                "{}: not a readable downwash store ({error}): remove it or choose another --out",
+                path.display()
+            ))
+        };
+        let connection = Connection::open(path).map_err(at)?;
         connection
             .pragma_update(None, "journal_mode", "WAL")
             .map_err(&at)?;
