@@ -17,14 +17,26 @@ pub fn read_csv(
     n_u: usize,
     n_v: usize,
 ) -> Result<ControlNets, InputError> {
-    let file = path.display().to_string();
+    let bytes = std::fs::read(path)
+        .map_err(|e| InputError::file(path, format!("cannot read the control net: {e}")))?;
+    parse_csv(&bytes, &path.display().to_string(), kind, n_u, n_v)
+}
+
+/// [`read_csv`] on the bytes of a file named `file` (for messages).
+pub fn parse_csv(
+    bytes: &[u8],
+    file: &str,
+    kind: MovableKind,
+    n_u: usize,
+    n_v: usize,
+) -> Result<ControlNets, InputError> {
+    let file = file.to_string();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| InputError::file(path, format!("cannot read the control net: {e}")))?;
+        .from_reader(bytes);
     let headers: Vec<String> = reader
         .headers()
-        .map_err(|e| InputError::file(path, e.to_string()))?
+        .map_err(|e| InputError::new(&file, "header", "", e.to_string()))?
         .iter()
         .map(str::to_string)
         .collect();

@@ -69,6 +69,20 @@ pub struct Candidates {
 
 const NAMES: [&str; 4] = ["y1", "y2", "c_mov", "dy_cp"];
 
+/// The most candidate regions a spec may ask for (32 bytes each before anything is screened).
+pub const MAX_CANDIDATES: usize = 10_000_000;
+
+fn too_many(source: &str, key: &str, count: impl std::fmt::Display) -> InputError {
+    InputError::new(
+        source,
+        key,
+        count,
+        format!(
+            "more than {MAX_CANDIDATES} candidate regions: narrow the ranges or sample a Latin hypercube"
+        ),
+    )
+}
+
 impl RegionSpace {
     fn axes(&self) -> [&Axis; 4] {
         [&self.y1, &self.y2, &self.c_mov, &self.dy_cp]
@@ -133,6 +147,18 @@ impl RegionSpace {
             .zip(NAMES)
             .map(|(axis, name)| grid_values(axis, source, name))
             .collect::<Result<_, _>>()?;
+        let combinations = values
+            .iter()
+            .try_fold(1_usize, |n, axis| n.checked_mul(axis.len()))
+            .filter(|&n| n <= MAX_CANDIDATES);
+        if combinations.is_none() {
+            let sizes: Vec<String> = values.iter().map(|v| v.len().to_string()).collect();
+            return Err(too_many(
+                source,
+                "regions",
+                format!("{} combinations", sizes.join(" x ")),
+            ));
+        }
         let mut points = vec![[0.0; 4]];
         for (d, axis) in values.iter().enumerate() {
             points = points
@@ -151,6 +177,7 @@ impl RegionSpace {
 
     fn hypercube_points(&self, source: &str) -> Result<Vec<[f64; 4]>, InputError> {
         let count = match self.count {
+            Some(n) if n > MAX_CANDIDATES => return Err(too_many(source, "regions.count", n)),
             Some(n) if n > 0 => n,
             _ => {
                 return Err(InputError::new(
@@ -233,6 +260,7 @@ fn grid_values(axis: &Axis, source: &str, name: &str) -> Result<Vec<f64>, InputE
             check_range(*min, *max, source, name)?;
             match n {
                 Some(1) if min == max => Ok(vec![*min]),
+                Some(n) if *n > MAX_CANDIDATES => Err(too_many(source, &format!("{key}.n"), n)),
                 Some(n) if *n >= 2 => Ok((0..*n)
                     .map(|k| min + (max - min) * k as f64 / (*n - 1) as f64)
                     .collect()),
