@@ -11,6 +11,7 @@ pub mod check;
 pub mod mesh;
 pub mod movables;
 pub mod optimise;
+pub mod schema;
 pub mod sweep;
 pub mod trim;
 
@@ -57,6 +58,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Validate a model or a spec and print what a run would do, without running it.
     Check(check::CheckArgs),
+    /// Print the JSON Schema of a model, a sweep spec or an optimise spec (for editors).
+    Schema(schema::SchemaArgs),
     /// Print a shell's completion script: `downwash completions bash > ~/.local/share/bash-completion/completions/downwash`.
     Completions(CompletionsArgs),
 }
@@ -97,6 +100,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(&args, out),
         Command::Completions(args) => run_completions(&args, out),
         Command::Check(args) => check::run(&args, out),
+        Command::Schema(args) => schema::run(&args, out),
     }
 }
 

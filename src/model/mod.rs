@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// A whole aircraft as far as `downwash` needs it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Aircraft {
     pub reference: Reference,
@@ -54,7 +54,7 @@ pub struct Aircraft {
 }
 
 /// Downwash limits `[min, max]` of the flap, aileron and flaperon surfaces (paper Table 4).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MovableLimits {
     pub flap: [f64; 2],
@@ -63,7 +63,7 @@ pub struct MovableLimits {
 }
 
 /// The rigid fuselage as a box: `0 <= x <= length`, `|y| <= width / 2`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Fuselage {
     pub length: f64,
@@ -71,7 +71,7 @@ pub struct Fuselage {
 }
 
 /// The wing's elastic beam (DESIGN.md §4, Structure), clamped at the surface's root.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Structure {
     /// The lifting surface the beam carries.
@@ -92,7 +92,7 @@ fn default_structural_surface() -> String {
 }
 
 /// Beam properties at a spanwise station, interpolated linearly between stations.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BeamStation {
     /// Fraction of the semi-span.
@@ -110,7 +110,7 @@ pub struct BeamStation {
 }
 
 /// A strut (bar, axial stiffness only) from a foot on the fuselage to a point on the wing.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Strut {
     /// Attachment on the wing, fraction of the semi-span.
@@ -124,7 +124,7 @@ pub struct Strut {
 }
 
 /// The aircraft's mass (maximum take-off mass for all flight points, as the paper).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Mass {
     pub total: f64,
@@ -132,7 +132,7 @@ pub struct Mass {
 }
 
 /// A flight point of the paper's Table 2.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FlightPoint {
     pub mach: f64,
@@ -143,7 +143,7 @@ pub struct FlightPoint {
 
 /// A rigid control surface: the part of `surface` aft of its hinge line between two spanwise
 /// fractions of the surface's semi-span.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Control {
     pub name: String,
@@ -156,7 +156,7 @@ pub struct Control {
 }
 
 /// Reference quantities for coefficients.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     /// Reference area `S_ref` [m^2] (both halves).
@@ -170,7 +170,7 @@ pub struct Reference {
 }
 
 /// One lifting surface: a list of sections from inboard to outboard.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Surface {
     pub name: String,
@@ -188,7 +188,7 @@ fn default_mirror() -> bool {
 }
 
 /// A spanwise station of a surface.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Section {
     /// Leading-edge point [m].

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 /// The most control points in one direction: far more than a lattice can resolve.
 pub const MAX_CONTROL_POINTS: usize = 1000;
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Region {
     pub y1: f64,
@@ -26,7 +26,7 @@ pub struct Region {
 }
 
 /// Degrees and the chordwise count of control points.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SurfaceSpec {
     pub degree_u: usize,
     pub degree_v: usize,

@@ -9,7 +9,7 @@ use crate::movables::Region;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OptimiseSpec {
     /// The aircraft model, relative to the spec file.
@@ -46,7 +46,7 @@ fn flaperon() -> String {
     "flaperon".to_string()
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Default, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum FlightPoints {
     #[default]
@@ -56,7 +56,7 @@ pub enum FlightPoints {
     List(Vec<i64>),
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HqSpec {
     /// C_p [deg/s].
@@ -71,7 +71,7 @@ impl Default for HqSpec {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// C_AoA [deg].
@@ -89,7 +89,7 @@ impl Default for LimitsSpec {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MlaSpec {
     pub load_factor: f64,
@@ -106,7 +106,7 @@ impl Default for MlaSpec {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParetoSpec {
     /// `"exact"`: every vertex of the front; `"none"`: only the listed points.

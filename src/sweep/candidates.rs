@@ -19,7 +19,7 @@ use rand::seq::SliceRandom;
 use serde::Deserialize;
 
 /// One parameter's values.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Axis {
     Value(f64),
@@ -27,7 +27,7 @@ pub enum Axis {
     Range(RangeAxis),
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RangeAxis {
     pub min: f64,
@@ -38,7 +38,7 @@ pub struct RangeAxis {
 }
 
 /// `[regions]` of a sweep spec.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RegionSpace {
     /// `"grid"` (the default) or `"latin_hypercube"`.

@@ -18,7 +18,7 @@ use crate::optimise::spec::{FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_set
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// The aircraft model, relative to the spec file.
@@ -57,7 +57,7 @@ fn auto() -> String {
     "auto".to_string()
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScreeningSpec {
     /// The best screened candidates solved exactly, per weighting and flight point.
@@ -70,7 +70,7 @@ pub struct ScreeningSpec {
 
 /// `[refinement]`: the SQP on the region geometry of the best exact layouts
 /// ([`super::refine`]).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RefinementSpec {
     #[serde(default = "yes")]
@@ -98,7 +98,7 @@ fn default_max_iter() -> usize {
 }
 
 /// `[outputs]`: what is written beside `results.csv` and `pareto.csv`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputsSpec {
     /// `discretised.csv`: each Pareto layout as K = 1..=k_max rigid movables, re-trimmed
