@@ -1003,6 +1003,8 @@ fn completions_cover_every_command() {
         "merge",
         "bench",
         "completions",
+        "check",
+        "schema",
     ];
     for shell in ["bash", "zsh", "fish"] {
         let run = common::downwash(&["completions", shell]);
