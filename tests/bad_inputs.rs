@@ -85,6 +85,22 @@ fn fill(text: &str, vars: &[(&str, &str)]) -> String {
         .fold(text.to_string(), |t, (k, v)| t.replace(k, v))
 }
 
+/// Sets up the output folder as the case asks.
+fn prepare(case: &Case, out: &Path) {
+    match case.prepare.as_deref() {
+        Some("foreign_store") => {
+            std::fs::create_dir_all(out).unwrap();
+            downwash::sweep::store::Store::create(out, "a fingerprint of other inputs").unwrap();
+        }
+        Some("corrupt_store") => {
+            std::fs::create_dir_all(out).unwrap();
+            std::fs::write(out.join("results.sqlite"), b"not a database at all").unwrap();
+        }
+        Some(other) => panic!("{}: unknown preparation {other}", case.name),
+        None => {}
+    }
+}
+
 #[test]
 fn every_bad_input_is_refused_with_a_message_that_names_it() {
     let corpus: Corpus = toml::from_str(
@@ -132,19 +148,7 @@ fn every_bad_input_is_refused_with_a_message_that_names_it() {
         if case.spec.as_deref() == Some("optimise") {
             std::fs::write(dir.join("spec.toml"), optimise_spec(&file_s)).unwrap();
         }
-        match case.prepare.as_deref() {
-            Some("foreign_store") => {
-                std::fs::create_dir_all(&out).unwrap();
-                downwash::sweep::store::Store::create(&out, "a fingerprint of other inputs")
-                    .unwrap();
-            }
-            Some("corrupt_store") => {
-                std::fs::create_dir_all(&out).unwrap();
-                std::fs::write(out.join("results.sqlite"), b"not a database at all").unwrap();
-            }
-            Some(other) => panic!("{}: unknown preparation {other}", case.name),
-            None => {}
-        }
+        prepare(case, &out);
         let args: Vec<String> = case.args.iter().map(|a| fill(a, &vars)).collect();
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let run = common::downwash(&refs);

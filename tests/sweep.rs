@@ -176,8 +176,22 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         checked += 1;
     }
     assert!(checked >= 8, "only {checked} exact and refined rows");
-    // The front as rigid flaps: K = 0, the continuous net re-trimmed by the full flexible trim,
-    // gives the front row's RBM reduction and hinge moment (computed on the affine model).
+    discretised_front_is_the_front_on_the_full_trim(&out);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["screened"], 32);
+    let figure = std::fs::read_to_string(out.join("figures/pareto_fronts.svg")).unwrap();
+    assert!(
+        figure.contains("<svg") && figure.contains("fp 8"),
+        "the fronts' figure"
+    );
+    assert_eq!(summary["backend"], "cpu");
+    assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
+}
+
+/// The front as rigid flaps: K = 0, the continuous net re-trimmed by the full flexible trim,
+/// gives the front row's RBM reduction and hinge moment (computed on the affine model).
+fn discretised_front_is_the_front_on_the_full_trim(out: &std::path::Path) {
     let front = read_csv(&out.join("pareto.csv"));
     let discretised = read_csv(&out.join("discretised.csv"));
     let continuous: Vec<_> = discretised.iter().filter(|r| r["k"] == "0").collect();
@@ -196,16 +210,6 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
             );
         }
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["screened"], 32);
-    let figure = std::fs::read_to_string(out.join("figures/pareto_fronts.svg")).unwrap();
-    assert!(
-        figure.contains("<svg") && figure.contains("fp 8"),
-        "the fronts' figure"
-    );
-    assert_eq!(summary["backend"], "cpu");
-    assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
 }
 
 /// The same spec on one thread and on two: byte-identical results.csv and pareto.csv.

@@ -2,9 +2,10 @@
 //! or infinite ([`finite`]). (CSV and JSON are written where the data is made, with `csv` and
 //! `serde_json`.)
 //!
-//! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9: span to
-//! the right, the flight direction up (x aft points down the page), red for downward downwash
-//! (w > 0, trailing edge down), blue for upward, the colour's strength in proportion to |w|.
+//! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9, in true
+//! proportion: span to the right, the flight direction up (x aft points down the page, so the
+//! leading edge is up), red for downward downwash (w > 0, trailing edge down), blue for upward,
+//! the colour's strength in proportion to |w|, with axes in metres and the colour scale.
 
 pub mod finite;
 pub mod plot;
@@ -35,57 +36,190 @@ fn colour(w: f64, scale: f64) -> String {
     }
 }
 
-/// An SVG document of `outline` panels (drawn empty) and `patches` (filled by value).
+/// A text element.
+fn label_at(content: String, (x, y): (f64, f64), size: f64, anchor: &str) -> Text {
+    Text::new(content)
+        .set("x", x)
+        .set("y", y)
+        .set("font-size", size)
+        .set("text-anchor", anchor.to_string())
+}
+
+/// A black line segment.
+fn segment((ax, ay): (f64, f64), (bx, by): (f64, f64)) -> svg::node::element::Line {
+    svg::node::element::Line::new()
+        .set("x1", ax)
+        .set("y1", ay)
+        .set("x2", bx)
+        .set("y2", by)
+        .set("stroke", "black")
+        .set("stroke-width", 1)
+}
+
+/// Where the map's metres go on the page: `y` (span) to the right, `x` (aft) down.
+struct Frame {
+    left: f64,
+    top: f64,
+    scale: f64,
+    x: [f64; 2],
+    y: [f64; 2],
+}
+
+impl Frame {
+    fn page(&self, [x, y]: [f64; 2]) -> (f64, f64) {
+        (
+            self.left + (y - self.y[0]) * self.scale,
+            self.top + (x - self.x[0]) * self.scale,
+        )
+    }
+
+    fn width(&self) -> f64 {
+        (self.y[1] - self.y[0]) * self.scale
+    }
+
+    fn height(&self) -> f64 {
+        (self.x[1] - self.x[0]) * self.scale
+    }
+
+    /// Span ticks along the bottom, chordwise ticks down the left side, in metres.
+    fn axes(&self, mut document: Document) -> Document {
+        let base = self.top + self.height() + 10.0;
+        document = document.add(segment((self.left, base), (self.left + self.width(), base)));
+        for t in plot::ticks(self.y[0], self.y[1]) {
+            let (px, _) = self.page([self.x[0], t]);
+            document = document
+                .add(segment((px, base), (px, base + 5.0)))
+                .add(label_at(plot::label(t), (px, base + 18.0), 11.0, "middle"));
+        }
+        let middle = (self.left + 0.5 * self.width(), base + 38.0);
+        document = document.add(label_at(
+            "y [m] (span, starboard)".into(),
+            middle,
+            12.0,
+            "middle",
+        ));
+        let side = self.left - 10.0;
+        document = document.add(segment((side, self.top), (side, self.top + self.height())));
+        for t in plot::ticks(self.x[0], self.x[1]) {
+            let (_, py) = self.page([t, self.y[0]]);
+            document = document
+                .add(segment((side - 5.0, py), (side, py)))
+                .add(label_at(
+                    plot::label(t),
+                    (side - 8.0, py + 4.0),
+                    11.0,
+                    "end",
+                ));
+        }
+        let centre = self.top + 0.5 * self.height();
+        document.add(
+            label_at("x [m] (aft)".into(), (14.0, centre), 12.0, "middle")
+                .set("transform", format!("rotate(-90 14 {centre})")),
+        )
+    }
+}
+
+/// The diverging colour scale at `(x, top)`: `+w_scale` (red, downward) at the top through 0
+/// (white) to `-w_scale` (blue, upward).
+fn colour_scale(
+    mut document: Document,
+    (x, top): (f64, f64),
+    height: f64,
+    w_scale: f64,
+) -> Document {
+    use svg::node::element::Rectangle;
+    let (width, steps) = (18.0, 21);
+    for k in 0..steps {
+        let w = w_scale * (1.0 - 2.0 * k as f64 / (steps - 1) as f64);
+        document = document.add(
+            Rectangle::new()
+                .set("x", x)
+                .set("y", top + height * k as f64 / steps as f64)
+                .set("width", width)
+                .set("height", height / steps as f64 + 0.5)
+                .set("fill", colour(w, w_scale)),
+        );
+    }
+    let value = plot::label(w_scale);
+    let at = |y: f64| (x + width + 4.0, y);
+    document
+        .add(
+            Rectangle::new()
+                .set("x", x)
+                .set("y", top)
+                .set("width", width)
+                .set("height", height)
+                .set("fill", "none")
+                .set("stroke", "black")
+                .set("stroke-width", 0.5),
+        )
+        .add(label_at(format!("+{value}"), at(top + 8.0), 11.0, "start"))
+        .add(label_at(
+            "0".into(),
+            at(top + 0.5 * height + 4.0),
+            11.0,
+            "start",
+        ))
+        .add(label_at(
+            format!("-{value}"),
+            at(top + height),
+            11.0,
+            "start",
+        ))
+        .add(label_at(
+            "w: red down, blue up".into(),
+            (x - 10.0, top + height + 20.0),
+            11.0,
+            "start",
+        ))
+}
+
+/// An SVG document of `outline` panels (drawn empty) and `patches` (filled by value), in
+/// true proportion, with axes in metres (span `y` along the bottom, `x` aft down the left
+/// side) and a diverging colour scale centred on zero.
 pub fn downwash_map(title: &str, outline: &[[[f64; 2]; 4]], patches: &[PanelPatch]) -> String {
-    let all = outline.iter().chain(patches.iter().map(|p| &p.corners));
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
+    let (mut x, mut y) = (
+        [f64::INFINITY, f64::NEG_INFINITY],
+        [f64::INFINITY, f64::NEG_INFINITY],
     );
-    for corners in all.clone() {
-        for [x, y] in corners {
-            x0 = x0.min(*x);
-            x1 = x1.max(*x);
-            y0 = y0.min(*y);
-            y1 = y1.max(*y);
+    for corners in outline.iter().chain(patches.iter().map(|p| &p.corners)) {
+        for [cx, cy] in corners {
+            x = [x[0].min(*cx), x[1].max(*cx)];
+            y = [y[0].min(*cy), y[1].max(*cy)];
         }
     }
-    let (width, height) = (y1 - y0, x1 - x0);
-    let scale = 900.0 / width.max(1e-9);
-    let margin = 30.0;
-    let to_page = |[x, y]: [f64; 2]| (margin + (y - y0) * scale, margin + 20.0 + (x - x0) * scale);
+    let frame = Frame {
+        left: 70.0,
+        top: 50.0,
+        scale: 900.0 / (y[1] - y[0]).max(1e-9),
+        x,
+        y,
+    };
+    let (right, bottom) = (150.0, 60.0);
     let points = |corners: &[[f64; 2]; 4]| {
         corners
             .iter()
             .map(|c| {
-                let (px, py) = to_page(*c);
+                let (px, py) = frame.page(*c);
                 format!("{px:.2},{py:.2}")
             })
             .collect::<Vec<_>>()
             .join(" ")
     };
     let w_scale = patches.iter().map(|p| p.w.abs()).fold(0.0, f64::max);
+    let (page_w, page_h) = (
+        frame.left + frame.width() + right,
+        frame.top + frame.height() + bottom,
+    );
     let mut document = Document::new()
-        .set(
-            "viewBox",
-            (
-                0.0,
-                0.0,
-                2.0 * margin + width * scale,
-                2.0 * margin + 40.0 + height * scale,
-            ),
-        )
+        .set("viewBox", (0.0, 0.0, page_w, page_h))
         .set("font-family", "sans-serif")
-        .add(
-            Text::new(format!(
-                "{title} (red: downward w > 0, blue: upward; max |w| = {w_scale:.4})"
-            ))
-            .set("x", margin)
-            .set("y", margin)
-            .set("font-size", 14),
-        );
+        .add(label_at(
+            title.to_string(),
+            (frame.left, 22.0),
+            14.0,
+            "start",
+        ));
     for corners in outline {
         document = document.add(
             Polygon::new()
@@ -104,5 +238,120 @@ pub fn downwash_map(title: &str, outline: &[[[f64; 2]; 4]], patches: &[PanelPatc
                 .set("stroke-width", 0.3),
         );
     }
-    document.to_string()
+    document = frame.axes(document);
+    let bar_height = 160.0_f64.min(page_h - frame.top - bottom).max(60.0);
+    let bar = (frame.left + frame.width() + 40.0, frame.top);
+    colour_scale(document, bar, bar_height, w_scale).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The content of every text element.
+    fn texts(svg: &str) -> Vec<String> {
+        svg.split("</text>")
+            .filter_map(|s| s.rsplit('>').next())
+            .map(|t| t.trim().to_string())
+            .collect()
+    }
+
+    /// The corners of every polygon of an SVG, as page coordinates.
+    fn polygons(svg: &str) -> Vec<Vec<[f64; 2]>> {
+        svg.split("points=\"")
+            .skip(1)
+            .map(|rest| {
+                rest.split('"')
+                    .next()
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        [x.parse().unwrap(), y.parse().unwrap()]
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_downwash_map_has_axes_a_centred_colour_scale_and_true_proportions() {
+        // Two square 1 m panels side by side along the span, one down, one up.
+        let square = |y: f64| [[0.0, y], [1.0, y], [1.0, y + 1.0], [0.0, y + 1.0]];
+        let patches = [
+            PanelPatch {
+                corners: square(0.0),
+                w: 0.25,
+            },
+            PanelPatch {
+                corners: square(1.0),
+                w: -0.125,
+            },
+        ];
+        let svg = downwash_map("fp 8, a case", &[square(0.0), square(1.0)], &patches);
+        for needle in [
+            "fp 8, a case",
+            "y [m]",
+            "x [m]",
+            "+0.25",
+            "-0.25",
+            "red down",
+        ] {
+            assert!(svg.contains(needle), "no {needle:?}");
+        }
+        let labels = texts(&svg);
+        // Tick labels on both axes (y runs 0..2 m, x 0..1 m) and the scale's zero.
+        for tick in ["0", "1", "2"] {
+            assert!(
+                labels.iter().any(|t| t == tick),
+                "no label {tick} in {labels:?}"
+            );
+        }
+        // True proportion: a square panel is square on the page.
+        let panel = &polygons(&svg)[0];
+        let (w, h) = (
+            (panel[2][0] - panel[0][0]).abs(),
+            (panel[1][1] - panel[0][1]).abs(),
+        );
+        assert!((w - h).abs() < 1e-6 * w, "{w} x {h}");
+        // Leading edge up: x = 0 (the leading edge) above x = 1.
+        assert!(panel[0][1] < panel[1][1]);
+        // The colour scale is centred on zero: white at 0, red above, blue below.
+        assert_eq!(colour(0.0, 0.25), "#ffffff");
+        assert_eq!(colour(0.25, 0.25), "#ff0000");
+        assert_eq!(colour(-0.25, 0.25), "#0000ff");
+    }
+
+    #[test]
+    fn a_line_plot_has_axes_with_units_ticks_and_a_legend_entry_per_line() {
+        let series = |label: &str, k: usize| plot::Series {
+            label: label.to_string(),
+            points: vec![[0.0, 1.0], [10.0, 3.0 + k as f64]],
+            dashed: k == 1,
+            markers: true,
+            colour: k,
+        };
+        let svg = plot::line_plot(&plot::Plot {
+            title: "fronts at fp 8".into(),
+            x_label: "RBM reduction [%]".into(),
+            y_label: "M_beta,all [N m]".into(),
+            series: vec![series("fp 3, 9.4 kPa", 0), series("fp 8, 12.8 kPa", 1)],
+        });
+        for needle in [
+            "fronts at fp 8",
+            "RBM reduction [%]",
+            "M_beta,all [N m]",
+            "fp 3, 9.4 kPa",
+            "fp 8, 12.8 kPa",
+        ] {
+            assert!(svg.contains(needle), "no {needle:?}");
+        }
+        let labels = texts(&svg);
+        for tick in ["0", "10"] {
+            assert!(
+                labels.iter().any(|t| t == tick),
+                "no tick {tick} in {labels:?}"
+            );
+        }
+    }
 }

@@ -35,7 +35,7 @@ const TOP: f64 = 40.0;
 const BOTTOM: f64 = 60.0;
 
 /// About five round tick values covering `[lo, hi]`.
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+pub(crate) fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = (hi - lo).max(1e-300);
     let raw = span / 5.0;
     let magnitude = 10f64.powf(raw.log10().floor());
@@ -49,7 +49,7 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
-fn label(value: f64) -> String {
+pub(crate) fn label(value: f64) -> String {
     if value != 0.0 && (value.abs() >= 1e5 || value.abs() < 1e-3) {
         format!("{value:.1e}")
     } else {
