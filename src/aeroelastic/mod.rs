@@ -15,6 +15,11 @@ pub use operator::{FlexibleOperator, Response, divergence_q, pressure_per_displa
 
 use crate::aero::AeroError;
 
+/// Flight points above this fraction of the divergence pressure are refused: the flexible
+/// operator `(K - q A)^-1` amplifies the rigid response by about `1 / (1 - q/q_D)`, 100 times
+/// at 99 %, and the solve would magnify every rounding error as much.
+pub const NEAR_DIVERGENCE: f64 = 0.99;
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AeroelasticError {
     #[error(transparent)]
@@ -26,6 +31,15 @@ pub enum AeroelasticError {
         q_pa: f64,
         q_divergence_pa: f64,
         mach: f64,
+    },
+    #[error(
+        "the flight point is within 1 % of divergence: q = {q_pa} Pa against q_D = {q_divergence_pa:.1} Pa at Mach {mach}, so the flexible response is amplified about 1/(1 - q/q_D) = {amplification:.0} times and its numbers cannot be trusted"
+    )]
+    NearDivergence {
+        q_pa: f64,
+        q_divergence_pa: f64,
+        mach: f64,
+        amplification: f64,
     },
     #[error("the structure's stiffness is not positive definite (is the beam clamped?)")]
     Structure,

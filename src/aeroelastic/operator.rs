@@ -96,14 +96,22 @@ impl FlexibleOperator {
         let qw = if coupled {
             let qw = pressure_per_displacement(&vlm, coupling);
             let aero_stiffness = &coupling.force_to_nodes * &qw;
-            if let Some(q_divergence) = divergence_q(structure, aero_stiffness.as_ref())?
-                && q_pa >= q_divergence
-            {
-                return Err(AeroelasticError::Divergence {
-                    q_pa,
-                    q_divergence_pa: q_divergence,
-                    mach: vlm.mach,
-                });
+            if let Some(q_divergence) = divergence_q(structure, aero_stiffness.as_ref())? {
+                if q_pa >= q_divergence {
+                    return Err(AeroelasticError::Divergence {
+                        q_pa,
+                        q_divergence_pa: q_divergence,
+                        mach: vlm.mach,
+                    });
+                }
+                if q_pa >= super::NEAR_DIVERGENCE * q_divergence {
+                    return Err(AeroelasticError::NearDivergence {
+                        q_pa,
+                        q_divergence_pa: q_divergence,
+                        mach: vlm.mach,
+                        amplification: 1.0 / (1.0 - q_pa / q_divergence),
+                    });
+                }
             }
             k -= &aero_stiffness * q_pa;
             Some(qw)

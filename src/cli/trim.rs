@@ -76,7 +76,8 @@ fn explain_aeroelastic(
     flight_point: Option<usize>,
 ) -> Option<InputError> {
     Some(match error {
-        AeroelasticError::Divergence { q_pa, .. } => {
+        AeroelasticError::Divergence { q_pa, .. }
+        | AeroelasticError::NearDivergence { q_pa, .. } => {
             let key = flight_point.map_or("flight_point".to_string(), |n| {
                 format!("flight_point[{}].q_pa", n - 1)
             });
