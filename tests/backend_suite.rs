@@ -220,8 +220,11 @@ fn achieved(
 struct ScreenCases {
     envelope: Vec<downwash::trim::EnvelopeStation>,
     limits: downwash::optimise::problem::Limits,
-    cases: Vec<(AffineModel, Vec<[f64; 2]>, f64, f64)>,
+    cases: Vec<ScreenCase>,
 }
+
+/// A region's model, with what the screening tests compare against.
+type ScreenCase = (AffineModel, Vec<[f64; 2]>, f64, f64);
 
 fn screen_cases() -> ScreenCases {
     use downwash::optimise::problem::{self, Limits};
@@ -664,6 +667,19 @@ fn the_gpu_agrees_with_the_cpu() {
     }
 }
 
+/// The 15 deg/s HQ screening problem (rigid chordwise) of every case.
+fn hq_problems(
+    cases: &[ScreenCase],
+    limits: &downwash::optimise::problem::Limits,
+) -> Vec<downwash::backend::screen::ScreenProblem> {
+    use downwash::optimise::problem::Chordwise;
+    let roll = 15f64.to_radians();
+    cases
+        .iter()
+        .map(|c| downwash::optimise::screen::hq(&c.0, limits, roll, Chordwise::Rigid).unwrap())
+        .collect()
+}
+
 /// The HQ problems of the same 20 regions (15 deg/s at 1 g), screened with the sweep's
 /// `HQ_ITERATIONS`: the screened hinge moment within 1 % of clarabel's least hinge moment for
 /// at least 95 % of them.
@@ -672,13 +688,9 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
     use downwash::optimise::lp::LpSolver;
     use downwash::optimise::outcome::hq_state;
     use downwash::optimise::problem::{self, Chordwise, HINGE_UNIT_NM};
-    use downwash::optimise::screen;
     let ScreenCases { limits, cases, .. } = screen_cases();
     let roll = 15f64.to_radians();
-    let problems: Vec<_> = cases
-        .iter()
-        .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Rigid).unwrap())
-        .collect();
+    let problems = hq_problems(&cases, &limits);
     for backend in backends("hq_screening_comes_within_one_percent_of_the_exact_optimum") {
         let screened = backend
             .screen(
@@ -836,13 +848,9 @@ fn pooled_screens_equal_one_problem_at_a_time() {
     use downwash::backend::cpu::pdhg::pdhg;
     use downwash::backend::cpu::pooled::{pdhg_pooled, pdhg_pooled_portable};
     use downwash::backend::screen::HQ_ITERATIONS;
-    use downwash::optimise::problem::Chordwise;
-    use downwash::optimise::screen;
     let ScreenCases { limits, cases, .. } = screen_cases();
-    let roll = 15f64.to_radians();
-    let problems: Vec<_> = cases
-        .iter()
-        .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Rigid).unwrap())
+    let problems: Vec<_> = hq_problems(&cases, &limits)
+        .into_iter()
         .map(|p| p.with_objective_rows_first().unwrap_or(p))
         .collect();
     let sizes: std::collections::BTreeSet<_> = problems

@@ -81,6 +81,20 @@ fn the_screen_recalls_the_exact_top_ten() {
     assert!(recall >= 0.95, "recall {recall}");
 }
 
+/// `downwash sweep SPEC --out OUT --backend cpu`, to add to and run.
+fn sweep_command(spec: &str, out: &std::path::Path) -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"));
+    command.args([
+        "sweep",
+        spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    command
+}
+
 fn small_spec(scratch: &Scratch) -> String {
     let regions = "y1 = [0.0, 0.3]\ny2 = [0.7, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0";
     scratch.file(
@@ -97,14 +111,7 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
     let scratch = Scratch::new("sweep-trim");
     let spec = small_spec(&scratch);
     let out = scratch.0.join("out");
-    let run = downwash(&[
-        "sweep",
-        &spec,
-        "--out",
-        out.to_str().unwrap(),
-        "--backend",
-        "cpu",
-    ]);
+    let run = sweep_command(&spec, &out).output().unwrap();
     assert!(
         run.status.success(),
         "{}",
@@ -220,15 +227,7 @@ fn a_sweep_is_the_same_on_one_thread_and_on_two() {
     let mut files = Vec::new();
     for threads in ["1", "2"] {
         let out = scratch.0.join(format!("out{threads}"));
-        let run = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"))
-            .args([
-                "sweep",
-                &spec,
-                "--out",
-                out.to_str().unwrap(),
-                "--backend",
-                "cpu",
-            ])
+        let run = sweep_command(&spec, &out)
             .env("RAYON_NUM_THREADS", threads)
             .output()
             .unwrap();
@@ -310,15 +309,7 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
         &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
     );
     let sweep = |out: &std::path::Path, resume: bool| {
-        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"));
-        command.args([
-            "sweep",
-            &spec,
-            "--out",
-            out.to_str().unwrap(),
-            "--backend",
-            "cpu",
-        ]);
+        let mut command = sweep_command(&spec, out);
         if resume {
             command.arg("--resume");
         }
@@ -380,14 +371,7 @@ fn export_rewrites_the_files_from_the_store() {
     let scratch = Scratch::new("sweep-export");
     let spec = small_spec(&scratch);
     let out = scratch.0.join("out");
-    let run = downwash(&[
-        "sweep",
-        &spec,
-        "--out",
-        out.to_str().unwrap(),
-        "--backend",
-        "cpu",
-    ]);
+    let run = sweep_command(&spec, &out).output().unwrap();
     assert!(run.status.success());
     let before = ["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap());
     for f in ["results.csv", "pareto.csv"] {

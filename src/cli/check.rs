@@ -111,17 +111,23 @@ fn full_panels(aircraft: &Aircraft, half: usize) -> usize {
     }
 }
 
-/// The lifting surface's span in metres, for the spanwise control-point counts.
-fn surface_span(aircraft_path: &Path, name: Option<&str>, source: &str) -> anyhow::Result<f64> {
+/// The aircraft and its lifting surface's span in metres (for the spanwise control-point
+/// counts).
+fn surface_span(
+    aircraft_path: &Path,
+    name: Option<&str>,
+    source: &str,
+) -> anyhow::Result<(Aircraft, f64)> {
     let (aircraft, lattice) = super::load_lattice(aircraft_path, false)?;
     let (surface, _) = lifting_surface(&aircraft, name, source, "lifting_surface")?;
-    Ok(SurfacePanels::new(&lattice, surface).span_m)
+    let span_m = SurfacePanels::new(&lattice, surface).span_m;
+    Ok((aircraft, span_m))
 }
 
 fn sweep_report(path: &Path) -> anyhow::Result<String> {
     let sweep = crate::sweep::spec::load(path)?;
     let source = sweep.source();
-    let span_m = surface_span(
+    let (_, span_m) = surface_span(
         &sweep.aircraft_path,
         sweep.spec.lifting_surface.as_deref(),
         &source,
@@ -181,12 +187,11 @@ fn optimise_report(path: &Path) -> anyhow::Result<String> {
     let loaded = crate::optimise::spec::load(path)?;
     let source = path.display().to_string();
     let spec = &loaded.spec;
-    let span_m = surface_span(
+    let (aircraft, span_m) = surface_span(
         &loaded.aircraft_path,
         spec.lifting_surface.as_deref(),
         &source,
     )?;
-    let aircraft = Aircraft::from_file(&loaded.aircraft_path)?;
     let points = spec
         .flight_points
         .resolve(&source, aircraft.flight_points.len())?;
