@@ -522,7 +522,8 @@ fn field_json_has_the_documented_keys_and_plots() {
         assert!(coverage > 0.0 && (w - 0.2 * coverage).abs() < 1e-12);
     }
     let svg = std::fs::read_to_string(&plot).unwrap();
-    assert!(svg.starts_with("<svg") && svg.matches("<polygon").count() >= 144);
+    assert!(svg.matches("<polygon").count() >= 144);
+    common::figures::assert_trustworthy_figure("field --plot", &svg);
 }
 
 #[test]

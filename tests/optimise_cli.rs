@@ -301,13 +301,8 @@ fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
     ] {
         let text = std::fs::read_to_string(out.join("figures").join(figure))
             .unwrap_or_else(|e| panic!("{figure}: {e}"));
-        assert!(
-            text.starts_with("<svg") && text.contains("</svg>"),
-            "{figure} is an SVG document"
-        );
-        assert!(
-            text.contains("flight point") || text.contains("fp 3"),
-            "{figure} names its case"
-        );
+        common::figures::assert_trustworthy_figure(figure, &text);
     }
+    let written = std::fs::read_dir(out.join("figures")).unwrap().count();
+    assert_eq!(written, 7, "every figure kind is checked above");
 }

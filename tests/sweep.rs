@@ -187,10 +187,16 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["screened"], 32);
-    let figure = std::fs::read_to_string(out.join("figures/pareto_fronts.svg")).unwrap();
+    let mut figures = 0;
+    for entry in std::fs::read_dir(out.join("figures")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        common::figures::assert_trustworthy_figure(&name, &std::fs::read_to_string(&path).unwrap());
+        figures += 1;
+    }
     assert!(
-        figure.contains("<svg") && figure.contains("fp 8"),
-        "the fronts' figure"
+        out.join("figures/pareto_fronts.svg").exists() && figures >= 2,
+        "the fronts and the best layouts' maps: {figures} figures"
     );
     assert_eq!(summary["backend"], "cpu");
     assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);

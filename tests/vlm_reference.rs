@@ -286,3 +286,114 @@ fn reference_aircraft_matches_panelaero() {
         "reference aircraft CL_alpha at M 0.78",
     );
 }
+
+/// `||A||_1 ||A^-1||_1` of the assembled influence matrix, with the inverse formed densely: the
+/// exact condition that the factorisation's estimate must approach.
+fn exact_condition(lattice: &Lattice, mach: f64) -> f64 {
+    let influence =
+        downwash::aero::Influence::assemble(lattice, mach, Symmetry::Symmetric).unwrap();
+    let a = influence.matrix();
+    use faer::linalg::solvers::DenseSolveCore;
+    let inverse = a.partial_piv_lu().inverse();
+    let one_norm = |m: faer::MatRef<'_, f64>| {
+        (0..m.ncols())
+            .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    one_norm(a) * one_norm(inverse.as_ref())
+}
+
+#[test]
+fn condition_estimate_matches_the_dense_inverse() {
+    // Higham's estimate is a lower bound that is usually exact; a factor of 3 below the true
+    // condition would still tell a sound lattice (about 1e2-1e3) from a singular one (1e16).
+    for (name, aircraft, mach) in [
+        (
+            "rectangular 8 x 32",
+            trapezoid(8.0, [0.0, 0.0, 0.0], 1.0, [0.0, 4.0, 0.0], 1.0, 8, 32),
+            0.0,
+        ),
+        (
+            "elliptic 10 x 60, cosine spaced",
+            elliptic_wing(60, 10),
+            0.0,
+        ),
+        ("swept tapered 10 x 60, M 0.78", swept_tapered(), 0.78),
+    ] {
+        let lattice = Lattice::half(&aircraft).unwrap();
+        let vlm = SteadyVlm::new(&lattice, mach, Symmetry::Symmetric).unwrap();
+        let exact = exact_condition(&lattice, mach);
+        eprintln!(
+            "{name}: condition estimate {:.6e}, exact {exact:.6e}",
+            vlm.condition()
+        );
+        assert!(
+            vlm.condition() <= exact * (1.0 + 1e-9),
+            "{name}: above the exact value"
+        );
+        assert!(
+            vlm.condition() >= exact / 3.0,
+            "{name}: {} vs {exact}",
+            vlm.condition()
+        );
+        assert!(vlm.condition() < downwash::aero::steady::MAX_CONDITION);
+    }
+    let aircraft = downwash::model::reference_aircraft().unwrap();
+    let lattice = Lattice::half(&aircraft).unwrap();
+    let vlm = SteadyVlm::new(&lattice, 0.78, Symmetry::Symmetric).unwrap();
+    eprintln!(
+        "reference aircraft, M 0.78: condition estimate {:.3e}",
+        vlm.condition()
+    );
+}
+
+#[test]
+fn coincident_panels_are_refused_with_the_condition() {
+    // Two surfaces on one planform, the second `gap` metres above the first: at gap 0 every
+    // panel of one coincides with one of the other (pairs of equal rows and columns); at 1e-9
+    // and 1e-7 m the pairs differ in the ninth and seventh digit. All three must be refused,
+    // naming the condition and the coincident pair, rather than returning pressures; at 0.1 m
+    // the biplane is sound.
+    for gap in [0.0, 1e-9, 1e-7, 0.1] {
+        let wing = |name: &str, z: f64| {
+            format!(
+                "[[surface]]\nname = \"{name}\"\nn_chord = 2\n\
+                 [[surface.section]]\nleading_edge = [0.0, 0.0, {z}]\nchord = 1.0\nn_span = 4\n\
+                 [[surface.section]]\nleading_edge = [0.0, 4.0, {z}]\nchord = 1.0\n"
+            )
+        };
+        let text = format!(
+            "[reference]\narea = 8.0\nchord = 1.0\nspan = 8.0\nmoment_point = [0.0, 0.0, 0.0]\n{}{}",
+            wing("wing", 0.0),
+            wing("copy", gap)
+        );
+        let aircraft = Aircraft::from_toml(&text, "coincident").unwrap();
+        let lattice = Lattice::half(&aircraft).unwrap();
+        let result = SteadyVlm::new(&lattice, 0.0, Symmetry::Symmetric);
+        if gap == 0.1 {
+            let condition = result.expect("a sound biplane").condition();
+            eprintln!("gap {gap} m: condition {condition:.3e}");
+            continue;
+        }
+        let error = result
+            .err()
+            .expect("a near-singular lattice must be refused");
+        let message = error.to_string();
+        eprintln!("gap {gap} m: {message}");
+        assert!(
+            message.contains("condition") && message.contains("coincident"),
+            "{message}"
+        );
+        let (condition, closest) = match error {
+            downwash::aero::AeroError::NearSingular { condition, closest } => (condition, closest),
+            downwash::aero::AeroError::Singular { closest, .. } => (f64::INFINITY, closest),
+            other => panic!("unexpected error {other}"),
+        };
+        assert!(
+            condition > downwash::aero::steady::MAX_CONDITION,
+            "{condition}"
+        );
+        let (_, _, distance) = closest.expect("the closest pair is named");
+        assert!((distance - gap).abs() < 1e-12, "{distance}");
+    }
+}

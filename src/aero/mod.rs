@@ -12,6 +12,7 @@
 
 pub mod aic;
 pub mod analysis;
+pub mod condition;
 pub mod lattice;
 pub mod loads;
 pub mod steady;
@@ -33,6 +34,16 @@ pub use analysis::{SteadyAnalysis, steady_analysis};
 pub use lattice::{Lattice, LatticeModel, NotMirrored, Panel, Strip};
 pub use steady::{Influence, SteadyVlm};
 
+/// The end of a singular matrix's message: the panel pair that is the likely cause.
+fn closest_pair(closest: &Option<(usize, usize, f64)>) -> String {
+    match closest {
+        Some((a, b, d)) => format!(
+            ": panels {a} and {b} have collocation points {d:.3e} m apart; are two panels coincident?"
+        ),
+        None => ": are two panels coincident?".to_string(),
+    }
+}
+
 /// The symmetry of a flow about the aircraft's plane `y = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Symmetry {
@@ -47,7 +58,22 @@ pub enum AeroError {
     #[error("Mach number {0} is outside the subsonic range 0 <= M < 1 of this VLM")]
     Mach(f64),
     #[error(
-        "the influence matrix is singular (zero pivot at panel {index}): are two panels coincident?"
+        "the influence matrix is singular (a zero pivot at panel {index}, so its condition is infinite){}",
+        closest_pair(closest)
     )]
-    Singular { index: usize },
+    Singular {
+        index: usize,
+        /// The two panels with the closest collocation points and their distance [m].
+        closest: Option<(usize, usize, f64)>,
+    },
+    #[error(
+        "the influence matrix is near-singular (1-norm condition about {condition:.1e}, above {max:.0e}){}",
+        closest_pair(closest),
+        max = steady::MAX_CONDITION
+    )]
+    NearSingular {
+        condition: f64,
+        /// The two panels with the closest collocation points and their distance [m].
+        closest: Option<(usize, usize, f64)>,
+    },
 }

@@ -5,6 +5,7 @@
 //! in, so a flight point costs one `n x n` f64 matrix of memory.
 
 use super::aic::assemble_into;
+use super::condition::{inverse_one_norm, one_norm};
 use super::lattice::Lattice;
 use super::{AeroError, Symmetry};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -26,9 +27,17 @@ pub struct SteadyVlm {
     lu: Vec<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
+    condition: f64,
     pub mach: f64,
     pub symmetry: Symmetry,
 }
+
+/// The largest 1-norm condition number of an influence matrix that is solved. Sound lattices
+/// are far below it (the reference aircraft's is 2.0e2, a cosine-spaced elliptic wing's with
+/// sub-millimetre tip panels 1.6e2, a biplane with a 0.1 m gap 1e2-1e3: `tests/vlm_reference.rs`);
+/// two coincident panels give two equal rows and a condition of 1e16 or more, at which no digit
+/// of the pressures can be trusted.
+pub const MAX_CONDITION: f64 = 1e12;
 
 impl Influence {
     pub fn assemble(lattice: &Lattice, mach: f64, symmetry: Symmetry) -> Result<Self, AeroError> {
@@ -48,9 +57,11 @@ impl Influence {
         MatRef::from_column_major_slice(&self.matrix, self.n, self.n)
     }
 
-    /// LU with partial pivoting, in place.
+    /// LU with partial pivoting, in place, refused when the matrix is singular or its
+    /// condition exceeds [`MAX_CONDITION`].
     pub fn factor(mut self, par: Par) -> Result<SteadyVlm, AeroError> {
         let n = self.n;
+        let norm = one_norm(n, &self.matrix);
         let mut perm = vec![0usize; n];
         let mut perm_inv = vec![0usize; n];
         let params = Default::default();
@@ -70,23 +81,86 @@ impl Influence {
             let pivot = lu[i * n + i];
             pivot == 0.0 || !pivot.is_finite()
         }) {
-            return Err(AeroError::Singular { index });
+            return Err(AeroError::Singular {
+                index,
+                closest: None,
+            });
         }
-        Ok(SteadyVlm {
+        let mut vlm = SteadyVlm {
             n,
             lu,
             perm,
             perm_inv,
+            condition: f64::NAN,
             mach: self.mach,
             symmetry: self.symmetry,
-        })
+        };
+        vlm.condition = norm * vlm.inverse_one_norm();
+        if vlm.condition.is_nan() || vlm.condition > MAX_CONDITION {
+            return Err(AeroError::NearSingular {
+                condition: vlm.condition,
+                closest: None,
+            });
+        }
+        Ok(vlm)
     }
 }
 
 impl SteadyVlm {
     /// Assembles and factors in one go, in parallel on the global rayon pool.
+    /// A singular or near-singular matrix's error names the two panels whose collocation
+    /// points are closest, the usual cause.
     pub fn new(lattice: &Lattice, mach: f64, symmetry: Symmetry) -> Result<Self, AeroError> {
-        Influence::assemble(lattice, mach, symmetry)?.factor(super::faer_par())
+        Influence::assemble(lattice, mach, symmetry)?
+            .factor(super::faer_par())
+            .map_err(|e| match e {
+                AeroError::NearSingular { condition, .. } => AeroError::NearSingular {
+                    condition,
+                    closest: closest_collocation_points(lattice),
+                },
+                AeroError::Singular { index, .. } => AeroError::Singular {
+                    index,
+                    closest: closest_collocation_points(lattice),
+                },
+                other => other,
+            })
+    }
+
+    /// The estimated 1-norm condition number of the influence matrix (see
+    /// [`super::condition`]).
+    pub fn condition(&self) -> f64 {
+        self.condition
+    }
+
+    /// A lower bound on `||A^-1||_1` from a few solves with the factors.
+    fn inverse_one_norm(&self) -> f64 {
+        let n = self.n;
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        let mut scratch =
+            MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+        let mut transpose_scratch = MemBuffer::new(solve::solve_transpose_in_place_scratch::<
+            usize,
+            f64,
+        >(n, 1, Par::Seq));
+        inverse_one_norm(
+            n,
+            |x| {
+                let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+                solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut scratch));
+            },
+            |x| {
+                let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+                solve::solve_transpose_in_place(
+                    lu,
+                    lu,
+                    perm,
+                    rhs,
+                    Par::Seq,
+                    MemStack::new(&mut transpose_scratch),
+                );
+            },
+        )
     }
 
     pub fn len(&self) -> usize {
@@ -122,4 +196,19 @@ impl SteadyVlm {
             }
         }
     }
+}
+
+/// The two panels whose collocation points are closest, and their distance [m].
+fn closest_collocation_points(lattice: &Lattice) -> Option<(usize, usize, f64)> {
+    let panels = &lattice.panels;
+    let mut closest: Option<(usize, usize, f64)> = None;
+    for a in 0..panels.len() {
+        for b in a + 1..panels.len() {
+            let d = (panels[a].j - panels[b].j).norm();
+            if closest.is_none_or(|(_, _, best)| d < best) {
+                closest = Some((a, b, d));
+            }
+        }
+    }
+    closest
 }

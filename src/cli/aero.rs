@@ -36,7 +36,10 @@ pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         .into());
     }
     let (aircraft, lattice) = load_lattice(&args.model, args.full)?;
-    let result = steady_analysis(&aircraft, &lattice, mach, alpha_deg)?;
+    let result = steady_analysis(&aircraft, &lattice, mach, alpha_deg).map_err(|e| {
+        super::explain_aero(&e, &args.model.display().to_string())
+            .map_or_else(|| anyhow::Error::from(e), Into::into)
+    })?;
     if args.json {
         let mut value = serde_json::to_value(&result)?;
         value["model"] = serde_json::to_value(lattice.model)?;

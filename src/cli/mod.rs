@@ -117,6 +117,21 @@ pub(crate) fn load_lattice(path: &Path, full: bool) -> Result<(Aircraft, Lattice
     Ok((aircraft, lattice))
 }
 
+/// A singular influence matrix is the model's fault (coincident panels): an input error naming
+/// the model file and the panels.
+pub(crate) fn explain_aero(error: &crate::aero::AeroError, file: &str) -> Option<InputError> {
+    use crate::aero::AeroError;
+    match error {
+        AeroError::Singular { closest, .. } | AeroError::NearSingular { closest, .. } => {
+            let value = closest.map_or("(the lattice)".to_string(), |(a, b, _)| {
+                format!("panels {a} and {b}")
+            });
+            Some(InputError::new(file, "surface", value, error.to_string()))
+        }
+        AeroError::Mach(_) => None,
+    }
+}
+
 /// A finite number from a flag, or an error naming the flag.
 pub(crate) fn finite_flag(flag: &str, value: f64) -> Result<f64, InputError> {
     if value.is_finite() {

@@ -171,7 +171,9 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         emit(
             Some(path),
             "--plot",
-            &field_plot(&lattice, &movable, &w),
+            &field_plot(&lattice, &movable, &w).map_err(|found| {
+                anyhow::anyhow!("--plot: a non-finite number, {found}; not written")
+            })?,
             out,
         )?;
     }
@@ -205,7 +207,11 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     print_field(args, &movable, &w, within, out)
 }
 
-fn field_plot(lattice: &Lattice, movable: &Movable, w: &[f64]) -> String {
+fn field_plot(
+    lattice: &Lattice,
+    movable: &Movable,
+    w: &[f64],
+) -> Result<String, crate::report::finite::NonFinite> {
     let outline: Vec<[[f64; 2]; 4]> = lattice
         .panels
         .iter()

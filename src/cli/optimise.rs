@@ -108,18 +108,32 @@ pub(crate) fn write_csv<T: Serialize>(path: &Path, rows: &[T], what: &str) -> an
     Ok(())
 }
 
-/// A net file: `i,l,value` or `i,l,flap,aileron`, every control point once.
-pub(crate) fn net_csv(n_u: usize, columns: &[&[f64]]) -> String {
-    let mut text = if columns.len() == 2 {
-        "i,l,flap,aileron\n".to_string()
+/// Writes the net file `folder/name`: `i,l,value` or `i,l,flap,aileron`, every control point
+/// once; refused, naming the file and the control point, if a value is not finite.
+pub(crate) fn write_net(
+    folder: &Path,
+    name: &str,
+    n_u: usize,
+    columns: &[&[f64]],
+) -> anyhow::Result<()> {
+    let labels: &[&str] = if columns.len() == 2 {
+        &["flap", "aileron"]
     } else {
-        "i,l,value\n".to_string()
+        &["value"]
     };
+    for (column, label) in columns.iter().zip(labels) {
+        crate::report::finite::check_all(column.iter().copied(), || label.to_string()).map_err(
+            |found| anyhow::anyhow!("{name}: a non-finite number, {found}; not written"),
+        )?;
+    }
+    let mut text = format!("i,l,{}\n", labels.join(","));
     for c in 0..columns[0].len() {
         let values: Vec<String> = columns.iter().map(|v| format!("{}", v[c])).collect();
         text += &format!("{},{},{}\n", c % n_u, c / n_u, values.join(","));
     }
-    text
+    let path = folder.join(name);
+    std::fs::write(&path, text).map_err(|e| folder_error(&path, e))?;
+    Ok(())
 }
 
 pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
@@ -283,8 +297,7 @@ fn hq_row(folder: &Path, point: &PointOutcome, region: &str) -> anyhow::Result<R
     };
     let net = format!("nets/fp{}_hq.csv", point.flight_point);
     let n_u = point.model.spline.n_ctrl_u();
-    std::fs::write(folder.join(&net), net_csv(n_u, &[&s.flap, &s.aileron]))
-        .map_err(|e| folder_error(folder, e))?;
+    write_net(folder, &net, n_u, &[&s.flap, &s.aileron])?;
     let ratio = s.rbm_nm.abs() / point.rbm_clean_1g_nm;
     Ok(ResultRow {
         objective: Some(s.hinge_nm),
@@ -327,8 +340,7 @@ fn mla_row(
     };
     let net = format!("nets/fp{}_mla_w{}.csv", point.flight_point, k + 1);
     let n_u = point.model.spline.n_ctrl_u();
-    std::fs::write(folder.join(&net), net_csv(n_u, &[&s.net]))
-        .map_err(|e| folder_error(folder, e))?;
+    write_net(folder, &net, n_u, &[&s.net])?;
     Ok(ResultRow {
         objective: mla.objective,
         alpha_deg: Some(s.alpha.to_degrees()),
@@ -383,12 +395,9 @@ fn write_study(
 
 /// The study's figures in `DIR/figures`, refused whole if any number in one is not finite.
 fn write_figures(folder: &Path, result: &StudyResult) -> anyhow::Result<()> {
-    let figures = crate::report::study::figures(result);
-    for (name, svg) in &figures {
-        if svg.contains("NaN") || svg.contains("inf") {
-            anyhow::bail!("figure {name}: a non-finite number; no figure was written");
-        }
-    }
+    let figures = crate::report::study::figures(result).map_err(|found| {
+        anyhow::anyhow!("figures: a non-finite number, {found}; no figure was written")
+    })?;
     let dir = folder.join("figures");
     std::fs::create_dir_all(&dir).map_err(|e| folder_error(&dir, e))?;
     for (name, svg) in figures {
@@ -405,8 +414,7 @@ fn pareto_row(
     p: &FrontPoint,
 ) -> anyhow::Result<ParetoRow> {
     let net = format!("nets/fp{n}_pareto_{}_{k}.csv", p.method.name());
-    std::fs::write(folder.join(&net), net_csv(n_u, &[&p.state.net]))
-        .map_err(|e| folder_error(folder, e))?;
+    write_net(folder, &net, n_u, &[&p.state.net])?;
     Ok(ParetoRow {
         flight_point: n,
         method: p.method.name(),

@@ -3,7 +3,7 @@
 //! rows per flight point), `nets/` (the exact rows' MLA nets, for `downwash trim`) and
 //! `summary.json`, and prints the best layout of every weighting.
 
-use super::optimise::{folder_error, net_csv, region_text, write_csv};
+use super::optimise::{folder_error, region_text, write_csv, write_net};
 use crate::backend::select::{self, BackendChoice};
 use crate::model::InputError;
 use crate::sweep::SweepError;
@@ -173,9 +173,15 @@ fn store_error(folder: &Path, error: StoreError) -> anyhow::Error {
     }
 }
 
-fn sweep_error(folder: &Path, error: SweepError) -> anyhow::Error {
+/// Bad input in a sweep's error: the spec's own errors, a refused folder, and a flight point's
+/// failure explained as `downwash trim` explains it (divergence, stiffness, coincident panels).
+fn sweep_error(folder: &Path, sweep: &spec::LoadedSweep, error: SweepError) -> anyhow::Error {
+    use crate::optimise::OptimiseError;
     match error {
-        SweepError::Optimise(crate::optimise::OptimiseError::Input(e)) => e.into(),
+        SweepError::Optimise(OptimiseError::Input(e)) => e.into(),
+        SweepError::Optimise(OptimiseError::FlightPoint(n, e)) => {
+            super::trim::explain(e, &sweep.aircraft_path, (n > 0).then_some(n))
+        }
         SweepError::Store(e) => store_error(folder, e),
         other => other.into(),
     }
@@ -234,7 +240,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         };
     let backend = selected.backend.as_ref();
     let result = execute::run_with_progress(&sweep, backend, shard, &mut store, bars.as_ref())
-        .map_err(|e| sweep_error(folder, e))?;
+        .map_err(|e| sweep_error(folder, &sweep, e))?;
     store.set_meta("complete", "true")?;
     let front = write_outputs(folder, &result.rows)?;
     let clock = std::time::Instant::now();
@@ -294,6 +300,14 @@ fn best_rows<'a>(sweep: &spec::LoadedSweep, rows: &'a [Row]) -> Best<'a> {
     out
 }
 
+/// `value` with `decimals` decimals, or `-` where it does not exist (never `NaN` in a report).
+fn fixed(value: Option<f64>, decimals: usize) -> String {
+    match value {
+        Some(v) if v.is_finite() => format!("{v:.decimals$}"),
+        _ => "-".to_string(),
+    }
+}
+
 /// `figures/best_fp{n}_w{k}.svg`: the downwash of every best layout's MLA net on the lattice.
 fn best_maps(folder: &Path, sweep: &spec::LoadedSweep, best: &Best) -> anyhow::Result<()> {
     use crate::movables::{
@@ -341,8 +355,13 @@ fn best_maps(folder: &Path, sweep: &spec::LoadedSweep, best: &Best) -> anyhow::R
             region_text(&row.region)
         );
         let path = figures.join(format!("best_fp{n}_w{}.svg", k + 1));
-        std::fs::write(&path, downwash_map(&title, &outline, &patches))
-            .map_err(|e| folder_error(&path, e))?;
+        let svg = downwash_map(&title, &outline, &patches).map_err(|found| {
+            anyhow::anyhow!(
+                "{}: a non-finite number, {found}; not written",
+                path.display()
+            )
+        })?;
+        std::fs::write(&path, svg).map_err(|e| folder_error(&path, e))?;
     }
     Ok(())
 }
@@ -352,9 +371,7 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     std::fs::create_dir_all(folder.join("nets")).map_err(|e| folder_error(folder, e))?;
     for row in rows.iter().filter(|r| r.stage != Stage::Screen) {
         if let Some(net) = &row.net {
-            let path = folder.join(net_path(row));
-            std::fs::write(&path, net_csv(row.n_ctrl_u, &[net]))
-                .map_err(|e| folder_error(&path, e))?;
+            write_net(folder, &net_path(row), row.n_ctrl_u, &[net])?;
         }
     }
     let table: Vec<CsvRow> = rows.iter().map(csv_row).collect();
@@ -362,7 +379,9 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     let pareto = execute::pareto(rows);
     let front: Vec<CsvRow> = pareto.iter().copied().map(csv_row).collect();
     write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
-    if let Some(svg) = crate::report::sweep::fronts(&pareto) {
+    let fronts = crate::report::sweep::fronts(&pareto)
+        .map_err(|found| anyhow::anyhow!("figures: a non-finite number, {found}; not written"))?;
+    if let Some(svg) = fronts {
         let figures = folder.join("figures");
         std::fs::create_dir_all(&figures).map_err(|e| folder_error(&figures, e))?;
         let path = figures.join("pareto_fronts.svg");
@@ -451,12 +470,12 @@ fn report(
         match row {
             Some(r) => writeln!(
                 text,
-                "  fp {n} w {w:?}: best ({}) {} objective {:.4}, RBM -{:.1} %, hinge {:.0} N m",
+                "  fp {n} w {w:?}: best ({}) {} objective {}, RBM -{} %, hinge {} N m",
                 r.stage.name(),
                 region_text(&r.region),
-                r.objective.unwrap_or(f64::NAN),
-                r.rbm_reduction_pct.unwrap_or(f64::NAN),
-                r.hinge_all_nm.unwrap_or(f64::NAN)
+                fixed(r.objective, 4),
+                fixed(r.rbm_reduction_pct, 1),
+                fixed(r.hinge_all_nm, 0)
             )?,
             None => writeln!(text, "  fp {n} w {w:?}: no feasible exact layout")?,
         }

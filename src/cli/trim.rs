@@ -92,6 +92,7 @@ fn explain_aeroelastic(
         AeroelasticError::NoStructure => {
             InputError::new(file, "structure", "(missing)", error.to_string())
         }
+        AeroelasticError::Aero(e) => return super::explain_aero(e, file),
         _ => return None,
     })
 }

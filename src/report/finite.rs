@@ -13,6 +13,31 @@ pub struct NonFinite {
     pub value: f64,
 }
 
+impl NonFinite {
+    /// The same finding with `place` (a file, a figure) in front of its path.
+    pub fn within(self, place: &str) -> Self {
+        Self {
+            path: format!("{place}: {}", self.path),
+            value: self.value,
+        }
+    }
+}
+
+/// `Ok` when every number in `values` is finite; the error names the first other one as
+/// `what()[index]` (`what` is only called then).
+pub fn check_all(
+    values: impl IntoIterator<Item = f64>,
+    what: impl FnOnce() -> String,
+) -> Result<(), NonFinite> {
+    match values.into_iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, value)) => Err(NonFinite {
+            path: format!("{}[{index}]", what()),
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// `Ok` when every number in `value` is finite.
 pub fn check<T: Serialize + ?Sized>(value: &T) -> Result<(), NonFinite> {
     let mut checker = Checker::default();

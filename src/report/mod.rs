@@ -176,8 +176,30 @@ fn colour_scale(
 
 /// An SVG document of `outline` panels (drawn empty) and `patches` (filled by value), in
 /// true proportion, with axes in metres (span `y` along the bottom, `x` aft down the left
-/// side) and a diverging colour scale centred on zero.
-pub fn downwash_map(title: &str, outline: &[[[f64; 2]; 4]], patches: &[PanelPatch]) -> String {
+/// side) and a diverging colour scale centred on zero. A non-finite corner or value is
+/// refused, named by its index.
+pub fn downwash_map(
+    title: &str,
+    outline: &[[[f64; 2]; 4]],
+    patches: &[PanelPatch],
+) -> Result<String, finite::NonFinite> {
+    let corners = |what: &str, k: usize, c: &[[f64; 2]; 4]| {
+        finite::check_all(c.iter().flatten().copied(), || {
+            format!("{what} {k} corners")
+        })
+    };
+    for (k, c) in outline.iter().enumerate() {
+        corners("outline panel", k, c)?;
+    }
+    for (k, patch) in patches.iter().enumerate() {
+        corners("panel", k, &patch.corners)?;
+        if !patch.w.is_finite() {
+            return Err(finite::NonFinite {
+                path: format!("panel {k} downwash"),
+                value: patch.w,
+            });
+        }
+    }
     let (mut x, mut y) = (
         [f64::INFINITY, f64::NEG_INFINITY],
         [f64::INFINITY, f64::NEG_INFINITY],
@@ -241,7 +263,7 @@ pub fn downwash_map(title: &str, outline: &[[[f64; 2]; 4]], patches: &[PanelPatc
     document = frame.axes(document);
     let bar_height = 160.0_f64.min(page_h - frame.top - bottom).max(60.0);
     let bar = (frame.left + frame.width() + 40.0, frame.top);
-    colour_scale(document, bar, bar_height, w_scale).to_string()
+    Ok(colour_scale(document, bar, bar_height, w_scale).to_string())
 }
 
 #[cfg(test)]
@@ -288,7 +310,7 @@ mod tests {
                 w: -0.125,
             },
         ];
-        let svg = downwash_map("fp 8, a case", &[square(0.0), square(1.0)], &patches);
+        let svg = downwash_map("fp 8, a case", &[square(0.0), square(1.0)], &patches).unwrap();
         for needle in [
             "fp 8, a case",
             "y [m]",
@@ -336,7 +358,8 @@ mod tests {
             x_label: "RBM reduction [%]".into(),
             y_label: "M_beta,all [N m]".into(),
             series: vec![series("fp 3, 9.4 kPa", 0), series("fp 8, 12.8 kPa", 1)],
-        });
+        })
+        .unwrap();
         for needle in [
             "fronts at fp 8",
             "RBM reduction [%]",
@@ -353,5 +376,41 @@ mod tests {
                 "no tick {tick} in {labels:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_non_finite_number_is_refused_naming_where_it_is() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let mut patches = vec![
+            PanelPatch {
+                corners: square,
+                w: 0.1,
+            };
+            3
+        ];
+        patches[2].w = f64::NAN;
+        let found = downwash_map("fp 1", &[square], &patches).unwrap_err();
+        assert_eq!(found.path, "panel 2 downwash");
+        patches[2].w = 0.1;
+        patches[1].corners[3][1] = f64::INFINITY;
+        let found = downwash_map("fp 1", &[square], &patches).unwrap_err();
+        assert_eq!(
+            (found.path.as_str(), found.value),
+            ("panel 1 corners[7]", f64::INFINITY)
+        );
+        let found = plot::line_plot(&plot::Plot {
+            title: "fp 1".into(),
+            x_label: "y [m]".into(),
+            y_label: "lift [N/m]".into(),
+            series: vec![plot::Series {
+                label: "fp 1 total".into(),
+                points: vec![[0.0, 1.0], [1.0, f64::NEG_INFINITY]],
+                dashed: false,
+                markers: false,
+                colour: 0,
+            }],
+        })
+        .unwrap_err();
+        assert_eq!(found.path, "series \"fp 1 total\" point 1 y");
     }
 }

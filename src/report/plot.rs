@@ -133,8 +133,21 @@ fn axes(mut doc: Document, plot: &Plot, [x0, x1, y0, y1]: [f64; 4]) -> Document 
     doc
 }
 
-/// The plot as an SVG document.
-pub fn line_plot(plot: &Plot) -> String {
+/// The plot as an SVG document, or the first non-finite coordinate of its series (a line
+/// through NaN would be drawn as nothing, silently).
+pub fn line_plot(plot: &Plot) -> Result<String, super::finite::NonFinite> {
+    for series in &plot.series {
+        for (k, point) in series.points.iter().enumerate() {
+            for (axis, value) in ["x", "y"].into_iter().zip(point) {
+                if !value.is_finite() {
+                    return Err(super::finite::NonFinite {
+                        path: format!("series \"{}\" point {k} {axis}", series.label),
+                        value: *value,
+                    });
+                }
+            }
+        }
+    }
     let all = plot.series.iter().flat_map(|s| s.points.iter());
     let (x0, x1) = range(all.clone().map(|p| p[0]));
     let (y0, y1) = range(all.map(|p| p[1]));
@@ -201,5 +214,5 @@ pub fn line_plot(plot: &Plot) -> String {
             "start",
         ));
     }
-    doc.to_string()
+    Ok(doc.to_string())
 }

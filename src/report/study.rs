@@ -5,6 +5,7 @@
 //! (control effectiveness, Eq. 17) and the Pareto fronts. Each figure re-trims the optimum's
 //! nets through the movable (the path of `downwash trim`), so a figure shows the trimmed state.
 
+use super::finite::NonFinite;
 use super::plot::{Plot, Series, line_plot};
 use super::{PanelPatch, downwash_map};
 use crate::aero::Lattice;
@@ -16,6 +17,9 @@ use crate::trim::{ExtraOutputs, Manoeuvre, TrimResult, trim, trim_with};
 
 /// A figure: its file name and SVG text.
 pub type Figure = (String, String);
+
+/// A figure as drawn: its file name and its SVG text, or the non-finite number that stopped it.
+type Drawn = (String, Result<String, NonFinite>);
 
 /// Lift per unit span [N/m] of every strip of `surface` on both wings, port first; `parity`
 /// combines the antisymmetric part on the port wing (half model).
@@ -63,7 +67,7 @@ fn centre_of_pressure(points: &[[f64; 2]]) -> Option<f64> {
 }
 
 /// Downwash on both wings from above: starboard `symmetric + antisymmetric`, port the difference.
-fn map(result: &StudyResult, movable: &Movable, title: &str) -> String {
+fn map(result: &StudyResult, movable: &Movable, title: &str) -> Result<String, NonFinite> {
     let lattice = result.setup.lattice();
     let surface = movable.panels.surface;
     let mirror = |c: [f64; 2]| [c[0], -c[1]];
@@ -135,7 +139,7 @@ fn plot(
     x_label: &str,
     y_label: &str,
     series: Vec<Series>,
-) -> Option<Figure> {
+) -> Option<Drawn> {
     (!series.is_empty()).then(|| {
         let plot = Plot {
             title,
@@ -150,7 +154,7 @@ fn plot(
 /// What the figures collect from the flight points, one after the other.
 #[derive(Default)]
 struct Collector {
-    figures: Vec<Figure>,
+    figures: Vec<Drawn>,
     span_hq: Vec<Series>,
     span_mla: Vec<Series>,
     /// Centres of pressure against q: aileron part, flap part, whole movable.
@@ -286,7 +290,7 @@ impl Collector {
         }
     }
 
-    fn finish(self, result: &StudyResult) -> Vec<Figure> {
+    fn finish(self, result: &StudyResult) -> Vec<Drawn> {
         let mut figures = self.figures;
         let labels = ["aileron part", "flap part", "all movables"];
         let centres: Vec<Series> = self
@@ -304,20 +308,52 @@ impl Collector {
             })
             .collect();
         let lift = "lift per span [N/m]";
-        let title = |t: &str| t.to_string();
+        let points: Vec<String> = result
+            .points
+            .iter()
+            .map(|p| p.flight_point.to_string())
+            .collect();
+        let of_points = |what: &str| format!("{what}, flight points {}", points.join(", "));
         figures.extend(
             [
-                plot("fig10_hq_span_loads.svg", title("Fig. 10: HQ span loads, 15 deg/s roll at 1 g (solid: downwash part, dashed: total)"), "y [m]", lift, self.span_hq),
+                plot(
+                    "fig10_hq_span_loads.svg",
+                    of_points("Fig. 10: HQ span loads, 15 deg/s roll at 1 g (solid: downwash part, dashed: total)"),
+                    "y [m]",
+                    lift,
+                    self.span_hq,
+                ),
                 plot(
                     "fig11_centres_of_pressure.svg",
-                    format!("Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}", self.hq_points.join(", ")),
+                    format!(
+                        "Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}",
+                        self.hq_points.join(", ")
+                    ),
                     "q [kPa]",
                     "y_cp [m]",
                     centres,
                 ),
-                plot("fig13_mla_span_loads.svg", title("Fig. 13b: MLA span loads at 2.5 g (dashed: clean, solid: with MLA)"), "y [m]", lift, self.span_mla),
-                plot("fig14_control_effectiveness.svg", title("Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction"), "y [m]", "epsilon [-]", self.effectiveness),
-                plot("pareto_fronts.svg", title("Exact Pareto fronts: RBM reduction against total hinge moment"), "RBM reduction [%]", "M_beta,all [N m]", fronts(result)),
+                plot(
+                    "fig13_mla_span_loads.svg",
+                    of_points("Fig. 13b: MLA span loads at 2.5 g (dashed: clean, solid: with MLA)"),
+                    "y [m]",
+                    lift,
+                    self.span_mla,
+                ),
+                plot(
+                    "fig14_control_effectiveness.svg",
+                    of_points("Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction"),
+                    "y [m]",
+                    "epsilon [-]",
+                    self.effectiveness,
+                ),
+                plot(
+                    "pareto_fronts.svg",
+                    of_points("Exact Pareto fronts: RBM reduction against total hinge moment"),
+                    "RBM reduction [%]",
+                    "M_beta,all [N m]",
+                    fronts(result),
+                ),
             ]
             .into_iter()
             .flatten(),
@@ -353,12 +389,19 @@ fn fronts(result: &StudyResult) -> Vec<Series> {
         .collect()
 }
 
-/// Every figure of the study.
-pub fn figures(result: &StudyResult) -> Vec<Figure> {
+/// Every figure of the study, or the first non-finite number in one, named by its file.
+pub fn figures(result: &StudyResult) -> Result<Vec<Figure>, NonFinite> {
     let mut collector = Collector::default();
     for (k, point) in result.points.iter().enumerate() {
         collector.hq(result, k, point);
         collector.mla(result, k, point);
     }
-    collector.finish(result)
+    collector
+        .finish(result)
+        .into_iter()
+        .map(|(name, svg)| match svg {
+            Ok(svg) => Ok((name, svg)),
+            Err(found) => Err(found.within(&name)),
+        })
+        .collect()
 }

@@ -1,11 +1,13 @@
 //! The figure of a sweep: the front of RBM reduction against total hinge moment of every flight
 //! point, over all the regions solved exactly (the rows of `pareto.csv`).
 
+use super::finite::NonFinite;
 use super::plot::{Plot, Series, line_plot};
 use crate::sweep::execute::Row;
 
-/// `figures/pareto_fronts.svg` of a sweep's Pareto rows, or `None` when there are none.
-pub fn fronts(front: &[&Row]) -> Option<String> {
+/// `figures/pareto_fronts.svg` of a sweep's Pareto rows, `None` when there are none, or the
+/// first non-finite number among them.
+pub fn fronts(front: &[&Row]) -> Result<Option<String>, NonFinite> {
     let mut points: Vec<usize> = front.iter().map(|r| r.flight_point).collect();
     points.sort_unstable();
     points.dedup();
@@ -33,12 +35,22 @@ pub fn fronts(front: &[&Row]) -> Option<String> {
         })
         .filter(|s| !s.points.is_empty())
         .collect();
-    (!series.is_empty()).then(|| {
-        line_plot(&Plot {
-            title: "Sweep: non-dominated layouts, RBM reduction against hinge moment".into(),
-            x_label: "RBM reduction [%]".into(),
-            y_label: "M_beta,all [N m]".into(),
-            series,
-        })
+    if series.is_empty() {
+        return Ok(None);
+    }
+    line_plot(&Plot {
+        title: format!(
+            "Sweep: non-dominated layouts, RBM reduction against hinge moment, flight points {}",
+            points
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        x_label: "RBM reduction [%]".into(),
+        y_label: "M_beta,all [N m]".into(),
+        series,
     })
+    .map(Some)
+    .map_err(|found| found.within("pareto_fronts.svg"))
 }

@@ -1,6 +1,8 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
 
+pub mod figures;
+
 use downwash::model::Aircraft;
 use std::path::PathBuf;
 use std::process::{Command, Output};
