@@ -67,7 +67,7 @@ pub fn run(args: &MeshArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         super::output_path(path, "--out")?;
     }
     let (_, lattice) = load_lattice(&args.model, args.full)?;
-    let mut text = serde_json::to_string(&lattice_json(&lattice))?;
+    let mut text = super::finite_json(&lattice_json(&lattice), "mesh")?;
     text.push('\n');
     emit(args.out.as_ref(), "--out", &text, out)
 }

@@ -73,6 +73,25 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The most characters of a title line: about 600 of the page's 720 units at 15 units a letter.
+const TITLE_CHARS: usize = 80;
+const TITLE_LINE: f64 = 18.0;
+
+/// The title in lines of at most [`TITLE_CHARS`] characters, broken between words.
+fn title_lines(title: &str) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in title.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if line.len() + 1 + word.len() <= TITLE_CHARS => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
 fn text(content: &str, x: f64, y: f64, size: f64, anchor: &str) -> Text {
     Text::new(content)
         .set("x", x)
@@ -154,19 +173,25 @@ pub fn line_plot(plot: &Plot) -> Result<String, super::finite::NonFinite> {
     let (w, h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
     let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * w;
     let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * h;
+    // A title of several lines grows the page upwards, above the plot's fixed frame.
+    let lines = title_lines(&plot.title);
+    let above = TITLE_LINE * lines.len().saturating_sub(1) as f64;
     let mut doc = Document::new()
-        .set("viewBox", (0, 0, WIDTH, HEIGHT))
-        .set("font-family", "sans-serif")
-        .add(text(&plot.title, LEFT + w / 2.0, 22.0, 15.0, "middle"))
-        .add(
-            Rectangle::new()
-                .set("x", LEFT)
-                .set("y", TOP)
-                .set("width", w)
-                .set("height", h)
-                .set("fill", "none")
-                .set("stroke", "#000"),
-        );
+        .set("viewBox", (0.0, -above, WIDTH, HEIGHT + above))
+        .set("font-family", "sans-serif");
+    for (k, line) in lines.iter().enumerate() {
+        let y = 22.0 - above + TITLE_LINE * k as f64;
+        doc = doc.add(text(line, WIDTH / 2.0, y, 15.0, "middle"));
+    }
+    doc = doc.add(
+        Rectangle::new()
+            .set("x", LEFT)
+            .set("y", TOP)
+            .set("width", w)
+            .set("height", h)
+            .set("fill", "none")
+            .set("stroke", "#000"),
+    );
     doc = axes(doc, plot, [x0, x1, y0, y1]);
     for (k, series) in plot.series.iter().enumerate() {
         let colour = COLOURS[series.colour % COLOURS.len()];

@@ -160,14 +160,43 @@ struct Collector {
     /// Centres of pressure against q: aileron part, flap part, whole movable.
     centres: [Vec<[f64; 2]>; 3],
     effectiveness: Vec<Series>,
-    hq_points: Vec<String>,
+    /// The flight points drawn in the HQ span loads, the MLA span loads and the effectiveness.
+    hq_points: Vec<usize>,
+    mla_points: Vec<usize>,
+    effectiveness_points: Vec<usize>,
+}
+
+/// `flight point 8`, `flight points 2-9` or `flight points 3, 6, 8`: the points a figure draws,
+/// for its title.
+fn flight_points(points: &[usize]) -> String {
+    let mut sorted = points.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    let mut runs: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < sorted.len() {
+        let mut end = k;
+        while end + 1 < sorted.len() && sorted[end + 1] == sorted[end] + 1 {
+            end += 1;
+        }
+        runs.push(match end - k {
+            0 => sorted[k].to_string(),
+            1 => format!("{}, {}", sorted[k], sorted[end]),
+            _ => format!("{}-{}", sorted[k], sorted[end]),
+        });
+        k = end + 1;
+    }
+    match sorted.len() {
+        1 => format!("flight point {}", runs[0]),
+        _ => format!("flight points {}", runs.join(", ")),
+    }
 }
 
 impl Collector {
     fn hq(&mut self, result: &StudyResult, k: usize, point: &PointOutcome) {
         let Some(state) = &point.hq.state else { return };
         let n = point.flight_point;
-        self.hq_points.push(n.to_string());
+        self.hq_points.push(n);
         let nets = ControlNets {
             flap: Some(state.flap.clone()),
             aileron: Some(state.aileron.clone()),
@@ -257,6 +286,7 @@ impl Collector {
                     .filter(|p| p[0] > 0.0)
                     .collect::<Vec<_>>()
             };
+            self.mla_points.push(n);
             self.span_mla.push(Series::line(
                 format!("fp {n} clean"),
                 starboard(&clean.dcp_symmetric),
@@ -281,6 +311,7 @@ impl Collector {
                     .zip(&e.epsilon)
                     .map(|(y, eps)| [*y, *eps])
                     .collect();
+            self.effectiveness_points.push(n);
             self.effectiveness.push(Series::line(
                 format!("fp {n}, {}", kpa(point)),
                 points,
@@ -308,17 +339,15 @@ impl Collector {
             })
             .collect();
         let lift = "lift per span [N/m]";
-        let points: Vec<String> = result
-            .points
-            .iter()
-            .map(|p| p.flight_point.to_string())
-            .collect();
-        let of_points = |what: &str| format!("{what}, flight points {}", points.join(", "));
+        let (front_series, front_points) = fronts(result);
         figures.extend(
             [
                 plot(
                     "fig10_hq_span_loads.svg",
-                    of_points("Fig. 10: HQ span loads, 15 deg/s roll at 1 g (solid: downwash part, dashed: total)"),
+                    format!(
+                        "Fig. 10: HQ span loads, 15 deg/s roll at 1 g, {} (solid: downwash part, dashed: total)",
+                        flight_points(&self.hq_points)
+                    ),
                     "y [m]",
                     lift,
                     self.span_hq,
@@ -326,8 +355,8 @@ impl Collector {
                 plot(
                     "fig11_centres_of_pressure.svg",
                     format!(
-                        "Fig. 11: centre of pressure of the HQ downwash loads (starboard), flight points {}",
-                        self.hq_points.join(", ")
+                        "Fig. 11: centre of pressure of the HQ downwash loads (starboard), {}",
+                        flight_points(&self.hq_points)
                     ),
                     "q [kPa]",
                     "y_cp [m]",
@@ -335,24 +364,33 @@ impl Collector {
                 ),
                 plot(
                     "fig13_mla_span_loads.svg",
-                    of_points("Fig. 13b: MLA span loads at 2.5 g (dashed: clean, solid: with MLA)"),
+                    format!(
+                        "Fig. 13b: MLA span loads at 2.5 g, {} (dashed: clean, solid: with MLA)",
+                        flight_points(&self.mla_points)
+                    ),
                     "y [m]",
                     lift,
                     self.span_mla,
                 ),
                 plot(
                     "fig14_control_effectiveness.svg",
-                    of_points("Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction"),
+                    format!(
+                        "Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction, {}",
+                        flight_points(&self.effectiveness_points)
+                    ),
                     "y [m]",
                     "epsilon [-]",
                     self.effectiveness,
                 ),
                 plot(
                     "pareto_fronts.svg",
-                    of_points("Exact Pareto fronts: RBM reduction against total hinge moment"),
+                    format!(
+                        "Exact Pareto fronts: RBM reduction against total hinge moment, {}",
+                        flight_points(&front_points)
+                    ),
                     "RBM reduction [%]",
                     "M_beta,all [N m]",
-                    fronts(result),
+                    front_series,
                 ),
             ]
             .into_iter()
@@ -362,8 +400,8 @@ impl Collector {
     }
 }
 
-/// The exact front of every flight point that has one.
-fn fronts(result: &StudyResult) -> Vec<Series> {
+/// The exact front of every flight point that has one, and those flight points.
+fn fronts(result: &StudyResult) -> (Vec<Series>, Vec<usize>) {
     result
         .points
         .iter()
@@ -376,17 +414,20 @@ fn fronts(result: &StudyResult) -> Vec<Series> {
                 .filter(|f| f.method == Method::Exact)
                 .map(|f| [100.0 * (1.0 - f.state.rbm_ratio), f.hinge_all_nm])
                 .collect();
-            (!points.is_empty()).then(|| Series {
-                markers: true,
-                ..Series::line(
-                    format!("fp {}, {}", p.flight_point, kpa(p)),
-                    points,
-                    false,
-                    k,
-                )
+            (!points.is_empty()).then(|| {
+                let series = Series {
+                    markers: true,
+                    ..Series::line(
+                        format!("fp {}, {}", p.flight_point, kpa(p)),
+                        points,
+                        false,
+                        k,
+                    )
+                };
+                (series, p.flight_point)
             })
         })
-        .collect()
+        .unzip()
 }
 
 /// Every figure of the study, or the first non-finite number in one, named by its file.
@@ -404,4 +445,20 @@ pub fn figures(result: &StudyResult) -> Result<Vec<Figure>, NonFinite> {
             Err(found) => Err(found.within(&name)),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flight_points;
+
+    #[test]
+    fn a_title_names_its_flight_points_compactly() {
+        assert_eq!(flight_points(&[8]), "flight point 8");
+        assert_eq!(
+            flight_points(&[9, 2, 3, 4, 5, 6, 7, 8]),
+            "flight points 2-9"
+        );
+        assert_eq!(flight_points(&[3, 6, 8]), "flight points 3, 6, 8");
+        assert_eq!(flight_points(&[1, 2, 4, 5, 6]), "flight points 1, 2, 4-6");
+    }
 }

@@ -6,6 +6,7 @@
 /// One `<text>` element: its attributes and content.
 struct Label {
     anchor: String,
+    size: f64,
     x: f64,
     y: f64,
     content: String,
@@ -25,6 +26,7 @@ fn labels(svg: &str) -> Vec<Label> {
             let content = after.split("</text>").next()?.trim().to_string();
             Some(Label {
                 anchor: attribute(open, "text-anchor").unwrap_or_default(),
+                size: attribute(open, "font-size")?.parse().ok()?,
                 x: attribute(open, "x")?.parse().ok()?,
                 y: attribute(open, "y")?.parse().ok()?,
                 content,
@@ -43,6 +45,16 @@ fn tags<'a>(svg: &'a str, element: &str) -> Vec<&'a str> {
 
 fn number(text: &str) -> Option<f64> {
     text.trim_start_matches('+').parse().ok()
+}
+
+/// The title: the large text, in one or more lines, joined by spaces.
+pub fn title(svg: &str) -> String {
+    labels(svg)
+        .iter()
+        .filter(|l| l.size >= 14.0)
+        .map(|l| l.content.as_str())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Panics, naming the figure, unless `svg` has everything a reader needs.
