@@ -86,23 +86,22 @@ impl Influence {
                 closest: None,
             });
         }
-        let mut vlm = SteadyVlm {
+        let condition = norm * factored_inverse_one_norm(n, &lu, &perm, &perm_inv);
+        if condition.is_nan() || condition > MAX_CONDITION {
+            return Err(AeroError::NearSingular {
+                condition,
+                closest: None,
+            });
+        }
+        Ok(SteadyVlm {
             n,
             lu,
             perm,
             perm_inv,
-            condition: f64::NAN,
+            condition,
             mach: self.mach,
             symmetry: self.symmetry,
-        };
-        vlm.condition = norm * vlm.inverse_one_norm();
-        if vlm.condition.is_nan() || vlm.condition > MAX_CONDITION {
-            return Err(AeroError::NearSingular {
-                condition: vlm.condition,
-                closest: None,
-            });
-        }
-        Ok(vlm)
+        })
     }
 }
 
@@ -113,16 +112,13 @@ impl SteadyVlm {
     pub fn new(lattice: &Lattice, mach: f64, symmetry: Symmetry) -> Result<Self, AeroError> {
         Influence::assemble(lattice, mach, symmetry)?
             .factor(super::faer_par())
-            .map_err(|e| match e {
-                AeroError::NearSingular { condition, .. } => AeroError::NearSingular {
-                    condition,
-                    closest: closest_collocation_points(lattice),
-                },
-                AeroError::Singular { index, .. } => AeroError::Singular {
-                    index,
-                    closest: closest_collocation_points(lattice),
-                },
-                other => other,
+            .map_err(|mut e| {
+                if let AeroError::Singular { closest, .. }
+                | AeroError::NearSingular { closest, .. } = &mut e
+                {
+                    *closest = closest_collocation_points(lattice);
+                }
+                e
             })
     }
 
@@ -130,37 +126,6 @@ impl SteadyVlm {
     /// [`super::condition`]).
     pub fn condition(&self) -> f64 {
         self.condition
-    }
-
-    /// A lower bound on `||A^-1||_1` from a few solves with the factors.
-    fn inverse_one_norm(&self) -> f64 {
-        let n = self.n;
-        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
-        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
-        let mut scratch =
-            MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
-        let mut transpose_scratch = MemBuffer::new(solve::solve_transpose_in_place_scratch::<
-            usize,
-            f64,
-        >(n, 1, Par::Seq));
-        inverse_one_norm(
-            n,
-            |x| {
-                let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
-                solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut scratch));
-            },
-            |x| {
-                let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
-                solve::solve_transpose_in_place(
-                    lu,
-                    lu,
-                    perm,
-                    rhs,
-                    Par::Seq,
-                    MemStack::new(&mut transpose_scratch),
-                );
-            },
-        )
     }
 
     pub fn len(&self) -> usize {
@@ -211,4 +176,32 @@ fn closest_collocation_points(lattice: &Lattice) -> Option<(usize, usize, f64)> 
         }
     }
     closest
+}
+
+/// A lower bound on `||A^-1||_1` from a few solves with the LU factors of `A`.
+fn factored_inverse_one_norm(n: usize, lu: &[f64], perm: &[usize], perm_inv: &[usize]) -> f64 {
+    let lu = MatRef::from_column_major_slice(lu, n, n);
+    let perm = PermRef::new_checked(perm, perm_inv, n);
+    let mut scratch = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+    let mut transpose_scratch = MemBuffer::new(
+        solve::solve_transpose_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
+    );
+    inverse_one_norm(
+        n,
+        |x| {
+            let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+            solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut scratch));
+        },
+        |x| {
+            let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+            solve::solve_transpose_in_place(
+                lu,
+                lu,
+                perm,
+                rhs,
+                Par::Seq,
+                MemStack::new(&mut transpose_scratch),
+            );
+        },
+    )
 }

@@ -17,6 +17,7 @@ pub mod trim;
 
 use crate::aero::Lattice;
 use crate::model::{Aircraft, InputError};
+use crate::report::finite::NonFinite;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -188,6 +189,11 @@ pub(crate) fn output_path(path: &Path, flag: &str) -> Result<(), InputError> {
         .map_err(|e| refuse(format!("cannot write into {}: {e}", folder.display())))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
+}
+
+/// The error for an output `what` refused because it holds the non-finite number `found`.
+pub(crate) fn not_written(what: impl std::fmt::Display) -> impl FnOnce(NonFinite) -> anyhow::Error {
+    move |found| anyhow::anyhow!("{what}: a non-finite number, {found}; not written")
 }
 
 /// `value` as JSON text, or an error naming the first non-finite number in it: no output may

@@ -171,9 +171,7 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         emit(
             Some(path),
             "--plot",
-            &field_plot(&lattice, &movable, &w).map_err(|found| {
-                anyhow::anyhow!("--plot: a non-finite number, {found}; not written")
-            })?,
+            &field_plot(&lattice, &movable, &w).map_err(super::not_written("--plot"))?,
             out,
         )?;
     }

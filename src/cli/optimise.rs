@@ -122,9 +122,8 @@ pub(crate) fn write_net(
         &["value"]
     };
     for (column, label) in columns.iter().zip(labels) {
-        crate::report::finite::check_all(column.iter().copied(), || label.to_string()).map_err(
-            |found| anyhow::anyhow!("{name}: a non-finite number, {found}; not written"),
-        )?;
+        crate::report::finite::check_all(column.iter().copied(), || label.to_string())
+            .map_err(super::not_written(name))?;
     }
     let mut text = format!("i,l,{}\n", labels.join(","));
     for c in 0..columns[0].len() {
@@ -395,9 +394,7 @@ fn write_study(
 
 /// The study's figures in `DIR/figures`, refused whole if any number in one is not finite.
 fn write_figures(folder: &Path, result: &StudyResult) -> anyhow::Result<()> {
-    let figures = crate::report::study::figures(result).map_err(|found| {
-        anyhow::anyhow!("figures: a non-finite number, {found}; no figure was written")
-    })?;
+    let figures = crate::report::study::figures(result).map_err(super::not_written("figures"))?;
     let dir = folder.join("figures");
     std::fs::create_dir_all(&dir).map_err(|e| folder_error(&dir, e))?;
     for (name, svg) in figures {

@@ -355,12 +355,8 @@ fn best_maps(folder: &Path, sweep: &spec::LoadedSweep, best: &Best) -> anyhow::R
             region_text(&row.region)
         );
         let path = figures.join(format!("best_fp{n}_w{}.svg", k + 1));
-        let svg = downwash_map(&title, &outline, &patches).map_err(|found| {
-            anyhow::anyhow!(
-                "{}: a non-finite number, {found}; not written",
-                path.display()
-            )
-        })?;
+        let svg =
+            downwash_map(&title, &outline, &patches).map_err(super::not_written(path.display()))?;
         std::fs::write(&path, svg).map_err(|e| folder_error(&path, e))?;
     }
     Ok(())
@@ -379,8 +375,7 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     let pareto = execute::pareto(rows);
     let front: Vec<CsvRow> = pareto.iter().copied().map(csv_row).collect();
     write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
-    let fronts = crate::report::sweep::fronts(&pareto)
-        .map_err(|found| anyhow::anyhow!("figures: a non-finite number, {found}; not written"))?;
+    let fronts = crate::report::sweep::fronts(&pareto).map_err(super::not_written("figures"))?;
     if let Some(svg) = fronts {
         let figures = folder.join("figures");
         std::fs::create_dir_all(&figures).map_err(|e| folder_error(&figures, e))?;

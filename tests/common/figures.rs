@@ -49,7 +49,11 @@ fn number(text: &str) -> Option<f64> {
 
 /// The title: the large text, in one or more lines, joined by spaces.
 pub fn title(svg: &str) -> String {
-    labels(svg)
+    title_of(&labels(svg))
+}
+
+fn title_of(labels: &[Label]) -> String {
+    labels
         .iter()
         .filter(|l| l.size >= 14.0)
         .map(|l| l.content.as_str())
@@ -64,10 +68,7 @@ pub fn assert_trustworthy_figure(name: &str, svg: &str) {
         "{name}: not an SVG document"
     );
     let labels = labels(svg);
-    let title = &labels
-        .first()
-        .unwrap_or_else(|| panic!("{name}: no text"))
-        .content;
+    let title = title_of(&labels);
     assert!(
         ["flight point", "fp ", "region"]
             .iter()
@@ -91,7 +92,7 @@ pub fn assert_trustworthy_figure(name: &str, svg: &str) {
         assert!(!svg.contains(text), "{name}: holds {text}");
     }
     if svg.contains("<polyline") {
-        assert_every_line_has_a_legend_key(name, svg);
+        assert_every_line_has_a_legend_key(name, svg, &labels);
     }
     if tags(svg, "<polygon")
         .iter()
@@ -103,7 +104,7 @@ pub fn assert_trustworthy_figure(name: &str, svg: &str) {
 
 /// A legend key is a short `<line>` drawn with the line's stroke and dash pattern, and there is
 /// one legend text per line.
-fn assert_every_line_has_a_legend_key(name: &str, svg: &str) {
+fn assert_every_line_has_a_legend_key(name: &str, svg: &str, labels: &[Label]) {
     let keys = tags(svg, "<line");
     let lines = tags(svg, "<polyline");
     for line in &lines {
@@ -117,7 +118,7 @@ fn assert_every_line_has_a_legend_key(name: &str, svg: &str) {
             "{name}: a line drawn {style:?} has no legend key"
         );
     }
-    let legend_texts = labels(svg).iter().filter(|l| l.anchor == "start").count();
+    let legend_texts = labels.iter().filter(|l| l.anchor == "start").count();
     assert!(
         legend_texts >= lines.len(),
         "{name}: {} lines, {legend_texts} legend entries",
