@@ -6,16 +6,21 @@
 mod common;
 
 use common::region_coverage;
-use downwash::backend::cpu::CpuBackend;
+use downwash::backend::cpu::{CpuBackend, SimdLevel};
 use downwash::backend::{Backend, DenseF32};
 use downwash::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use downwash::optimise::AffineModel;
 use downwash::optimise::operator::SurfaceOperator;
 use downwash::trim::TrimSetup;
 
-/// The CPU backend, and the GPU backend when there is an adapter (see `common::gpu_backend`).
+/// The CPU backend at every SIMD level this CPU has, scalar included (the levels it lacks are
+/// named by `every_simd_level_screens_as_the_scalar_level`), and the GPU backend when there is
+/// an adapter (see `common::gpu_backend`).
 fn backends(test: &str) -> Vec<Box<dyn Backend>> {
-    let mut all: Vec<Box<dyn Backend>> = vec![Box::new(CpuBackend)];
+    let mut all: Vec<Box<dyn Backend>> = SimdLevel::available()
+        .into_iter()
+        .map(|level| Box::new(CpuBackend::new(level)) as Box<dyn Backend>)
+        .collect();
     if let Some(gpu) = common::gpu_backend(test) {
         all.push(Box::new(gpu));
     }
@@ -353,11 +358,21 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
     }
 }
 
-/// The AVX-512 path and the portable loops (what a CPU without AVX-512 runs) screen to the same
-/// scores.
+/// Every SIMD level this CPU has screens to the scalar level's scores (the same iteration on
+/// the same data; only fused against unfused multiply-adds round differently), on both
+/// layouts: weightings as lanes and problems as lanes. One line names each level it cannot run.
 #[test]
-fn the_vector_and_portable_cpu_loops_agree() {
-    use downwash::backend::cpu::pdhg::{pdhg, pdhg_portable};
+fn every_simd_level_screens_as_the_scalar_level() {
+    use downwash::backend::cpu::pdhg::pdhg;
+    use downwash::backend::cpu::pooled::pdhg_pooled;
+    use downwash::backend::screen::HQ_ITERATIONS;
+    for level in SimdLevel::ALL {
+        if !level.is_available() {
+            common::say(&format!(
+                "skipped SIMD level {level} in every_simd_level_screens_as_the_scalar_level: this CPU does not have it"
+            ));
+        }
+    }
     let ScreenCases {
         envelope,
         limits,
@@ -366,18 +381,47 @@ fn the_vector_and_portable_cpu_loops_agree() {
     let weights: Vec<[f32; 2]> = (0..11)
         .map(|k| [1.05 - k as f32 / 10.0, 0.05 + k as f32 / 10.0])
         .collect();
-    for case in &cases[..3] {
-        let data = data_of(case, &envelope, limits);
-        let problem = downwash::optimise::screen::mla(&case.0, &data).unwrap();
-        let iterations = downwash::backend::screen::ITERATIONS;
-        let (simd, portable) = (
-            pdhg(&problem, &weights, iterations),
-            pdhg_portable(&problem, &weights, iterations),
-        );
-        for (a, b) in simd.iter().zip(&portable) {
+    let hq: Vec<_> = hq_problems(&cases, &limits)
+        .into_iter()
+        .map(|p| p.with_objective_rows_first().unwrap_or(p))
+        .collect();
+    let hq: Vec<_> = hq.iter().collect();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-3 * (1.0 + b.abs());
+    let iterations = downwash::backend::screen::ITERATIONS;
+    let mla: Vec<_> = cases[..4]
+        .iter()
+        .map(|case| {
+            downwash::optimise::screen::mla(&case.0, &data_of(case, &envelope, limits)).unwrap()
+        })
+        .collect();
+    let scalar_mla: Vec<_> = mla
+        .iter()
+        .map(|p| pdhg(SimdLevel::Scalar, p, &weights, iterations))
+        .collect();
+    let scalar_hq = pdhg_pooled(SimdLevel::Scalar, &hq, [1.0, 0.0], HQ_ITERATIONS);
+    for level in SimdLevel::available() {
+        common::say(&format!(
+            "every_simd_level_screens_as_the_scalar_level: ran level {level}"
+        ));
+        for (problem, reference) in mla.iter().zip(&scalar_mla) {
+            for (a, b) in pdhg(level, problem, &weights, iterations)
+                .iter()
+                .zip(reference)
+            {
+                assert!(
+                    close(a.score, b.score),
+                    "{level} {} vs scalar {}",
+                    a.score,
+                    b.score
+                );
+            }
+        }
+        let pooled = pdhg_pooled(level, &hq, [1.0, 0.0], HQ_ITERATIONS);
+        assert_eq!(pooled.len(), hq.len());
+        for (a, b) in pooled.iter().zip(&scalar_hq) {
             assert!(
-                (a.score - b.score).abs() <= 1e-3 * (1.0 + b.score.abs()),
-                "vector {} vs portable {}",
+                close(a.score, b.score),
+                "{level} pooled {} vs scalar {}",
                 a.score,
                 b.score
             );
@@ -449,7 +493,7 @@ fn bench_backends_on_the_gpu_reports_the_adapter() {
 #[test]
 fn auto_takes_only_a_hardware_adapter() {
     use downwash::backend::select::{BackendChoice, select};
-    let selected = select(BackendChoice::Auto).unwrap();
+    let selected = select(BackendChoice::Auto, SimdLevel::best()).unwrap();
     match selected.kind {
         "cpu" => assert!(
             selected.note.contains("no hardware GPU adapter"),
@@ -487,7 +531,7 @@ impl Backend for FailsAfterOneCall {
             ));
         }
         // A wrong answer, so that a result from this backend is recognisable.
-        let mut bases = CpuBackend.bases(panels, regions, spec)?;
+        let mut bases = CpuBackend::default().bases(panels, regions, spec)?;
         bases.iter_mut().for_each(|b| b.values.fill(0.0));
         Ok(bases)
     }
@@ -526,13 +570,16 @@ fn a_device_failure_mid_run_falls_back_to_the_cpu() {
     let panels = SurfacePanels::new(&lattice, 0);
     let regions = regions(8);
     let spec = SurfaceSpec::default();
-    let cpu = CpuBackend.bases(&panels, &regions, spec).unwrap();
+    let cpu = CpuBackend::default()
+        .bases(&panels, &regions, spec)
+        .unwrap();
     let warnings = Arc::new(Mutex::new(Vec::<String>::new()));
     let sink = warnings.clone();
     let fallback = Fallback::new(
         Box::new(FailsAfterOneCall {
             calls: Default::default(),
         }),
+        SimdLevel::best(),
         move |w| sink.lock().unwrap().push(w.to_string()),
     );
     let first = fallback.bases(&panels, &regions, spec).unwrap();
@@ -566,10 +613,12 @@ fn a_destroyed_gpu_device_falls_back_to_the_cpu() {
     let panels = SurfacePanels::new(&lattice, 0);
     let regions = regions(8);
     let spec = SurfaceSpec::default();
-    let cpu = CpuBackend.bases(&panels, &regions, spec).unwrap();
+    let cpu = CpuBackend::default()
+        .bases(&panels, &regions, spec)
+        .unwrap();
     let warned = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let count = warned.clone();
-    let fallback = Fallback::new(Box::new(gpu.clone()), move |_| {
+    let fallback = Fallback::new(Box::new(gpu.clone()), SimdLevel::best(), move |_| {
         count.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     });
     fallback.bases(&panels, &regions, spec).unwrap();
@@ -596,7 +645,9 @@ fn the_gpu_agrees_with_the_cpu() {
     let regions = regions(24);
     let spec = SurfaceSpec::default();
     let (cpu_bases, gpu_bases) = (
-        CpuBackend.bases(&panels, &regions, spec).unwrap(),
+        CpuBackend::default()
+            .bases(&panels, &regions, spec)
+            .unwrap(),
         gpu.bases(&panels, &regions, spec).unwrap(),
     );
     let dense = |b: &downwash::backend::SparseBasis| -> Vec<Vec<f64>> {
@@ -622,7 +673,7 @@ fn the_gpu_agrees_with_the_cpu() {
         }
     }
     let (cpu_g, gpu_g) = (
-        CpuBackend.influence(&h, &cpu_bases).unwrap(),
+        CpuBackend::default().influence(&h, &cpu_bases).unwrap(),
         gpu.influence(&h, &cpu_bases).unwrap(),
     );
     let mut worst = 0.0_f64;
@@ -655,7 +706,9 @@ fn the_gpu_agrees_with_the_cpu() {
     let iterations = downwash::backend::screen::ITERATIONS;
     let weights = [[1.0, 0.0]];
     let (a, b) = (
-        CpuBackend.screen(&problems, &weights, iterations).unwrap(),
+        CpuBackend::default()
+            .screen(&problems, &weights, iterations)
+            .unwrap(),
         gpu.screen(&problems, &weights, iterations).unwrap(),
     );
     for (a, b) in a.iter().zip(&b) {
@@ -841,12 +894,12 @@ fn chunked_gpu_batches_equal_whole_ones() {
 
 /// The HQ screens pool 16 problems to a register (one problem per lane): the same iteration
 /// per lane as one problem with its weighting alone in the register, so the same scores to
-/// f32 rounding, on the vector and on the portable loops; pools of 16, of fewer (the last
+/// f32 rounding, at the best SIMD level and at the scalar one; pools of 16, of fewer (the last
 /// one) and problems of different sizes in one pool.
 #[test]
 fn pooled_screens_equal_one_problem_at_a_time() {
     use downwash::backend::cpu::pdhg::pdhg;
-    use downwash::backend::cpu::pooled::{pdhg_pooled, pdhg_pooled_portable};
+    use downwash::backend::cpu::pooled::pdhg_pooled;
     use downwash::backend::screen::HQ_ITERATIONS;
     let ScreenCases { limits, cases, .. } = screen_cases();
     let problems: Vec<_> = hq_problems(&cases, &limits)
@@ -860,12 +913,13 @@ fn pooled_screens_equal_one_problem_at_a_time() {
     assert!(sizes.len() > 1, "problems of different sizes share a pool");
     let refs: Vec<_> = problems.iter().collect();
     let weight = [1.0, 0.0];
-    let pooled = pdhg_pooled(&refs, weight, HQ_ITERATIONS);
-    let portable = pdhg_pooled_portable(&refs, weight, HQ_ITERATIONS);
+    let level = SimdLevel::best();
+    let pooled = pdhg_pooled(level, &refs, weight, HQ_ITERATIONS);
+    let scalar = pdhg_pooled(SimdLevel::Scalar, &refs, weight, HQ_ITERATIONS);
     assert_eq!(pooled.len(), problems.len());
-    for ((p, a), b) in problems.iter().zip(&pooled).zip(&portable) {
-        let alone = &pdhg(p, &[weight], HQ_ITERATIONS)[0];
-        for (what, s) in [("vector", a), ("portable", b)] {
+    for ((p, a), b) in problems.iter().zip(&pooled).zip(&scalar) {
+        let alone = &pdhg(level, p, &[weight], HQ_ITERATIONS)[0];
+        for (what, s) in [(level.name(), a), ("scalar", b)] {
             assert!(
                 (s.score - alone.score).abs() <= 1e-4 * alone.score.abs(),
                 "{what}: pooled {} against alone {}",

@@ -37,7 +37,7 @@ fn the_screen_recalls_the_exact_top_ten() {
     everything.spec.refinement.sqp = false;
     let exhaustive = execute::run(
         &everything,
-        &CpuBackend,
+        &CpuBackend::default(),
         Shard::WHOLE,
         &mut MemoryJournal::default(),
     )
@@ -46,7 +46,7 @@ fn the_screen_recalls_the_exact_top_ten() {
     screened.spec.screening.top_k = Some(100);
     let top_hundred = execute::run(
         &screened,
-        &CpuBackend,
+        &CpuBackend::default(),
         Shard::WHOLE,
         &mut MemoryJournal::default(),
     )

@@ -11,7 +11,7 @@
 //! memory, a refused batch) prints one warning and the failed batch, and every later one,
 //! runs on the CPU, so a result is never missing or wrong.
 
-use super::cpu::CpuBackend;
+use super::cpu::{CpuBackend, SimdLevel};
 use super::gpu::{AdapterPolicy, GpuBackend};
 use super::screen::{ScreenProblem, Screened};
 use super::{Backend, BackendError, DenseF32, SparseBasis};
@@ -51,19 +51,19 @@ pub fn cpu_name() -> String {
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 
-fn cpu(note: String) -> Selected {
+fn cpu(simd: SimdLevel, note: String) -> Selected {
     Selected {
-        backend: Box::new(CpuBackend),
+        backend: Box::new(CpuBackend::new(simd)),
         kind: "cpu",
         adapter: cpu_name(),
         note,
     }
 }
 
-fn gpu(gpu: GpuBackend, note: String) -> Selected {
+fn gpu(gpu: GpuBackend, simd: SimdLevel, note: String) -> Selected {
     Selected {
         adapter: gpu.adapter(),
-        backend: Box::new(Fallback::new(Box::new(gpu), |warning| {
+        backend: Box::new(Fallback::new(Box::new(gpu), simd, |warning| {
             eprintln!("{warning}")
         })),
         kind: "gpu",
@@ -71,21 +71,22 @@ fn gpu(gpu: GpuBackend, note: String) -> Selected {
     }
 }
 
-/// Resolves `choice`; `gpu` without any adapter is [`BackendError::Device`].
-pub fn select(choice: BackendChoice) -> Result<Selected, BackendError> {
+/// Resolves `choice`, with the CPU (and the GPU's CPU fallback) at SIMD level `simd`; `gpu`
+/// without any adapter is [`BackendError::Device`].
+pub fn select(choice: BackendChoice, simd: SimdLevel) -> Result<Selected, BackendError> {
     match choice {
-        BackendChoice::Cpu => Ok(cpu("backend: cpu".into())),
+        BackendChoice::Cpu => Ok(cpu(simd, format!("backend: cpu ({simd})"))),
         BackendChoice::Gpu => {
             let backend = GpuBackend::shared(AdapterPolicy::AnyIncludingSoftware)?;
             let note = format!("backend: gpu on {}", backend.adapter());
-            Ok(gpu(backend, note))
+            Ok(gpu(backend, simd, note))
         }
         BackendChoice::Auto => Ok(match GpuBackend::shared(AdapterPolicy::HardwareOnly) {
             Ok(backend) => {
                 let note = format!("backend: gpu on {} (auto)", backend.adapter());
-                gpu(backend, note)
+                gpu(backend, simd, note)
             }
-            Err(why) => cpu(format!("backend: cpu (auto: {why})")),
+            Err(why) => cpu(simd, format!("backend: cpu ({simd}; auto: {why})")),
         }),
     }
 }
@@ -94,14 +95,20 @@ pub fn select(choice: BackendChoice) -> Result<Selected, BackendError> {
 /// call runs on the CPU.
 pub struct Fallback {
     primary: Box<dyn Backend>,
+    cpu: CpuBackend,
     failed: AtomicBool,
     warn: Box<dyn Fn(&str) + Send + Sync>,
 }
 
 impl Fallback {
-    pub fn new(primary: Box<dyn Backend>, warn: impl Fn(&str) + Send + Sync + 'static) -> Self {
+    pub fn new(
+        primary: Box<dyn Backend>,
+        simd: SimdLevel,
+        warn: impl Fn(&str) + Send + Sync + 'static,
+    ) -> Self {
         Self {
             primary,
+            cpu: CpuBackend::new(simd),
             failed: AtomicBool::new(false),
             warn: Box::new(warn),
         }
@@ -128,14 +135,14 @@ impl Fallback {
                 other => return other,
             }
         }
-        call(&CpuBackend)
+        call(&self.cpu)
     }
 }
 
 impl Backend for Fallback {
     fn name(&self) -> String {
         if self.has_fallen_back() {
-            CpuBackend.name()
+            self.cpu.name()
         } else {
             self.primary.name()
         }

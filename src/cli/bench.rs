@@ -156,7 +156,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
         Stage::Backends => {
             let regions = super::int_flag("--regions", args.regions, 1)?;
-            super::bench_backends::run(regions, args.backend, args.json, out)?
+            super::bench_backends::run(regions, args.backend, args.json, repeats, out)?
         }
     }
     Ok(())

@@ -3,7 +3,7 @@
 //! faer's f32 GEMM on the same shapes, in the same run), screening throughput on 1 and on all
 //! threads, and the screening quality against clarabel on a sample.
 
-use crate::backend::cpu::CpuBackend;
+use crate::backend::cpu::{CpuBackend, SimdLevel};
 use crate::backend::screen::{ITERATIONS, ScreenProblem};
 use crate::backend::select::{BackendChoice, Selected};
 use crate::backend::{self, Backend, DenseF32, SparseBasis};
@@ -179,8 +179,8 @@ fn reference_context() -> anyhow::Result<Context> {
 }
 
 /// The backend `--backend` picks; `gpu` without an adapter is an input error (exit code 2).
-pub fn select(choice: BackendChoice) -> anyhow::Result<Selected> {
-    backend::select::select(choice).map_err(|error| {
+pub fn select(choice: BackendChoice, simd: SimdLevel) -> anyhow::Result<Selected> {
+    backend::select::select(choice, simd).map_err(|error| {
         crate::model::InputError::flag(
             "--backend",
             "gpu",
@@ -190,16 +190,23 @@ pub fn select(choice: BackendChoice) -> anyhow::Result<Selected> {
     })
 }
 
-/// Candidates screened per second by `backend` on `threads` CPU threads.
+/// Candidates screened per second by `backend` on `threads` CPU threads: the median of
+/// `repeats` runs (machines shared with other work vary by 2x from one run to the next).
 fn screening_rate(
     backend: &dyn Backend,
     problems: &[ScreenProblem],
     weights: &[[f32; 2]],
     threads: usize,
+    repeats: usize,
 ) -> anyhow::Result<f64> {
-    let (screened, seconds) = timed(threads, || backend.screen(problems, weights, ITERATIONS))?;
-    screened?;
-    Ok((problems.len() * weights.len()) as f64 / seconds)
+    let mut rates = Vec::with_capacity(repeats);
+    for _ in 0..repeats.max(1) {
+        let (screened, seconds) = timed(threads, || backend.screen(problems, weights, ITERATIONS))?;
+        screened?;
+        rates.push((problems.len() * weights.len()) as f64 / seconds);
+    }
+    rates.sort_by(f64::total_cmp);
+    Ok(rates[rates.len() / 2])
 }
 
 /// Wall times of the batched stages and the influence product's rates.
@@ -247,16 +254,21 @@ struct Rates {
     selected: f64,
 }
 
-fn rates(selected: &Selected, problems: &[ScreenProblem]) -> anyhow::Result<Rates> {
+fn rates(
+    selected: &Selected,
+    cpu: &CpuBackend,
+    problems: &[ScreenProblem],
+    repeats: usize,
+) -> anyhow::Result<Rates> {
     let weights = weightings();
     let all = rayon::current_num_threads();
-    let cpu_one = screening_rate(&CpuBackend, problems, &weights, 1)?;
-    let cpu_all = screening_rate(&CpuBackend, problems, &weights, all)?;
+    let cpu_one = screening_rate(cpu, problems, &weights, 1, repeats)?;
+    let cpu_all = screening_rate(cpu, problems, &weights, all, repeats)?;
     let selected = if selected.kind == "gpu" {
         selected
             .backend
             .screen(&problems[..problems.len().min(4)], &weights, ITERATIONS)?;
-        screening_rate(selected.backend.as_ref(), problems, &weights, all)?
+        screening_rate(selected.backend.as_ref(), problems, &weights, all, repeats)?
     } else {
         cpu_all
     };
@@ -271,9 +283,12 @@ pub fn run(
     regions: usize,
     choice: BackendChoice,
     json: bool,
+    repeats: usize,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    let selected = select(choice)?;
+    let simd = super::simd_level()?;
+    let cpu = CpuBackend::new(simd);
+    let selected = select(choice, simd)?;
     let backend = selected.backend.as_ref();
     let context = reference_context()?;
     let region_list = super::bench::sample_regions(regions);
@@ -291,7 +306,7 @@ pub fn run(
         .iter()
         .filter_map(|c| screen::mla(&c.model, &c.data(&context)))
         .collect();
-    let rate = rates(&selected, &problems)?;
+    let rate = rates(&selected, &cpu, &problems, repeats)?;
     let sample = 20.min(candidates.len());
     let within = quality(
         backend,
@@ -313,6 +328,8 @@ pub fn run(
             "faer_gemm_gflops": stage.gemm_gflops,
             "quality_within_1pct": within,
             "pdhg_iterations": ITERATIONS,
+            "simd": simd.name(),
+            "simd_levels": SimdLevel::available().iter().map(|l| l.name()).collect::<Vec<_>>(),
         });
         writeln!(out, "{}", super::finite_json(&value, "bench backends")?)?;
         return Ok(());

@@ -133,6 +133,26 @@ pub(crate) fn explain_aero(error: &crate::aero::AeroError, file: &str) -> Option
     }
 }
 
+/// The SIMD level of the CPU screening: `DOWNWASH_SIMD`'s, or the best the CPU has. A name
+/// that is not a level, or a level the CPU lacks, is bad input (exit code 2).
+pub(crate) fn simd_level() -> Result<crate::backend::cpu::SimdLevel, InputError> {
+    use crate::backend::cpu::simd::{SIMD_VARIABLE, SimdError};
+    crate::backend::cpu::SimdLevel::from_env().map_err(|error| {
+        let value = match &error {
+            SimdError::Unknown { value } | SimdError::Unavailable { value, .. } => value.clone(),
+        };
+        let reason = match &error {
+            SimdError::Unknown { .. } => {
+                "not a SIMD level; use scalar, avx2, avx512 or neon".into()
+            }
+            SimdError::Unavailable { available, .. } => {
+                format!("this CPU does not have it; it has {available}")
+            }
+        };
+        InputError::new("environment", SIMD_VARIABLE, value, reason)
+    })
+}
+
 /// A finite number from a flag, or an error naming the flag.
 pub(crate) fn finite_flag(flag: &str, value: f64) -> Result<f64, InputError> {
     if value.is_finite() {

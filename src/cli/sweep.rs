@@ -193,7 +193,8 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Some(text) => Shard::parse(text)?,
         None => Shard::WHOLE,
     };
-    let selected = select::select(args.backend.unwrap_or(sweep.backend)).map_err(|e| {
+    let simd = super::simd_level()?;
+    let selected = select::select(args.backend.unwrap_or(sweep.backend), simd).map_err(|e| {
         InputError::flag(
             "--backend",
             "gpu",

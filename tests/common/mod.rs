@@ -336,15 +336,20 @@ pub fn gpu_backend(test: &str) -> Option<downwash::backend::gpu::GpuBackend> {
         }
         Err(error) if required => panic!("{test}: {REQUIRE_GPU} is set: {error}"),
         Err(error) => {
-            // Straight to stderr: the test harness captures `eprintln!` of passing tests.
-            use std::io::Write;
-            let line = format!(
-                "skipped the GPU half of {test}: {error} (set {REQUIRE_GPU}=1 to fail instead)\n"
-            );
-            let _ = std::io::stderr().write_all(line.as_bytes());
+            say(&format!(
+                "skipped the GPU half of {test}: {error} (set {REQUIRE_GPU}=1 to fail instead)"
+            ));
             None
         }
     }
+}
+
+/// Writes one line straight to stderr, where a passing test's skip notice must be seen: the test
+/// harness captures `eprintln!` of passing tests.
+#[allow(dead_code)]
+pub fn say(line: &str) {
+    use std::io::Write;
+    let _ = std::io::stderr().write_all(format!("{line}\n").as_bytes());
 }
 
 /// A CSV file as rows of column name -> text.

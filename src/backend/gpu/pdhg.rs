@@ -5,6 +5,7 @@
 
 use super::device::{Gpu, grid};
 use crate::backend::BackendError;
+use crate::backend::cpu::SimdLevel;
 use crate::backend::cpu::pdhg as cpu_pdhg;
 use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
@@ -137,7 +138,9 @@ pub fn screen(
 ) -> Result<Vec<Vec<Screened>>, BackendError> {
     let mut out: Vec<Option<Vec<Screened>>> = problems
         .par_iter()
-        .map(|p| (!fits_kernel(p)).then(|| cpu_pdhg::pdhg(p, weights, iterations)))
+        .map(|p| {
+            (!fits_kernel(p)).then(|| cpu_pdhg::pdhg(SimdLevel::best(), p, weights, iterations))
+        })
         .collect();
     let on_gpu: Vec<usize> = (0..problems.len()).filter(|&i| out[i].is_none()).collect();
     let scaled: Vec<Scaled> = on_gpu
