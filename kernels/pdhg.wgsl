@@ -1,9 +1,13 @@
 // The `pdhg` kernel: a fixed budget of restarted PDHG iterations on preconditioned screening
 // problems (src/backend/cpu/pdhg.rs is its CPU twin and says why this method). One workgroup
 // screens one problem for up to LANES weightings: they share the matrix K~ = R K C, so every
-// product is K~ (or K~') times a block of LANES iterates. The iterates that every thread reads
-// (y for K~' y, x_bar for K~ x_bar) live in workgroup memory; each thread owns the same lane's
-// elements throughout, so its running sums and its lane's best point stay private.
+// product is K~ (or K~') times a block of LANES iterates. Element e of an iterate is row or
+// column e / LANES of lane e % LANES; each thread owns the same elements throughout.
+//
+// The iterates live in the `state` buffer, not in workgroup memory, so a problem may have any
+// number of rows and columns: workgroup memory holds only the two reduction arrays (1 KiB,
+// far within WebGPU's guaranteed 16 KiB). Every product reads the other iterate after a
+// storage barrier; GPUs keep these few kilobytes in their caches.
 //
 // One dispatch runs one block of iterations [first, last] and keeps the iterates in `state`
 // between blocks: Mesa's lavapipe (22.3) stops any loop nest after 65535 trips in total, and
@@ -13,10 +17,6 @@
 const LANES: u32 = 16u;
 const WORKGROUP: u32 = 128u;
 const THREADS_PER_LANE: u32 = 8u; // WORKGROUP / LANES
-const MAX_ROWS: u32 = 224u;
-const MAX_COLUMNS: u32 = 64u;
-const X_PER_THREAD: u32 = 8u; // MAX_COLUMNS * LANES / WORKGROUP
-const Y_PER_THREAD: u32 = 28u; // MAX_ROWS * LANES / WORKGROUP
 // Score comparisons count the violation ten times (`rank` in the CPU twin).
 const VIOLATION_RANK: f32 = 10.0;
 
@@ -46,7 +46,7 @@ struct Problem {
     step: f32,
     // Offset of the best points (weightings x columns, unscaled) in `best`.
     best: u32,
-    // Offset of the iterates between blocks in `state`, for the first block of weightings.
+    // Offset of the iterates in `state`, for the first block of weightings.
     state: u32,
     _pad0: u32,
     _pad1: u32,
@@ -64,36 +64,63 @@ struct Problem {
 @group(0) @binding(5) var<storage, read> column_data: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> weights: array<vec2<f32>>;
 @group(0) @binding(7) var<storage, read_write> best: array<f32>;
-// Per workgroup: x, x_sum (columns x LANES each), y, y_sum (rows x LANES each), each lane's
-// best rank, and the count of averaged iterates.
+// Per workgroup (`StateLayout`): x, x_sum and the probe (columns x LANES each; the probe holds
+// x_bar during an iteration and the point being ranked at a check), y and y_sum (rows x LANES
+// each), each lane's best rank, and the count of averaged iterates.
 @group(0) @binding(8) var<storage, read_write> state: array<f32>;
 
-var<workgroup> y_shared: array<f32, 3584>; // MAX_ROWS * LANES
-var<workgroup> x_shared: array<f32, 1024>; // MAX_COLUMNS * LANES
 var<workgroup> objective_partial: array<f32, WORKGROUP>;
 var<workgroup> violation_partial: array<f32, WORKGROUP>;
 
+// Where this workgroup's iterates live in `state`.
+struct StateLayout {
+    x: u32,
+    x_sum: u32,
+    probe: u32,
+    y: u32,
+    y_sum: u32,
+    best_rank: u32,
+    averaged: u32,
+}
+
+fn state_layout(p: Problem, chunk: u32) -> StateLayout {
+    let n_x = p.columns * LANES;
+    let n_y = p.rows * LANES;
+    let base = p.state + chunk * (3u * n_x + 2u * n_y + LANES + 1u);
+    let y = base + 3u * n_x;
+    return StateLayout(base, base + n_x, base + 2u * n_x, y, y + n_y, y + 2u * n_y, y + 2u * n_y + LANES);
+}
+
 // Elements per thread for `n` rows or columns: every thread runs the same trip counts and
 // masks the elements past the end (divergent trip counts around barriers miscompiled on
-// lavapipe, Mesa 22.3: some invocations skipped the code after the main loop). Masked
-// elements read the last row or column and write workgroup slots nobody reads.
+// lavapipe, Mesa 22.3: some invocations skipped the code after the main loop). A masked
+// element reads the last row or column and writes nothing.
 fn count(n: u32) -> u32 {
     return (n * LANES + WORKGROUP - 1u) / WORKGROUP;
 }
 
-// Row r of K~ times the lane's point in x_shared.
-fn row_times_shared_x(p: Problem, r: u32, lane: u32) -> f32 {
+// Row r of K~ times the lane's probe.
+fn row_times_probe(p: Problem, at: StateLayout, r: u32, lane: u32) -> f32 {
     var product = 0.0;
     let base = p.matrix + r * p.columns;
     for (var c = 0u; c < p.columns; c++) {
-        product = fma(matrix[base + c], x_shared[c * LANES + lane], product);
+        product = fma(matrix[base + c], state[at.probe + c * LANES + lane], product);
     }
     return product;
 }
 
-// The rank (objective + 10 x violation) of the point in x_shared for this thread's lane, with
-// `weight` that lane's weighting. Every thread of a lane returns the same value.
-fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
+// Column c of K~ times the lane's y.
+fn column_times_y(p: Problem, at: StateLayout, c: u32, lane: u32) -> f32 {
+    var product = 0.0;
+    for (var r = 0u; r < p.rows; r++) {
+        product = fma(matrix[p.matrix + r * p.columns + c], state[at.y + r * LANES + lane], product);
+    }
+    return product;
+}
+
+// The rank (objective + 10 x violation) of the probe for this thread's lane, with `weight`
+// that lane's weighting. Every thread of a lane returns the same value.
+fn rank_of_probe(p: Problem, at: StateLayout, t: u32, weight: vec2<f32>) -> f32 {
     let lane = t % LANES;
     var objective = 0.0;
     var violation = 0.0;
@@ -101,7 +128,7 @@ fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
         let e = t + k * WORKGROUP;
         let valid = e < p.rows * LANES;
         let r = min(e / LANES, p.rows - 1u);
-        let product = row_times_shared_x(p, r, lane);
+        let product = row_times_probe(p, at, r, lane);
         let step = row_step[p.row + r];
         let score = row_score[p.row + r];
         let output = (product + step.x) * step.y;
@@ -125,21 +152,27 @@ fn rank_of_shared(p: Problem, t: u32, weight: vec2<f32>) -> f32 {
     return total + VIOLATION_RANK * worst;
 }
 
-// Where this workgroup's iterates live in `state`.
-struct StateLayout {
-    x: u32,
-    x_sum: u32,
-    y: u32,
-    y_sum: u32,
-    best_rank: u32,
-    averaged: u32,
+// Writes this thread's elements of the probe (scaled) as its lane's best point (unscaled).
+fn keep_best(p: Problem, at: StateLayout, t: u32, used: bool, weighting: u32) {
+    for (var k = 0u; k < count(p.columns); k++) {
+        let e = t + k * WORKGROUP;
+        let c = e / LANES;
+        if (used && c < p.columns) {
+            best[p.best + weighting * p.columns + c] = state[at.probe + e] * column_data[p.column + c].z;
+        }
+    }
 }
 
-fn state_layout(p: Problem, chunk: u32) -> StateLayout {
+// The probe := x (`average` false) or x_sum / averaged (true), this thread's elements.
+fn set_probe(p: Problem, at: StateLayout, t: u32, average: bool, averaged: f32) {
     let n_x = p.columns * LANES;
-    let n_y = p.rows * LANES;
-    let base = p.state + chunk * (2u * (n_x + n_y) + LANES + 1u);
-    return StateLayout(base, base + n_x, base + 2u * n_x, base + 2u * n_x + n_y, base + 2u * (n_x + n_y), base + 2u * (n_x + n_y) + LANES);
+    for (var k = 0u; k < count(p.columns); k++) {
+        let e = t + k * WORKGROUP;
+        if (e < n_x) {
+            state[at.probe + e] = select(state[at.x + e], state[at.x_sum + e] / averaged, average);
+        }
+    }
+    storageBarrier();
 }
 
 @compute @workgroup_size(128)
@@ -165,149 +198,115 @@ fn pdhg(
     let n_x = p.columns * LANES;
     let n_y = p.rows * LANES;
 
-    // Own elements: x element k is column e / LANES, y element k row e / LANES (clamped; see
-    // `count`).
-    var x: array<f32, X_PER_THREAD>;
-    var x_sum: array<f32, X_PER_THREAD>;
-    var y_sum: array<f32, Y_PER_THREAD>;
     var best_rank: f32;
     var averaged: f32;
     if (params.first == 1u) {
         for (var k = 0u; k < x_count; k++) {
             let e = t + k * WORKGROUP;
-            let bounds = column_data[p.column + min(e / LANES, p.columns - 1u)];
-            x[k] = clamp(0.0, bounds.x, bounds.y);
-            x_shared[e] = x[k];
-            x_sum[k] = 0.0;
-        }
-        for (var k = 0u; k < y_count; k++) {
-            y_shared[t + k * WORKGROUP] = 0.0;
-            y_sum[k] = 0.0;
-        }
-        workgroupBarrier();
-        best_rank = rank_of_shared(p, t, weight);
-        keep_best(p, t, used, weighting, x_count, x);
-        averaged = 0.0;
-    } else {
-        for (var k = 0u; k < x_count; k++) {
-            let e = min(t + k * WORKGROUP, n_x - 1u);
-            x[k] = state[at.x + e];
-            x_sum[k] = state[at.x_sum + e];
+            if (e < n_x) {
+                let bounds = column_data[p.column + e / LANES];
+                let start = clamp(0.0, bounds.x, bounds.y);
+                state[at.x + e] = start;
+                state[at.probe + e] = start;
+                state[at.x_sum + e] = 0.0;
+            }
         }
         for (var k = 0u; k < y_count; k++) {
             let e = t + k * WORKGROUP;
-            let stored = min(e, n_y - 1u);
-            y_shared[e] = state[at.y + stored];
-            y_sum[k] = state[at.y_sum + stored];
+            if (e < n_y) {
+                state[at.y + e] = 0.0;
+                state[at.y_sum + e] = 0.0;
+            }
         }
+        storageBarrier();
+        best_rank = rank_of_probe(p, at, t, weight);
+        keep_best(p, at, t, used, weighting);
+        averaged = 0.0;
+    } else {
         best_rank = state[at.best_rank + lane];
         averaged = state[at.averaged];
-        workgroupBarrier();
     }
+    storageBarrier();
 
     for (var iteration = params.first; iteration <= params.last; iteration++) {
-        // x+ = clamp(x - tau K~' y), x_bar = 2 x+ - x.
+        // x+ = clamp(x - tau K~' y), x_bar = 2 x+ - x (into the probe).
         for (var k = 0u; k < x_count; k++) {
             let e = t + k * WORKGROUP;
             let c = min(e / LANES, p.columns - 1u);
-            var product = 0.0;
-            for (var r = 0u; r < p.rows; r++) {
-                product = fma(matrix[p.matrix + r * p.columns + c], y_shared[r * LANES + lane], product);
+            let product = column_times_y(p, at, c, lane);
+            if (e < n_x) {
+                let bounds = column_data[p.column + c];
+                let x = state[at.x + e];
+                let next = clamp(x - tau * product, bounds.x, bounds.y);
+                state[at.probe + e] = 2.0 * next - x;
+                state[at.x + e] = next;
+                state[at.x_sum + e] += next;
             }
-            let bounds = column_data[p.column + c];
-            let next = clamp(x[k] - tau * product, bounds.x, bounds.y);
-            x_shared[e] = 2.0 * next - x[k];
-            x[k] = next;
-            x_sum[k] += next;
         }
-        workgroupBarrier();
+        storageBarrier();
         // Objective rows: y+ = clamp(y + sigma (K~ x_bar + d~), -w, w); interval rows:
         // v = y + sigma K~ x_bar, y+ = v - sigma clamp(v / sigma, lo~ - d~, hi~ - d~).
         for (var k = 0u; k < y_count; k++) {
             let e = t + k * WORKGROUP;
             let r = min(e / LANES, p.rows - 1u);
-            let product = row_times_shared_x(p, r, lane);
-            let step = row_step[p.row + r];
-            let group_weight = select(weight.x, weight.y, row_score[p.row + r].w > 0.5);
-            let bound = group_weight * step.y;
-            let objective_next = clamp(y_shared[e] + sigma * (product + step.x), -bound, bound);
-            let v = y_shared[e] + sigma * product;
-            let interval_next = v - sigma * clamp(v / sigma, step.z, step.w);
-            let next = select(interval_next, objective_next, r < p.objective_rows);
-            y_shared[e] = next;
-            y_sum[k] += next;
+            let product = row_times_probe(p, at, r, lane);
+            if (e < n_y) {
+                let step = row_step[p.row + r];
+                let group_weight = select(weight.x, weight.y, row_score[p.row + r].w > 0.5);
+                let bound = group_weight * step.y;
+                let y = state[at.y + e];
+                let objective_next = clamp(y + sigma * (product + step.x), -bound, bound);
+                let v = y + sigma * product;
+                let interval_next = v - sigma * clamp(v / sigma, step.z, step.w);
+                let next = select(interval_next, objective_next, r < p.objective_rows);
+                state[at.y + e] = next;
+                state[at.y_sum + e] += next;
+            }
         }
         averaged += 1.0;
-        workgroupBarrier();
+        storageBarrier();
 
         if (iteration % params.restart == 0u || iteration == params.iterations) {
             // Rank the current iterate and the running average; restart from the average when
             // it ranks better; keep the best point seen.
-            for (var k = 0u; k < x_count; k++) {
-                x_shared[t + k * WORKGROUP] = x[k];
-            }
-            workgroupBarrier();
-            let current_rank = rank_of_shared(p, t, weight);
-            var average: array<f32, X_PER_THREAD>;
-            for (var k = 0u; k < x_count; k++) {
-                average[k] = x_sum[k] / averaged;
-                x_shared[t + k * WORKGROUP] = average[k];
-            }
-            workgroupBarrier();
-            let average_rank = rank_of_shared(p, t, weight);
+            set_probe(p, at, t, false, averaged);
+            let current_rank = rank_of_probe(p, at, t, weight);
             if (current_rank < best_rank) {
                 best_rank = current_rank;
-                keep_best(p, t, used, weighting, x_count, x);
+                keep_best(p, at, t, used, weighting);
             }
+            storageBarrier();
+            set_probe(p, at, t, true, averaged);
+            let average_rank = rank_of_probe(p, at, t, weight);
             if (average_rank < best_rank) {
                 best_rank = average_rank;
-                keep_best(p, t, used, weighting, x_count, average);
+                keep_best(p, at, t, used, weighting);
             }
             let restart = average_rank < current_rank;
             for (var k = 0u; k < x_count; k++) {
-                x[k] = select(x[k], average[k], restart);
-                x_sum[k] = 0.0;
+                let e = t + k * WORKGROUP;
+                if (e < n_x) {
+                    state[at.x + e] = select(state[at.x + e], state[at.probe + e], restart);
+                    state[at.x_sum + e] = 0.0;
+                }
             }
             for (var k = 0u; k < y_count; k++) {
                 let e = t + k * WORKGROUP;
-                y_shared[e] = select(y_shared[e], y_sum[k] / averaged, restart);
-                y_sum[k] = 0.0;
+                if (e < n_y) {
+                    state[at.y + e] = select(state[at.y + e], state[at.y_sum + e] / averaged, restart);
+                    state[at.y_sum + e] = 0.0;
+                }
             }
             averaged = 0.0;
-            workgroupBarrier();
+            storageBarrier();
         }
     }
 
-    // Keep the iterates for the next block.
-    for (var k = 0u; k < x_count; k++) {
-        let e = t + k * WORKGROUP;
-        if (e < n_x) {
-            state[at.x + e] = x[k];
-            state[at.x_sum + e] = x_sum[k];
-        }
-    }
-    for (var k = 0u; k < y_count; k++) {
-        let e = t + k * WORKGROUP;
-        if (e < n_y) {
-            state[at.y + e] = y_shared[e];
-            state[at.y_sum + e] = y_sum[k];
-        }
-    }
+    // Keep what the next block needs beyond the iterates.
     if (t < LANES) {
         state[at.best_rank + t] = best_rank;
     }
     if (t == 0u) {
         state[at.averaged] = averaged;
-    }
-}
-
-// Writes this thread's elements of `point` (scaled) as its lane's best point (unscaled).
-fn keep_best(p: Problem, t: u32, used: bool, weighting: u32, x_count: u32, point: array<f32, X_PER_THREAD>) {
-    for (var k = 0u; k < x_count; k++) {
-        let e = t + k * WORKGROUP;
-        let c = e / LANES;
-        if (used && c < p.columns) {
-            best[p.best + weighting * p.columns + c] = point[k] * column_data[p.column + c].z;
-        }
     }
 }

@@ -7,7 +7,7 @@ mod common;
 
 use common::region_coverage;
 use downwash::backend::cpu::{CpuBackend, SimdLevel};
-use downwash::backend::{Backend, DenseF32};
+use downwash::backend::{Backend, DenseF32, Device};
 use downwash::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use downwash::optimise::AffineModel;
 use downwash::optimise::operator::SurfaceOperator;
@@ -519,6 +519,10 @@ impl Backend for FailsAfterOneCall {
         "failing".into()
     }
 
+    fn screen_device(&self, _: &downwash::backend::screen::ScreenProblem) -> Device {
+        Device::Gpu
+    }
+
     fn bases(
         &self,
         panels: &SurfacePanels,
@@ -585,10 +589,32 @@ fn a_device_failure_mid_run_falls_back_to_the_cpu() {
     let first = fallback.bases(&panels, &regions, spec).unwrap();
     assert!(first.iter().all(|b| b.values.iter().all(|v| *v == 0.0)));
     assert!(!fallback.has_fallen_back());
+    assert_eq!(fallback.name(), "failing");
     for _ in 0..2 {
         assert_eq!(fallback.bases(&panels, &regions, spec).unwrap(), cpu);
     }
     assert!(fallback.has_fallen_back());
+    // Reports name what ran, and count its screens on the CPU.
+    assert_eq!(
+        fallback.name(),
+        "cpu (fallback from gpu: device lost (injected))"
+    );
+    assert_eq!(
+        fallback.fallback_reason().as_deref(),
+        Some("device lost (injected)")
+    );
+    let problem = {
+        let ScreenCases {
+            envelope,
+            limits,
+            cases,
+        } = screen_cases();
+        downwash::optimise::screen::mla(&cases[0].0, &data_of(&cases[0], &envelope, limits))
+            .unwrap()
+    };
+    let mut screened_by = downwash::backend::ScreenedBy::default();
+    screened_by.add(&fallback, std::slice::from_ref(&problem));
+    assert_eq!((screened_by.gpu, screened_by.cpu), (0, 1));
     let warnings = warnings.lock().unwrap();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(
@@ -927,5 +953,98 @@ fn pooled_screens_equal_one_problem_at_a_time() {
                 alone.score
             );
         }
+    }
+}
+
+/// Problems beyond the kernel's former workgroup arrays (224 rows, 64 variables): the HQ and
+/// MLA problems of the cases with free chordwise points (four times the variables; the MLA
+/// ones with their interval rows given twice, for more rows than any case has), screened
+/// on the GPU kernel, not handed to the CPU. The kernel's scores equal its CPU twin's (a
+/// separate implementation, in Rust) within 1e-3, and none is below clarabel's HQ optimum.
+/// (Neither comes within 1 % of that optimum for most of these problems in the sweep's 500 HQ
+/// iterations: free chordwise screening converges slowly, on both backends alike.)
+#[test]
+fn the_gpu_kernel_screens_problems_of_any_size() {
+    use downwash::backend::screen::{HQ_ITERATIONS, ITERATIONS, ScreenProblem};
+    use downwash::optimise::lp::LpSolver;
+    use downwash::optimise::outcome::hq_state;
+    use downwash::optimise::problem::{self, Chordwise, HINGE_UNIT_NM};
+    use downwash::optimise::screen;
+    let Some(gpu) = common::gpu_backend("the_gpu_kernel_screens_problems_of_any_size") else {
+        return;
+    };
+    let ScreenCases {
+        envelope,
+        limits,
+        cases,
+    } = screen_cases();
+    let roll = 15f64.to_radians();
+    let hq: Vec<_> = cases
+        .iter()
+        .map(|c| screen::hq(&c.0, &limits, roll, Chordwise::Free).unwrap())
+        .collect();
+    // Interval rows given twice: the same LP, with more rows than any case has.
+    let stacked = |p: ScreenProblem| {
+        let objective = p.objective_rows();
+        let rows: Vec<usize> = (0..p.n_rows()).chain(objective..p.n_rows()).collect();
+        let mut k = DenseF32::zeros(rows.len(), p.n_variables());
+        for c in 0..p.n_variables() {
+            for (to, &from) in rows.iter().enumerate() {
+                k.column_mut(c)[to] = p.k.get(from, c);
+            }
+        }
+        ScreenProblem {
+            k,
+            offset: rows.iter().map(|&r| p.offset[r]).collect(),
+            kinds: rows.iter().map(|&r| p.kinds[r]).collect(),
+            ..p
+        }
+    };
+    let mla: Vec<_> = cases[..6]
+        .iter()
+        .map(|c| {
+            let mut data = data_of(c, &envelope, limits);
+            data.chordwise = Chordwise::Free;
+            stacked(screen::mla(&c.0, &data).unwrap())
+        })
+        .collect();
+    let most = |problems: &[ScreenProblem]| {
+        let variables = problems.iter().map(|p| p.n_variables()).max().unwrap();
+        let rows = problems.iter().map(|p| p.n_rows()).max().unwrap();
+        (variables, rows)
+    };
+    let ((hq_variables, _), (_, mla_rows)) = (most(&hq), most(&mla));
+    assert!(
+        hq_variables > 64,
+        "no HQ case beyond 64 variables ({hq_variables})"
+    );
+    assert!(mla_rows > 224, "no MLA case beyond 224 rows ({mla_rows})");
+    let agree = |problems: &[ScreenProblem], weights: &[[f32; 2]], iterations| {
+        for problem in problems {
+            assert_eq!(gpu.screen_device(problem), Device::Gpu);
+        }
+        let screened = gpu.screen(problems, weights, iterations).unwrap();
+        let twin = CpuBackend::new(SimdLevel::Scalar)
+            .screen(problems, weights, iterations)
+            .unwrap();
+        let mut worst = 0.0_f64;
+        for (g, c) in screened.iter().flatten().zip(twin.iter().flatten()) {
+            worst = worst.max((g.score - c.score).abs() / c.score.abs().max(1.0));
+        }
+        assert!(worst <= 1e-3, "gpu and cpu twin differ by {worst:.1e}");
+        screened
+    };
+    let screened = agree(&hq, &[[1.0, 0.0]], HQ_ITERATIONS);
+    agree(&mla, &[[1.0, 0.05], [0.05, 1.0]], ITERATIONS);
+    for (case, result) in cases.iter().zip(&screened) {
+        let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Free);
+        let exact = LpSolver::new(lp).unwrap().solve();
+        assert!(exact.is_optimal(), "{}", exact.status);
+        let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;
+        assert!(
+            result[0].score >= optimum * (1.0 - 1e-4),
+            "a screened score {} below the exact optimum {optimum}",
+            result[0].score
+        );
     }
 }

@@ -200,6 +200,19 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
     );
     assert_eq!(summary["backend"], "cpu");
     assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
+    // 8 regions x 2 flight points: an HQ screen each, and an MLA screen (both weightings at
+    // once) for each that rolls; all on the CPU, at the level `DOWNWASH_SIMD` asks or the best.
+    let by = &summary["screened_by"];
+    assert_eq!(by["gpu"], 0, "{by}");
+    let cpu = by["cpu"].as_u64().unwrap();
+    assert!((16..=32).contains(&cpu), "{by}");
+    let simd = summary["simd"].as_str().unwrap();
+    assert_eq!(
+        simd,
+        downwash::backend::cpu::SimdLevel::from_env()
+            .unwrap()
+            .name()
+    );
 }
 
 /// The front as rigid flaps: K = 0, the continuous net re-trimmed by the full flexible trim,
@@ -453,5 +466,93 @@ fn merged_shards_equal_one_run() {
     common::assert_input_error(
         &["merge", &shard0, "--out", &folder("half")],
         &["shard 1/2 is missing"],
+    );
+}
+
+/// One spec at the scalar SIMD level and at the best one this CPU has: the screens differ in
+/// rounding only, so the same regions reach the exact stage, and the exact rows (clarabel on
+/// the f64 model) agree to 1e-9. A resume at another level than the run began on is refused.
+#[test]
+fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
+    use downwash::backend::cpu::SimdLevel;
+    let best = SimdLevel::best();
+    if best == SimdLevel::Scalar {
+        common::say(
+            "skipped a_sweep_at_two_simd_levels_solves_the_same_regions_exactly: this CPU has only the scalar level",
+        );
+        return;
+    }
+    let scratch = Scratch::new("sweep-levels");
+    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
+                   c_mov = [0.2, 0.3]\ndy_cp = [2.0, 3.0]";
+    let spec = scratch.file(
+        "levels.toml",
+        &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
+    );
+    let run = |level: SimdLevel| {
+        let out = scratch.0.join(level.name());
+        let run = sweep_command(&spec, &out)
+            .env("DOWNWASH_SIMD", level.name())
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        (out.clone(), read_csv(&out.join("results.csv")))
+    };
+    let (scalar_out, scalar) = run(SimdLevel::Scalar);
+    let (_, vector) = run(best);
+    let exact = |rows: &[std::collections::HashMap<String, String>]| {
+        let key = [
+            "y1",
+            "y2",
+            "c_mov",
+            "dy_cp",
+            "w_hinge",
+            "w_rbm",
+            "flight_point",
+        ];
+        rows.iter()
+            .filter(|r| r["stage"] == "exact")
+            .map(|r| (key.map(|k| r[k].clone()), r.clone()))
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    let (scalar_exact, vector_exact) = (exact(&scalar), exact(&vector));
+    assert!(scalar_exact.len() >= 8, "{} exact rows", scalar_exact.len());
+    assert_eq!(
+        scalar_exact.keys().collect::<Vec<_>>(),
+        vector_exact.keys().collect::<Vec<_>>(),
+        "the levels solved different regions exactly"
+    );
+    for (key, a) in &scalar_exact {
+        let b = &vector_exact[key];
+        for column in [
+            "objective",
+            "rbm_reduction_pct",
+            "hinge_roll_nm",
+            "hinge_mla_nm",
+        ] {
+            let (x, y) = (&a[column], &b[column]);
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(x), Ok(y)) => assert!(
+                    (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                    "{key:?} {column}: scalar {x} against {best} {y}"
+                ),
+                _ => assert_eq!(x, y, "{key:?} {column}"),
+            }
+        }
+    }
+    let resumed = sweep_command(&spec, &scalar_out)
+        .env("DOWNWASH_SIMD", best.name())
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert_eq!(resumed.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("scalar") && stderr.contains(best.name()) && stderr.contains("--resume"),
+        "{stderr}"
     );
 }

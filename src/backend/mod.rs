@@ -1,7 +1,7 @@
 //! The batched work of a design-space sweep behind one coarse trait (DESIGN.md §5): one call
 //! per batch of candidates, never per candidate, so that a GPU implementation pays its
 //! transfers once per batch. Two implementations: [`cpu::CpuBackend`] (rayon across the
-//! batch, faer, AVX-512) and [`gpu::GpuBackend`] (the WGSL kernels of `kernels/` through
+//! batch, faer, the screening at the CPU's best SIMD level) and [`gpu::GpuBackend`] (the WGSL kernels of `kernels/` through
 //! wgpu); each kernel has a CPU twin of the same name (`basis`, `influence`, `pdhg`).
 //! [`select`] picks one for `--backend auto|cpu|gpu` and falls back to the CPU on a GPU error;
 //! [`scaling`] preconditions screening problems for both.
@@ -120,10 +120,53 @@ pub enum BackendError {
     Device(String),
 }
 
+/// The device that screens a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Device {
+    Cpu,
+    Gpu,
+}
+
+/// How many screening problems each device screened (an MLA problem counts once for all its
+/// weightings, as it is screened).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct ScreenedBy {
+    pub gpu: usize,
+    pub cpu: usize,
+}
+
+impl ScreenedBy {
+    /// Counts `problems` as screened by whichever device `backend` gave each, asked after the
+    /// call that screened them (so that a batch a fallback moved to the CPU counts there).
+    pub fn add(&mut self, backend: &dyn Backend, problems: &[screen::ScreenProblem]) {
+        for problem in problems {
+            match backend.screen_device(problem) {
+                Device::Cpu => self.cpu += 1,
+                Device::Gpu => self.gpu += 1,
+            }
+        }
+    }
+}
+
+impl std::ops::AddAssign for ScreenedBy {
+    fn add_assign(&mut self, other: Self) {
+        self.gpu += other.gpu;
+        self.cpu += other.cpu;
+    }
+}
+
 /// The batched stages of a sweep.
 pub trait Backend: Send + Sync {
-    /// A short name for reports: `cpu (2 threads)`, or the adapter's.
+    /// A short name for reports: `cpu (2 threads, avx2)`, or the adapter's.
     fn name(&self) -> String;
+
+    /// The device that screens `problem` (asked after [`Backend::screen`]: that screened it).
+    fn screen_device(&self, problem: &screen::ScreenProblem) -> Device;
+
+    /// Why a backend that began on the GPU now runs on the CPU (`None` while it has not).
+    fn fallback_reason(&self) -> Option<String> {
+        None
+    }
 
     /// The bases of `regions` on a surface with `panels` (`SurfaceSpec` degrees and chordwise
     /// count for all of them).

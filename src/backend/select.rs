@@ -14,9 +14,9 @@
 use super::cpu::{CpuBackend, SimdLevel};
 use super::gpu::{AdapterPolicy, GpuBackend};
 use super::screen::{ScreenProblem, Screened};
-use super::{Backend, BackendError, DenseF32, SparseBasis};
+use super::{Backend, BackendError, DenseF32, Device, SparseBasis};
 use crate::movables::{Region, SurfacePanels, SurfaceSpec};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
 
 /// `--backend`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -31,6 +31,8 @@ pub struct Selected {
     pub backend: Box<dyn Backend>,
     /// `cpu` or `gpu`.
     pub kind: &'static str,
+    /// The SIMD level of the CPU backend, or of the GPU's CPU fallback.
+    pub simd: SimdLevel,
     /// The adapter's description, or the CPU's architecture.
     pub adapter: String,
     /// One line for the user: what was picked and why.
@@ -55,6 +57,7 @@ fn cpu(simd: SimdLevel, note: String) -> Selected {
     Selected {
         backend: Box::new(CpuBackend::new(simd)),
         kind: "cpu",
+        simd,
         adapter: cpu_name(),
         note,
     }
@@ -67,7 +70,25 @@ fn gpu(gpu: GpuBackend, simd: SimdLevel, note: String) -> Selected {
             eprintln!("{warning}")
         })),
         kind: "gpu",
+        simd,
         note,
+    }
+}
+
+impl Selected {
+    /// What ran, for reports: `cpu`, `gpu`, or `cpu (fallback from gpu: REASON)` once a GPU
+    /// run has fallen back.
+    pub fn ran_on(&self) -> String {
+        match self.backend.fallback_reason() {
+            Some(why) => format!("cpu (fallback from gpu: {why})"),
+            None => self.kind.to_string(),
+        }
+    }
+
+    /// What a store's results depend on beyond the inputs: the backend, its adapter and the
+    /// SIMD level (the results are byte-identical only where these are the same).
+    pub fn identity(&self) -> String {
+        format!("{} on {}, {}", self.kind, self.adapter, self.simd)
     }
 }
 
@@ -96,7 +117,8 @@ pub fn select(choice: BackendChoice, simd: SimdLevel) -> Result<Selected, Backen
 pub struct Fallback {
     primary: Box<dyn Backend>,
     cpu: CpuBackend,
-    failed: AtomicBool,
+    /// The primary's first device error.
+    failed: OnceLock<String>,
     warn: Box<dyn Fn(&str) + Send + Sync>,
 }
 
@@ -109,14 +131,14 @@ impl Fallback {
         Self {
             primary,
             cpu: CpuBackend::new(simd),
-            failed: AtomicBool::new(false),
+            failed: OnceLock::new(),
             warn: Box::new(warn),
         }
     }
 
     /// Whether the primary has failed (and the CPU runs everything).
     pub fn has_fallen_back(&self) -> bool {
-        self.failed.load(Ordering::SeqCst)
+        self.failed.get().is_some()
     }
 
     fn attempt<T>(
@@ -126,7 +148,7 @@ impl Fallback {
         if !self.has_fallen_back() {
             match call(self.primary.as_ref()) {
                 Err(BackendError::Device(message)) => {
-                    self.failed.store(true, Ordering::SeqCst);
+                    let _ = self.failed.set(message.clone());
                     (self.warn)(&format!(
                         "warning: {} failed ({message}); this batch and the rest of the run use the CPU",
                         self.primary.name()
@@ -141,11 +163,22 @@ impl Fallback {
 
 impl Backend for Fallback {
     fn name(&self) -> String {
-        if self.has_fallen_back() {
-            self.cpu.name()
-        } else {
-            self.primary.name()
+        match self.failed.get() {
+            Some(why) => format!("cpu (fallback from gpu: {why})"),
+            None => self.primary.name(),
         }
+    }
+
+    fn screen_device(&self, problem: &ScreenProblem) -> Device {
+        if self.has_fallen_back() {
+            Device::Cpu
+        } else {
+            self.primary.screen_device(problem)
+        }
+    }
+
+    fn fallback_reason(&self) -> Option<String> {
+        self.failed.get().cloned()
     }
 
     fn bases(

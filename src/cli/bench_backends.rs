@@ -92,25 +92,49 @@ fn timed<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> anyhow::Resul
     Ok((value, start.elapsed().as_secs_f64()))
 }
 
-/// faer's f32 GEMM on each region's dense shapes `H[:, region] (rows x k) * B (k x n)`: GFLOP/s.
-fn faer_gemm_gflops(h: &DenseF32, bases: &[SparseBasis]) -> f64 {
-    let (mut flops, mut seconds) = (0.0, 0.0);
-    for basis in bases {
-        let k = basis.n_rows();
-        let a = faer::Mat::<f32>::from_fn(h.rows, k, |r, c| h.get(r, basis.row_column[c] as usize));
-        let b = faer::Mat::<f32>::from_fn(k, basis.n_ctrl, |r, c| {
-            (basis.row_start[r] as usize..basis.row_start[r + 1] as usize)
-                .filter(|&e| basis.columns[e] as usize == c)
-                .map(|e| basis.values[e])
-                .sum()
-        });
-        let start = Instant::now();
-        let product = &a * &b;
-        seconds += start.elapsed().as_secs_f64();
-        std::hint::black_box(product);
-        flops += 2.0 * (h.rows * k * basis.n_ctrl) as f64;
-    }
-    flops / seconds / 1e9
+/// faer's f32 GEMM alone on each region's dense shapes `H[:, region] (rows x k) * B (k x n)`,
+/// regions in parallel on `threads` threads and each GEMM on one, as the CPU influence runs
+/// them (without its gather of `H`'s columns and its copy out): GFLOP/s.
+fn faer_gemm_gflops(h: &DenseF32, bases: &[SparseBasis], threads: usize) -> anyhow::Result<f64> {
+    use rayon::prelude::*;
+    let operands: Vec<(faer::Mat<f32>, faer::Mat<f32>)> = bases
+        .iter()
+        .map(|basis| {
+            let k = basis.n_rows();
+            let a =
+                faer::Mat::<f32>::from_fn(h.rows, k, |r, c| h.get(r, basis.row_column[c] as usize));
+            let mut b = faer::Mat::<f32>::zeros(k, basis.n_ctrl);
+            for r in 0..k {
+                for e in basis.row_start[r] as usize..basis.row_start[r + 1] as usize {
+                    b[(r, basis.columns[e] as usize)] += basis.values[e];
+                }
+            }
+            (a, b)
+        })
+        .collect();
+    let flops: f64 = operands
+        .iter()
+        .map(|(a, b)| 2.0 * (a.nrows() * a.ncols() * b.ncols()) as f64)
+        .sum();
+    let (products, seconds) = timed(threads, || {
+        operands
+            .par_iter()
+            .map(|(a, b)| {
+                let mut g = faer::Mat::<f32>::zeros(a.nrows(), b.ncols());
+                faer::linalg::matmul::matmul(
+                    g.as_mut(),
+                    faer::Accum::Replace,
+                    a.as_ref(),
+                    b.as_ref(),
+                    1.0,
+                    faer::Par::Seq,
+                );
+                g
+            })
+            .collect::<Vec<_>>()
+    })?;
+    std::hint::black_box(products);
+    Ok(flops / seconds / 1e9)
 }
 
 /// The share of a sample's candidates within 1 % (or 1e-3) of clarabel with violation <= 1e-3.
@@ -220,6 +244,7 @@ struct Stages {
 /// The stages' timings, the bases and the symmetric products.
 fn stages(
     backend: &dyn Backend,
+    sparse_influence: bool,
     context: &Context,
     regions: &[Region],
     h: &DenseF32,
@@ -233,16 +258,20 @@ fn stages(
     let bases = bases?;
     let (products, influence_s) = timed(threads, || backend.influence(h, &bases))?;
     let products = products?;
-    // The GEMM's own flop count (dense B), as faer's rate is measured.
+    // The flops each backend performs: the CPU's GEMM on the dense B, the GPU kernel's one
+    // multiply-add per row of H and entry of B.
     let flops: f64 = bases
         .iter()
-        .map(|b| 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64)
+        .map(|b| match sparse_influence {
+            true => 2.0 * (h.rows * b.n_entries()) as f64,
+            false => 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64,
+        })
         .sum();
     let stages = Stages {
         basis_s,
         influence_s,
         influence_gflops: flops / influence_s / 1e9,
-        gemm_gflops: faer_gemm_gflops(h, &bases),
+        gemm_gflops: faer_gemm_gflops(h, &bases, threads)?,
     };
     Ok((stages, bases, products))
 }
@@ -293,7 +322,8 @@ pub fn run(
     let context = reference_context()?;
     let region_list = super::bench::sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
-    let (stage, bases, symmetric) = stages(backend, &context, &region_list, &h)?;
+    let (stage, bases, symmetric) =
+        stages(backend, selected.kind == "gpu", &context, &region_list, &h)?;
     // The screening problems come from the backend's own products, as in a sweep.
     let antisymmetric =
         backend.influence(&DenseF32::from_f64(&context.operator.antisymmetric), &bases)?;
@@ -308,6 +338,9 @@ pub fn run(
         .collect();
     let rate = rates(&selected, &cpu, &problems, repeats)?;
     let sample = 20.min(candidates.len());
+    // Which device screened the problems, asked after the timed runs (a fallback moves them).
+    let mut screened_by = backend::ScreenedBy::default();
+    screened_by.add(backend, &problems);
     let within = quality(
         backend,
         &context,
@@ -317,15 +350,17 @@ pub fn run(
     let all = rayon::current_num_threads();
     if json {
         let value = serde_json::json!({
-            "backend": selected.kind,
+            "backend": selected.ran_on(),
             "adapter": selected.adapter,
             "threads": all,
+            "screened_by": screened_by,
             "regions": regions,
             "candidates_per_s": rate.selected,
             "cpu_candidates_per_s": rate.cpu_all,
             "cpu_candidates_per_s_one_thread": rate.cpu_one,
             "influence_gflops": stage.influence_gflops,
             "faer_gemm_gflops": stage.gemm_gflops,
+            "faer_gemm_threads": all,
             "quality_within_1pct": within,
             "pdhg_iterations": ITERATIONS,
             "simd": simd.name(),
@@ -349,7 +384,7 @@ pub fn run(
     )?;
     writeln!(
         out,
-        "  influence products             {:>10.3} ms ({:.1} GFLOP/s at the dense GEMM's flop count; faer's GEMM alone on the same shapes, one thread {:.1} GFLOP/s)",
+        "  influence products             {:>10.3} ms ({:.1} GFLOP/s of the flops it performs; faer's GEMM alone on the same shapes, {all} threads {:.1} GFLOP/s)",
         1e3 * stage.influence_s,
         stage.influence_gflops,
         stage.gemm_gflops
@@ -373,6 +408,11 @@ pub fn run(
             rate.selected / rate.cpu_all
         )?;
     }
+    writeln!(
+        out,
+        "  screened by                    gpu {} problems, cpu {}",
+        screened_by.gpu, screened_by.cpu
+    )?;
     writeln!(
         out,
         "  quality (sample of {sample} regions)   {:>9.1} % within 1 % of clarabel (goal >= 95 %)",

@@ -142,6 +142,8 @@ fn csv_row(row: &Row) -> CsvRow {
 }
 
 /// What a run's rows depend on: the spec's and the model's bytes, the shard and this version.
+/// The `inputs` of a shard are this for the whole run, so that shards run on different
+/// machines still merge.
 fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> anyhow::Result<String> {
     use sha2::Digest;
     let mut hash = sha2::Sha256::new();
@@ -158,6 +160,33 @@ fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> anyhow::Result<String
         env!("CARGO_PKG_VERSION")
     ));
     Ok(format!("{:x}", hash.finalize()))
+}
+
+/// A store's fingerprint: the inputs' and the backend's, its adapter's and its SIMD level's
+/// ([`select::Selected::identity`]), in words, since its results are byte-identical only on
+/// the same ones.
+fn store_fingerprint(inputs: &str, identity: &str) -> String {
+    format!("{inputs} ({identity})")
+}
+
+/// A resume on another backend or SIMD level than the run began on is refused by name (the
+/// fingerprint would refuse it too, but could not say why).
+fn refuse_another_backend(folder: &Path, identity: &str) -> anyhow::Result<()> {
+    if !folder.join(crate::sweep::store::FILE).exists() {
+        return Ok(());
+    }
+    let store = Store::existing(folder).map_err(|e| store_error(folder, e))?;
+    match store.meta("backend")? {
+        Some(began) if began != identity => Err(InputError::flag(
+            "--resume",
+            folder.display(),
+            format!(
+                "this sweep began on {began} and would go on on {identity}; its results are byte-identical only on one backend and SIMD level: resume with the same --backend and DOWNWASH_SIMD, or choose another --out"
+            ),
+        )
+        .into()),
+        _ => Ok(()),
+    }
 }
 
 /// The spec's flight points, counted from 1, in its order.
@@ -204,8 +233,10 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     writeln!(out, "{}", selected.note)?;
     let folder = &args.out;
     std::fs::create_dir_all(folder).map_err(|e| folder_error(folder, e))?;
-    let print = fingerprint(&sweep, shard)?;
+    let identity = selected.identity();
+    let print = store_fingerprint(&fingerprint(&sweep, shard)?, &identity);
     let mut store = if args.resume {
+        refuse_another_backend(folder, &identity)?;
         Store::resume(folder, &print)
     } else {
         Store::create(folder, &print)
@@ -213,6 +244,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     .map_err(|e| store_error(folder, e))?;
     let meta = [
         ("inputs", fingerprint(&sweep, Shard::WHOLE)?),
+        ("backend", identity.clone()),
         ("shard", format!("{}/{}", shard.index, shard.count)),
         ("top_k", sweep.top_k().to_string()),
         (
@@ -242,6 +274,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     let backend = selected.backend.as_ref();
     let result = execute::run_with_progress(&sweep, backend, shard, &mut store, bars.as_ref())
         .map_err(|e| sweep_error(folder, &sweep, e))?;
+    store.set_meta("ran_on", &selected.ran_on())?;
     store.set_meta("complete", "true")?;
     let front = write_outputs(folder, &result.rows)?;
     let clock = std::time::Instant::now();
@@ -257,8 +290,10 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "exact": result.solved,
         "refined": result.refined,
         "pareto": front,
-        "backend": selected.kind,
+        "backend": selected.ran_on(),
         "adapter": selected.adapter,
+        "simd": selected.simd.name(),
+        "screened_by": result.screened_by,
         "screened_now": result.screened_now,
         "candidates_per_s": result.screened_now as f64 / result.times.screen_s.max(1e-9),
         "setup_s": result.times.setup_s,
@@ -542,8 +577,11 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     }
     let rows = stored_rows(&stores)?;
     std::fs::create_dir_all(&args.out).map_err(|e| folder_error(&args.out, e))?;
-    // The merged folder holds the store an unsharded run would have written.
-    let mut merged = Store::create(&args.out, &inputs).map_err(|e| store_error(&args.out, e))?;
+    // The merged folder holds the store an unsharded run would have written; it is finished
+    // on the CPU, at the level this machine gives.
+    let finisher = select::select(BackendChoice::Cpu, super::simd_level()?)?.identity();
+    let mut merged = Store::create(&args.out, &store_fingerprint(&inputs, &finisher))
+        .map_err(|e| store_error(&args.out, e))?;
     let mut screen = Vec::new();
     for store in &stores {
         for row in store.all_rows()? {
@@ -562,6 +600,7 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         merged.set_meta(key, &read(&stores[0], key))?;
     }
     merged.set_meta("shard", "0/1")?;
+    merged.set_meta("backend", &finisher)?;
     merged.set_meta("complete", "true")?;
     drop(merged);
     writeln!(

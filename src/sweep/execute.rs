@@ -19,7 +19,7 @@ use super::refine::{self, Constraints, Objective};
 use super::spec::LoadedSweep;
 use super::store::Journal;
 use crate::backend::screen::{HQ_ITERATIONS, ITERATIONS, ScreenProblem, Screened};
-use crate::backend::{Backend, DenseF32};
+use crate::backend::{Backend, DenseF32, ScreenedBy};
 use crate::model::{Aircraft, MovableLimits};
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
 use crate::optimise::lp::{Lp, LpSolver, Solution};
@@ -111,6 +111,8 @@ pub struct SweepResult {
     /// Layouts refined (one per flight point and weighting with a feasible exact row).
     pub refined: usize,
     pub backend: String,
+    /// The screening problems of this run by the device that screened them.
+    pub screened_by: ScreenedBy,
 }
 
 /// What every flight point shares.
@@ -235,6 +237,7 @@ pub fn run_with_progress(
     };
     let mut rows = Vec::new();
     let (mut screened, mut screened_now, mut solved, mut refined) = (0, 0, 0, 0);
+    let mut screened_by = ScreenedBy::default();
     for &i in &sweep.flight_points {
         let clock = Instant::now();
         let point = &points[i];
@@ -250,7 +253,14 @@ pub fn run_with_progress(
             let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
                 Some(done) => done,
                 None => {
-                    let fresh = context.screen_batch(backend, point, &operator, &h, batch)?;
+                    let fresh = context.screen_batch(
+                        backend,
+                        point,
+                        &operator,
+                        &h,
+                        batch,
+                        &mut screened_by,
+                    )?;
                     journal.record(i + 1, Stage::Screen, b, &fresh)?;
                     screened_now += fresh.len();
                     fresh
@@ -287,6 +297,7 @@ pub fn run_with_progress(
         solved,
         refined,
         backend: backend.name(),
+        screened_by,
     })
 }
 
@@ -355,6 +366,7 @@ impl Context<'_> {
         operator: &SurfaceOperator,
         h: &[DenseF32; 2],
         batch: &[(usize, Region)],
+        screened_by: &mut ScreenedBy,
     ) -> Result<Vec<Row>, OptimiseError> {
         let list: Vec<Region> = batch.iter().map(|(_, r)| *r).collect();
         let bases = backend.bases(&self.panels, &list, SurfaceSpec::default())?;
@@ -376,8 +388,8 @@ impl Context<'_> {
                 .ok()
             })
             .collect();
-        let screenings = self.screen_roll(backend, models)?;
-        self.screen_mla(backend, point, batch, &screenings)
+        let screenings = self.screen_roll(backend, models, screened_by)?;
+        self.screen_mla(backend, point, batch, &screenings, screened_by)
     }
 
     /// The HQ screen of each model and the MLA inputs from its roll nets.
@@ -385,6 +397,7 @@ impl Context<'_> {
         &self,
         backend: &dyn Backend,
         models: Vec<Option<AffineModel>>,
+        screened_by: &mut ScreenedBy,
     ) -> Result<Vec<Option<Screening>>, OptimiseError> {
         let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
         let chordwise = self.sweep.chordwise;
@@ -399,6 +412,7 @@ impl Context<'_> {
         let mut screened = backend
             .screen(&present, &[[1.0, 0.0]], HQ_ITERATIONS)?
             .into_iter();
+        screened_by.add(backend, &present);
         let results: Vec<Option<Screened>> = problems
             .iter()
             .map(|p| {
@@ -486,6 +500,7 @@ impl Context<'_> {
         point: &FlightPointSetup,
         batch: &[(usize, Region)],
         screenings: &[Option<Screening>],
+        screened_by: &mut ScreenedBy,
     ) -> Result<Vec<Row>, OptimiseError> {
         let problems: Vec<Option<ScreenProblem>> = screenings
             .par_iter()
@@ -501,6 +516,7 @@ impl Context<'_> {
             .collect();
         let present: Vec<ScreenProblem> = problems.iter().flatten().cloned().collect();
         let mut screened = backend.screen(&present, &weights, ITERATIONS)?.into_iter();
+        screened_by.add(backend, &present);
         let results: Vec<Option<Vec<Screened>>> = problems
             .iter()
             .map(|p| p.as_ref().and_then(|_| screened.next()))

@@ -174,7 +174,7 @@ impl Store {
         }
         if found.as_deref() != Some(fingerprint) {
             return Err(StoreError::Refused(format!(
-                "{} holds a sweep of another spec, model or shard (fingerprint {} here, {fingerprint} now): resume it with the inputs it was started with, or choose another --out",
+                "{} holds a sweep of another spec, model, shard or backend (fingerprint {} here, {fingerprint} now): resume it with the inputs and backend it was started with, or choose another --out",
                 folder.display(),
                 found.unwrap_or_else(|| "(none)".into())
             )));

@@ -9,7 +9,7 @@ pub mod pooled;
 pub mod simd;
 
 use super::screen::{ScreenProblem, Screened};
-use super::{Backend, BackendError, DenseF32, SparseBasis};
+use super::{Backend, BackendError, DenseF32, Device, SparseBasis};
 use crate::movables::{Region, SurfacePanels, SurfaceSpec};
 pub use simd::SimdLevel;
 
@@ -44,6 +44,10 @@ impl Backend for CpuBackend {
             rayon::current_num_threads(),
             self.simd
         )
+    }
+
+    fn screen_device(&self, _: &ScreenProblem) -> Device {
+        Device::Cpu
     }
 
     fn bases(

@@ -49,13 +49,15 @@ pub(super) const RESTART: usize = 64;
 
 /// A screen ends early once every lane's best rank has improved by less than this (relative)
 /// at [`STALLED_CHECKS`] restart checks in a row. Measured on `downwash bench backends
-/// --regions 200` (20-region sample against clarabel): the fixed 1500 iterations gave 98.6 %
-/// of the sample within 1 % at 1.1e4 candidates/s; stopping after 6 stalled checks, 96.8 % at
-/// 1.6e4/s; after 4, 95.9 %; after 2, 92.3 % (the best rank often rests for a few checks
-/// before a restart moves it on, so the count matters far more than the tolerance).
+/// --regions 200` (20-region sample against clarabel), on an AVX-512 machine: the fixed 1500
+/// iterations gave 98.6 % of the sample within 1 % at 1.1e4 candidates/s; stopping after 6
+/// stalled checks, 96.8 % at 1.6e4/s; after 4, 95.9 %; after 2, 92.3 % (the best rank often
+/// rests for a few checks before a restart moves it on, so the count matters far more than the
+/// tolerance). On a 2-core AVX2 EPYC, 5 checks kept the 96.8 % of 6 and screened 7-9 % more
+/// candidates per second on one thread (`--regions 400`, two runs each side by side).
 const STALL: f64 = 1e-5;
 const STALL_FLOOR: f64 = 1e-2;
-const STALLED_CHECKS: usize = 6;
+const STALLED_CHECKS: usize = 5;
 
 /// Screens one candidate for each weighting `[w_hinge, w_rbm]` with `iterations` PDHG steps at
 /// `level`. The weightings share `K`, so they run as the lanes of one iteration: the products

@@ -299,8 +299,9 @@ impl<S: Simd, const R: usize> RowStep<S, R> for Store<'_, S, R> {
 
 /// `K' y`, `(K' y)[c] = sum over r of K[r, c] y[r]` with `K` row-major (`columns` wide), each
 /// column handed to `step`. Blocks of `B` columns keep `R B` FMA chains in flight; the last
-/// `columns % B` columns go one at a time with their rows summed in `B` interleaved partial
-/// sums, for as many chains (screening matrices are often only 5-10 columns wide).
+/// `columns % B` columns (screening matrices are often only 5-10 columns wide) go as one block
+/// of up to 3, their rows summed in interleaved partial sums for as many chains, or, past
+/// 3 (only where `B` is 8), one at a time.
 #[inline(always)]
 pub fn transpose<S, const R: usize, const B: usize, E, C>(
     simd: S,
@@ -318,9 +319,17 @@ pub fn transpose<S, const R: usize, const B: usize, E, C>(
         transpose_block::<S, R, B, 1, E, C>(simd, k, columns, y, c, step);
         c += B;
     }
-    while c < columns {
-        transpose_block::<S, R, 1, B, E, C>(simd, k, columns, y, c, step);
-        c += 1;
+    // The last columns as one block, so that `y` is read once more, not once per column.
+    match columns - c {
+        0 => {}
+        1 => transpose_block::<S, R, 1, 4, E, C>(simd, k, columns, y, c, step),
+        2 => transpose_block::<S, R, 2, 2, E, C>(simd, k, columns, y, c, step),
+        3 => transpose_block::<S, R, 3, 1, E, C>(simd, k, columns, y, c, step),
+        rest => {
+            for j in 0..rest {
+                transpose_block::<S, R, 1, 4, E, C>(simd, k, columns, y, c + j, step);
+            }
+        }
     }
 }
 

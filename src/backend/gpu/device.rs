@@ -7,9 +7,9 @@ use crate::backend::BackendError;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-/// Bytes of workgroup memory the `pdhg` kernel declares (its `y_shared`, `x_shared` and two
-/// reduction arrays).
-pub const PDHG_WORKGROUP_BYTES: u32 = (3584 + 1024 + 2 * 128) * 4;
+/// Bytes of workgroup memory the `pdhg` kernel declares (its two reduction arrays; the iterates
+/// live in a storage buffer): within the 16384 that WebGPU guarantees.
+pub const PDHG_WORKGROUP_BYTES: u32 = 2 * 128 * 4;
 
 /// How a missing adapter is reported (`--backend gpu` looks for the first, `auto` the second).
 pub const NO_ADAPTER: &str = "no GPU adapter";

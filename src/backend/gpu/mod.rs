@@ -21,7 +21,7 @@ pub use device::AdapterPolicy;
 use device::Gpu;
 
 use super::screen::{ScreenProblem, Screened};
-use super::{Backend, BackendError, DenseF32, SparseBasis};
+use super::{Backend, BackendError, DenseF32, Device, SparseBasis};
 use crate::movables::{Region, SurfacePanels, SurfaceSpec};
 use std::sync::{Arc, OnceLock};
 
@@ -97,6 +97,10 @@ impl GpuBackend {
 impl Backend for GpuBackend {
     fn name(&self) -> String {
         format!("gpu: {}", self.adapter())
+    }
+
+    fn screen_device(&self, problem: &ScreenProblem) -> Device {
+        pdhg::device_of(problem)
     }
 
     fn bases(

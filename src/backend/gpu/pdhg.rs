@@ -1,20 +1,24 @@
-//! Host side of the `pdhg` kernel: each problem preconditioned as the CPU twin does
-//! ([`precondition`]), packed into flat arrays, screened by one workgroup per (problem, block of
-//! 16 weightings), and each returned point scored in f64 by [`ScreenProblem::evaluate`].
-//! Problems larger than the kernel's workgroup arrays are screened by the CPU twin.
+//! Host side of the `pdhg` kernel: each problem put in the kernel's row order (objective rows
+//! first) and preconditioned as the CPU twin does ([`precondition`]), packed into flat arrays,
+//! screened by one workgroup per (problem, block of 16 weightings), and each returned point
+//! scored in f64 by [`ScreenProblem::evaluate`].
+//!
+//! The kernel keeps its iterates in a storage buffer, so no row or column count is too large
+//! for it. One limit is left, and only where a dispatch's loop trips are capped (lavapipe): a
+//! problem whose one iteration and one restart check need more than [`TRIPS_PER_DISPATCH`]
+//! trips (about 1000 rows by 100 columns) is screened by the CPU twin, and
+//! [`device_of`] says so, so that the reports count it on the CPU.
 
 use super::device::{Gpu, grid};
-use crate::backend::BackendError;
 use crate::backend::cpu::SimdLevel;
 use crate::backend::cpu::pdhg as cpu_pdhg;
 use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
+use crate::backend::{BackendError, Device};
 use rayon::prelude::*;
 
-/// The kernel's `LANES`, `MAX_ROWS`, `MAX_COLUMNS` and restart period (the CPU twin's).
+/// The kernel's `LANES` and restart period (the CPU twin's).
 const LANES: usize = 16;
-const MAX_ROWS: usize = 224;
-const MAX_COLUMNS: usize = 64;
 const RESTART: u32 = 64;
 const WORKGROUP: usize = 128;
 /// Loop trips one dispatch may run per invocation: lavapipe (Mesa 22.3) ends any loop nest
@@ -86,11 +90,9 @@ impl Packed {
         });
         self.best_len += weightings * scaled.columns;
         let (n_x, n_y) = (LANES * scaled.columns, LANES * scaled.rows);
-        self.state_len += chunks * (2 * (n_x + n_y) + LANES + 1);
-        let (x_count, y_count) = (n_x.div_ceil(WORKGROUP), n_y.div_ceil(WORKGROUP));
-        let iteration = x_count * (scaled.rows + 1) + y_count * (scaled.columns + 1) + 1;
-        let check = 3 * y_count * (scaled.columns + 1) + 6 * x_count + 3 * y_count + 3 * LANES;
-        self.trips = [self.trips[0].max(iteration), self.trips[1].max(check)];
+        self.state_len += chunks * (3 * n_x + 2 * n_y + LANES + 1);
+        let trips = trips(scaled.rows, scaled.columns);
+        self.trips = [self.trips[0].max(trips[0]), self.trips[1].max(trips[1])];
         self.matrix.extend_from_slice(&scaled.by_row);
         for (r, kind) in problem.kinds.iter().enumerate() {
             let (d, s) = (scaled.offset[r], scaled.row_scale[r]);
@@ -124,10 +126,27 @@ impl Packed {
     }
 }
 
-fn fits_kernel(problem: &ScreenProblem) -> bool {
-    problem.n_rows() <= MAX_ROWS
-        && problem.n_variables() <= MAX_COLUMNS
-        && problem.has_objective_rows_first()
+/// The kernel's loop trips for a problem of `rows` and `columns`: of one iteration, and of one
+/// restart check.
+fn trips(rows: usize, columns: usize) -> [usize; 2] {
+    let (x_count, y_count) = (
+        (LANES * columns).div_ceil(WORKGROUP),
+        (LANES * rows).div_ceil(WORKGROUP),
+    );
+    let iteration = x_count * (rows + 1) + y_count * (columns + 1) + 1;
+    let check = 3 * y_count * (columns + 1) + 6 * x_count + 3 * y_count + 3 * LANES;
+    [iteration, check]
+}
+
+/// Where [`screen`] screens `problem`: the kernel, unless one iteration and one check of it
+/// would not fit one dispatch (see the module docs).
+pub(super) fn device_of(problem: &ScreenProblem) -> Device {
+    let [iteration, check] = trips(problem.n_rows(), problem.n_variables());
+    if iteration + check <= TRIPS_PER_DISPATCH {
+        Device::Gpu
+    } else {
+        Device::Cpu
+    }
 }
 
 pub fn screen(
@@ -136,16 +155,24 @@ pub fn screen(
     weights: &[[f32; 2]],
     iterations: usize,
 ) -> Result<Vec<Vec<Screened>>, BackendError> {
+    let cpu_level = SimdLevel::from_env().unwrap_or_else(|_| SimdLevel::best());
     let mut out: Vec<Option<Vec<Screened>>> = problems
         .par_iter()
         .map(|p| {
-            (!fits_kernel(p)).then(|| cpu_pdhg::pdhg(SimdLevel::best(), p, weights, iterations))
+            (device_of(p) == Device::Cpu).then(|| cpu_pdhg::pdhg(cpu_level, p, weights, iterations))
         })
         .collect();
     let on_gpu: Vec<usize> = (0..problems.len()).filter(|&i| out[i].is_none()).collect();
-    let scaled: Vec<Scaled> = on_gpu
+    // The kernel's row order; the points it returns are the same in either order.
+    let reordered: Vec<Option<ScreenProblem>> = on_gpu
         .par_iter()
-        .map(|&i| precondition(&problems[i]))
+        .map(|&i| problems[i].with_objective_rows_first())
+        .collect();
+    let kernel_problem =
+        |k: usize| -> &ScreenProblem { reordered[k].as_ref().unwrap_or(&problems[on_gpu[k]]) };
+    let scaled: Vec<Scaled> = (0..on_gpu.len())
+        .into_par_iter()
+        .map(|k| precondition(kernel_problem(k)))
         .collect();
     let chunks = weights.len().div_ceil(LANES).max(1);
     let budget = gpu.max_binding() / 2;
@@ -162,7 +189,7 @@ pub fn screen(
                     && 4 * packed.state_len < budget as usize
                     && ((end - start + 1) * chunks) as u64 <= max_groups))
         {
-            packed.push(&problems[on_gpu[end]], &scaled[end], weights.len(), chunks);
+            packed.push(kernel_problem(end), &scaled[end], weights.len(), chunks);
             end += 1;
         }
         let best = run_chunk(gpu, &packed, weights, iterations, chunks)?;
