@@ -13,10 +13,13 @@
 //! `n_x u' / beta + n_y v + n_z w`, since `u = u' / beta`.
 //!
 //! The matrix is column-major and filled column by column in parallel (one column is one
-//! horseshoe), in the one buffer that the LU factorisation then overwrites.
+//! horseshoe), in the one buffer that the LU factorisation then overwrites. Within a column the
+//! receivers go a SIMD vector at a time (pulp's runtime dispatch: AVX-512, AVX2, NEON or
+//! scalar), with the same operations as the scalar Biot-Savart functions and no fused
+//! multiply-adds, so the matrix is bit for bit the same at every SIMD width.
 
 use super::lattice::{Lattice, LatticeModel};
-use super::vortex::horseshoe;
+use super::vortex::{Lanes, horseshoe_lanes};
 use super::{AeroError, Symmetry};
 use crate::geometry::Vec3;
 use rayon::prelude::*;
@@ -73,21 +76,102 @@ pub fn assemble_into(
         (LatticeModel::Half, Symmetry::Symmetric) => Some(1.0),
         (LatticeModel::Half, Symmetry::Antisymmetric) => Some(-1.0),
     };
+    let receivers = ReceiverLanes::new(&receivers);
+    let arch = pulp::Arch::new();
     out.par_chunks_mut(n)
         .zip(sources.par_iter())
         .for_each(|(column, source)| {
-            // The image of a horseshoe a -> b is mirror(b) -> mirror(a): the port twin of the panel
-            // with the same lift direction for the same circulation.
-            let (image_a, image_b) = (source.b.mirrored(), source.a.mirrored());
-            for (entry, receiver) in column.iter_mut().zip(&receivers) {
-                let mut velocity = horseshoe(receiver.point, source.a, source.b);
-                if let Some(sign) = image_sign {
-                    velocity = velocity + horseshoe(receiver.point, image_a, image_b) * sign;
-                }
-                *entry = velocity.dot(receiver.weights) * source.half_chord;
-            }
+            arch.dispatch(Column {
+                receivers: &receivers,
+                source,
+                image_sign,
+                column,
+            })
         });
     Ok(())
+}
+
+/// The receivers coordinate by coordinate, for whole SIMD vectors of them.
+struct ReceiverLanes {
+    point: [Vec<f64>; 3],
+    weights: [Vec<f64>; 3],
+}
+
+impl ReceiverLanes {
+    fn new(receivers: &[Receiver]) -> Self {
+        let coordinate = |f: &dyn Fn(&Receiver) -> f64| receivers.iter().map(f).collect();
+        Self {
+            point: [
+                coordinate(&|r| r.point.x),
+                coordinate(&|r| r.point.y),
+                coordinate(&|r| r.point.z),
+            ],
+            weights: [
+                coordinate(&|r| r.weights.x),
+                coordinate(&|r| r.weights.y),
+                coordinate(&|r| r.weights.z),
+            ],
+        }
+    }
+}
+
+/// One column of `A`: one source's horseshoe (and its image) at every receiver, a SIMD vector
+/// of receivers at a time ([`horseshoe_lanes`], bit for bit the scalar
+/// [`super::vortex::horseshoe`]).
+struct Column<'a> {
+    receivers: &'a ReceiverLanes,
+    source: &'a Source,
+    image_sign: Option<f64>,
+    column: &'a mut [f64],
+}
+
+impl pulp::WithSimd for Column<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Column {
+            receivers,
+            source,
+            image_sign,
+            column,
+        } = self;
+        // The image of a horseshoe a -> b is mirror(b) -> mirror(a): the port twin of the panel
+        // with the same lift direction for the same circulation.
+        let (image_a, image_b) = (source.b.mirrored(), source.a.mirrored());
+        let half_chord = simd.splat_f64s(source.half_chord);
+        let lanes = S::F64_LANES;
+        for (k, entries) in column.chunks_mut(lanes).enumerate() {
+            let range = k * lanes..k * lanes + entries.len();
+            let load = |values: &[f64]| simd.partial_load_f64s(&values[range.clone()]);
+            let [px, py, pz] = &receivers.point;
+            let point = Lanes {
+                x: load(px),
+                y: load(py),
+                z: load(pz),
+            };
+            let mut velocity = horseshoe_lanes(simd, point, source.a, source.b);
+            if let Some(sign) = image_sign {
+                let image = horseshoe_lanes(simd, point, image_a, image_b);
+                let sign = simd.splat_f64s(sign);
+                let add = |u, v| simd.add_f64s(u, simd.mul_f64s(v, sign));
+                velocity = Lanes {
+                    x: add(velocity.x, image.x),
+                    y: add(velocity.y, image.y),
+                    z: add(velocity.z, image.z),
+                };
+            }
+            let [wx, wy, wz] = &receivers.weights;
+            let normalwash = simd.add_f64s(
+                simd.add_f64s(
+                    simd.mul_f64s(velocity.x, load(wx)),
+                    simd.mul_f64s(velocity.y, load(wy)),
+                ),
+                simd.mul_f64s(velocity.z, load(wz)),
+            );
+            simd.partial_store_f64s(entries, simd.mul_f64s(normalwash, half_chord));
+        }
+    }
 }
 
 /// `D` itself (normalwash per unit circulation), column-major; for tests and diagnostics.
@@ -104,4 +188,85 @@ pub fn normalwash_influence(
         column.iter_mut().for_each(|v| *v *= scale);
     }
     Ok(matrix)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::vortex::horseshoe;
+
+    /// The vector columns, at the widest level this CPU has and at pulp's scalar level, equal
+    /// the scalar Biot-Savart functions entry by entry, bit for bit, with and without images,
+    /// compressible; the receivers include a panel's own collocation point and points on the
+    /// symmetry plane and on trailing legs (the cores).
+    #[test]
+    fn vector_columns_are_the_scalar_horseshoes_bit_for_bit() {
+        let aircraft = crate::model::reference_aircraft().unwrap();
+        let lattice = Lattice::half(&aircraft).unwrap();
+        let inv_beta = inverse_beta(0.78).unwrap();
+        let mut receivers: Vec<Receiver> = lattice
+            .panels
+            .iter()
+            .take(37)
+            .map(|p| Receiver {
+                point: p.j.stretched(inv_beta),
+                weights: Vec3::new(p.normal.x * inv_beta, p.normal.y, p.normal.z),
+            })
+            .collect();
+        let first = &lattice.panels[0];
+        for point in [
+            first.vortex[0].stretched(inv_beta) + Vec3::new(3.0, 0.0, 0.0),
+            Vec3::new(first.j.x, 0.0, first.j.z),
+        ] {
+            receivers.push(Receiver {
+                point,
+                weights: Vec3::new(0.1, -0.2, 0.97),
+            });
+        }
+        let lanes = ReceiverLanes::new(&receivers);
+        for (panel, sign) in lattice
+            .panels
+            .iter()
+            .take(5)
+            .zip([None, Some(1.0), Some(-1.0)].iter().cycle())
+        {
+            let source = Source {
+                a: panel.vortex[0].stretched(inv_beta),
+                b: panel.vortex[1].stretched(inv_beta),
+                half_chord: 0.5 * panel.chord,
+            };
+            let expected: Vec<f64> = receivers
+                .iter()
+                .map(|r| {
+                    let mut v = horseshoe(r.point, source.a, source.b);
+                    if let Some(sign) = sign {
+                        v = v + horseshoe(r.point, source.b.mirrored(), source.a.mirrored())
+                            * *sign;
+                    }
+                    v.dot(r.weights) * source.half_chord
+                })
+                .collect();
+            let fill = |at_scalar: bool| {
+                let mut column = vec![f64::NAN; receivers.len()];
+                let job = Column {
+                    receivers: &lanes,
+                    source: &source,
+                    image_sign: *sign,
+                    column: &mut column,
+                };
+                if at_scalar {
+                    pulp::WithSimd::with_simd(job, pulp::Scalar::new());
+                } else {
+                    pulp::Arch::new().dispatch(job);
+                }
+                column
+            };
+            for at_scalar in [false, true] {
+                let column = fill(at_scalar);
+                for (k, (a, b)) in column.iter().zip(&expected).enumerate() {
+                    assert_eq!(a.to_bits(), b.to_bits(), "receiver {k}: {a} vs {b}");
+                }
+            }
+        }
+    }
 }
