@@ -316,17 +316,23 @@ fn bad_sweep_specs_name_the_key() {
     }
 }
 
+/// 5 x 5 x 2 x 2 regions (those that are regions) x 2 weightings at flight points 3 and 8, the
+/// best 4 solved exactly.
+fn hundred_region_spec(scratch: &Scratch, name: &str) -> String {
+    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
+                   c_mov = [0.2, 0.3]\ndy_cp = [2.0, 3.0]";
+    scratch.file(
+        name,
+        &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
+    )
+}
+
 /// A sweep killed (SIGKILL) at several points and resumed each time ends with exactly the files
 /// of an uninterrupted run: no row lost, none twice. A resume with another spec is refused.
 #[test]
 fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
     let scratch = Scratch::new("sweep-kill");
-    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
-                   c_mov = [0.2, 0.3]\ndy_cp = [2.0, 3.0]";
-    let spec = scratch.file(
-        "kill.toml",
-        &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
-    );
+    let spec = hundred_region_spec(&scratch, "kill.toml");
     let sweep = |out: &std::path::Path, resume: bool| {
         let mut command = sweep_command(&spec, out);
         if resume {
@@ -483,12 +489,7 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
         return;
     }
     let scratch = Scratch::new("sweep-levels");
-    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
-                   c_mov = [0.2, 0.3]\ndy_cp = [2.0, 3.0]";
-    let spec = scratch.file(
-        "levels.toml",
-        &spec_text(regions, "[3, 8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
-    );
+    let spec = hundred_region_spec(&scratch, "levels.toml");
     let run = |level: SimdLevel| {
         let out = scratch.0.join(level.name());
         let run = sweep_command(&spec, &out)

@@ -9,7 +9,9 @@
 //!
 //! A GPU backend is always wrapped in [`Fallback`]: a device error (device lost, out of
 //! memory, a refused batch) prints one warning and the failed batch, and every later one,
-//! runs on the CPU, so a result is never missing or wrong.
+//! runs on the CPU, so a result is never missing or wrong; from then on the backend's name,
+//! [`Selected::ran_on`] and the screen counts say `cpu (fallback from gpu: REASON)`, never
+//! `gpu`.
 
 use super::cpu::{CpuBackend, SimdLevel};
 use super::gpu::{AdapterPolicy, GpuBackend};

@@ -8,9 +8,10 @@
 //! preconditioning of each screening problem ([`crate::backend::scaling`], so that both backends
 //! iterate on the same scaled problem) and the final f64 scoring of each screened point
 //! ([`ScreenProblem::evaluate`], so a score is always what the point really achieves). Work the
-//! kernels were not sized for runs on the CPU twin instead: bases of degree above 3, and
-//! screening problems of more than 224 rows or 64 variables (the `pdhg` kernel's workgroup
-//! arrays).
+//! kernels were not sized for runs on the CPU twin instead, and [`Backend::screen_device`]
+//! says so, so that reports count it there: bases of degree above 3 (sweeps use degree 2), and
+//! screening problems too large for one dispatch's loop trips on lavapipe (see `pdhg`); the
+//! `pdhg` kernel itself takes problems of any size.
 
 mod basis;
 pub mod device;
