@@ -95,6 +95,16 @@ fn sweep_command(spec: &str, out: &std::path::Path) -> std::process::Command {
     command
 }
 
+/// Runs `command`, failing the test with its stderr unless it succeeds.
+fn succeeds(command: &mut std::process::Command) {
+    let run = command.output().unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 fn small_spec(scratch: &Scratch) -> String {
     let regions = "y1 = [0.0, 0.3]\ny2 = [0.7, 1.0]\nc_mov = [0.2, 0.3]\ndy_cp = 3.0";
     scratch.file(
@@ -246,15 +256,7 @@ fn a_sweep_is_the_same_on_one_thread_and_on_two() {
     let mut files = Vec::new();
     for threads in ["1", "2"] {
         let out = scratch.0.join(format!("out{threads}"));
-        let run = sweep_command(&spec, &out)
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        succeeds(sweep_command(&spec, &out).env("RAYON_NUM_THREADS", threads));
         files.push(["results.csv", "pareto.csv"].map(|f| std::fs::read(out.join(f)).unwrap()));
     }
     assert!(
@@ -492,15 +494,7 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
     let spec = hundred_region_spec(&scratch, "levels.toml");
     let run = |level: SimdLevel| {
         let out = scratch.0.join(level.name());
-        let run = sweep_command(&spec, &out)
-            .env("DOWNWASH_SIMD", level.name())
-            .output()
-            .unwrap();
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        succeeds(sweep_command(&spec, &out).env("DOWNWASH_SIMD", level.name()));
         (out.clone(), read_csv(&out.join("results.csv")))
     };
     let (scalar_out, scalar) = run(SimdLevel::Scalar);

@@ -262,9 +262,12 @@ fn stages(
     // multiply-add per row of H and entry of B.
     let flops: f64 = bases
         .iter()
-        .map(|b| match sparse_influence {
-            true => 2.0 * (h.rows * b.n_entries()) as f64,
-            false => 2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64,
+        .map(|b| {
+            if sparse_influence {
+                2.0 * (h.rows * b.n_entries()) as f64
+            } else {
+                2.0 * (h.rows * b.n_rows() * b.n_ctrl) as f64
+            }
         })
         .sum();
     let stages = Stages {
