@@ -5,8 +5,10 @@
 // come from the host (the one definition of the clamped uniform vector); this kernel evaluates
 // the Cox-de Boor recursion (Piegl & Tiller, algorithm A2.2) on them in f32.
 
-const MAX_DEGREE: u32 = 3u;
-const MAX_ORDER: u32 = 4u; // MAX_DEGREE + 1
+// The movables layer's highest degree (src/movables/knots.rs, MAX_DEGREE), so that every
+// basis it accepts runs here.
+const MAX_DEGREE: u32 = 7u;
+const MAX_ORDER: u32 = 8u; // MAX_DEGREE + 1
 
 struct Params {
     regions: u32,

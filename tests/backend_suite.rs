@@ -48,15 +48,34 @@ fn bases_match_the_movables_basis_and_sum_to_the_coverage() {
     let aircraft = downwash::model::reference_aircraft().unwrap();
     let lattice = downwash::aero::Lattice::half(&aircraft).unwrap();
     let panels = SurfacePanels::new(&lattice, 0);
-    let regions = regions(64);
-    for backend in backends("bases_match_the_movables_basis_and_sum_to_the_coverage") {
-        let bases = backend
-            .bases(&panels, &regions, SurfaceSpec::default())
-            .unwrap();
+    // The paper's degree 2, and degrees 3 and 5 (beyond the kernel's former limit of 3), on
+    // the regions that have enough control points for them.
+    let higher = SurfaceSpec {
+        degree_u: 3,
+        degree_v: 5,
+        n_ctrl_u: 4,
+    };
+    for (spec, backend) in [SurfaceSpec::default(), higher]
+        .into_iter()
+        .flat_map(|spec| {
+            backends("bases_match_the_movables_basis_and_sum_to_the_coverage")
+                .into_iter()
+                .map(move |backend| (spec, backend))
+        })
+    {
+        let regions: Vec<Region> = regions(64)
+            .into_iter()
+            .filter(|r| SplineSurface::new(*r, spec, panels.span_m).is_ok())
+            .collect();
+        assert!(
+            regions.len() >= 32,
+            "{} regions for {spec:?}",
+            regions.len()
+        );
+        let bases = backend.bases(&panels, &regions, spec).unwrap();
         assert_eq!(bases.len(), regions.len());
         for (region, basis) in regions.iter().zip(&bases) {
-            let spline =
-                SplineSurface::new(*region, SurfaceSpec::default(), panels.span_m).unwrap();
+            let spline = SplineSurface::new(*region, spec, panels.span_m).unwrap();
             let reference = BasisMatrix::build(&spline, &panels).unwrap();
             assert_eq!(basis.n_ctrl, reference.n_ctrl);
             assert_eq!(
@@ -67,7 +86,11 @@ fn bases_match_the_movables_basis_and_sum_to_the_coverage() {
             );
             for (r, row) in reference.rows.iter().enumerate() {
                 let range = basis.row_start[r] as usize..basis.row_start[r + 1] as usize;
-                assert!(range.len() <= 9, "at most 9 control points act on a panel");
+                let most = (spec.degree_u + 1) * (spec.degree_v + 1);
+                assert!(
+                    range.len() <= most,
+                    "at most {most} control points act on a panel"
+                );
                 let sum: f64 = basis.values[range].iter().map(|v| f64::from(*v)).sum();
                 let coverage = region_coverage(
                     &lattice.panels[row.panel],

@@ -7,8 +7,9 @@ use super::device::{Gpu, grid};
 use crate::backend::{BackendError, SparseBasis, cpu, surface_columns};
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec};
 
-/// The highest degree the kernel evaluates (its `MAX_DEGREE`).
-const MAX_DEGREE: usize = 3;
+/// The highest degree the kernel evaluates (its `MAX_DEGREE`): the movables layer's, so that
+/// every basis a region can have runs on the GPU.
+const MAX_DEGREE: usize = crate::movables::knots::MAX_DEGREE;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]

@@ -7,11 +7,10 @@
 //! What stays on the CPU, and why: the knot vectors (one definition, in `movables`), the Ruiz
 //! preconditioning of each screening problem ([`crate::backend::scaling`], so that both backends
 //! iterate on the same scaled problem) and the final f64 scoring of each screened point
-//! ([`ScreenProblem::evaluate`], so a score is always what the point really achieves). Work the
-//! kernels were not sized for runs on the CPU twin instead, and [`Backend::screen_device`]
-//! says so, so that reports count it there: bases of degree above 3 (sweeps use degree 2), and
-//! screening problems too large for one dispatch's loop trips on lavapipe (see `pdhg`); the
-//! `pdhg` kernel itself takes problems of any size.
+//! ([`ScreenProblem::evaluate`], so a score is always what the point really achieves). The
+//! kernels take every basis the movables accept (degree up to 7) and screening problems of any
+//! size; only a problem too large for one dispatch's loop trips on lavapipe (see `pdhg`) runs
+//! on the CPU twin, and [`Backend::screen_device`] says so, so that reports count it there.
 
 mod basis;
 pub mod device;
