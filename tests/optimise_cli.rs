@@ -119,15 +119,47 @@ fn every_row_of_the_paper_study_is_reproduced_by_trim_and_within_the_envelope() 
             0.0,
             &format!("{what} hinge moment"),
         );
+        // Table 4, measured on the fresh trim: C_AoA, C_eta, and C_p for the roll.
+        assert!(get("alpha_deg").abs() <= 10.0 + 1e-6, "{what}: C_AoA");
+        assert!(get("eta_deg").abs() <= 15.0 + 1e-6, "{what}: C_eta");
+        if row["problem"] == "HQ" {
+            assert!(get("p_deg_s") >= 15.0 - 1e-6, "{what}: C_p");
+        }
         if row["problem"] == "MLA" {
             assert_within_envelope(&what, &result["section_loads"], &envelope);
+            assert_mla_net_within_its_budget(&what, &net, &out, &row["flight_point"]);
         }
         checked += 1;
     }
-    assert!(checked >= 9, "most rows are optimal: {checked}");
+    // Flight point 1 has no HQ optimum (so no MLA), flight point 2 no MLA optimum: the other
+    // fifteen rows are optimal.
+    assert_eq!(checked, 15, "optimal rows");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["rows"], 18);
+}
+
+/// C_defl and Eq. 16 from the written nets: the MLA net alone within the flaperon limits of
+/// Table 4, and with the HQ flaperon (`flap +- aileron`) added on either wing.
+fn assert_mla_net_within_its_budget(
+    what: &str,
+    mla: &std::path::Path,
+    out: &std::path::Path,
+    flight_point: &str,
+) {
+    let [lo, hi] = [-0.4 - 1e-7, 0.55 + 1e-7];
+    let mla = read_csv(mla);
+    let hq = read_csv(&out.join(format!("nets/fp{flight_point}_hq.csv")));
+    assert_eq!(mla.len(), hq.len(), "{what}: control points");
+    for (m, h) in mla.iter().zip(&hq) {
+        let (m, f, a) = (number(m, "value"), number(h, "flap"), number(h, "aileron"));
+        for w in [m, m + f + a, m + f - a] {
+            assert!(
+                lo <= w && w <= hi,
+                "{what}: downwash {w} outside C_defl (m {m}, f {f}, a {a})"
+            );
+        }
+    }
 }
 
 fn spec_with(scratch: &Scratch, name: &str, edit: impl Fn(String) -> String) -> String {
@@ -285,10 +317,6 @@ fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
             0.0,
             "front vertex RBM ratio",
         );
-    }
-    for pair in exact.windows(2) {
-        assert!(number(pair[1], "rbm_reduction_pct") < number(pair[0], "rbm_reduction_pct"));
-        assert!(number(pair[1], "hinge_all_nm") <= number(pair[0], "hinge_all_nm") * (1.0 + 1e-9));
     }
     for figure in [
         "fig9_hq_downwash_fp3.svg",

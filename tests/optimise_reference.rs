@@ -5,6 +5,7 @@
 mod common;
 
 use common::Sequence;
+use common::simplex::{self, Simplex};
 use downwash::movables::{ControlNets, Movable, Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use downwash::optimise::affine::Component;
 use downwash::optimise::lp::{Family, Lp, LpSolver, Sense, Status};
@@ -453,10 +454,10 @@ fn paper_spec(pareto: &str, flight_points: &str) -> LoadedSpec {
     spec::load(&path).unwrap()
 }
 
-/// The exact front at 12.8 kPa: no vertex dominated, hinge moment rising with RBM reduction,
-/// and the weighted-sum and epsilon points on it.
+/// The exact front at 12.8 kPa: every weighting's optimum by an independent simplex lies on
+/// it, and so do the weighted-sum and epsilon points.
 #[test]
-fn the_exact_front_is_non_dominated_and_holds_the_weighted_and_epsilon_points() {
+fn the_exact_front_is_every_weightings_simplex_optimum_and_holds_the_weighted_and_epsilon_points() {
     let spec = paper_spec(
         "[pareto]\nmethod = \"exact\"\nweights = [[1.0, 1.0], [1.0, 4.0], [3.0, 1.0]]\nepsilon = [0.97, 0.99]\n",
         "[8]",
@@ -474,17 +475,40 @@ fn the_exact_front_is_non_dominated_and_holds_the_weighted_and_epsilon_points() 
         .collect();
     eprintln!("{} vertices: {vertices:?}", vertices.len());
     assert!(vertices.len() >= 2, "a trade-off exists");
-    for (i, a) in vertices.iter().enumerate() {
-        for (j, b) in vertices.iter().enumerate() {
-            let dominates = b[0] <= a[0] - 1e-9 && b[1] <= a[1] - 1e-9;
-            assert!(i == j || !dominates, "vertex {j} dominates vertex {i}");
-        }
-    }
-    for pair in vertices.windows(2) {
-        assert!(pair[1][0] > pair[0][0], "sorted by RBM ratio");
+    // Completeness against an independent simplex: for any weighting, the weighted MLA LP's
+    // optimum (plus the constant roll part) is the least weighted value over the vertices. A
+    // missing vertex, or a vertex that is not optimal, makes the front's value too high.
+    let hq = point.hq.state.as_ref().unwrap();
+    let budgets = point.budgets.as_ref().unwrap();
+    let data = MlaData {
+        limits: result.limits,
+        load_factor: spec.spec.mla.load_factor,
+        budgets,
+        envelope: &result.envelope,
+        rbm_clean_nm: point.rbm_clean_nm,
+        hinge_roll_nm: hq.hinge_nm,
+        hinge_max_nm: h_max,
+        chordwise: spec.chordwise(),
+    };
+    for k in 0..=12 {
+        let angle = std::f64::consts::FRAC_PI_2 * (k as f64 + 0.5) / 13.0;
+        let weights = Weights {
+            hinge: angle.sin(),
+            rbm: angle.cos(),
+        };
+        let (lp, _) = problem::mla(&point.model, &data, weights, None);
+        let Simplex::Optimal(simplex) = simplex::solve_lp(&lp, "weighted MLA") else {
+            panic!("the weighted MLA LP at {weights:?} has no optimum for the simplex");
+        };
+        let simplex = simplex + weights.hinge * hq.hinge_nm / h_max;
+        let front = vertices
+            .iter()
+            .map(|f| weights.rbm * f[0] + weights.hinge * f[1])
+            .fold(f64::INFINITY, f64::min);
+        // The front keeps vertices that lie 1e-6 (relative) below an edge: the solves' accuracy.
         assert!(
-            pair[1][1] <= pair[0][1] + 1e-12,
-            "less RBM reduction never costs more hinge moment"
+            (front - simplex).abs() <= 2e-6 * (1.0 + simplex.abs()),
+            "at {weights:?}: the front's least value {front:.9} against the simplex {simplex:.9}"
         );
     }
     // The front's lower envelope at an RBM ratio.
@@ -509,8 +533,9 @@ fn the_exact_front_is_non_dominated_and_holds_the_weighted_and_epsilon_points() 
         let f = [p.state.rbm_ratio, p.hinge_all_nm / h_max];
         let envelope = on_front(f[0])
             .unwrap_or_else(|| panic!("{:?} point {f:?} is outside the front's range", p.method));
+        // Vertices within 1e-6 of an edge are dropped (the solves' accuracy, pareto.rs).
         assert!(
-            (f[1] - envelope).abs() <= 1e-7,
+            (f[1] - envelope).abs() <= 2e-6,
             "{:?} point {f:?} is off the front ({envelope})",
             p.method
         );

@@ -81,6 +81,72 @@ fn the_screen_recalls_the_exact_top_ten() {
     assert!(recall >= 0.95, "recall {recall}");
 }
 
+/// At a pure-hinge weighting every region's hinge moment is divided by one scale (the paper
+/// region's `M_beta,max` at the flight point), so the best exact row is the one with the least
+/// hinge moment in N m, whatever its size; with `hinge_scale_nm` the scale is the one given.
+#[test]
+fn a_pure_hinge_weighting_ranks_every_region_on_one_scale() {
+    let scratch = Scratch::new("sweep-hinge-scale");
+    let regions = "y1 = [0.0, 0.2, 0.4]
+y2 = [0.6, 0.8, 1.0]
+c_mov = [0.15, 0.3]
+dy_cp = [2.0, 4.0]";
+    let text = spec_text(regions, "[8]", "[[1.0, 0.0]]", 36);
+    for scale in [None, Some(2.0e5)] {
+        let text = match scale {
+            Some(v) => format!("hinge_scale_nm = {v}\n{text}"),
+            None => text.clone(),
+        };
+        let path = scratch.file("hinge.toml", &text);
+        let mut sweep = spec::load(std::path::Path::new(&path)).unwrap();
+        sweep.spec.refinement.sqp = false;
+        let result = execute::run(
+            &sweep,
+            &CpuBackend::default(),
+            Shard::WHOLE,
+            &mut MemoryJournal::default(),
+        )
+        .unwrap();
+        let exact: Vec<_> = result
+            .rows
+            .iter()
+            .filter(|r| r.feasible && r.stage == Stage::Exact)
+            .collect();
+        assert!(exact.len() >= 10, "{} feasible exact rows", exact.len());
+        let scales: Vec<f64> = exact
+            .iter()
+            .map(|r| r.hinge_all_nm.unwrap() / r.objective.unwrap())
+            .collect();
+        for s in &scales {
+            assert!((s / scales[0] - 1.0).abs() < 1e-9, "one scale: {scales:?}");
+        }
+        if let Some(v) = scale {
+            assert!(
+                (scales[0] / v - 1.0).abs() < 1e-12,
+                "{} against {v}",
+                scales[0]
+            );
+        }
+        let best = exact
+            .iter()
+            .min_by(|a, b| a.objective.unwrap().total_cmp(&b.objective.unwrap()))
+            .unwrap();
+        let least = exact
+            .iter()
+            .map(|r| r.hinge_all_nm.unwrap())
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(
+            best.hinge_all_nm.unwrap(),
+            least,
+            "the best is the least hinge moment"
+        );
+        eprintln!(
+            "scale {:.0} N m: best {:?} with {least:.0} N m",
+            scales[0], best.region
+        );
+    }
+}
+
 /// `downwash sweep SPEC --out OUT --backend cpu`, to add to and run.
 fn sweep_command(spec: &str, out: &std::path::Path) -> std::process::Command {
     let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"));

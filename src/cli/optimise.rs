@@ -288,7 +288,7 @@ fn blank_row(point: &PointOutcome, region: &str) -> ResultRow {
 /// The HQ row of a flight point, its net written.
 fn hq_row(folder: &Path, point: &PointOutcome, region: &str) -> anyhow::Result<ResultRow> {
     let row = ResultRow {
-        status: PointOutcome::status(Some(&point.hq.solution)),
+        status: point.hq.status(),
         ..blank_row(point, region)
     };
     let Some(s) = &point.hq.state else {
@@ -440,7 +440,7 @@ fn summary(spec: &LoadedSpec, result: &StudyResult, rows: &[ResultRow]) -> serde
                 "q_pa": p.model.q_pa,
                 "n_control_points": p.model.n_ctrl(),
                 "n_strips": p.model.strips.len(),
-                "hq_status": PointOutcome::status(Some(&p.hq.solution)),
+                "hq_status": p.hq.status(),
                 "hq_iterations": p.hq.solution.iterations,
                 "hinge_max_nm": p.hinge_max_nm,
                 "least_rbm_ratio": p.front.least_rbm_ratio,

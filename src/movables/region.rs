@@ -25,6 +25,17 @@ pub struct Region {
     pub dy_cp: f64,
 }
 
+impl Region {
+    /// The paper's region (Table 3): the full trailing edge, 20 % chord, control points 3 m
+    /// apart. A sweep's hinge moments are scaled by its `M_beta,max` unless told otherwise.
+    pub const PAPER: Region = Region {
+        y1: 0.0,
+        y2: 1.0,
+        c_mov: 0.2,
+        dy_cp: 3.0,
+    };
+}
+
 /// Degrees and the chordwise count of control points.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SurfaceSpec {

@@ -1,7 +1,9 @@
 //! Problem export (`--dump-problems DIR`): every LP solved, in clarabel's JSON problem format
 //! (one file each; `DefaultSolver::load_from_file` reads it back), and `DIR/index.csv` with the
-//! columns `file, flight_point, problem, weight, objective`: the objective is the value
-//! clarabel found for that file's problem as written (`q'x + x'Px/2`), empty where it found none.
+//! columns `file, flight_point, problem, weight, status, objective`: the status is downwash's
+//! verdict on the solve (`optimal` only when it passed every check of [`super::lp`]), the
+//! objective the value clarabel found for that file's problem as written (`q'x + x'Px/2`),
+//! empty where it found none.
 
 use super::lp::{LpSolver, Solution};
 use std::path::{Path, PathBuf};
@@ -13,6 +15,7 @@ pub struct IndexRow {
     pub flight_point: usize,
     pub problem: String,
     pub weight: String,
+    pub status: String,
     pub objective: Option<f64>,
 }
 
@@ -61,6 +64,7 @@ impl Exporter {
             flight_point,
             problem: problem.to_string(),
             weight: weight.to_string(),
+            status: solution.status.to_string(),
             objective: solution.objective.is_finite().then_some(solution.objective),
         };
         self.rows

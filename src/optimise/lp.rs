@@ -2,10 +2,13 @@
 //! solver for convex cone programs), with the discipline the optimiser needs:
 //!
 //! - every solve reports clarabel's status;
-//! - an optimum is accepted only when its primal residual and duality gap, computed here from
-//!   the returned `x`, `z` and the problem as built, are both at most [`ACCEPT`] relative (the
-//!   dual residual `c + A'z` is reported beside them: it bounds the error of the duals, which
-//!   interior-point iterates carry at about 1e-7 relative on these problems);
+//! - an optimum is accepted only when its primal residual (each row against `1 + |b_i|`, so
+//!   that no large bound excuses another row), its dual residual `c + A'z` (relative to
+//!   `1 + max(|c|, |A'z|)`) and its duality gap, computed here from the returned `x`, `z` and
+//!   the problem as built, are all at most [`ACCEPT`];
+//! - a lexicographic stage caps the first stage's optimum at [`lexicographic_cap`], a slack
+//!   above the first stage's accuracy, so that the capped problem as written is feasible for
+//!   any solver (an independent simplex re-solves every stage in `tests/independent_simplex.rs`);
 //! - an infeasible problem is diagnosed by re-solving it with each relaxable constraint family
 //!   dropped in turn (then each pair), and names the families whose removal makes it feasible;
 //! - the binding constraints of an optimum are reported with their duals (the objective's rate
@@ -29,6 +32,15 @@ use std::fmt;
 
 /// The largest relative primal residual and duality gap of an accepted optimum.
 pub const ACCEPT: f64 = 1e-7;
+
+/// The relative slack of a lexicographic cap: ten times [`ACCEPT`], so that a first stage
+/// accepted at that accuracy leaves the capped stage feasible as written.
+pub const LEXICOGRAPHIC_SLACK: f64 = 10.0 * ACCEPT;
+
+/// The cap `sum <= cap` of a lexicographic stage after a first stage whose optimum is `optimum`.
+pub fn lexicographic_cap(optimum: f64) -> f64 {
+    optimum + LEXICOGRAPHIC_SLACK * (1.0 + optimum.abs())
+}
 
 /// Slack and dual thresholds (rows of unit scale) of a binding constraint.
 const BINDING_SLACK: f64 = 1e-6;
@@ -280,22 +292,32 @@ pub struct LpSolver {
     scale: Vec<f64>,
     n_equal: usize,
     solver: DefaultSolver<f64>,
-    refined: bool,
 }
 
 /// Iterative refinement of the KKT solves costs 40 % of a solve here and is rarely needed:
-/// it is off in the first attempt and on in the retry of a solve that fails its checks.
-fn settings(refine: bool) -> DefaultSettings<f64> {
-    DefaultSettingsBuilder::default()
+/// it is off in the first attempt. The retry of a solve that fails its checks refines every KKT
+/// solve to round-off and asks for residuals of 1e-12 (measured on the free-chordwise HQ
+/// problems, whose hinge rows span eight decades: the first attempt stops at `AlmostSolved`
+/// with a gap of 3e-7, the retry solves to 1e-8 of an independent simplex).
+fn settings(retry: bool) -> DefaultSettings<f64> {
+    let tolerance = if retry { 1e-12 } else { 1e-10 };
+    let mut settings = DefaultSettingsBuilder::default();
+    settings
         .verbose(false)
         .presolve_enable(false)
         .max_iter(400)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
-        .tol_feas(1e-10)
-        .iterative_refinement_enable(refine)
-        .build()
-        .expect("valid clarabel settings")
+        .tol_gap_abs(tolerance)
+        .tol_gap_rel(tolerance)
+        .tol_feas(tolerance)
+        .iterative_refinement_enable(retry);
+    if retry {
+        settings
+            .tol_ktratio(1e-10)
+            .iterative_refinement_reltol(1e-15)
+            .iterative_refinement_abstol(1e-15)
+            .iterative_refinement_max_iter(20);
+    }
+    settings.build().expect("valid clarabel settings")
 }
 
 impl LpSolver {
@@ -361,7 +383,6 @@ impl LpSolver {
             scale,
             n_equal,
             solver,
-            refined,
         })
     }
 
@@ -395,15 +416,15 @@ impl LpSolver {
     }
 
     /// Solves, checks and, when infeasible, diagnoses. A solve that fails its checks is
-    /// repeated once with iterative refinement (and the solver keeps it from then on).
+    /// repeated once by a second solver with iterative refinement; that solver serves this one
+    /// solve only, so later solves (other weights, other bounds) start without it again.
     pub fn solve(&mut self) -> Solution {
         let solution = self.solve_once();
-        if matches!(solution.status, Status::Failed(_)) && !self.refined {
-            match Self::with_refinement(self.lp.clone(), true) {
-                Ok(refined) => *self = refined,
-                Err(_) => return solution,
-            }
-            return self.solve_once();
+        if matches!(solution.status, Status::Failed(_)) {
+            return match Self::with_refinement(self.lp.clone(), true) {
+                Ok(mut refined) => refined.solve_once(),
+                Err(_) => solution,
+            };
         }
         solution
     }
@@ -446,7 +467,7 @@ impl LpSolver {
     fn check(&self, solution: &mut Solution, z: &[f64]) {
         let x = &solution.x;
         let n = x.len();
-        let (mut primal, mut b_norm, mut ax_norm) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let mut primal = 0.0_f64;
         let mut dual = self.lp.objective.clone();
         let mut atz = vec![0.0; n];
         let mut bz = 0.0;
@@ -461,9 +482,8 @@ impl LpSolver {
             } else {
                 (ax - b).max(0.0)
             };
-            primal = primal.max(violation);
-            b_norm = b_norm.max(b.abs());
-            ax_norm = ax_norm.max(ax.abs());
+            // Each row on its own scale: one large bound must not excuse another row's error.
+            primal = primal.max(violation / (1.0 + b.abs()));
             for &(j, a) in &row.coefficients {
                 dual[j] += a / s * z[r];
                 atz[j] += a / s * z[r];
@@ -488,17 +508,23 @@ impl LpSolver {
             .iter()
             .fold(0.0_f64, |m, c| m.max(c.abs()));
         let cx: f64 = (0..n).map(|j| self.lp.objective[j] * x[j]).sum();
-        solution.primal_residual = primal / (1.0 + b_norm.max(ax_norm));
+        solution.primal_residual = primal;
         let atz_norm = atz.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
         solution.dual_residual =
             dual.iter().fold(0.0_f64, |m, d| m.max(d.abs())) / (1.0 + c_norm.max(atz_norm));
         solution.gap = (cx + bz).abs() / (1.0 + cx.abs() + bz.abs());
         solution.binding.sort_by(|a, b| a.dual.total_cmp(&b.dual));
-        let worst = solution.primal_residual.max(solution.gap);
+        let worst = solution
+            .primal_residual
+            .max(solution.dual_residual)
+            .max(solution.gap);
         if worst.is_nan() || worst > ACCEPT {
             solution.status = Status::Failed(format!(
-                "clarabel reported {} but the primal residual {:.1e} or the gap {:.1e} exceeds {ACCEPT:.0e}",
-                solution.solver_status, solution.primal_residual, solution.gap
+                "clarabel reported {} but the primal residual {:.1e}, the dual residual {:.1e} or the gap {:.1e} exceeds {ACCEPT:.0e}",
+                solution.solver_status,
+                solution.primal_residual,
+                solution.dual_residual,
+                solution.gap
             ));
         }
     }

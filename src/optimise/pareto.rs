@@ -14,13 +14,20 @@
 //! place.
 
 use super::affine::AffineModel;
-use super::lp::{Family, LpSolver, Sense, Solution, Status};
+#[cfg(doc)]
+use super::lp::ACCEPT;
+use super::lp::{
+    Family, LEXICOGRAPHIC_SLACK, LpSolver, Sense, Solution, Status, lexicographic_cap,
+};
 use super::outcome::{MlaState, mla_state};
-use super::problem::{HINGE_UNIT_NM, MlaData, MlaIndex, Weights, mla, mla_objective};
+use super::problem::{
+    HINGE_UNIT_NM, MlaData, MlaIndex, Weights, hinge_reach_nm, mla, mla_objective,
+};
 
-/// Relative tolerance of the lexicographic second stage and of "below the segment".
-const LEXICOGRAPHIC: f64 = 1e-9;
-const NEW_VERTEX: f64 = 1e-9;
+/// How far below a segment (relative, on unit-scale objectives) a point must lie to be a new
+/// vertex, and how close to it a vertex may lie before it counts as a point of an edge: the
+/// accuracy of the solves, not round-off ([`LEXICOGRAPHIC_SLACK`] is ten times [`ACCEPT`]).
+const NEW_VERTEX: f64 = LEXICOGRAPHIC_SLACK;
 /// More vertices than this means something is wrong with the problem.
 const MAX_VERTICES: usize = 2000;
 
@@ -93,7 +100,11 @@ impl<'a> ParetoSolver<'a> {
         };
         // M_beta,MLA <= M_beta,max, and the envelope keeps |RBM| within a few |RBM_clean|; an
         // open bound far beyond them but of the same scale keeps the problem well conditioned.
-        let open = [100.0, 100.0 * data.hinge_max_nm / HINGE_UNIT_NM];
+        // The hinge bound from the MLA's own reach: `hinge_scale_nm` may set a scale far below it.
+        let reach = hinge_reach_nm(model, data.load_factor, data.budgets)
+            .unwrap_or(data.hinge_max_nm)
+            .max(data.hinge_max_nm);
+        let open = [100.0, 100.0 * reach / HINGE_UNIT_NM];
         let (mut lp, index) = mla(model, &data, weights, Some(open[0]));
         let cap_row = lp.push(
             Sense::AtMost,
@@ -199,7 +210,7 @@ impl<'a> ParetoSolver<'a> {
         };
         self.bounds(Some(epsilon), None)?;
         let (_, first) = self.run(hinge_only, "epsilon")?;
-        let cap = first.hinge_nm / HINGE_UNIT_NM * (1.0 + LEXICOGRAPHIC) + LEXICOGRAPHIC;
+        let cap = lexicographic_cap(first.hinge_nm / HINGE_UNIT_NM);
         self.bounds(Some(epsilon), Some(cap))?;
         let found = self.run(rbm_only, "epsilon lexicographic")?;
         self.bounds(None, None)?;
@@ -229,11 +240,13 @@ impl<'a> ParetoSolver<'a> {
         let weights = |(hinge, rbm): (f64, f64)| Weights { hinge, rbm };
         self.bounds(None, None)?;
         let (_, stage) = self.run(weights(first), "extreme")?;
-        let slack = |v: f64| v * (1.0 + LEXICOGRAPHIC) + LEXICOGRAPHIC;
         if rbm_first {
-            self.bounds(Some(slack(stage.rbm_ratio)), None)?;
+            self.bounds(Some(lexicographic_cap(stage.rbm_ratio)), None)?;
         } else {
-            self.bounds(None, Some(slack(stage.hinge_nm / HINGE_UNIT_NM)))?;
+            self.bounds(
+                None,
+                Some(lexicographic_cap(stage.hinge_nm / HINGE_UNIT_NM)),
+            )?;
         }
         let found = self.run(weights(second), "extreme lexicographic")?;
         self.bounds(None, None)?;
@@ -247,8 +260,8 @@ impl<'a> ParetoSolver<'a> {
         let b = self.extreme(false)?;
         let same = |p: &FrontPoint, q: &FrontPoint| {
             let (x, y) = (p.objectives(h_max), q.objectives(h_max));
-            (x[0] - y[0]).abs() <= 1e-9 * (1.0 + x[0].abs())
-                && (x[1] - y[1]).abs() <= 1e-9 * (1.0 + x[1].abs())
+            (x[0] - y[0]).abs() <= NEW_VERTEX * (1.0 + x[0].abs())
+                && (x[1] - y[1]).abs() <= NEW_VERTEX * (1.0 + x[1].abs())
         };
         if same(&a, &b) {
             return Ok(vec![a]);
@@ -287,6 +300,94 @@ impl<'a> ParetoSolver<'a> {
             }
         }
         vertices.sort_by(|x, y| x.state.rbm_ratio.total_cmp(&y.state.rbm_ratio));
-        Ok(vertices)
+        let objectives: Vec<[f64; 2]> = vertices.iter().map(|v| v.objectives(h_max)).collect();
+        let keep = convex_vertices(&objectives).map_err(|what| FrontError {
+            what,
+            status: Status::Failed("the front is not convex".to_string()),
+        })?;
+        Ok(vertices
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| keep.contains(k))
+            .map(|(_, v)| v)
+            .collect())
+    }
+}
+
+/// The vertices of a front `[f1, f2]` sorted by `f1` that are corners: a vertex within
+/// [`NEW_VERTEX`] of the segment joining its neighbours lies on an edge and is dropped. What
+/// remains must be strictly convex, the magnitude of the slope falling from one edge to the
+/// next; a vertex above the segment joining its neighbours is an error, naming it.
+fn convex_vertices(points: &[[f64; 2]]) -> Result<Vec<usize>, String> {
+    let mut keep: Vec<usize> = (0..points.len()).collect();
+    loop {
+        let mut on_edge = None;
+        for k in 1..keep.len().saturating_sub(1) {
+            let [p, c, q] = [points[keep[k - 1]], points[keep[k]], points[keep[k + 1]]];
+            let (hinge, rbm) = (q[0] - p[0], p[1] - q[1]);
+            if hinge + rbm <= 0.0 {
+                // Its neighbours coincide: the middle point is on that "edge".
+                on_edge = Some(k);
+                break;
+            }
+            let (hinge, rbm) = (hinge / (hinge + rbm), rbm / (hinge + rbm));
+            let on_segment = rbm * p[0] + hinge * p[1];
+            let below = on_segment - (rbm * c[0] + hinge * c[1]);
+            let tolerance = NEW_VERTEX * (1.0 + on_segment.abs());
+            if below < -tolerance {
+                return Err(format!(
+                    "front vertex {k} (RBM ratio {:.9}, hinge ratio {:.9}) lies {:.1e} above the edge of its neighbours",
+                    c[0], c[1], -below
+                ));
+            }
+            if below <= tolerance {
+                on_edge = Some(k);
+                break;
+            }
+        }
+        match on_edge {
+            Some(k) => {
+                keep.remove(k);
+            }
+            None => return Ok(keep),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::convex_vertices;
+
+    #[test]
+    fn a_vertex_on_an_edge_is_dropped_and_corners_are_kept() {
+        // f2 = 1 - f1 from (0, 1) to (0.5, 0.5), then flatter to (1, 0.3): (0.25, 0.75) lies
+        // on the first edge, 1e-9 off it (below the solves' accuracy).
+        let points = [[0.0, 1.0], [0.25, 0.75 - 1e-9], [0.5, 0.5], [1.0, 0.3]];
+        assert_eq!(convex_vertices(&points).unwrap(), vec![0, 2, 3]);
+    }
+
+    #[test]
+    fn a_vertex_above_the_edge_of_its_neighbours_is_an_error() {
+        let points = [[0.0, 1.0], [0.5, 0.6], [1.0, 0.0]];
+        let error = convex_vertices(&points).unwrap_err();
+        assert!(
+            error.contains("vertex 1") && error.contains("above"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn slopes_fall_strictly_on_what_is_kept() {
+        let points = [[0.0, 1.0], [0.1, 0.5], [0.2, 0.45], [0.4, 0.4], [0.8, 0.35]];
+        let keep = convex_vertices(&points).unwrap();
+        let slopes: Vec<f64> = keep
+            .windows(2)
+            .map(|w| {
+                let (p, q) = (points[w[0]], points[w[1]]);
+                (p[1] - q[1]) / (q[0] - p[0])
+            })
+            .collect();
+        assert!(slopes.windows(2).all(|s| s[1] < s[0]), "{slopes:?}");
+        assert_eq!(keep, vec![0, 1, 2, 3, 4]);
     }
 }

@@ -21,7 +21,8 @@
 //!
 //! **Budgets (Eq. 16).** At control point j the HQ solution deflects `f_j + a_j` on one wing
 //! and `f_j - a_j` on the other; the MLA net keeps both inside the flaperon limits `[lo, hi]`:
-//! `lo - min(w_j^HQ) <= m_j <= hi - max(w_j^HQ)`. The interval always contains 0.
+//! `lo - min(w_j^HQ) <= m_j <= hi - max(w_j^HQ)`, and C_defl holds for the MLA net on its own
+//! (`lo <= m_j <= hi`): the budget is the intersection. The interval always contains 0.
 //!
 //! **M_beta,max**, the paper's "maximum achievable" hinge moment that scales Eq. 13, is defined
 //! here as `M_beta,roll + sum_j max |M_j(m)|`: each starboard strip's largest hinge-moment
@@ -31,7 +32,7 @@
 //! like the RBM ratio.
 
 use super::affine::{AffineModel, Component, FZ, PITCH, ROLL};
-use super::lp::{Family, Lp, Sense};
+use super::lp::{Family, Lp, Sense, lexicographic_cap};
 use crate::model::MovableLimits;
 use crate::trim::EnvelopeStation;
 use std::ops::Range;
@@ -66,12 +67,7 @@ pub struct HqIndex {
     pub t_left: Range<usize>,
     /// `u >= |aileron|` per aileron variable, for the tie-break stage.
     pub u: Range<usize>,
-    /// `sum t <= cap`: open in the first stage, the optimum in the tie-break stage.
-    pub cap_row: usize,
 }
-
-/// A bound that never binds.
-pub const OPEN: f64 = 1e9;
 
 /// How the chordwise control points of one spanwise station may differ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -351,17 +347,6 @@ pub fn hq(
             push_epigraph(&mut lp, terms, constant[r], (t, HINGE_UNIT_NM), &label);
         }
     }
-    let cap_row = lp.push(
-        Sense::AtMost,
-        t_right
-            .clone()
-            .chain(t_left.clone())
-            .map(|j| (j, 1.0))
-            .collect(),
-        OPEN,
-        Family::Epsilon,
-        "M_beta,roll cap (tie-break stage)",
-    );
     let index = HqIndex {
         alpha,
         eta,
@@ -371,31 +356,50 @@ pub fn hq(
         t_right,
         t_left,
         u,
-        cap_row,
     };
     (lp, index)
 }
 
-/// The tie-break objective among HQ optima: the least deflection `sum f + sum |a|`, which
-/// leaves the MLA the widest budgets (Eq. 16). The least hinge moment is often reached by many
-/// nets (the problem is degenerate), and an interior-point solver returns one from the middle
-/// of that face; this stage makes the choice definite.
-pub fn hq_tiebreak_objective(lp: &Lp, index: &HqIndex) -> Vec<f64> {
-    let mut objective = vec![0.0; lp.variables.len()];
+/// The tie-break stage among HQ optima: the least deflection `sum f + sum |a|` with
+/// `M_beta,roll` capped at the first stage's optimum `least` (in [`HINGE_UNIT_NM`], with the
+/// slack of [`lexicographic_cap`]). The least hinge moment is often reached by many nets (the
+/// problem is degenerate), and an interior-point solver returns one from the middle of that
+/// face; this stage makes the choice definite. Least deflection moves each control point's
+/// Eq. 16 interval towards the MLA's zero (the HQ deflection it leaves is smaller in
+/// magnitude); it does not make the interval wider, whose width is fixed by the limits and
+/// `|a|`.
+pub fn hq_tiebreak(lp: &Lp, index: &HqIndex, least: f64) -> Lp {
+    let mut tiebreak = lp.clone();
+    tiebreak.objective = vec![0.0; lp.variables.len()];
     for j in index.flap.vars.clone().chain(index.u.clone()) {
-        objective[j] = 1.0;
+        tiebreak.objective[j] = 1.0;
     }
-    objective
+    tiebreak.push(
+        Sense::AtMost,
+        index
+            .t_right
+            .clone()
+            .chain(index.t_left.clone())
+            .map(|j| (j, 1.0))
+            .collect(),
+        lexicographic_cap(least),
+        Family::Epsilon,
+        "M_beta,roll cap (tie-break stage)",
+    );
+    tiebreak
 }
 
-/// The MLA budgets of Eq. 16 from an HQ solution's nets.
+/// The MLA budgets of Eq. 16 from an HQ solution's nets, within C_defl: the MLA net `m` keeps
+/// `m + f +- a` inside the flaperon limits `[lo, hi]` (Eq. 16) and is itself a flaperon
+/// deflection inside them (Table 4). Where the HQ flap part exceeds its aileron part (high
+/// lift), Eq. 16 alone would let `m` reach `lo - (f - |a|)`, below `lo`.
 pub fn budgets(limits: &MovableLimits, flap: &[f64], aileron: &[f64]) -> Vec<[f64; 2]> {
     let [lo, hi] = limits.flaperon;
     flap.iter()
         .zip(aileron)
         .map(|(f, a)| {
             let (low, high) = (f - a.abs(), f + a.abs());
-            [(lo - low).min(0.0), (hi - high).max(0.0)]
+            [(lo - low).clamp(lo, 0.0), (hi - high).clamp(0.0, hi)]
         })
         .collect()
 }
@@ -565,4 +569,53 @@ pub fn hinge_reach_nm(model: &AffineModel, n_z: f64, budgets: &[[f64; 2]]) -> Op
         total += high.abs().max(low.abs());
     }
     Some(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::budgets;
+    use crate::model::MovableLimits;
+
+    /// Table 4's limits.
+    const TABLE_4: MovableLimits = MovableLimits {
+        flap: [0.0, 0.55],
+        aileron: [-0.4, 0.4],
+        flaperon: [-0.4, 0.55],
+    };
+
+    #[test]
+    fn a_high_lift_hq_net_leaves_an_mla_budget_inside_c_defl() {
+        // f = 0.45 > |a| = 0: Eq. 16 alone gives [-0.4 - 0.45, 0.55 - 0.45] = [-0.85, 0.1].
+        // f = 0.3, a = -0.1: Eq. 16 gives [-0.4 - 0.2, 0.55 - 0.4] = [-0.6, 0.15].
+        // f = 0, a = 0.3: [-0.4 + 0.3, 0.55 - 0.3] = [-0.1, 0.25], inside C_defl already.
+        let got = budgets(&TABLE_4, &[0.45, 0.3, 0.0], &[0.0, -0.1, 0.3]);
+        let expected = [[-0.4, 0.1], [-0.4, 0.15], [-0.1, 0.25]];
+        for (g, e) in got.iter().zip(expected) {
+            assert!(
+                (g[0] - e[0]).abs() < 1e-15 && (g[1] - e[1]).abs() < 1e-15,
+                "{g:?} vs {e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_budget_keeps_both_wings_and_the_mla_net_inside_the_flaperon_limits() {
+        let [lo, hi] = TABLE_4.flaperon;
+        for f in [0.0, 0.1, 0.3, 0.45, 0.55] {
+            for a in [-0.4, -0.2, 0.0, 0.15, 0.4] {
+                if f + a > hi || f - a > hi || f + a < lo || f - a < lo {
+                    continue;
+                }
+                let [[m_lo, m_hi]] = budgets(&TABLE_4, &[f], &[a])[..] else {
+                    unreachable!()
+                };
+                assert!(m_lo <= 0.0 && 0.0 <= m_hi, "f {f} a {a}: [{m_lo}, {m_hi}]");
+                for m in [m_lo, m_hi] {
+                    for w in [m + f + a, m + f - a, m] {
+                        assert!(w >= lo - 1e-15 && w <= hi + 1e-15, "f {f} a {a} m {m}: {w}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -36,6 +36,10 @@ pub struct OptimiseSpec {
     pub mla: MlaSpec,
     #[serde(default)]
     pub pareto: Option<ParetoSpec>,
+    /// One scale [N m] for the hinge-moment term of Eq. 13 in place of the region's own
+    /// `M_beta,max` (paper §4.2), so that an `optimise` and a `sweep` spec pose the same problem.
+    #[serde(default)]
+    pub hinge_scale_nm: Option<f64>,
 }
 
 fn free() -> String {
@@ -226,6 +230,14 @@ pub(crate) fn check_settings(
     check_weights(source, "mla.weights", &mla.weights)
 }
 
+/// `hinge_scale_nm`, when given, is a positive number of N m.
+pub(crate) fn check_hinge_scale(source: &str, scale: Option<f64>) -> Result<(), InputError> {
+    match scale {
+        Some(v) => positive(source, "hinge_scale_nm", v, 1e12),
+        None => Ok(()),
+    }
+}
+
 pub(crate) fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Result<(), InputError> {
     for (k, [hinge, rbm]) in pairs.iter().enumerate() {
         let value = format!("[{hinge}, {rbm}]");
@@ -276,6 +288,7 @@ pub fn load(path: &Path) -> Result<LoadedSpec, InputError> {
         .validate()
         .map_err(|e| InputError::new(&source, "region", spec.region, e.to_string()))?;
     check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
+    check_hinge_scale(&source, spec.hinge_scale_nm)?;
     if let Some(pareto) = &spec.pareto {
         if let Some(method) = &pareto.method
             && method != "exact"

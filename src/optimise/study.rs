@@ -26,6 +26,9 @@ use std::time::Instant;
 pub struct HqOutcome {
     pub solution: Solution,
     pub state: Option<HqState>,
+    /// Why the least-deflection stage gave no accepted optimum, when it did not: the net is
+    /// then the first stage's (an optimum all the same, not the least-deflection one).
+    pub tiebreak_failed: Option<String>,
 }
 
 /// One MLA weighting's outcome.
@@ -237,11 +240,15 @@ impl Context<'_> {
             });
         };
         let budgets = problem::budgets(&self.limits.movable, &hq_state.flap, &hq_state.aileron);
-        let hinge_max_nm = hq_state.hinge_nm
-            + problem::hinge_reach_nm(&model, n_z, &budgets).ok_or(OptimiseError::FlightPoint(
-                n,
-                crate::trim::TrimError::Untrimmable,
-            ))?;
+        let hinge_max_nm = match self.spec.spec.hinge_scale_nm {
+            Some(scale) => scale,
+            None => {
+                hq_state.hinge_nm
+                    + problem::hinge_reach_nm(&model, n_z, &budgets).ok_or(
+                        OptimiseError::FlightPoint(n, crate::trim::TrimError::Untrimmable),
+                    )?
+            }
+        };
         let data = MlaData {
             limits: self.limits,
             load_factor: n_z,
@@ -293,11 +300,11 @@ impl Context<'_> {
     }
 
     /// The HQ problem in two stages: the least hinge moment, then the least deflection among
-    /// its optima (problem::hq_tiebreak_objective). The binding rows reported are the first
+    /// its optima (problem::hq_tiebreak). The binding rows reported are the first
     /// stage's, with duals in N m of `M_beta,roll`: what holds the hinge moment up.
     fn hq(&self, model: &AffineModel, n: usize) -> Result<HqOutcome, OptimiseError> {
         let roll_rate = self.spec.spec.hq.roll_rate_deg_s.to_radians();
-        let (solution, index) = solve_hq(
+        let (solution, index, tiebreak_failed) = solve_hq(
             model,
             &self.limits,
             roll_rate,
@@ -316,7 +323,11 @@ impl Context<'_> {
         let state = solution
             .is_optimal()
             .then(|| hq_state(model, &index, &solution.x));
-        Ok(HqOutcome { solution, state })
+        Ok(HqOutcome {
+            solution,
+            state,
+            tiebreak_failed,
+        })
     }
 
     /// The spec's roll rate when dropping C_p alone makes the HQ problem feasible (no net
@@ -458,15 +469,17 @@ impl Context<'_> {
 }
 
 /// The HQ problem in two stages: the least hinge moment, then the least deflection among its
-/// optima (`problem::hq_tiebreak_objective`). The binding rows are the first stage's, with
+/// optima (`problem::hq_tiebreak`). The binding rows are the first stage's, with
 /// duals in N m of `M_beta,roll`: what holds the hinge moment up. `record` sees every solve.
+/// The third value says why the tie-break stage failed, when it did (the first stage's optimum
+/// is returned then).
 pub fn solve_hq(
     model: &AffineModel,
     limits: &Limits,
     roll_rate_rad_s: f64,
     chordwise: problem::Chordwise,
     mut record: impl FnMut(&str, &LpSolver, &Solution),
-) -> Result<(Solution, problem::HqIndex), OptimiseError> {
+) -> Result<(Solution, problem::HqIndex, Option<String>), OptimiseError> {
     let (lp, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise);
     let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
     let mut solution = solver.solve();
@@ -474,16 +487,12 @@ pub fn solve_hq(
     for b in &mut solution.binding {
         b.dual *= HINGE_UNIT_NM;
     }
+    let mut tiebreak_failed = None;
     if solution.is_optimal() {
         let t = index.t_right.clone().chain(index.t_left.clone());
         let least: f64 = t.map(|j| solution.x[j]).sum();
-        let objective = problem::hq_tiebreak_objective(solver.lp(), &index);
-        solver
-            .set_objective(&objective)
-            .map_err(OptimiseError::Solver)?;
-        solver
-            .set_rhs(index.cap_row, least * (1.0 + 1e-7) + 1e-9)
-            .map_err(OptimiseError::Solver)?;
+        let tiebreak = problem::hq_tiebreak(solver.lp(), &index, least);
+        let mut solver = LpSolver::new(tiebreak).map_err(OptimiseError::Solver)?;
         let tie_break = solver.solve();
         record("HQ least-deflection", &solver, &tie_break);
         if tie_break.is_optimal() {
@@ -491,9 +500,22 @@ pub fn solve_hq(
                 binding: solution.binding,
                 ..tie_break
             };
+        } else {
+            tiebreak_failed = Some(tie_break.status.to_string());
         }
     }
-    Ok((solution, index))
+    Ok((solution, index, tiebreak_failed))
+}
+
+impl HqOutcome {
+    /// The status word of the HQ row: the least-hinge stage's, and the tie-break's failure.
+    pub fn status(&self) -> String {
+        let first = PointOutcome::status(Some(&self.solution));
+        match &self.tiebreak_failed {
+            Some(why) => format!("{first} (least-deflection stage {why}: first-stage net)"),
+            None => first,
+        }
+    }
 }
 
 impl PointOutcome {

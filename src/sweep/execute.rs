@@ -12,6 +12,14 @@
 //! weighting, whose region is where the SQP ended and whose `region_index` is the region it
 //! started from. Rows come in a fixed order (flight point; region, weighting; then the refined
 //! rows by weighting), so a run is the same whatever the thread count.
+//!
+//! **One hinge scale for every region.** The hinge term of Eq. 13 is divided by one scale per
+//! flight point, the same for every candidate: the paper region's `M_beta,max` there
+//! ([`Region::PAPER`], its HQ roll solved exactly), or the spec's `hinge_scale_nm`. The paper
+//! scales its one region by that region's own `M_beta,max` (§4.2, what `downwash optimise`
+//! does by default); across a trade study that would divide a big region's hinge moment by a
+//! big number, so the same N m would score lower on a bigger movable and the largest region
+//! would win by construction.
 
 use super::SweepError;
 use super::candidates::Shard;
@@ -126,6 +134,9 @@ struct Context<'a> {
     weights: Vec<[f64; 2]>,
     /// The candidates' least and greatest `y1`, `y2` and `c_mov`: where a refinement may go.
     bounds: [[f64; 2]; refine::N],
+    /// The hinge-moment scale of Eq. 13 at each flight point (by index, counted from 0): one
+    /// for every region ([`hinge_scale_nm`]).
+    hinge_scales: Vec<f64>,
 }
 
 /// What a sweep's aircraft gives every stage: the trim set-up, the movable limits, the lifting
@@ -171,7 +182,7 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
         elevator_rad: sweep.spec.limits.elevator_deg.to_radians(),
         movable,
     };
-    let context = Context {
+    let mut context = Context {
         panels: SurfacePanels::new(setup.lattice(), surface),
         sweep,
         setup,
@@ -180,7 +191,15 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
         limits,
         weights: sweep.spec.mla.weights.clone(),
         bounds: parameter_bounds(&sweep.candidates.regions),
+        hinge_scales: Vec::new(),
     };
+    context.hinge_scales = points
+        .par_iter()
+        .map(|point| match sweep.spec.hinge_scale_nm {
+            Some(scale) => Ok(scale),
+            None => context.paper_hinge_max_nm(point),
+        })
+        .collect::<Result<_, OptimiseError>>()?;
     Ok((context, points))
 }
 
@@ -338,24 +357,47 @@ impl Context<'_> {
         }
     }
 
-    /// `|RBM_clean|` and the MLA parts of a model with roll nets `flap`, `aileron`.
-    fn mla_parts(
-        &self,
-        model: &AffineModel,
-        flap: &[f64],
-        aileron: &[f64],
-        roll_nm: f64,
-    ) -> Option<MlaParts> {
+    /// `|RBM_clean|`, the budgets of a model with roll nets `flap`, `aileron`, and the flight
+    /// point's hinge scale.
+    fn mla_parts(&self, model: &AffineModel, flap: &[f64], aileron: &[f64]) -> Option<MlaParts> {
         let budgets = problem::budgets(&self.limits.movable, flap, aileron);
         let zero = vec![0.0; model.n_ctrl()];
         let (a, e) = problem::trim_symmetric(model, self.n_z(), &zero)?;
         let rbm_clean_nm = model.evaluate_symmetric(self.n_z(), a, e, &zero)[model.rbm_row()].abs();
-        let hinge_max_nm = roll_nm + problem::hinge_reach_nm(model, self.n_z(), &budgets)?;
         Some(MlaParts {
             budgets,
             rbm_clean_nm,
-            hinge_max_nm,
+            hinge_max_nm: self.hinge_scales[model.flight_point - 1],
         })
+    }
+
+    /// `M_beta,max` of the paper's region ([`Region::PAPER`]) at `point`: its HQ roll solved
+    /// exactly, then `M_beta,roll` plus the reach over the budgets it leaves, as `downwash
+    /// optimise` scales that region. Where the paper region has no HQ optimum (a flight point
+    /// where no roll within the limits exists), the reach over the whole C_defl box stands in.
+    fn paper_hinge_max_nm(&self, point: &FlightPointSetup) -> Result<f64, OptimiseError> {
+        let spline = SplineSurface::new(Region::PAPER, SurfaceSpec::default(), self.panels.span_m)?;
+        let model = AffineModel::new(&self.setup, point, spline, self.panels.clone())?;
+        let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
+        let (hq, index, _) = solve_hq(
+            &model,
+            &self.limits,
+            roll_rate,
+            self.sweep.chordwise,
+            |_, _, _| {},
+        )?;
+        let zero = vec![0.0; model.n_ctrl()];
+        let (roll_nm, flap, aileron) = if hq.is_optimal() {
+            let roll = hq_state(&model, &index, &hq.x);
+            (roll.hinge_nm, roll.flap, roll.aileron)
+        } else {
+            (0.0, zero.clone(), zero)
+        };
+        let budgets = problem::budgets(&self.limits.movable, &flap, &aileron);
+        let reach = problem::hinge_reach_nm(&model, self.n_z(), &budgets).ok_or(
+            OptimiseError::FlightPoint(point.index + 1, crate::trim::TrimError::Untrimmable),
+        )?;
+        Ok(roll_nm + reach)
     }
 
     /// One batch of regions screened at `point`, one row per region and weighting.
@@ -437,7 +479,7 @@ impl Context<'_> {
                 let flap = expand(&result.x[..half], group, n);
                 let aileron = expand(&result.x[half..], group, n);
                 let hinge_roll_nm = result.objective * HINGE_UNIT_NM;
-                let data_parts = self.mla_parts(&model, &flap, &aileron, hinge_roll_nm)?;
+                let data_parts = self.mla_parts(&model, &flap, &aileron)?;
                 Some(Screening {
                     model,
                     hinge_roll_nm,
@@ -640,12 +682,12 @@ impl Context<'_> {
             AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?;
         let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
         let chordwise = self.sweep.chordwise;
-        let (hq, hq_index) = solve_hq(&model, &self.limits, roll_rate, chordwise, |_, _, _| {})?;
+        let (hq, hq_index, _) = solve_hq(&model, &self.limits, roll_rate, chordwise, |_, _, _| {})?;
         if !hq.is_optimal() {
             return Ok(Err(format!("HQ {}", hq.status)));
         }
         let roll = hq_state(&model, &hq_index, &hq.x);
-        let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron, roll.hinge_nm) else {
+        let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron) else {
             return Ok(Err("no MLA trim".into()));
         };
         let unit = Weights {

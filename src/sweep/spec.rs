@@ -14,7 +14,9 @@ use crate::backend::select::BackendChoice;
 use crate::model::InputError;
 use crate::model::parse::from_toml;
 use crate::optimise::problem::Chordwise;
-use crate::optimise::spec::{FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_settings, positive};
+use crate::optimise::spec::{
+    FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_hinge_scale, check_settings, positive,
+};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -47,6 +49,11 @@ pub struct SweepSpec {
     pub refinement: RefinementSpec,
     #[serde(default)]
     pub outputs: OutputsSpec,
+    /// One scale [N m] for the hinge-moment term of Eq. 13 at every flight point, for every
+    /// region. Default: the paper region's `M_beta,max` at each flight point (never the
+    /// candidate's own, which would favour large regions: module docs of `sweep::execute`).
+    #[serde(default)]
+    pub hinge_scale_nm: Option<f64>,
 }
 
 fn rigid() -> String {
@@ -187,6 +194,7 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
         }
     };
     check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
+    check_hinge_scale(&source, spec.hinge_scale_nm)?;
     match (spec.screening.top_k, spec.screening.top_fraction) {
         (Some(_), Some(_)) => {
             return Err(InputError::new(

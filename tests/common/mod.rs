@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod figures;
+pub mod simplex;
 
 use downwash::model::Aircraft;
 use std::path::PathBuf;

@@ -1,0 +1,211 @@
+//! Every LP the paper study solves, re-solved by an independent simplex.
+//!
+//! `downwash optimise SPEC --dump-problems DIR` writes every problem clarabel (an interior-point
+//! method) solved, in clarabel's JSON form, with the objective it found in `DIR/index.csv`. Here
+//! each file is read back and handed to `microlp`, a revised simplex with its own sparse LU that
+//! shares no code with clarabel or with downwash: its vertex optimum must agree with clarabel's
+//! to 1e-7 relative, and a problem clarabel found infeasible must be infeasible for it too.
+//! The specs cover the HQ stages (least hinge moment, then least deflection), the MLA weightings
+//! and every LP of the exact Pareto front (NISE vertices, weighted sums, epsilon points).
+
+mod common;
+
+use common::simplex::{self, Simplex, SimplexRow};
+use common::{Scratch, downwash, read_csv};
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The agreement asked of every objective, relative to the larger of 1 and its magnitude (the
+/// LPs' objectives are of unit scale: hinge moments in 1e4 N m, RBM ratios, deflections).
+const AGREE: f64 = 1e-7;
+
+fn numbers(value: &Value) -> Vec<f64> {
+    value
+        .as_array()
+        .expect("an array of numbers")
+        .iter()
+        .map(|v| v.as_f64().expect("a number"))
+        .collect()
+}
+
+fn indices(value: &Value) -> Vec<usize> {
+    value
+        .as_array()
+        .expect("an array of indices")
+        .iter()
+        .map(|v| v.as_u64().expect("an index") as usize)
+        .collect()
+}
+
+/// Reads clarabel's JSON problem (`min q'x` s.t. `Ax + s = b`, `s` in zero then non-negative
+/// cones; `P` must be empty) and solves it with the simplex.
+fn solve_with_simplex(text: &str, file: &str) -> Simplex {
+    let data: Value = serde_json::from_str(text).unwrap_or_else(|e| panic!("{file}: {e}"));
+    assert!(
+        data["P"]["nzval"].as_array().is_some_and(|v| v.is_empty()),
+        "{file}: a quadratic term in an LP"
+    );
+    let q = numbers(&data["q"]);
+    let a = &data["A"];
+    let (m, n) = (
+        a["m"].as_u64().unwrap() as usize,
+        a["n"].as_u64().unwrap() as usize,
+    );
+    assert_eq!(n, q.len(), "{file}: columns of A against the length of q");
+    let (colptr, rowval, nzval) = (
+        indices(&a["colptr"]),
+        indices(&a["rowval"]),
+        numbers(&a["nzval"]),
+    );
+    let b = numbers(&data["b"]);
+    let mut senses = Vec::with_capacity(m);
+    for cone in data["cones"].as_array().unwrap() {
+        let (sense, count) = if let Some(k) = cone.get("ZeroConeT") {
+            (true, k.as_u64().unwrap())
+        } else if let Some(k) = cone.get("NonnegativeConeT") {
+            (false, k.as_u64().unwrap())
+        } else {
+            panic!("{file}: a cone other than zero or non-negative: {cone}");
+        };
+        senses.extend(std::iter::repeat_n(sense, count as usize));
+    }
+    assert_eq!(senses.len(), m, "{file}: cone sizes against the rows of A");
+    let mut rows: Vec<SimplexRow> = senses
+        .into_iter()
+        .zip(b)
+        .map(|(equal, rhs)| SimplexRow {
+            terms: Vec::new(),
+            equal,
+            rhs,
+        })
+        .collect();
+    for j in 0..n {
+        for k in colptr[j]..colptr[j + 1] {
+            rows[rowval[k]].terms.push((j, nzval[k]));
+        }
+    }
+    simplex::solve(&q, rows, file)
+}
+
+/// Runs `downwash optimise` on a spec of `sweeps/` with `--dump-problems`, re-solves every
+/// problem written, and returns how many it compared: optimal and infeasible for both, and
+/// those downwash rejected (a failed check) that the simplex solves.
+fn resolve_every_dumped_problem(spec: &str, agree: f64) -> Compared {
+    let scratch = Scratch::new(&format!("simplex-{spec}"));
+    let dump = scratch.0.join("problems");
+    let run = downwash(&[
+        "optimise",
+        &format!("{ROOT}/sweeps/{spec}"),
+        "--out",
+        scratch.0.join("out").to_str().unwrap(),
+        "--dump-problems",
+        dump.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{spec}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (mut optimal, mut infeasible) = (0, 0);
+    let mut worst: (f64, String) = (0.0, String::new());
+    let mut disagreements = Vec::new();
+    let mut failed = Vec::new();
+    for row in read_csv(&dump.join("index.csv")) {
+        let file = &row["file"];
+        let text = std::fs::read_to_string(dump.join(file)).unwrap();
+        let status = row["status"].as_str();
+        let simplex = solve_with_simplex(&text, file);
+        match (simplex, status) {
+            (Simplex::Optimal(simplex), "optimal") => {
+                let clarabel: f64 = row["objective"].parse().unwrap();
+                let error = (simplex - clarabel).abs() / clarabel.abs().max(1.0);
+                if error > worst.0 {
+                    worst = (error, file.clone());
+                }
+                if error > agree {
+                    disagreements.push(format!(
+                        "{file}: simplex {simplex:.12e} against clarabel {clarabel:.12e} (relative {error:.1e} > {agree:.0e})"
+                    ));
+                }
+                optimal += 1;
+            }
+            (Simplex::Infeasible, s) if s.starts_with("infeasible") => infeasible += 1,
+            (Simplex::Optimal(simplex), s) if s.starts_with("failed") => {
+                failed.push(format!("{file} ({s}; the simplex finds {simplex:.9e})"))
+            }
+            (simplex, s) => {
+                let simplex = match simplex {
+                    Simplex::Optimal(v) => format!("optimal at {v:.12e}"),
+                    Simplex::Infeasible => "infeasible".to_string(),
+                    Simplex::Unbounded => "unbounded".to_string(),
+                };
+                disagreements.push(format!("{file}: downwash says {s}, the simplex {simplex}"));
+            }
+        }
+    }
+    for f in &failed {
+        eprintln!("{spec}: downwash rejected clarabel's answer to {f}");
+    }
+    assert!(
+        disagreements.is_empty(),
+        "{spec}:\n{}",
+        disagreements.join("\n")
+    );
+    eprintln!(
+        "{spec}: {optimal} optima agree with the simplex (worst {:.1e} in {}), {infeasible} infeasible for both",
+        worst.0, worst.1
+    );
+    Compared {
+        optimal,
+        infeasible,
+        failed,
+    }
+}
+
+/// What [`resolve_every_dumped_problem`] compared.
+struct Compared {
+    optimal: usize,
+    infeasible: usize,
+    /// Files downwash rejected (a failed check) that the simplex solves, with both verdicts.
+    failed: Vec<String>,
+}
+
+#[test]
+fn every_lp_of_the_paper_study_agrees_with_a_simplex() {
+    let compared = resolve_every_dumped_problem("paper.toml", AGREE);
+    // Flight point 1: HQ infeasible; 2: both HQ stages, MLA infeasible; 3-9: three LPs each.
+    assert_eq!(compared.failed, Vec::<String>::new(), "every LP accepted");
+    assert_eq!((compared.optimal, compared.infeasible), (23, 2));
+}
+
+#[test]
+fn every_lp_of_the_free_chordwise_study_agrees_with_a_simplex() {
+    // A reflex nulls the hinge moment: the least is 30-40 N m, 3e-3 of the LP's 1e4 N m unit,
+    // from hinge rows whose coefficients span eight decades. clarabel's accepted optima agree
+    // with the simplex to 2e-7 of that unit (2e-3 N m), so the bar here is 1e-6 of it.
+    let compared = resolve_every_dumped_problem("paper_free.toml", 10.0 * AGREE);
+    // Eight least-hinge stages and the MLA at flight points 5-9.
+    assert!(
+        compared.optimal >= 13,
+        "{} optima compared",
+        compared.optimal
+    );
+    // The least-deflection stage after a reflexed (nulled) hinge moment is the one LP that
+    // clarabel cannot solve to the checks (README, "free chordwise control points"): the
+    // study keeps the first stage's optimum there, and says so.
+    for failed in &compared.failed {
+        assert!(failed.contains("least_deflection"), "{failed}");
+    }
+}
+
+#[test]
+fn every_lp_of_the_exact_fronts_agrees_with_a_simplex() {
+    let compared = resolve_every_dumped_problem("paper_front.toml", AGREE);
+    assert_eq!(compared.failed, Vec::<String>::new(), "every LP accepted");
+    assert!(
+        compared.optimal >= 15,
+        "{} optima compared",
+        compared.optimal
+    );
+}
