@@ -803,7 +803,8 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
             .unwrap();
         let (mut within, mut worst) = (0, 0.0_f64);
         for (case, result) in cases.iter().zip(&screened) {
-            let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Rigid);
+            // The screen poses HQ without load rows: the LP it is measured against, too.
+            let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Rigid, &[]);
             let exact = LpSolver::new(lp).unwrap().solve();
             assert!(exact.is_optimal(), "{}", exact.status);
             let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;
@@ -868,6 +869,19 @@ fn a_hand_solved_screening_lp() {
     };
     let weights = [[1.0, 1.0], [1.0, 3.0], [2.0, 0.5]];
     for backend in backends("a_hand_solved_screening_lp") {
+        // Each backend solves it itself: the GPU hands no problem of this size to its CPU twin.
+        for p in [problem(false), problem(true)] {
+            assert_eq!(
+                backend.screen_device(&p),
+                if backend.name().starts_with("gpu") {
+                    downwash::backend::Device::Gpu
+                } else {
+                    downwash::backend::Device::Cpu
+                },
+                "{}",
+                backend.name()
+            );
+        }
         let screened = backend
             .screen(
                 &[problem(false), problem(true)],
@@ -1050,17 +1064,29 @@ fn the_gpu_kernel_screens_problems_of_any_size() {
         let twin = CpuBackend::new(SimdLevel::Scalar)
             .screen(problems, weights, iterations)
             .unwrap();
-        let mut worst = 0.0_f64;
+        // Points outside the sweep's feasibility tolerance rank by objective plus violation,
+        // which can prefer a slightly infeasible point (issue 19, item 6); the backends'
+        // rounding may freeze different ones there, so only feasible pairs are compared.
+        let (mut worst, mut compared, mut pairs) = (0.0_f64, 0, 0);
         for (g, c) in screened.iter().flatten().zip(twin.iter().flatten()) {
+            pairs += 1;
+            if g.violation > 1e-3 || c.violation > 1e-3 {
+                continue;
+            }
+            compared += 1;
             worst = worst.max((g.score - c.score).abs() / c.score.abs().max(1.0));
         }
+        assert!(
+            2 * compared >= pairs,
+            "{compared} of {pairs} pairs feasible on both"
+        );
         assert!(worst <= 1e-3, "gpu and cpu twin differ by {worst:.1e}");
         screened
     };
     let screened = agree(&hq, &[[1.0, 0.0]], HQ_ITERATIONS);
     agree(&mla, &[[1.0, 0.05], [0.05, 1.0]], ITERATIONS);
     for (case, result) in cases.iter().zip(&screened) {
-        let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Free);
+        let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Free, &[]);
         let exact = LpSolver::new(lp).unwrap().solve();
         assert!(exact.is_optimal(), "{}", exact.status);
         let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;

@@ -612,7 +612,14 @@ fn hinge_moments_are_the_panel_forces_of_a_fresh_forward_solve_about_the_hinge()
     let scratch = Scratch::new("hinge");
     let (c_mov, w) = (0.2, 0.1);
     let net = constant_net(&scratch, 11, w);
-    let r = pull_up_with_flap(&net);
+    let output = pull_up(
+        REFERENCE,
+        PAPER_REGION,
+        &net,
+        &["--json", "--hinge-load", "total"],
+    );
+    let r: serde_json::Value = serde_json::from_slice(&output.stdout).expect("valid JSON");
+    assert_eq!(r["hinge_load"], "total");
     let aircraft = Aircraft::from_file(REFERENCE.as_ref()).unwrap();
     let state = TrimState::from_json(&r);
     let flap = |p: &downwash::aero::Panel| {
@@ -620,11 +627,30 @@ fn hinge_moments_are_the_panel_forces_of_a_fresh_forward_solve_about_the_hinge()
         on_wing * w * region_coverage(p, 0.0, 1.0, c_mov)
     };
     let forward = forward_solve(&aircraft, 7, &state, &flap);
+    check_strips_against(&r, &forward.dcp, &forward, c_mov);
+    // The movable's own load (the default): by linearity, the same trimmed state's forward
+    // solve with the flap less the one without it.
+    let output = pull_up(REFERENCE, PAPER_REGION, &net, &["--json"]);
+    let own: serde_json::Value = serde_json::from_slice(&output.stdout).expect("valid JSON");
+    assert_eq!(own["hinge_load"], "control");
+    let clean = forward_solve(&aircraft, 7, &state, &|_| 0.0);
+    let difference: Vec<f64> = forward
+        .dcp
+        .iter()
+        .zip(&clean.dcp)
+        .map(|(a, b)| a - b)
+        .collect();
+    check_strips_against(&own, &difference, &forward, c_mov);
+}
+
+/// Eq. 11-12 by hand: every reported strip's moment from the panel pressures `dcp` of the aft
+/// `c_mov` of its strip, about the hinge line, and their total.
+fn check_strips_against(r: &serde_json::Value, dcp: &[f64], forward: &common::Forward, c_mov: f64) {
     let reported = r["hinge_moment_strips"].as_array().unwrap();
     assert_eq!(
         reported.len(),
-        72,
-        "one strip hinge moment per starboard strip"
+        144,
+        "one strip hinge moment per strip of both wings (the port wing mirrors a pull-up)"
     );
     let mut expected_total = 0.0;
     let scale = reported
@@ -634,7 +660,7 @@ fn hinge_moments_are_the_panel_forces_of_a_fresh_forward_solve_about_the_hinge()
     for strip in reported {
         let y = strip["y"].as_f64().unwrap();
         let (mut m, mut panels) = (0.0, 0);
-        for (p, dcp) in forward.lattice.panels.iter().zip(&forward.dcp) {
+        for (p, dcp) in forward.lattice.panels.iter().zip(dcp) {
             let mid_y = 0.5 * (p.corners[0].y + p.corners[3].y);
             if p.surface != 0 || (mid_y - y).abs() > 1e-9 || p.chord_fraction[0] < 0.8 - 1e-12 {
                 continue;

@@ -174,28 +174,33 @@ struct Compared {
 #[test]
 fn every_lp_of_the_paper_study_agrees_with_a_simplex() {
     let compared = resolve_every_dumped_problem("paper.toml", AGREE);
-    // Flight point 1: HQ infeasible; 2: both HQ stages, MLA infeasible; 3-9: three LPs each.
+    // Flight point 1: HQ infeasible; 2: both HQ stages, MLA infeasible; 3-9: the least hinge
+    // moment, one or more tie-break weights, the MLA.
     assert_eq!(compared.failed, Vec::<String>::new(), "every LP accepted");
-    assert_eq!((compared.optimal, compared.infeasible), (23, 2));
+    assert!(
+        compared.optimal >= 23,
+        "{} optima compared",
+        compared.optimal
+    );
+    assert_eq!(compared.infeasible, 2, "flight point 1's HQ and 2's MLA");
 }
 
 #[test]
 fn every_lp_of_the_free_chordwise_study_agrees_with_a_simplex() {
-    // A reflex nulls the hinge moment: the least is 30-40 N m, 3e-3 of the LP's 1e4 N m unit,
-    // from hinge rows whose coefficients span eight decades. clarabel's accepted optima agree
-    // with the simplex to 2e-7 of that unit (2e-3 N m), so the bar here is 1e-6 of it.
+    // A reflex nulls the hinge moment: the least is 0.5-40 N m, below 4e-3 of the LP's 1e4 N m
+    // unit, from hinge rows whose coefficients span eight decades. clarabel's accepted optima
+    // agree with the simplex to 3e-7 of that unit (3e-3 N m), so the bar here is 1e-6 of it.
     let compared = resolve_every_dumped_problem("paper_free.toml", 10.0 * AGREE);
-    // Eight least-hinge stages and the MLA at flight points 5-9.
     assert!(
         compared.optimal >= 13,
         "{} optima compared",
         compared.optimal
     );
-    // The least-deflection stage after a reflexed (nulled) hinge moment is the one LP that
-    // clarabel cannot solve to the checks (README, "free chordwise control points"): the
-    // study keeps the first stage's optimum there, and says so.
+    // There clarabel may stop at `AlmostSolved` with a gap of 1e-6 of the unit, which the
+    // checks refuse, in either HQ stage (README, "free chordwise control points"): the row
+    // says so. The MLA is never refused.
     for failed in &compared.failed {
-        assert!(failed.contains("least_deflection"), "{failed}");
+        assert!(failed.contains("_hq_"), "{failed}");
     }
 }
 

@@ -24,19 +24,26 @@ fn assert_relative(value: f64, reference: f64, scale: f64, what: &str) {
     );
 }
 
-/// Every station's Fz, Mx and My within the envelope of `downwash loads` (1e-6 relative).
+/// Every station's Fz, Mx and My within the envelope of `downwash loads` (1e-6 relative), on
+/// both wings (the trim lists the starboard stations, then the port ones).
 fn assert_within_envelope(
     what: &str,
     loads: &serde_json::Value,
     envelope: &[HashMap<String, String>],
 ) {
     let loads = loads.as_array().unwrap();
-    for (k, station) in envelope.iter().enumerate() {
+    assert_eq!(
+        loads.len(),
+        2 * envelope.len(),
+        "{what}: both wings' stations"
+    );
+    for (k, load) in loads.iter().enumerate() {
+        let station = &envelope[k % envelope.len()];
         for (component, unit) in [("fz", "n"), ("mx", "nm"), ("my", "nm")] {
             let lo = number(station, &format!("{component}_min_{unit}"));
             let hi = number(station, &format!("{component}_max_{unit}"));
             let slack = 1e-6 * lo.abs().max(hi.abs());
-            let v = loads[k][component].as_f64().unwrap();
+            let v = load[component].as_f64().unwrap();
             assert!(
                 v >= lo - slack && v <= hi + slack,
                 "{what}: station {k} {component} {v} outside [{lo}, {hi}]"
@@ -125,8 +132,9 @@ fn every_row_of_the_paper_study_is_reproduced_by_trim_and_within_the_envelope() 
         if row["problem"] == "HQ" {
             assert!(get("p_deg_s") >= 15.0 - 1e-6, "{what}: C_p");
         }
+        // C_loads, in HQ (the roll, both wings) as in MLA (Eq. 15 applies to both).
+        assert_within_envelope(&what, &result["section_loads"], &envelope);
         if row["problem"] == "MLA" {
-            assert_within_envelope(&what, &result["section_loads"], &envelope);
             assert_mla_net_within_its_budget(&what, &net, &out, &row["flight_point"]);
         }
         checked += 1;
@@ -331,6 +339,55 @@ fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
             .unwrap_or_else(|e| panic!("{figure}: {e}"));
         common::figures::assert_trustworthy_figure(figure, &text);
     }
-    let written = std::fs::read_dir(out.join("figures")).unwrap().count();
+    let written = std::fs::read_dir(out.join("figures"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
     assert_eq!(written, 7, "every figure kind is checked above");
+    let centres = read_csv(&out.join("figures/fig11_centres_of_pressure.csv"));
+    assert_eq!(centres.len(), 1, "Fig. 11's data at the one flight point");
+}
+
+/// The paper's Fig. 11 and §5.1, as trends: the aileron part's centre of pressure moves inboard
+/// as q rises (from 9.9 to 12.8 kPa, where no high-lift downwash is needed), and the flap part
+/// (high lift) is used only at 6.3 kPa and below. `hinge_load = "control"`, the default, gives
+/// both; `"total"` gives neither (README, "Which load the hinge moment counts").
+#[test]
+fn the_default_hinge_load_reproduces_the_papers_fig_11_trends() {
+    let scratch = Scratch::new("optimise-fig11");
+    let out = scratch.0.join("out");
+    let run = downwash(&[
+        "optimise",
+        &format!("{ROOT}/sweeps/paper.toml"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut rows = read_csv(&out.join("figures/fig11_centres_of_pressure.csv"));
+    rows.sort_by(|a, b| number(a, "q_pa").total_cmp(&number(b, "q_pa")));
+    let high_q: Vec<f64> = rows
+        .iter()
+        .filter(|r| number(r, "q_pa") >= 9900.0)
+        .map(|r| number(r, "aileron_y_m"))
+        .collect();
+    assert_eq!(high_q.len(), 5, "flight points 4, 6, 5, 7, 8");
+    assert!(
+        high_q.windows(2).all(|w| w[1] < w[0]),
+        "the aileron centre of pressure moves inboard as q rises: {high_q:?}"
+    );
+    for row in &rows {
+        let uses_flap = !row["flap_y_m"].is_empty();
+        let q = number(row, "q_pa");
+        assert_eq!(uses_flap, q <= 6300.0, "high-lift downwash at {q} Pa");
+    }
 }

@@ -6,6 +6,7 @@ mod common;
 
 use common::Sequence;
 use common::simplex::{self, Simplex};
+use downwash::movables::hinge::HingeLoad;
 use downwash::movables::{ControlNets, Movable, Region, SplineSurface, SurfacePanels, SurfaceSpec};
 use downwash::optimise::affine::Component;
 use downwash::optimise::lp::{Family, Lp, LpSolver, Sense, Status};
@@ -159,7 +160,7 @@ fn the_affine_model_equals_the_trim_of_the_movable_on_random_nets() {
         let movable = Movable::new(c.spline.clone(), c.panels.clone(), nets).unwrap();
         let extra = movable.outputs(&c.setup, &c.point);
         let result = trim_with(&c.setup, &c.point, manoeuvre, Some(&extra)).unwrap();
-        let strips = movable.hinge_moments(&c.setup, &result);
+        let strips = movable.hinge_moments(&c.setup, &result, HingeLoad::Total, &extra);
 
         let n_z = manoeuvre.load_factor();
         let (alpha, eta) = problem::trim_symmetric(&model, n_z, &flap).unwrap();
@@ -220,6 +221,27 @@ fn the_affine_model_equals_the_trim_of_the_movable_on_random_nets() {
                 strip.m,
                 hinge_scale,
                 "strip hinge moment",
+            );
+        }
+        // The movable's own load: the trim's response to the movable alone against the model
+        // whose strip rows drop the trim variables and the fixed terms.
+        let control = model.clone().with_hinge_load(HingeLoad::Control);
+        let own = movable.hinge_moments(&c.setup, &result, HingeLoad::Control, &extra);
+        let symmetric = control.evaluate_symmetric(n_z, alpha, eta, &flap);
+        let antisymmetric = control.evaluate_antisymmetric(p, &aileron);
+        let own_scale = scale(own.iter().map(|s| s.m));
+        for (k, strip) in own.iter().enumerate() {
+            let (j, parity) = if k < n_strips {
+                (k, 1.0)
+            } else {
+                (k - n_strips, -1.0)
+            };
+            let r = control.strip_row(j);
+            close(
+                symmetric[r] + parity * antisymmetric[r],
+                strip.m,
+                own_scale,
+                "control strip hinge moment",
             );
         }
     }
@@ -513,13 +535,21 @@ fn the_exact_front_is_every_weightings_simplex_optimum_and_holds_the_weighted_an
     }
     // The front's lower envelope at an RBM ratio.
     let on_front = |ratio: f64| -> Option<f64> {
-        // Lexicographic stages hold their first objective to 1e-9 relative, so a point may sit
-        // that far beyond an end of the front.
+        // The end vertices are lexicographic optima whose second stage holds the first
+        // objective to `lexicographic_cap` (1e-6), so a point of the same least value can sit
+        // beyond an end: there the front is flat, at the end vertex's value.
+        let (first, last) = (vertices[0], vertices[vertices.len() - 1]);
+        if ratio <= first[0] {
+            return Some(first[1]);
+        }
+        if ratio >= last[0] {
+            return Some(last[1]);
+        }
         vertices
             .windows(2)
-            .find(|w| ratio >= w[0][0] - 1e-7 && ratio <= w[1][0] + 1e-7)
+            .find(|w| ratio >= w[0][0] && ratio <= w[1][0])
             .map(|w| {
-                let t = ((ratio - w[0][0]) / (w[1][0] - w[0][0])).clamp(0.0, 1.0);
+                let t = (ratio - w[0][0]) / (w[1][0] - w[0][0]);
                 w[0][1] + t * (w[1][1] - w[0][1])
             })
     };

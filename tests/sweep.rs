@@ -369,6 +369,14 @@ fn bad_sweep_specs_name_the_key() {
             format!("{base}[outputs]\ndiscretise_k_max = 40\n"),
             "outputs.discretise_k_max",
         ),
+        (
+            base.replace("[[1.0, 1.0]]", "[[1.0, 1.0], [0.5, 1.0], [1.0, 1.0]]"),
+            "mla.weights[2] = [1, 1]: repeats weighting [0]",
+        ),
+        (
+            format!("hinge_scale_nm = -3.0\n{base}"),
+            "hinge_scale_nm = -3",
+        ),
     ];
     for (k, (text, key)) in cases.iter().enumerate() {
         let path = scratch.file(&format!("bad{k}.toml"), text);
@@ -421,12 +429,16 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1);
         let wait_ms = 100 + (state >> 33) % 1500;
-        let mut child = sweep(&killed, k > 0).spawn().unwrap();
+        // As the README's Slurm script: --resume once there is a store to resume.
+        let has_store = killed.join("results.sqlite").exists();
+        let mut child = sweep(&killed, k > 0 && has_store).spawn().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(wait_ms));
         let _ = child.kill();
         let _ = child.wait();
     }
-    let finish = sweep(&killed, true).output().unwrap();
+    let finish = sweep(&killed, killed.join("results.sqlite").exists())
+        .output()
+        .unwrap();
     assert!(
         finish.status.success(),
         "{}",
@@ -616,4 +628,67 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
         stderr.contains("scalar") && stderr.contains(best.name()) && stderr.contains("--resume"),
         "{stderr}"
     );
+}
+
+/// An output folder holding a user's file is refused by name (with or without `--resume`)
+/// unless `--force`; `--resume` needs a store; `merge` and `export` blame the folder they were
+/// given, not `--out`.
+#[test]
+fn folders_holding_what_downwash_did_not_write_are_refused() {
+    let scratch = Scratch::new("sweep-folders");
+    let spec = small_spec(&scratch);
+    let mine = scratch.0.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("results.csv"), "my own results\n").unwrap();
+    let mine_text = mine.to_str().unwrap();
+    let foreign = mine.join("results.csv").display().to_string();
+    for extra in [&[][..], &["--resume"][..]] {
+        let mut args = vec!["sweep", &spec, "--out", mine_text, "--backend", "cpu"];
+        args.extend_from_slice(extra);
+        common::assert_input_error(&args, &["--out", &foreign, "did not write", "--force"]);
+    }
+    let paper = format!("{ROOT}/sweeps/paper.toml");
+    common::assert_input_error(
+        &["optimise", &paper, "--out", mine_text],
+        &["--out", &foreign, "did not write"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("results.csv")).unwrap(),
+        "my own results\n"
+    );
+    let empty = scratch.0.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let empty_text = empty.to_str().unwrap();
+    common::assert_input_error(
+        &[
+            "sweep",
+            &spec,
+            "--out",
+            empty_text,
+            "--backend",
+            "cpu",
+            "--resume",
+        ],
+        &["nothing to resume in", empty_text],
+    );
+    common::assert_input_error(
+        &["export", empty_text],
+        &["export = ", empty_text, "holds no results.sqlite"],
+    );
+    let merged = scratch.0.join("merged");
+    common::assert_input_error(
+        &[
+            "merge",
+            empty_text,
+            mine_text,
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        &["merge = ", empty_text, "holds no results.sqlite"],
+    );
+    // A finished run's folder is downwash's own: a second run may resume into it.
+    let out = scratch.0.join("out");
+    succeeds(&mut sweep_command(&spec, &out));
+    succeeds(sweep_command(&spec, &out).arg("--resume"));
+    succeeds(sweep_command(&spec, &mine).arg("--force"));
 }

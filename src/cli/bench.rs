@@ -414,7 +414,13 @@ fn bench_lps(
     );
     let (mla_time, mla_iterations) = lp_median(mla_lp, 5 * repeats)?;
     let roll = loaded.spec.hq.roll_rate_deg_s.to_radians();
-    let (hq_lp, _) = problem::hq(&point.model, &result.limits, roll, loaded.chordwise());
+    let (hq_lp, _) = problem::hq(
+        &point.model,
+        &result.limits,
+        roll,
+        loaded.chordwise(),
+        &result.envelope,
+    );
     let hq_shape = format!(
         "{} variables x {} rows",
         hq_lp.variables.len(),

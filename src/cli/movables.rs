@@ -5,6 +5,7 @@ use super::{emit, int_flag, output_path};
 use crate::aero::Lattice;
 use crate::model::{Aircraft, InputError};
 use crate::movables::discretise::{Discretisation, discretise};
+use crate::movables::hinge::HingeLoad;
 use crate::movables::{
     Movable, MovableCase, MovableError, MovableKind, Region, SplineSurface, SurfacePanels,
     SurfaceSpec, lifting_surface, nets, within_limits,
@@ -39,9 +40,18 @@ pub struct MovableArgs {
     /// Chordwise control points (4 can model a reflex).
     #[arg(long, default_value_t = 4, allow_negative_numbers = true)]
     pub chordwise_points: i64,
+    /// What the hinge moments count: the force due to the movable's own downwash (control, the
+    /// paper's Eq. 6) or the panels' whole trimmed force (total).
+    #[arg(long, default_value = "control", value_parser = ["control", "total"])]
+    pub hinge_load: String,
 }
 
 impl MovableArgs {
+    /// The `--hinge-load` asked for (clap has checked the word).
+    pub fn hinge_load(&self) -> HingeLoad {
+        HingeLoad::parse(&self.hinge_load).unwrap_or_default()
+    }
+
     fn spec(&self) -> Result<SurfaceSpec, InputError> {
         Ok(SurfaceSpec {
             degree_u: int_flag("--degree-u", self.degree_u, 1)?,
@@ -72,6 +82,9 @@ pub struct DiscretiseArgs {
     pub movables: i64,
     #[arg(long)]
     pub json: bool,
+    /// What the hinge moments count (as `downwash trim --hinge-load`).
+    #[arg(long, default_value = "control", value_parser = ["control", "total"])]
+    pub hinge_load: String,
 }
 
 /// A movable error as bad input, blamed on the flag that sets what is wrong.
@@ -387,7 +400,8 @@ pub fn run_discretise(args: &DiscretiseArgs, out: &mut dyn std::io::Write) -> an
         .into());
     }
     let point = setup.flight_point(flight_point - 1)?;
-    let result = discretise(&setup, &point, manoeuvre, &movable, k_max)?;
+    let load = HingeLoad::parse(&args.hinge_load).unwrap_or_default();
+    let result = discretise(&setup, &point, manoeuvre, &movable, k_max, load)?;
     if args.json {
         writeln!(out, "{}", super::finite_json(&result, "discretise")?)?;
         return Ok(());

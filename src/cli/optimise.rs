@@ -25,6 +25,9 @@ pub struct OptimiseArgs {
     /// Also write every LP solved in clarabel's JSON format, with an index.csv.
     #[arg(long)]
     pub dump_problems: Option<PathBuf>,
+    /// Write into `--out` even if it holds files downwash did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// One row of `results.csv`.
@@ -85,6 +88,21 @@ pub fn region_text(r: &Region) -> String {
     )
 }
 
+/// Claims an output folder ([`crate::report::folder`]): one holding a file downwash did not
+/// write is bad input (exit code 2), naming the file.
+pub(crate) fn claim_output(folder: &Path, working: &[&str], force: bool) -> anyhow::Result<()> {
+    use crate::report::folder::{self, FolderError};
+    folder::claim(folder, working, force).map_err(|e| match e {
+        FolderError::Foreign(_) => InputError::flag(
+            "--out",
+            folder.display(),
+            format!("{e}: choose another --out, or add --force to write there anyway"),
+        )
+        .into(),
+        FolderError::Io(io) => folder_error(folder, io).into(),
+    })
+}
+
 pub(crate) fn folder_error(path: &Path, e: impl std::fmt::Display) -> InputError {
     InputError::new(
         "command line",
@@ -141,7 +159,7 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
         .iter()
         .map(|p| spec::load(p))
         .collect::<Result<_, _>>()?;
-    std::fs::create_dir_all(&args.out).map_err(|e| folder_error(&args.out, e))?;
+    claim_output(&args.out, &[], args.force)?;
     let mut tables = Vec::new();
     for loaded in &specs {
         let folder = if specs.len() == 1 {
@@ -185,6 +203,7 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
         write_csv(&path, &table6(&tables[0].1, &tables[1].1), "table6")?;
         writeln!(out, "Table 6 written to {}", path.display())?;
     }
+    crate::report::folder::record(&args.out).map_err(|e| folder_error(&args.out, e))?;
     Ok(())
 }
 
@@ -400,7 +419,12 @@ fn write_figures(folder: &Path, result: &StudyResult) -> anyhow::Result<()> {
     for (name, svg) in figures {
         std::fs::write(dir.join(&name), svg).map_err(|e| folder_error(&dir, e))?;
     }
-    Ok(())
+    let centres = crate::report::study::centres_of_pressure(result);
+    write_csv(
+        &dir.join("fig11_centres_of_pressure.csv"),
+        &centres,
+        "centres of pressure",
+    )
 }
 
 fn pareto_row(

@@ -3,14 +3,15 @@
 //! rows per flight point), `nets/` (the exact rows' MLA nets, for `downwash trim`) and
 //! `summary.json`, and prints the best layout of every weighting.
 
-use super::optimise::{folder_error, region_text, write_csv, write_net};
+use super::optimise::{claim_output, folder_error, region_text, write_csv, write_net};
 use crate::backend::select::{self, BackendChoice};
 use crate::model::InputError;
+use crate::report::folder;
 use crate::sweep::SweepError;
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute::{self, Row, Stage};
 use crate::sweep::spec;
-use crate::sweep::store::{Store, StoreError};
+use crate::sweep::store::{Store, StoreError, WORKING_FILES};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -30,6 +31,9 @@ pub struct SweepArgs {
     /// Continue the sweep in `--out` (killed or finished) instead of refusing the folder.
     #[arg(long)]
     pub resume: bool,
+    /// Write into `--out` even if it holds files downwash did not write.
+    #[arg(long)]
+    pub force: bool,
     /// No progress bars (there are none either when standard error is not a terminal).
     #[arg(long)]
     pub quiet: bool,
@@ -194,6 +198,17 @@ fn flight_points(sweep: &spec::LoadedSweep) -> Vec<usize> {
     sweep.flight_points.iter().map(|i| i + 1).collect()
 }
 
+/// A refused input folder names the argument that gave it (`merge`'s shards, `export`'s
+/// folder).
+fn input_folder_error(argument: &str, folder: &Path, error: StoreError) -> anyhow::Error {
+    match error {
+        StoreError::Refused(why) => {
+            InputError::new("command line", argument, folder.display(), why).into()
+        }
+        other => other.into(),
+    }
+}
+
 /// A refused output folder is bad input (exit code 2).
 fn store_error(folder: &Path, error: StoreError) -> anyhow::Error {
     match error {
@@ -232,7 +247,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     })?;
     writeln!(out, "{}", selected.note)?;
     let folder = &args.out;
-    std::fs::create_dir_all(folder).map_err(|e| folder_error(folder, e))?;
+    claim_output(folder, &WORKING_FILES, args.force)?;
     let identity = selected.identity();
     let print = store_fingerprint(&fingerprint(&sweep, shard)?, &identity);
     let mut store = if args.resume {
@@ -312,7 +327,8 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     if sweep.spec.outputs.maps {
         best_maps(folder, &sweep, &best)?;
     }
-    report(out, &sweep, &result, &best, folder)
+    report(out, &sweep, &result, &best, folder)?;
+    folder::record(folder).map_err(|e| folder_error(folder, e).into())
 }
 
 /// The best feasible exact row of every flight point and weighting (`None` where none is).
@@ -459,9 +475,11 @@ fn stored_rows(stores: &[Store]) -> anyhow::Result<Vec<Row>> {
 
 /// `downwash export DIR`.
 pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let store = Store::existing(&args.folder).map_err(|e| store_error(&args.folder, e))?;
+    let store =
+        Store::existing(&args.folder).map_err(|e| input_folder_error("export", &args.folder, e))?;
     let rows = stored_rows(&[store])?;
     let front = write_outputs(&args.folder, &rows)?;
+    folder::record(&args.folder).map_err(|e| folder_error(&args.folder, e))?;
     writeln!(
         out,
         "exported {} rows ({front} on the fronts) to {}",
@@ -501,11 +519,16 @@ fn report(
         match row {
             Some(r) => writeln!(
                 text,
-                "  fp {n} w {w:?}: best ({}) {} objective {}, RBM -{} %, hinge {} N m",
+                "  fp {n} w {w:?}: best ({}) {} objective {}, RBM reduced {} %, hinge {} N m",
                 r.stage.name(),
                 region_text(&r.region),
                 fixed(r.objective, 4),
-                fixed(r.rbm_reduction_pct, 1),
+                // A reduction that rounds to zero reads "0.0", not "-0.0".
+                fixed(
+                    r.rbm_reduction_pct
+                        .map(|v| if v.abs() < 0.05 { 0.0 } else { v }),
+                    1
+                ),
                 fixed(r.hinge_all_nm, 0)
             )?,
             None => writeln!(text, "  fp {n} w {w:?}: no feasible exact layout")?,
@@ -526,6 +549,9 @@ pub struct MergeArgs {
     /// The merged output folder: results.csv, pareto.csv and nets/ as one unsharded run writes.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into `--out` even if it holds files downwash did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `downwash merge DIR... --out DIR`.
@@ -533,7 +559,7 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     let stores: Vec<Store> = args
         .folders
         .iter()
-        .map(|f| Store::existing(f).map_err(|e| store_error(f, e)))
+        .map(|f| Store::existing(f).map_err(|e| input_folder_error("merge", f, e)))
         .collect::<Result<_, _>>()?;
     let bad = |folder: &Path, why: String| -> anyhow::Error {
         InputError::new("command line", "merge", folder.display(), why).into()
@@ -576,7 +602,7 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         ));
     }
     let rows = stored_rows(&stores)?;
-    std::fs::create_dir_all(&args.out).map_err(|e| folder_error(&args.out, e))?;
+    claim_output(&args.out, &[], args.force)?;
     // The merged folder holds the store an unsharded run would have written; it is finished
     // on the CPU, at the level this machine gives.
     let finisher = select::select(BackendChoice::Cpu, super::simd_level()?)?.identity();
@@ -616,6 +642,8 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         backend: Some(BackendChoice::Cpu),
         shard: None,
         resume: true,
+        // The folder was claimed above, and holds the merged store since.
+        force: true,
         quiet: true,
     };
     run(&resumed, out)

@@ -202,7 +202,13 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
     if args.json || args.out.is_some() {
         let mut value = serde_json::to_value(&result)?;
         if let Some((m, surface_name)) = &movable {
-            let strips = m.hinge_moments(&setup, &result);
+            let strips = m.hinge_moments(
+                &setup,
+                &result,
+                args.movable.hinge_load(),
+                extra.as_ref().expect("the movable's outputs"),
+            );
+            value["hinge_load"] = args.movable.hinge_load().name().into();
             value["hinge_moment_total"] = hinge::total(&strips).into();
             value["hinge_moment_strips"] = serde_json::to_value(&strips)?;
             let case = MovableCase {
@@ -237,7 +243,7 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
         n,
         &setup,
         &result,
-        movable.as_ref().map(|(m, _)| m),
+        movable.as_ref().map(|(m, _)| m).zip(extra.as_ref()),
         out,
     )
 }
@@ -247,7 +253,7 @@ fn print_trim(
     n: usize,
     setup: &TrimSetup,
     result: &TrimResult,
-    movable: Option<&Movable>,
+    movable: Option<(&Movable, &crate::trim::ExtraOutputs)>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
     writeln!(
@@ -284,8 +290,9 @@ fn print_trim(
         result.tip_deflection_m
     )?;
     writeln!(out, "  tip twist        {:>12.4} deg", result.tip_twist_deg)?;
-    if let Some(m) = movable {
-        let strips = m.hinge_moments(setup, result);
+    if let Some((m, extra)) = movable {
+        let load = args.movable.hinge_load();
+        let strips = m.hinge_moments(setup, result, load, extra);
         writeln!(
             out,
             "  movable          {} over {}",
@@ -294,9 +301,10 @@ fn print_trim(
         )?;
         writeln!(
             out,
-            "  hinge moment     {:>12.1} N m (sum of |M_strip| over {} strips)",
+            "  hinge moment     {:>12.1} N m (sum of |M_strip| over {} strips, {} load)",
             hinge::total(&strips),
-            strips.len()
+            strips.len(),
+            load.name()
         )?;
     }
     writeln!(

@@ -7,7 +7,7 @@
 //! of the region's panels.
 
 use super::discrete::{Fit, SpanwiseSample, fit, segment_row_downwash, spanwise_samples};
-use super::hinge;
+use super::hinge::{self, HingeLoad};
 use super::movable::Movable;
 use super::surfaces::MovableDownwash;
 use crate::trim::downwash::hinge_slope;
@@ -64,38 +64,40 @@ pub struct Discretisation {
     pub discrete: Vec<Discrete>,
 }
 
-/// Trims `movable` and reads off what [`MovableTrim`] reports.
+/// Trims `movable` and reads off what [`MovableTrim`] reports, its hinge moment under `load`.
 pub fn evaluate(
     setup: &TrimSetup,
     point: &FlightPointSetup,
     manoeuvre: Manoeuvre,
     movable: &Movable,
+    load: HingeLoad,
 ) -> Result<(TrimResult, MovableTrim), TrimError> {
     let extra = movable.outputs(setup, point);
     let result = trim_with(setup, point, manoeuvre, Some(&extra))?;
     let summary = MovableTrim {
         alpha_deg: result.alpha_deg,
         root_bending_moment_nm: result.section_loads.first().map_or(0.0, |l| l.mx),
-        hinge_moment_total: hinge::total(&movable.hinge_moments(setup, &result)),
+        hinge_moment_total: hinge::total(&movable.hinge_moments(setup, &result, load, &extra)),
         p_deg_s: result.p_deg_s,
     };
     Ok((result, summary))
 }
 
 /// The continuous movable and its K = 1..=`k_max` rigid discretisations, each re-trimmed in the
-/// same case. `k_max` must not exceed [`Movable::n_strips`].
+/// same case, hinge moments under `load`. `k_max` must not exceed [`Movable::n_strips`].
 pub fn discretise(
     setup: &TrimSetup,
     point: &FlightPointSetup,
     manoeuvre: Manoeuvre,
     movable: &Movable,
     k_max: usize,
+    load: HingeLoad,
 ) -> Result<Discretisation, TrimError> {
     assert!(
         (1..=movable.n_strips()).contains(&k_max),
         "1 <= K <= strips, checked by the caller"
     );
-    let (_, continuous) = evaluate(setup, point, manoeuvre, movable)?;
+    let (_, continuous) = evaluate(setup, point, manoeuvre, movable, load)?;
     let lattice = setup.lattice();
     let areas: Vec<f64> = lattice.panels.iter().map(|p| p.area).collect();
     let slopes: Vec<f64> = movable
@@ -127,7 +129,13 @@ pub fn discretise(
             flap.as_ref().map(|(_, _, rows)| rows.as_slice()),
             aileron.as_ref().map(|(_, _, rows)| rows.as_slice()),
         );
-        let (_, trim) = evaluate(setup, point, manoeuvre, &movable.with_downwash(downwash))?;
+        let (_, trim) = evaluate(
+            setup,
+            point,
+            manoeuvre,
+            &movable.with_downwash(downwash),
+            load,
+        )?;
         let rigid = |part: &Option<(&Vec<SpanwiseSample>, Fit, Vec<f64>)>| {
             part.as_ref()
                 .map(|(samples, best, _)| rigid_movables(movable, samples, best, mean_hinge_slope))

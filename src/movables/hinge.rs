@@ -1,13 +1,49 @@
 //! Hinge moments (paper Eqs. 11-12; DESIGN.md §4): per spanwise strip of the region,
 //! `M_strip = sum over its covered panels of coverage P_z r`, with `P_z` the panel's total
 //! trimmed normal force and `r` the chordwise distance from the hinge line to the covered part's
-//! load point; `M_beta = sum over strips of |M_strip|`, over both wings when the case is
-//! antisymmetric (the absolute value keeps strips of opposite sign from cancelling: each still
+//! load point; `M_beta = sum over strips of |M_strip|`, over both wings, the symmetric case
+//! included (the absolute value keeps strips of opposite sign from cancelling: each still
 //! needs its actuator).
+//!
+//! **Which load** ([`HingeLoad`]). `total`: `P_z` is the panel's whole trimmed force, the clean
+//! wing's alpha, twist, pitch-rate and inertia loads included. `control`: the force due to the
+//! movable's own downwash `w_cs = B d` with the elastic response to it, the paper's Eq. 6
+//! `P^{a,cs} = q S AIC w_cs`, "the interesting component for movable allocation" (§2.3 speaks
+//! of "the aerodynamic force on each DLM panel"). With `total`, a strip's roll hinge moment is
+//! `|S + A| + |S - A| = 2 max(|S|, |A|)` with `S` the clean symmetric part: where `|A| <= |S|`
+//! the aileron costs nothing, and the hinge moment no longer measures the movable's work.
 
 use super::basis::{BasisMatrix, SurfacePanels};
 use crate::geometry::Side;
 use serde::Serialize;
+
+/// What load a hinge moment counts (module docs).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum HingeLoad {
+    /// The panel's whole trimmed force.
+    Total,
+    /// The force due to the movable's own downwash, with its elastic response (Eq. 6).
+    #[default]
+    Control,
+}
+
+impl HingeLoad {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Total => "total",
+            Self::Control => "control",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Self> {
+        [Self::Total, Self::Control]
+            .into_iter()
+            .find(|l| l.name() == text)
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StripMoment {

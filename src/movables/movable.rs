@@ -6,7 +6,7 @@
 
 use super::MovableError;
 use super::basis::{BasisMatrix, SurfacePanels};
-use super::hinge::{self, StripMoment};
+use super::hinge::{self, HingeLoad, StripMoment};
 use super::region::{Region, SplineSurface, SurfaceSpec};
 use super::surfaces::{ControlNets, MovableDownwash};
 use crate::aero::LatticeModel;
@@ -104,25 +104,41 @@ impl Movable {
         setup.extra_outputs(point, &self.downwash.symmetric, antisymmetric)
     }
 
-    /// Strip hinge moments of a trimmed state: the starboard wing, and the port wing too when
-    /// the case has an antisymmetric part (paper Eq. 12 over both wings). In the half model the
-    /// port wing's panel forces are the symmetric part minus the antisymmetric part.
-    pub fn hinge_moments(&self, setup: &TrimSetup, result: &TrimResult) -> Vec<StripMoment> {
+    /// Strip hinge moments of a trimmed state under `load` ([`HingeLoad`]) on both wings
+    /// (paper Eq. 12 sums over every strip of the movable; a symmetric case's port strips
+    /// mirror the starboard ones). `extra` is the movable's own response at the flight point
+    /// ([`Self::outputs`]), the load `control` counts. In the half model the port wing's panel
+    /// forces are the symmetric part minus the antisymmetric part.
+    pub fn hinge_moments(
+        &self,
+        setup: &TrimSetup,
+        result: &TrimResult,
+        load: HingeLoad,
+        extra: &ExtraOutputs,
+    ) -> Vec<StripMoment> {
+        let (symmetric, antisymmetric): (&[f64], &[f64]) = match load {
+            HingeLoad::Total => (&result.dcp_symmetric, &result.dcp_antisymmetric),
+            HingeLoad::Control => (
+                &extra.symmetric.dcp,
+                if result.dcp_antisymmetric.is_empty() {
+                    &[]
+                } else {
+                    extra.antisymmetric.as_ref().map_or(&[][..], |a| &a.dcp[..])
+                },
+            ),
+        };
         let lattice = setup.lattice();
         let hinge_fraction = 1.0 - self.region.c_mov;
-        let antisymmetric = !result.dcp_antisymmetric.is_empty();
+        let antisymmetric_case = !result.dcp_antisymmetric.is_empty();
+        let q_pa = result.q_pa;
         let force = |parity: f64| -> Vec<f64> {
             lattice
                 .panels
                 .iter()
                 .enumerate()
                 .map(|(i, p)| {
-                    let anti = if antisymmetric {
-                        result.dcp_antisymmetric[i]
-                    } else {
-                        0.0
-                    };
-                    result.q_pa * p.area * (result.dcp_symmetric[i] + parity * anti)
+                    let anti = antisymmetric.get(i).copied().unwrap_or(0.0);
+                    q_pa * p.area * (symmetric[i] + parity * anti)
                 })
                 .collect()
         };
@@ -130,17 +146,18 @@ impl Movable {
             hinge::strip_moments(&self.basis, &self.panels, hinge_fraction, force, &[side])
         };
         let mut moments = strips(&force(1.0), Side::Right);
-        if antisymmetric {
-            match lattice.model {
-                LatticeModel::Full => moments.extend(strips(&force(1.0), Side::Left)),
-                LatticeModel::Half => {
-                    let port = strips(&force(-1.0), Side::Right);
-                    moments.extend(port.into_iter().map(|m| StripMoment {
-                        side: Side::Left,
-                        y: -m.y,
-                        ..m
-                    }));
-                }
+        match lattice.model {
+            LatticeModel::Full => moments.extend(strips(&force(1.0), Side::Left)),
+            LatticeModel::Half => {
+                // The port wing is the mirror image: the symmetric part alike, the
+                // antisymmetric part of opposite sign.
+                let parity = if antisymmetric_case { -1.0 } else { 1.0 };
+                let port = strips(&force(parity), Side::Right);
+                moments.extend(port.into_iter().map(|m| StripMoment {
+                    side: Side::Left,
+                    y: -m.y,
+                    ..m
+                }));
             }
         }
         moments

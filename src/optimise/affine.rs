@@ -23,6 +23,7 @@ use super::operator::SurfaceOperator;
 use crate::aero::{LatticeModel, Symmetry};
 use crate::geometry::Side;
 use crate::model::STANDARD_GRAVITY;
+use crate::movables::hinge::HingeLoad;
 use crate::movables::{BasisMatrix, SplineSurface, SurfacePanels};
 use crate::trim::setup::{ALPHA, ELEVATOR, INERTIA, PITCH_RATE, TWIST};
 use crate::trim::{FlightPointSetup, Outputs, TrimSetup};
@@ -91,6 +92,7 @@ pub struct AffineModel {
     pub antisymmetric: Mat<f64>,
     /// Per unit pitch rate [rad/s], the twist, per unit load factor (inertia).
     fixed: [Col<f64>; 3],
+    hinge_load: HingeLoad,
 }
 
 impl AffineModel {
@@ -225,7 +227,34 @@ impl AffineModel {
             spline,
             panels,
             basis,
+            hinge_load: HingeLoad::Total,
         })
+    }
+
+    /// The model with its strip rows counting `load` ([`HingeLoad`]): under `control` a strip's
+    /// hinge moment is that of the movable's own downwash with its elastic response (Eq. 6), so
+    /// the trim variables (alpha, eta, p) and the fixed terms (pitch rate, twist, inertia) drop
+    /// out of the strip rows; every other row is unchanged.
+    pub fn with_hinge_load(mut self, load: HingeLoad) -> Self {
+        if load == HingeLoad::Control {
+            for j in 0..self.strips.len() {
+                let r = self.strip_row(j);
+                for c in 0..2 {
+                    self.symmetric[(r, c)] = 0.0;
+                }
+                self.antisymmetric[(r, 0)] = 0.0;
+                for fixed in &mut self.fixed {
+                    fixed[r] = 0.0;
+                }
+            }
+        }
+        self.hinge_load = load;
+        self
+    }
+
+    /// What the strip rows count.
+    pub fn hinge_load(&self) -> HingeLoad {
+        self.hinge_load
     }
 
     pub fn n_ctrl(&self) -> usize {

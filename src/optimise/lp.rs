@@ -2,8 +2,8 @@
 //! solver for convex cone programs), with the discipline the optimiser needs:
 //!
 //! - every solve reports clarabel's status;
-//! - an optimum is accepted only when its primal residual (each row against `1 + |b_i|`, so
-//!   that no large bound excuses another row), its dual residual `c + A'z` (relative to
+//! - an optimum is accepted only when its primal residual (each row against
+//!   `1 + |b_i| + sum_j |a_ij x_j|`, its own scale, so that no large bound excuses another row), its dual residual `c + A'z` (relative to
 //!   `1 + max(|c|, |A'z|)`) and its duality gap, computed here from the returned `x`, `z` and
 //!   the problem as built, are all at most [`ACCEPT`];
 //! - a lexicographic stage caps the first stage's optimum at [`lexicographic_cap`], a slack
@@ -482,8 +482,15 @@ impl LpSolver {
             } else {
                 (ax - b).max(0.0)
             };
-            // Each row on its own scale: one large bound must not excuse another row's error.
-            primal = primal.max(violation / (1.0 + b.abs()));
+            // Each row on its own scale (its bound and the magnitude of its terms, what round-off
+            // in `a'x` is proportional to): one large bound must not excuse another row's error.
+            let terms: f64 = row
+                .coefficients
+                .iter()
+                .map(|&(j, a)| (a * x[j]).abs())
+                .sum::<f64>()
+                / s;
+            primal = primal.max(violation / (1.0 + b.abs() + terms));
             for &(j, a) in &row.coefficients {
                 dual[j] += a / s * z[r];
                 atz[j] += a / s * z[r];

@@ -6,7 +6,7 @@
 //! to the solver's tolerance, and a hinge moment nulled by a reflex amplifies that.
 
 use super::affine::{AffineModel, ROLL};
-use super::problem::{HqIndex, MlaIndex, trim_symmetric};
+use super::problem::{HqIndex, MLA_WINGS, MlaIndex, trim_symmetric};
 
 /// The trimmed 1 g roll of an HQ optimum.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,9 +88,10 @@ pub fn mla_state(
     MlaState {
         alpha,
         eta,
-        hinge_nm: (0..model.strips.len())
-            .map(|j| out[model.strip_row(j)].abs())
-            .sum(),
+        hinge_nm: MLA_WINGS
+            * (0..model.strips.len())
+                .map(|j| out[model.strip_row(j)].abs())
+                .sum::<f64>(),
         rbm_nm,
         rbm_ratio: rbm_nm.abs() / rbm_clean_nm,
         net,

@@ -21,7 +21,7 @@ use super::lp::{
 };
 use super::outcome::{MlaState, mla_state};
 use super::problem::{
-    HINGE_UNIT_NM, MlaData, MlaIndex, Weights, hinge_reach_nm, mla, mla_objective,
+    HINGE_UNIT_NM, MLA_WINGS, MlaData, MlaIndex, Weights, hinge_reach_nm, mla, mla_objective,
 };
 
 /// How far below a segment (relative, on unit-scale objectives) a point must lie to be a new
@@ -210,7 +210,7 @@ impl<'a> ParetoSolver<'a> {
         };
         self.bounds(Some(epsilon), None)?;
         let (_, first) = self.run(hinge_only, "epsilon")?;
-        let cap = lexicographic_cap(first.hinge_nm / HINGE_UNIT_NM);
+        let cap = lexicographic_cap(first.hinge_nm / (MLA_WINGS * HINGE_UNIT_NM));
         self.bounds(Some(epsilon), Some(cap))?;
         let found = self.run(rbm_only, "epsilon lexicographic")?;
         self.bounds(None, None)?;
@@ -245,7 +245,9 @@ impl<'a> ParetoSolver<'a> {
         } else {
             self.bounds(
                 None,
-                Some(lexicographic_cap(stage.hinge_nm / HINGE_UNIT_NM)),
+                Some(lexicographic_cap(
+                    stage.hinge_nm / (MLA_WINGS * HINGE_UNIT_NM),
+                )),
             )?;
         }
         let found = self.run(weights(second), "extreme lexicographic")?;

@@ -6,15 +6,18 @@
 //! flaperon: `f + a` on the starboard wing, `f - a` on the port wing) and one epigraph variable
 //! per strip and wing. Minimise `M_beta,roll = sum |M_strip|` over both wings subject to lift =
 //! weight, pitching and rolling moment zero, `p >= p_req` (C_p), `|alpha| <= 10 deg` (C_AoA),
-//! `|eta| <= 15 deg` (C_eta) and C_defl at every control point: `f` within the flap limits,
+//! `|eta| <= 15 deg` (C_eta), C_loads (Fz, Mx and My at every station of both wings within the
+//! clean aircraft's limit-load envelope: Eq. 15 applies to both problems) and C_defl at every
+//! control point: `f` within the flap limits,
 //! `a` within the aileron limits, `f + a` and `f - a` within the flaperon limits. The flap part
 //! is free, so it is used (as a high-lift device) only where the trim needs it.
 //!
 //! **MLA** (§4.2, §5.2): the pull-up at `n_z` (2.5 g) with one symmetric net m (the flaperon
 //! deflected alike on both wings; no roll). Minimise
 //! `w_hinge M_beta,all / M_beta,max + w_rbm |RBM| / |RBM_clean|` (Eqs. 13-14) with
-//! `M_beta,all = M_beta,roll + M_beta,MLA`, `M_beta,MLA` the starboard strips' `sum |M_strip|`
-//! (a symmetric case counts one wing, as `downwash trim` does), subject to the trim, C_AoA,
+//! `M_beta,all = M_beta,roll + M_beta,MLA`, `M_beta,MLA` the `sum |M_strip|` over both wings
+//! (the starboard strips counted twice, [`MLA_WINGS`], as `downwash trim` counts a symmetric
+//! case), subject to the trim, C_AoA,
 //! C_eta, the budgets of Eq. 16 and C_loads (every starboard station's Fz, Mx and My within the
 //! clean aircraft's limit-load envelope). The root bending moment enters through an epigraph
 //! `r >= +-RBM / |RBM_clean|`, so a sign change can never pass for a reduction.
@@ -32,13 +35,20 @@
 //! like the RBM ratio.
 
 use super::affine::{AffineModel, Component, FZ, PITCH, ROLL};
-use super::lp::{Family, Lp, Sense, lexicographic_cap};
+#[cfg(doc)]
+use super::lp::lexicographic_cap;
+use super::lp::{Family, Lp, Sense};
 use crate::model::MovableLimits;
 use crate::trim::EnvelopeStation;
 use std::ops::Range;
 
 /// Epigraph variables are in units of this many N m (clarabel equilibrates the rest).
 pub const HINGE_UNIT_NM: f64 = 1e4;
+
+/// The wings a symmetric (MLA) net's starboard strips stand for: the net acts alike on both, so
+/// `M_beta,MLA` counts each starboard strip twice, as `M_beta,roll` counts both wings' strips
+/// (Eq. 12 sums over every strip of the movable).
+pub const MLA_WINGS: f64 = 2.0;
 
 /// The limits of Table 4 other than the loads.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -300,12 +310,14 @@ fn push_flaperon_limits(
     }
 }
 
-/// The HQ program of a flaperon at 1 g with the steady roll rate at least `roll_rate_rad_s`.
+/// The HQ program of a flaperon at 1 g with the steady roll rate at least `roll_rate_rad_s`,
+/// every station's loads on both wings inside the clean limit-load `envelope` (C_loads).
 pub fn hq(
     model: &AffineModel,
     limits: &Limits,
     roll_rate_rad_s: f64,
     chordwise: Chordwise,
+    envelope: &[EnvelopeStation],
 ) -> (Lp, HqIndex) {
     let n_strips = model.strips.len();
     let mut lp = Lp::default();
@@ -335,6 +347,26 @@ pub fn hq(
     push_attitude(&mut lp, limits, alpha, eta);
     push_flaperon_limits(&mut lp, model, &limits.movable, [&flap, &aileron], &u);
     let constant = model.constant(1.0);
+    for (k, station) in envelope.iter().enumerate() {
+        for component in Component::ALL {
+            let r = model.station_row(k, component);
+            let [lo, hi] = component_bounds(station, component);
+            for (parity, wing) in [(1.0, "starboard"), (-1.0, "port")] {
+                let mut terms = symmetric_terms(model, r, alpha, eta, &flap, 1.0);
+                terms.extend(antisymmetric_terms(model, r, p, &aileron, parity));
+                lp.push_range(
+                    terms,
+                    [lo - constant[r], hi - constant[r]],
+                    Family::Loads,
+                    &format!(
+                        "{} - clean part at eta {:.3} {wing}",
+                        component.name(),
+                        station.eta
+                    ),
+                );
+            }
+        }
+    }
     for (j, strip) in model.strips.iter().enumerate() {
         let r = model.strip_row(j);
         for (t, parity, wing) in [
@@ -360,33 +392,28 @@ pub fn hq(
     (lp, index)
 }
 
-/// The tie-break stage among HQ optima: the least deflection `sum f + sum |a|` with
-/// `M_beta,roll` capped at the first stage's optimum `least` (in [`HINGE_UNIT_NM`], with the
-/// slack of [`lexicographic_cap`]). The least hinge moment is often reached by many nets (the
-/// problem is degenerate), and an interior-point solver returns one from the middle of that
-/// face; this stage makes the choice definite. Least deflection moves each control point's
-/// Eq. 16 interval towards the MLA's zero (the HQ deflection it leaves is smaller in
+/// The tie-break weights tried, largest first ([`hq_tiebreak_objective`]).
+pub const TIEBREAK_WEIGHTS: [f64; 4] = [1e-2, 1e-3, 1e-4, 1e-5];
+
+/// The tie-break stage among HQ optima: `M_beta,roll` (in [`HINGE_UNIT_NM`]) plus `weight`
+/// times the deflection `sum f + sum |a|`. The least hinge moment is often reached by many
+/// nets (the problem is degenerate), and an interior-point solver returns one from the middle
+/// of that face; this stage makes the choice definite. For an LP a small enough weight gives
+/// exactly the least-deflection net among the least-hinge ones; the caller tries
+/// [`TIEBREAK_WEIGHTS`] in turn and keeps the first whose hinge moment stays within
+/// [`lexicographic_cap`] of the first stage's. (A cap row `sum t <= least` with the deflection
+/// alone as objective poses the same choice, but its dual, the deflection one more N m would
+/// save, is large enough here to turn the solver's 1e-8 feasibility into 1e-5 of the
+/// objective: measured against an independent simplex.) Least deflection moves each control
+/// point's Eq. 16 interval towards the MLA's zero (the HQ deflection it leaves is smaller in
 /// magnitude); it does not make the interval wider, whose width is fixed by the limits and
 /// `|a|`.
-pub fn hq_tiebreak(lp: &Lp, index: &HqIndex, least: f64) -> Lp {
-    let mut tiebreak = lp.clone();
-    tiebreak.objective = vec![0.0; lp.variables.len()];
+pub fn hq_tiebreak_objective(lp: &Lp, index: &HqIndex, weight: f64) -> Vec<f64> {
+    let mut objective = lp.objective.clone();
     for j in index.flap.vars.clone().chain(index.u.clone()) {
-        tiebreak.objective[j] = 1.0;
+        objective[j] = weight;
     }
-    tiebreak.push(
-        Sense::AtMost,
-        index
-            .t_right
-            .clone()
-            .chain(index.t_left.clone())
-            .map(|j| (j, 1.0))
-            .collect(),
-        lexicographic_cap(least),
-        Family::Epsilon,
-        "M_beta,roll cap (tie-break stage)",
-    );
-    tiebreak
+    objective
 }
 
 /// The MLA budgets of Eq. 16 from an HQ solution's nets, within C_defl: the MLA net `m` keeps
@@ -422,7 +449,7 @@ pub struct MlaData<'a> {
 pub fn mla_objective(lp: &Lp, index: &MlaIndex, data: &MlaData, weights: Weights) -> Vec<f64> {
     let mut objective = vec![0.0; lp.variables.len()];
     for j in index.t.clone() {
-        objective[j] = weights.hinge * HINGE_UNIT_NM / data.hinge_max_nm;
+        objective[j] = weights.hinge * MLA_WINGS * HINGE_UNIT_NM / data.hinge_max_nm;
     }
     objective[index.rbm] = weights.rbm;
     objective
@@ -466,14 +493,10 @@ pub fn mla(
     for (k, station) in data.envelope.iter().enumerate() {
         for component in Component::ALL {
             let r = model.station_row(k, component);
-            let bounds = match component {
-                Component::Fz => &station.fz,
-                Component::Mx => &station.mx,
-                Component::My => &station.my,
-            };
+            let [lo, hi] = component_bounds(station, component);
             lp.push_range(
                 symmetric_terms(model, r, alpha, eta, &net, 1.0),
-                [bounds[0].value - constant[r], bounds[1].value - constant[r]],
+                [lo - constant[r], hi - constant[r]],
                 Family::Loads,
                 &format!(
                     "{} - clean part at eta {:.3}",
@@ -518,6 +541,16 @@ pub fn mla(
     };
     lp.objective = mla_objective(&lp, &index, data, weights);
     (lp, index)
+}
+
+/// `[min, max]` of a component at an envelope station.
+fn component_bounds(station: &EnvelopeStation, component: Component) -> [f64; 2] {
+    let bounds = match component {
+        Component::Fz => &station.fz,
+        Component::Mx => &station.mx,
+        Component::My => &station.my,
+    };
+    [bounds[0].value, bounds[1].value]
 }
 
 /// The trimmed alpha and eta of a symmetric state at `n_z` with the net `net`: the 2 x 2 solve.
@@ -568,7 +601,7 @@ pub fn hinge_reach_nm(model: &AffineModel, n_z: f64, budgets: &[[f64; 2]]) -> Op
         }
         total += high.abs().max(low.abs());
     }
-    Some(total)
+    Some(MLA_WINGS * total)
 }
 
 #[cfg(test)]

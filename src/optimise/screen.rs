@@ -7,7 +7,7 @@
 //! per spanwise station, as in the exact LP.
 
 use super::affine::{AffineModel, Component, FZ, PITCH, ROLL};
-use super::problem::{Chordwise, HINGE_UNIT_NM, Limits, MlaData};
+use super::problem::{Chordwise, HINGE_UNIT_NM, Limits, MLA_WINGS, MlaData};
 use crate::backend::DenseF32;
 use crate::backend::screen::{RowKind, ScreenProblem};
 
@@ -173,7 +173,7 @@ pub fn mla(model: &AffineModel, data: &MlaData) -> Option<ScreenProblem> {
     let e = Eliminated::new(model, data.load_factor, data.chordwise)?;
     let mut rows: Vec<Row> = (0..model.strips.len())
         .map(|j| {
-            let (d, g) = e.row(model.strip_row(j), 1.0 / data.hinge_max_nm);
+            let (d, g) = e.row(model.strip_row(j), MLA_WINGS / data.hinge_max_nm);
             (d, g, RowKind::Objective { group: 0 })
         })
         .collect();

@@ -40,6 +40,11 @@ pub struct OptimiseSpec {
     /// `M_beta,max` (paper §4.2), so that an `optimise` and a `sweep` spec pose the same problem.
     #[serde(default)]
     pub hinge_scale_nm: Option<f64>,
+    /// What the hinge moments of Eq. 12 count: `"control"`, the force due to the movable's own
+    /// downwash (Eq. 6), or `"total"`, the panels' whole trimmed force
+    /// ([`crate::movables::hinge::HingeLoad`]).
+    #[serde(default)]
+    pub hinge_load: crate::movables::hinge::HingeLoad,
 }
 
 fn free() -> String {
@@ -256,6 +261,14 @@ pub(crate) fn check_weights(source: &str, key: &str, pairs: &[[f64; 2]]) -> Resu
                 key,
                 value,
                 "weights must sum to a positive number",
+            ));
+        }
+        if let Some(first) = pairs[..k].iter().position(|p| p == &[*hinge, *rbm]) {
+            return Err(InputError::new(
+                source,
+                key,
+                value,
+                format!("repeats weighting [{first}]; each weighting is solved once"),
             ));
         }
     }

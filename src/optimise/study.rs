@@ -10,7 +10,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::export::Exporter;
-use super::lp::{Family, LpSolver, Solution, Status};
+use super::lp::{Family, LpSolver, Solution, Status, lexicographic_cap};
 use super::outcome::{HqState, MlaState, hq_state, mla_state};
 use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
@@ -205,7 +205,8 @@ impl Context<'_> {
     fn point(&self, point: &FlightPointSetup) -> Result<PointOutcome, OptimiseError> {
         let mut seconds = StageTimes::default();
         let clock = Instant::now();
-        let model = AffineModel::new(self.setup, point, self.spline.clone(), self.panels.clone())?;
+        let model = AffineModel::new(self.setup, point, self.spline.clone(), self.panels.clone())?
+            .with_hinge_load(self.spec.spec.hinge_load);
         seconds.affine_s = clock.elapsed().as_secs_f64();
         let n = point.index + 1;
         let n_z = self.spec.spec.mla.load_factor;
@@ -309,6 +310,7 @@ impl Context<'_> {
             &self.limits,
             roll_rate,
             self.spec.chordwise(),
+            self.envelope,
             |label, solver, solution| {
                 if let Some(export) = self.export {
                     export.record(label, n, solver, solution);
@@ -335,7 +337,13 @@ impl Context<'_> {
     /// reaches there (the HQ rows maximising p).
     fn unreachable_roll_rate(&self, model: &AffineModel, n: usize) -> InputError {
         let requested = self.spec.spec.hq.roll_rate_deg_s;
-        let (lp, index) = problem::hq(model, &self.limits, 0.0, self.spec.chordwise());
+        let (lp, index) = problem::hq(
+            model,
+            &self.limits,
+            0.0,
+            self.spec.chordwise(),
+            self.envelope,
+        );
         let mut objective = vec![0.0; lp.variables.len()];
         objective[index.p] = -1.0;
         let reach = LpSolver::new(lp.without(&[Family::RollRate]))
@@ -478,9 +486,10 @@ pub fn solve_hq(
     limits: &Limits,
     roll_rate_rad_s: f64,
     chordwise: problem::Chordwise,
+    envelope: &[EnvelopeStation],
     mut record: impl FnMut(&str, &LpSolver, &Solution),
 ) -> Result<(Solution, problem::HqIndex, Option<String>), OptimiseError> {
-    let (lp, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise);
+    let (lp, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise, envelope);
     let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
     let mut solution = solver.solve();
     record("HQ least-hinge", &solver, &solution);
@@ -489,19 +498,44 @@ pub fn solve_hq(
     }
     let mut tiebreak_failed = None;
     if solution.is_optimal() {
-        let t = index.t_right.clone().chain(index.t_left.clone());
-        let least: f64 = t.map(|j| solution.x[j]).sum();
-        let tiebreak = problem::hq_tiebreak(solver.lp(), &index, least);
-        let mut solver = LpSolver::new(tiebreak).map_err(OptimiseError::Solver)?;
-        let tie_break = solver.solve();
-        record("HQ least-deflection", &solver, &tie_break);
-        if tie_break.is_optimal() {
+        let hinge = |x: &[f64]| -> f64 {
+            index
+                .t_right
+                .clone()
+                .chain(index.t_left.clone())
+                .map(|j| x[j])
+                .sum()
+        };
+        let cap = lexicographic_cap(hinge(&solution.x));
+        let mut why = String::new();
+        for weight in problem::TIEBREAK_WEIGHTS {
+            let objective = problem::hq_tiebreak_objective(solver.lp(), &index, weight);
+            solver
+                .set_objective(&objective)
+                .map_err(OptimiseError::Solver)?;
+            let tie_break = solver.solve();
+            record(
+                &format!("HQ least-deflection {weight:e}"),
+                &solver,
+                &tie_break,
+            );
+            if !tie_break.is_optimal() {
+                why = tie_break.status.to_string();
+                continue;
+            }
+            if hinge(&tie_break.x) > cap {
+                why = format!("no weight down to {weight:e} kept the least hinge moment");
+                continue;
+            }
             solution = Solution {
                 binding: solution.binding,
                 ..tie_break
             };
-        } else {
-            tiebreak_failed = Some(tie_break.status.to_string());
+            why.clear();
+            break;
+        }
+        if !why.is_empty() {
+            tiebreak_failed = Some(why);
         }
     }
     Ok((solution, index, tiebreak_failed))

@@ -11,6 +11,7 @@ use super::{PanelPatch, downwash_map};
 use crate::aero::Lattice;
 use crate::geometry::Side;
 use crate::movables::{ControlNets, Movable};
+use crate::optimise::outcome::HqState;
 use crate::optimise::pareto::Method;
 use crate::optimise::study::{PointOutcome, StudyResult};
 use crate::trim::{ExtraOutputs, Manoeuvre, TrimResult, trim, trim_with};
@@ -236,16 +237,12 @@ impl Collector {
         let total = lift(&t.result.dcp_symmetric, &t.result.dcp_antisymmetric);
         self.span_hq
             .push(Series::line(format!("fp {n} total"), total, true, k));
-        let zero = vec![0.0; flap_part.len()];
-        // Without high-lift downwash the flap part's centre of pressure is noise.
-        let uses_flap = state.flap.iter().any(|f| f.abs() > 1e-6);
-        let parts = [
-            (lift(&zero, aileron_part), true),
-            (lift(flap_part, &[]), uses_flap),
-            (lift(flap_part, aileron_part), true),
-        ];
-        for (series, (lift, wanted)) in self.centres.iter_mut().zip(parts) {
-            if let (true, Some(y)) = (wanted, centre_of_pressure(&lift)) {
+        for (series, y) in self
+            .centres
+            .iter_mut()
+            .zip(hq_centres(result, point, &t, state))
+        {
+            if let Some(y) = y {
                 series.push([q / 1000.0, y]);
             }
         }
@@ -428,6 +425,75 @@ fn fronts(result: &StudyResult) -> (Vec<Series>, Vec<usize>) {
             })
         })
         .unzip()
+}
+
+/// The spanwise centres of pressure [m] of the HQ downwash loads on the starboard wing: the
+/// aileron part, the flap part (`None` without high-lift downwash, where it is noise) and the
+/// whole movable (paper Fig. 11).
+fn hq_centres(
+    result: &StudyResult,
+    point: &PointOutcome,
+    t: &Trimmed,
+    state: &HqState,
+) -> [Option<f64>; 3] {
+    let (lattice, surface, q) = (
+        result.setup.lattice(),
+        point.model.panels.surface,
+        point.model.q_pa,
+    );
+    let lift = |symmetric: &[f64], antisymmetric: &[f64]| {
+        span_lift(lattice, surface, q, symmetric, antisymmetric)
+    };
+    let flap_part = &t.extra.symmetric.dcp;
+    let aileron_part = t
+        .extra
+        .antisymmetric
+        .as_ref()
+        .map_or(&[][..], |a| &a.dcp[..]);
+    let zero = vec![0.0; flap_part.len()];
+    let uses_flap = state.flap.iter().any(|f| f.abs() > 1e-6);
+    [
+        centre_of_pressure(&lift(&zero, aileron_part)),
+        centre_of_pressure(&lift(flap_part, &[])).filter(|_| uses_flap),
+        centre_of_pressure(&lift(flap_part, aileron_part)),
+    ]
+}
+
+/// One flight point of Fig. 11.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CentreRow {
+    pub flight_point: usize,
+    pub q_pa: f64,
+    pub aileron_y_m: Option<f64>,
+    pub flap_y_m: Option<f64>,
+    pub all_y_m: Option<f64>,
+}
+
+/// Fig. 11's data: the centres of pressure of every flight point with an HQ optimum, its net
+/// re-trimmed by the full flexible trim.
+pub fn centres_of_pressure(result: &StudyResult) -> Vec<CentreRow> {
+    let mut rows = Vec::new();
+    for point in &result.points {
+        let Some(state) = &point.hq.state else {
+            continue;
+        };
+        let nets = ControlNets {
+            flap: Some(state.flap.clone()),
+            aileron: Some(state.aileron.clone()),
+        };
+        let Some(t) = retrim(result, point, nets, Manoeuvre::LevelFlight) else {
+            continue;
+        };
+        let [aileron_y_m, flap_y_m, all_y_m] = hq_centres(result, point, &t, state);
+        rows.push(CentreRow {
+            flight_point: point.flight_point,
+            q_pa: point.model.q_pa,
+            aileron_y_m,
+            flap_y_m,
+            all_y_m,
+        });
+    }
+    rows
 }
 
 /// Every figure of the study, or the first non-finite number in one, named by its file.

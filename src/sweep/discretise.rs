@@ -79,8 +79,15 @@ pub fn discretise_front(
             let movable = Movable::new(spline, panels.clone(), nets)?;
             let k = k_max.min(movable.n_strips());
             let point = &points[row.flight_point - 1];
-            let result = discretise(&setup, point, Manoeuvre::PullUp, &movable, k)
-                .map_err(|e| OptimiseError::FlightPoint(row.flight_point, e))?;
+            let result = discretise(
+                &setup,
+                point,
+                Manoeuvre::PullUp,
+                &movable,
+                k,
+                sweep.spec.hinge_load,
+            )
+            .map_err(|e| OptimiseError::FlightPoint(row.flight_point, e))?;
             Ok(rows_of(row, &result, rbm_clean))
         })
         .collect::<Result<_, _>>()?;

@@ -377,13 +377,15 @@ impl Context<'_> {
     /// where no roll within the limits exists), the reach over the whole C_defl box stands in.
     fn paper_hinge_max_nm(&self, point: &FlightPointSetup) -> Result<f64, OptimiseError> {
         let spline = SplineSurface::new(Region::PAPER, SurfaceSpec::default(), self.panels.span_m)?;
-        let model = AffineModel::new(&self.setup, point, spline, self.panels.clone())?;
+        let model = AffineModel::new(&self.setup, point, spline, self.panels.clone())?
+            .with_hinge_load(self.sweep.spec.hinge_load);
         let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
         let (hq, index, _) = solve_hq(
             &model,
             &self.limits,
             roll_rate,
             self.sweep.chordwise,
+            &self.envelope,
             |_, _, _| {},
         )?;
         let zero = vec![0.0; model.n_ctrl()];
@@ -428,6 +430,7 @@ impl Context<'_> {
                     [&sym[k], &anti[k]],
                 )
                 .ok()
+                .map(|m| m.with_hinge_load(self.sweep.spec.hinge_load))
             })
             .collect();
         let screenings = self.screen_roll(backend, models, screened_by)?;
@@ -679,10 +682,18 @@ impl Context<'_> {
     ) -> Result<Result<Programs, String>, OptimiseError> {
         let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
         let model =
-            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?;
+            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?
+                .with_hinge_load(self.sweep.spec.hinge_load);
         let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
         let chordwise = self.sweep.chordwise;
-        let (hq, hq_index, _) = solve_hq(&model, &self.limits, roll_rate, chordwise, |_, _, _| {})?;
+        let (hq, hq_index, _) = solve_hq(
+            &model,
+            &self.limits,
+            roll_rate,
+            chordwise,
+            &self.envelope,
+            |_, _, _| {},
+        )?;
         if !hq.is_optimal() {
             return Ok(Err(format!("HQ {}", hq.status)));
         }

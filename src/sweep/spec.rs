@@ -54,6 +54,11 @@ pub struct SweepSpec {
     /// candidate's own, which would favour large regions: module docs of `sweep::execute`).
     #[serde(default)]
     pub hinge_scale_nm: Option<f64>,
+    /// What the hinge moments of Eq. 12 count: `"control"`, the force due to the movable's own
+    /// downwash (Eq. 6), or `"total"`, the panels' whole trimmed force
+    /// ([`crate::movables::hinge::HingeLoad`]).
+    #[serde(default)]
+    pub hinge_load: crate::movables::hinge::HingeLoad,
 }
 
 fn rigid() -> String {

@@ -80,6 +80,14 @@ impl Journal for MemoryJournal {
 /// The file name of the store in an output folder.
 pub const FILE: &str = "results.sqlite";
 
+/// The store and the files SQLite keeps beside it while it is open: what a killed run leaves.
+pub const WORKING_FILES: [&str; 4] = [
+    FILE,
+    "results.sqlite-wal",
+    "results.sqlite-shm",
+    "results.sqlite-journal",
+];
+
 /// The journal in `results.sqlite`.
 pub struct Store {
     connection: Connection,
@@ -163,7 +171,10 @@ impl Store {
     pub fn resume(folder: &Path, fingerprint: &str) -> Result<Self, StoreError> {
         let path = folder.join(FILE);
         if !path.exists() {
-            return Self::create(folder, fingerprint);
+            return Err(StoreError::Refused(format!(
+                "nothing to resume in {}: it holds no {FILE} (run without --resume to start)",
+                folder.display()
+            )));
         }
         let store = Self::open(&path)?;
         let found = store.fingerprint()?;

@@ -3,7 +3,7 @@
 //! optimum is a vertex, exact to its round-off, so it checks both clarabel's accuracy and the
 //! completeness of what downwash derives from many solves (fronts, lexicographic stages).
 
-use microlp::{ComparisonOp, Error, OptimizationDirection, Problem, SolveOutcome};
+use microlp::{ComparisonOp, Error, OptimizationDirection, Problem, SolveOptions, SolveOutcome};
 
 /// What the simplex found.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,7 +60,11 @@ pub fn solve(objective: &[f64], rows: Vec<SimplexRow>, what: &str) -> Simplex {
         };
         problem.add_constraint(terms.as_slice(), sense, row.rhs);
     }
-    match problem.solve() {
+    // microlp's default feasibility tolerance is 1e-7 (absolute): enough for its optimum to
+    // buy 1e-7 of objective through a steep dual. Its least, 1e-10, keeps it an exact check.
+    let mut options = SolveOptions::default();
+    options.tolerances.feasibility = 1e-10;
+    match problem.solve_with(options) {
         Ok(SolveOutcome::Solution(solution)) => Simplex::Optimal(solution.objective()),
         Ok(SolveOutcome::Interrupted(_)) => panic!("{what}: microlp was interrupted"),
         Err(Error::Infeasible) => Simplex::Infeasible,
