@@ -11,7 +11,7 @@
 mod common;
 
 use common::simplex::{self, Simplex, SimplexRow};
-use common::{Scratch, downwash, read_csv};
+use common::{Scratch, read_csv};
 use serde_json::Value;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -94,7 +94,7 @@ fn solve_with_simplex(text: &str, file: &str) -> Simplex {
 fn resolve_every_dumped_problem(spec: &str, agree: f64) -> Compared {
     let scratch = Scratch::new(&format!("simplex-{spec}"));
     let dump = scratch.0.join("problems");
-    let run = downwash(&[
+    common::downwash_ok(&[
         "optimise",
         &format!("{ROOT}/sweeps/{spec}"),
         "--out",
@@ -102,11 +102,6 @@ fn resolve_every_dumped_problem(spec: &str, agree: f64) -> Compared {
         "--dump-problems",
         dump.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{spec}: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     let (mut optimal, mut infeasible) = (0, 0);
     let mut worst: (f64, String) = (0.0, String::new());
     let mut disagreements = Vec::new();

@@ -362,17 +362,12 @@ fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
 fn the_default_hinge_load_reproduces_the_papers_fig_11_trends() {
     let scratch = Scratch::new("optimise-fig11");
     let out = scratch.0.join("out");
-    let run = downwash(&[
+    common::downwash_ok(&[
         "optimise",
         &format!("{ROOT}/sweeps/paper.toml"),
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     let mut rows = read_csv(&out.join("figures/fig11_centres_of_pressure.csv"));
     rows.sort_by(|a, b| number(a, "q_pa").total_cmp(&number(b, "q_pa")));
     let high_q: Vec<f64> = rows

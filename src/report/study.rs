@@ -100,6 +100,30 @@ struct Trimmed {
     result: TrimResult,
 }
 
+impl Trimmed {
+    /// The pressures of the movable's own downwash: its symmetric (flap) and antisymmetric
+    /// (aileron) parts, the latter empty in a symmetric case.
+    fn own_parts(&self) -> (&[f64], &[f64]) {
+        let aileron = self
+            .extra
+            .antisymmetric
+            .as_ref()
+            .map_or(&[][..], |a| &a.dcp[..]);
+        (&self.extra.symmetric.dcp, aileron)
+    }
+}
+
+/// The span lift of pressures `(symmetric, antisymmetric)` on the region's surface at a flight
+/// point.
+fn lift_at<'a>(
+    result: &'a StudyResult,
+    point: &'a PointOutcome,
+) -> impl Fn(&[f64], &[f64]) -> Vec<[f64; 2]> + 'a {
+    let lattice = result.setup.lattice();
+    let (surface, q) = (point.model.panels.surface, point.model.q_pa);
+    move |symmetric, antisymmetric| span_lift(lattice, surface, q, symmetric, antisymmetric)
+}
+
 fn retrim(
     result: &StudyResult,
     point: &PointOutcome,
@@ -214,20 +238,8 @@ impl Collector {
             format!("fig9_hq_downwash_fp{n}.svg"),
             map(result, &t.movable, &title),
         ));
-        let (lattice, surface, q) = (
-            result.setup.lattice(),
-            point.model.panels.surface,
-            point.model.q_pa,
-        );
-        let lift = |symmetric: &[f64], antisymmetric: &[f64]| {
-            span_lift(lattice, surface, q, symmetric, antisymmetric)
-        };
-        let flap_part = &t.extra.symmetric.dcp;
-        let aileron_part = t
-            .extra
-            .antisymmetric
-            .as_ref()
-            .map_or(&[][..], |a| &a.dcp[..]);
+        let lift = lift_at(result, point);
+        let (flap_part, aileron_part) = t.own_parts();
         self.span_hq.push(Series::line(
             format!("fp {n} downwash"),
             lift(flap_part, aileron_part),
@@ -243,7 +255,7 @@ impl Collector {
             .zip(hq_centres(result, point, &t, state))
         {
             if let Some(y) = y {
-                series.push([q / 1000.0, y]);
+                series.push([point.model.q_pa / 1000.0, y]);
             }
         }
     }
@@ -436,20 +448,8 @@ fn hq_centres(
     t: &Trimmed,
     state: &HqState,
 ) -> [Option<f64>; 3] {
-    let (lattice, surface, q) = (
-        result.setup.lattice(),
-        point.model.panels.surface,
-        point.model.q_pa,
-    );
-    let lift = |symmetric: &[f64], antisymmetric: &[f64]| {
-        span_lift(lattice, surface, q, symmetric, antisymmetric)
-    };
-    let flap_part = &t.extra.symmetric.dcp;
-    let aileron_part = t
-        .extra
-        .antisymmetric
-        .as_ref()
-        .map_or(&[][..], |a| &a.dcp[..]);
+    let lift = lift_at(result, point);
+    let (flap_part, aileron_part) = t.own_parts();
     let zero = vec![0.0; flap_part.len()];
     let uses_flap = state.flap.iter().any(|f| f.abs() > 1e-6);
     [

@@ -256,6 +256,18 @@ pub fn downwash(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Runs `downwash ARGS`, failing the test with its standard error unless it succeeds.
+pub fn downwash_ok(args: &[&str]) -> Output {
+    let run = downwash(args);
+    assert!(
+        run.status.success(),
+        "downwash {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    run
+}
+
 pub fn json(args: &[&str]) -> serde_json::Value {
     let output = downwash(args);
     assert!(
