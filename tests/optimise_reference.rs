@@ -658,3 +658,46 @@ fn the_surface_operator_product_equals_the_direct_solve_of_the_basis() {
         }
     }
 }
+
+/// `hinge_reach_nm`, the closed form of `M_beta,max`'s MLA part (each strip's largest
+/// `|M_strip|` over the budget box, alpha and eta trimmed, both wings), against brute force:
+/// every vertex of the box of a 12-point region, trimmed by the 2 x 2 solve and evaluated on
+/// the model (an affine function's largest magnitude over a box is at a vertex).
+#[test]
+fn the_hinge_reach_is_the_largest_strip_moment_over_the_budget_box_by_brute_force() {
+    let region = Region {
+        y1: 0.75,
+        y2: 1.0,
+        c_mov: 0.2,
+        dy_cp: 6.0,
+    };
+    let c = case(8, region);
+    for load in [HingeLoad::Total, HingeLoad::Control] {
+        let model = AffineModel::new(&c.setup, &c.point, c.spline.clone(), c.panels.clone())
+            .unwrap()
+            .with_hinge_load(load);
+        let n = model.n_ctrl();
+        assert_eq!(n, 12, "a region small enough to enumerate");
+        // Budgets as an HQ net would leave them: uneven, some one-sided.
+        let budgets: Vec<[f64; 2]> = (0..n)
+            .map(|k| [-0.4 + 0.03 * k as f64, 0.55 - 0.04 * k as f64])
+            .collect();
+        let closed = problem::hinge_reach_nm(&model, 2.5, &budgets).unwrap();
+        let mut largest = vec![0.0_f64; model.strips.len()];
+        for corner in 0..1u32 << n {
+            let net: Vec<f64> = (0..n)
+                .map(|k| budgets[k][((corner >> k) & 1) as usize])
+                .collect();
+            let (alpha, eta) = problem::trim_symmetric(&model, 2.5, &net).unwrap();
+            let out = model.evaluate_symmetric(2.5, alpha, eta, &net);
+            for (j, m) in largest.iter_mut().enumerate() {
+                *m = m.max(out[model.strip_row(j)].abs());
+            }
+        }
+        let brute = problem::MLA_WINGS * largest.iter().sum::<f64>();
+        assert!(
+            (closed - brute).abs() <= 1e-9 * brute,
+            "{load:?}: closed form {closed} against the vertices' {brute}"
+        );
+    }
+}
