@@ -10,7 +10,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::export::Exporter;
-use super::lp::{Family, LpSolver, Solution, Status, lexicographic_cap};
+use super::lp::{ACCEPT, Family, Lp, LpSolver, Row, Solution, Status, lexicographic_cap};
 use super::outcome::{HqState, MlaState, hq_state, mla_state};
 use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
@@ -489,7 +489,59 @@ pub fn solve_hq(
     envelope: &[EnvelopeStation],
     mut record: impl FnMut(&str, &LpSolver, &Solution),
 ) -> Result<(Solution, problem::HqIndex, Option<String>), OptimiseError> {
-    let (lp, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise, envelope);
+    let (full, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise, envelope);
+    // The load rows are added only when the solution breaks them (in the paper study the roll
+    // at 1 g never does): the same optimum as the full program, from a program half its size.
+    // After `LAZY_ROUNDS` rounds the full program is solved.
+    let mut pending: Vec<Row> = full
+        .rows
+        .iter()
+        .filter(|r| r.family == Family::Loads)
+        .cloned()
+        .collect();
+    let mut lp = full.without(&[Family::Loads]);
+    for round in 0..=LAZY_ROUNDS {
+        if round == LAZY_ROUNDS {
+            lp = full.clone();
+        }
+        let (solution, tiebreak_failed) = hq_stages(lp.clone(), &index, &mut record)?;
+        let (broken, kept): (Vec<Row>, Vec<Row>) = pending
+            .into_iter()
+            .partition(|row| solution.is_optimal() && breaks(row, &solution.x));
+        if broken.is_empty() || round == LAZY_ROUNDS {
+            return Ok((solution, index, tiebreak_failed));
+        }
+        lp.rows.extend(broken);
+        pending = kept;
+    }
+    unreachable!("the last round returns")
+}
+
+/// Rounds of adding broken load rows before the HQ program is solved whole.
+const LAZY_ROUNDS: usize = 3;
+
+/// Whether `x` breaks `row` by more than the accuracy of an accepted solve.
+fn breaks(row: &Row, x: &[f64]) -> bool {
+    let scale = row
+        .coefficients
+        .iter()
+        .fold(0.0_f64, |m, (_, a)| m.max(a.abs()))
+        .max(f64::MIN_POSITIVE);
+    let ax: f64 = row.coefficients.iter().map(|&(j, a)| a * x[j]).sum();
+    let terms: f64 = row
+        .coefficients
+        .iter()
+        .map(|&(j, a)| (a * x[j]).abs())
+        .sum();
+    (ax - row.rhs) / scale > ACCEPT * (1.0 + (row.rhs.abs() + terms) / scale)
+}
+
+/// The two HQ stages on one program (see [`solve_hq`]).
+fn hq_stages(
+    lp: Lp,
+    index: &problem::HqIndex,
+    record: &mut impl FnMut(&str, &LpSolver, &Solution),
+) -> Result<(Solution, Option<String>), OptimiseError> {
     let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
     let mut solution = solver.solve();
     record("HQ least-hinge", &solver, &solution);
@@ -509,7 +561,7 @@ pub fn solve_hq(
         let cap = lexicographic_cap(hinge(&solution.x));
         let mut why = String::new();
         for weight in problem::TIEBREAK_WEIGHTS {
-            let objective = problem::hq_tiebreak_objective(solver.lp(), &index, weight);
+            let objective = problem::hq_tiebreak_objective(solver.lp(), index, weight);
             solver
                 .set_objective(&objective)
                 .map_err(OptimiseError::Solver)?;
@@ -538,7 +590,7 @@ pub fn solve_hq(
             tiebreak_failed = Some(why);
         }
     }
-    Ok((solution, index, tiebreak_failed))
+    Ok((solution, tiebreak_failed))
 }
 
 impl HqOutcome {
