@@ -136,7 +136,7 @@ struct Context<'a> {
     bounds: [[f64; 2]; refine::N],
     /// The hinge-moment scale of Eq. 13 at each flight point (by index, counted from 0): one
     /// for every region ([`hinge_scale_nm`]).
-    hinge_scales: Vec<f64>,
+    hinge_scales: Vec<Option<f64>>,
 }
 
 /// What a sweep's aircraft gives every stage: the trim set-up, the movable limits, the lifting
@@ -193,11 +193,13 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
         bounds: parameter_bounds(&sweep.candidates.regions),
         hinge_scales: Vec::new(),
     };
+    // Only the selected flight points are swept, so only they need a scale.
     context.hinge_scales = points
         .par_iter()
         .map(|point| match sweep.spec.hinge_scale_nm {
-            Some(scale) => Ok(scale),
-            None => context.paper_hinge_max_nm(point),
+            _ if !sweep.flight_points.contains(&point.index) => Ok(None),
+            Some(scale) => Ok(Some(scale)),
+            None => context.paper_hinge_max_nm(point).map(Some),
         })
         .collect::<Result<_, OptimiseError>>()?;
     Ok((context, points))
@@ -367,7 +369,7 @@ impl Context<'_> {
         Some(MlaParts {
             budgets,
             rbm_clean_nm,
-            hinge_max_nm: self.hinge_scales[model.flight_point - 1],
+            hinge_max_nm: self.hinge_scales[model.flight_point - 1]?,
         })
     }
 
