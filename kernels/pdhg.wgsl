@@ -17,8 +17,10 @@
 const LANES: u32 = 16u;
 const WORKGROUP: u32 = 128u;
 const THREADS_PER_LANE: u32 = 8u; // WORKGROUP / LANES
-// Score comparisons count the violation ten times (`rank` in the CPU twin).
+// Score comparisons count the violation ten times and add the dual penalty, twice the dual
+// estimate times each interval row's excess (`rank` and `DUAL_PENALTY` in the CPU twin).
 const VIOLATION_RANK: f32 = 10.0;
+const DUAL_PENALTY: f32 = 2.0;
 
 struct Params {
     problems: u32,
@@ -63,32 +65,42 @@ struct Problem {
 // Per column: (lower~, upper~, column scale, 0).
 @group(0) @binding(5) var<storage, read> column_data: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> weights: array<vec2<f32>>;
+// Per problem: the best points (weightings x columns, unscaled), then each weighting's dual
+// penalty of its best point.
 @group(0) @binding(7) var<storage, read_write> best: array<f32>;
-// Per workgroup (`StateLayout`): x, x_sum and the probe (columns x LANES each; the probe holds
-// x_bar during an iteration and the point being ranked at a check), y and y_sum (rows x LANES
-// each), each lane's best rank, and the count of averaged iterates.
+// Per workgroup (`StateLayout`): x, x_sum, the probe and the best point, scaled (columns x
+// LANES each; the probe holds x_bar during an iteration and the point being ranked at a
+// check), y and y_sum (rows x LANES each), each lane's best rank and its penalty, and the
+// count of averaged iterates.
 @group(0) @binding(8) var<storage, read_write> state: array<f32>;
 
 var<workgroup> objective_partial: array<f32, WORKGROUP>;
 var<workgroup> violation_partial: array<f32, WORKGROUP>;
+var<workgroup> penalty_partial: array<f32, WORKGROUP>;
 
 // Where this workgroup's iterates live in `state`.
 struct StateLayout {
     x: u32,
     x_sum: u32,
     probe: u32,
+    best_x: u32,
     y: u32,
     y_sum: u32,
     best_rank: u32,
+    best_penalty: u32,
     averaged: u32,
 }
 
 fn state_layout(p: Problem, chunk: u32) -> StateLayout {
     let n_x = p.columns * LANES;
     let n_y = p.rows * LANES;
-    let base = p.state + chunk * (3u * n_x + 2u * n_y + LANES + 1u);
-    let y = base + 3u * n_x;
-    return StateLayout(base, base + n_x, base + 2u * n_x, y, y + n_y, y + 2u * n_y, y + 2u * n_y + LANES);
+    let base = p.state + chunk * (4u * n_x + 2u * n_y + 2u * LANES + 1u);
+    let y = base + 4u * n_x;
+    let ranks = y + 2u * n_y;
+    return StateLayout(
+        base, base + n_x, base + 2u * n_x, base + 3u * n_x, y, y + n_y, ranks, ranks + LANES,
+        ranks + 2u * LANES
+    );
 }
 
 // Elements per thread for `n` rows or columns: every thread runs the same trip counts and
@@ -118,12 +130,14 @@ fn column_times_y(p: Problem, at: StateLayout, c: u32, lane: u32) -> f32 {
     return product;
 }
 
-// The rank (objective + 10 x violation) of the probe for this thread's lane, with `weight`
-// that lane's weighting. Every thread of a lane returns the same value.
-fn rank_of_probe(p: Problem, at: StateLayout, t: u32, weight: vec2<f32>) -> f32 {
+// The rank (objective + 10 x violation + penalty) and the dual penalty of the probe for this
+// thread's lane under the current y, with `weight` that lane's weighting. Every thread of a
+// lane returns the same values.
+fn rank_of_probe(p: Problem, at: StateLayout, t: u32, weight: vec2<f32>) -> vec2<f32> {
     let lane = t % LANES;
     var objective = 0.0;
     var violation = 0.0;
+    var penalty = 0.0;
     for (var k = 0u; k < count(p.rows); k++) {
         let e = t + k * WORKGROUP;
         let valid = e < p.rows * LANES;
@@ -136,31 +150,54 @@ fn rank_of_probe(p: Problem, at: StateLayout, t: u32, weight: vec2<f32>) -> f32 
         let is_interval = valid && score.w > 1.5;
         let group_weight = select(weight.x, weight.y, score.w > 0.5);
         objective += select(0.0, group_weight * abs(output), is_objective);
-        let excess = max(max(score.x - output, output - score.y), 0.0) * score.z;
-        violation = max(violation, select(0.0, excess, is_interval));
+        let excess = max(max(score.x - output, output - score.y), 0.0);
+        violation = max(violation, select(0.0, excess * score.z, is_interval));
+        // The dual of a scaled row weighs the scaled excess (the unscaled one over 1 / scale).
+        let dual = abs(state[at.y + r * LANES + lane]);
+        penalty += select(0.0, dual * excess / step.y, is_interval);
     }
     objective_partial[t] = objective;
     violation_partial[t] = violation;
+    penalty_partial[t] = penalty;
     workgroupBarrier();
     var total = 0.0;
     var worst = 0.0;
+    var dual_penalty = 0.0;
     for (var j = 0u; j < THREADS_PER_LANE; j++) {
         total += objective_partial[lane + j * LANES];
         worst = max(worst, violation_partial[lane + j * LANES]);
+        dual_penalty += penalty_partial[lane + j * LANES];
     }
     workgroupBarrier();
-    return total + VIOLATION_RANK * worst;
+    dual_penalty *= DUAL_PENALTY;
+    return vec2<f32>(total + VIOLATION_RANK * worst + dual_penalty, dual_penalty);
 }
 
-// Writes this thread's elements of the probe (scaled) as its lane's best point (unscaled).
+// Keeps this thread's elements of the probe as its lane's best point: scaled in `state`,
+// unscaled in `best`.
 fn keep_best(p: Problem, at: StateLayout, t: u32, used: bool, weighting: u32) {
     for (var k = 0u; k < count(p.columns); k++) {
         let e = t + k * WORKGROUP;
         let c = e / LANES;
+        if (c < p.columns) {
+            state[at.best_x + e] = state[at.probe + e];
+        }
         if (used && c < p.columns) {
             best[p.best + weighting * p.columns + c] = state[at.probe + e] * column_data[p.column + c].z;
         }
     }
+}
+
+// The probe := the best point (scaled), this thread's elements.
+fn set_probe_to_best(p: Problem, at: StateLayout, t: u32) {
+    let n_x = p.columns * LANES;
+    for (var k = 0u; k < count(p.columns); k++) {
+        let e = t + k * WORKGROUP;
+        if (e < n_x) {
+            state[at.probe + e] = state[at.best_x + e];
+        }
+    }
+    storageBarrier();
 }
 
 // The probe := x (`average` false) or x_sum / averaged (true), this thread's elements.
@@ -199,6 +236,7 @@ fn pdhg(
     let n_y = p.rows * LANES;
 
     var best_rank: f32;
+    var best_penalty: f32;
     var averaged: f32;
     if (params.first == 1u) {
         for (var k = 0u; k < x_count; k++) {
@@ -219,11 +257,14 @@ fn pdhg(
             }
         }
         storageBarrier();
-        best_rank = rank_of_probe(p, at, t, weight);
+        let ranked = rank_of_probe(p, at, t, weight);
+        best_rank = ranked.x;
+        best_penalty = ranked.y;
         keep_best(p, at, t, used, weighting);
         averaged = 0.0;
     } else {
         best_rank = state[at.best_rank + lane];
+        best_penalty = state[at.best_penalty + lane];
         averaged = state[at.averaged];
     }
     storageBarrier();
@@ -267,19 +308,29 @@ fn pdhg(
         storageBarrier();
 
         if (iteration % params.restart == 0u || iteration == params.iterations) {
-            // Rank the current iterate and the running average; restart from the average when
-            // it ranks better; keep the best point seen.
+            // Rank the best point, the current iterate and the running average under one dual
+            // estimate (the current y); keep the best of them; restart from the average when
+            // it ranks better than the iterate.
+            set_probe_to_best(p, at, t);
+            let best_ranked = rank_of_probe(p, at, t, weight);
+            best_rank = best_ranked.x;
+            best_penalty = best_ranked.y;
+            storageBarrier();
             set_probe(p, at, t, false, averaged);
-            let current_rank = rank_of_probe(p, at, t, weight);
+            let current = rank_of_probe(p, at, t, weight);
+            let current_rank = current.x;
             if (current_rank < best_rank) {
                 best_rank = current_rank;
+                best_penalty = current.y;
                 keep_best(p, at, t, used, weighting);
             }
             storageBarrier();
             set_probe(p, at, t, true, averaged);
-            let average_rank = rank_of_probe(p, at, t, weight);
+            let average = rank_of_probe(p, at, t, weight);
+            let average_rank = average.x;
             if (average_rank < best_rank) {
                 best_rank = average_rank;
+                best_penalty = average.y;
                 keep_best(p, at, t, used, weighting);
             }
             let restart = average_rank < current_rank;
@@ -305,6 +356,10 @@ fn pdhg(
     // Keep what the next block needs beyond the iterates.
     if (t < LANES) {
         state[at.best_rank + t] = best_rank;
+        state[at.best_penalty + t] = best_penalty;
+        if (used) {
+            best[p.best + params.weightings * p.columns + weighting] = best_penalty;
+        }
     }
     if (t == 0u) {
         state[at.averaged] = averaged;

@@ -305,6 +305,10 @@ fn data_of<'a>(
     }
 }
 
+/// How far (relative) a screened score may fall below the exact optimum of its problem: f32
+/// rounding and the dual estimate's error, not a constraint left.
+const UNDERCUT: f64 = 1e-4;
+
 /// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
 /// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
 /// than what its point achieves on the f64 model plus its violation.
@@ -331,6 +335,7 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)
             .unwrap();
         let (mut within, mut total, mut worst) = (0, 0, 0.0_f64);
+        let mut worst_undercut = f64::NEG_INFINITY;
         for (case, results) in cases.iter().zip(&screened) {
             let (model, data) = (&case.0, data_of(case, &envelope, limits));
             let n_u = model.spline.n_ctrl_u();
@@ -361,6 +366,12 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
                     backend.name(),
                     s.score
                 );
+                // What the sweep ranks on may not undercut what the region can achieve: the
+                // exact optimum, for every point the sweep would count feasible.
+                if s.violation <= 1e-3 {
+                    let undercut = (optimum - s.score) / optimum.abs().max(1e-3);
+                    worst_undercut = worst_undercut.max(undercut);
+                }
                 worst = worst.max(violation);
                 total += 1;
                 let error = (s.score - optimum).abs();
@@ -370,7 +381,13 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             }
         }
         eprintln!(
-            "{}: {within} of {total} candidates within 1 % of clarabel, worst violation {worst:.1e}",
+            "{}: {within} of {total} candidates within 1 % of clarabel, worst violation \
+             {worst:.1e}, worst undercut of the optimum {worst_undercut:.1e}",
+            backend.name()
+        );
+        assert!(
+            worst_undercut <= UNDERCUT,
+            "{}: a screened score {worst_undercut:.1e} (relative) below its exact optimum",
             backend.name()
         );
         assert!(total >= 200);
@@ -810,7 +827,7 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
             let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;
             let s = &result[0];
             assert!(
-                s.score >= optimum * (1.0 - 1e-4),
+                s.score >= optimum * (1.0 - UNDERCUT),
                 "{}: screened {} below the optimum {optimum}",
                 backend.name(),
                 s.score
@@ -903,6 +920,56 @@ fn a_hand_solved_screening_lp() {
     }
 }
 
+/// A constraint whose multiplier is far above 1 in objective units, as the HQ screen's
+/// roll-rate row is: minimise `30 |x0| + 20 |x1|` over `[-3, 3]^2` with `x0 + x1 >= 1`. The
+/// optimum is 20 (x1 = 1), the row's multiplier 20. A score of objective plus violation would
+/// rank `x1 = 1 - v` at `20 - 19 v`, below the optimum; with the dual penalty no backend's
+/// score falls below the optimum by more than f32 rounding, and each is within 1 % of it.
+#[test]
+fn a_row_with_a_large_multiplier_cannot_lower_a_score_below_the_optimum() {
+    use downwash::backend::screen::{RowKind, ScreenProblem};
+    let mut k = DenseF32::zeros(3, 2);
+    for (r, row) in [[30.0, 0.0], [0.0, 20.0], [1.0, 1.0]].iter().enumerate() {
+        k.column_mut(0)[r] = row[0];
+        k.column_mut(1)[r] = row[1];
+    }
+    let problem = ScreenProblem {
+        k,
+        offset: vec![0.0; 3],
+        kinds: vec![
+            RowKind::Objective { group: 0 },
+            RowKind::Objective { group: 0 },
+            RowKind::Interval {
+                lo: 1.0,
+                hi: f32::INFINITY,
+            },
+        ],
+        lower: vec![-3.0; 2],
+        upper: vec![3.0; 2],
+        constant_per_hinge_weight: 0.0,
+    };
+    let optimum = 20.0;
+    for backend in backends("a_row_with_a_large_multiplier_cannot_lower_a_score_below_the_optimum")
+    {
+        for iterations in [100, 500, downwash::backend::screen::ITERATIONS] {
+            let screened = backend
+                .screen(std::slice::from_ref(&problem), &[[1.0, 0.0]], iterations)
+                .unwrap();
+            let s = &screened[0][0];
+            assert!(
+                s.score >= optimum * (1.0 - 1e-5) && s.score <= optimum * 1.01,
+                "{} at {iterations} iterations: score {} (objective {}, violation {:.1e}, \
+                 penalty {:.1e}) against the optimum {optimum}",
+                backend.name(),
+                s.score,
+                s.objective,
+                s.violation,
+                s.penalty
+            );
+        }
+    }
+}
+
 /// Batches cut into many chunks (storage bindings of 4 MiB for the bases and products, 64 KiB
 /// for the screens, instead of the adapter's 128 MiB) give the same bases, products and screens
 /// as whole batches.
@@ -975,19 +1042,32 @@ fn pooled_screens_equal_one_problem_at_a_time() {
         .collect();
     assert!(sizes.len() > 1, "problems of different sizes share a pool");
     let refs: Vec<_> = problems.iter().collect();
+    let reversed: Vec<_> = problems.iter().rev().collect();
     let weight = [1.0, 0.0];
-    let level = SimdLevel::best();
-    let pooled = pdhg_pooled(level, &refs, weight, HQ_ITERATIONS);
-    let scalar = pdhg_pooled(SimdLevel::Scalar, &refs, weight, HQ_ITERATIONS);
-    assert_eq!(pooled.len(), problems.len());
-    for ((p, a), b) in problems.iter().zip(&pooled).zip(&scalar) {
-        let alone = &pdhg(level, p, &[weight], HQ_ITERATIONS)[0];
-        for (what, s) in [(level.name(), a), ("scalar", b)] {
+    for level in [SimdLevel::best(), SimdLevel::Scalar] {
+        let pooled = pdhg_pooled(level, &refs, weight, HQ_ITERATIONS);
+        let mut other_mates = pdhg_pooled(level, &reversed, weight, HQ_ITERATIONS);
+        other_mates.reverse();
+        assert_eq!(pooled.len(), problems.len());
+        for (k, p) in problems.iter().enumerate() {
+            // Alone, among the first 16 or among the last 16 in the other order: the same
+            // point to the bit, whatever the pool-mates.
+            let alone = &pdhg_pooled(level, &[p], weight, HQ_ITERATIONS)[0];
+            assert_eq!(
+                &pooled[k], alone,
+                "{level}: problem {k} pooled against alone"
+            );
+            assert_eq!(
+                &other_mates[k], alone,
+                "{level}: problem {k} among other mates"
+            );
+            // The weightings layout runs the same iteration on the unpadded problem.
+            let unpooled = &pdhg(level, p, &[weight], HQ_ITERATIONS)[0];
             assert!(
-                (s.score - alone.score).abs() <= 1e-4 * alone.score.abs(),
-                "{what}: pooled {} against alone {}",
-                s.score,
-                alone.score
+                (alone.score - unpooled.score).abs() <= 1e-4 * unpooled.score.abs(),
+                "{level}: pooled {} against one problem {}",
+                alone.score,
+                unpooled.score
             );
         }
     }
@@ -1064,9 +1144,10 @@ fn the_gpu_kernel_screens_problems_of_any_size() {
         let twin = CpuBackend::new(SimdLevel::Scalar)
             .screen(problems, weights, iterations)
             .unwrap();
-        // Points outside the sweep's feasibility tolerance rank by objective plus violation,
-        // which can prefer a slightly infeasible point (issue 19, item 6); the backends'
-        // rounding may freeze different ones there, so only feasible pairs are compared.
+        // These free-chordwise problems converge slowly (see above), and the CPU twin ends on a
+        // stall where the kernel runs the whole budget: where a point is still outside the
+        // sweep's feasibility tolerance the two hold different unfinished iterates, so only
+        // pairs feasible on both are compared.
         let (mut worst, mut compared, mut pairs) = (0.0_f64, 0, 0);
         for (g, c) in screened.iter().flatten().zip(twin.iter().flatten()) {
             pairs += 1;
@@ -1091,7 +1172,7 @@ fn the_gpu_kernel_screens_problems_of_any_size() {
         assert!(exact.is_optimal(), "{}", exact.status);
         let optimum = hq_state(&case.0, &index, &exact.x).hinge_nm / HINGE_UNIT_NM;
         assert!(
-            result[0].score >= optimum * (1.0 - 1e-4),
+            result[0].score >= optimum * (1.0 - UNDERCUT),
             "a screened score {} below the exact optimum {optimum}",
             result[0].score
         );

@@ -46,3 +46,27 @@ fn a_kernel_with_a_type_error_is_rejected() {
     let module = naga::front::wgsl::parse_str(source);
     assert!(module.is_err(), "a u32 assigned to an f32 must not parse");
 }
+
+/// The `pdhg` kernel ranks points as its CPU twin does: the same violation weight and dual
+/// penalty factor, read from the kernel's source.
+#[test]
+fn the_pdhg_kernel_ranks_with_the_cpu_twins_constants() {
+    use downwash::backend::cpu::pdhg::{DUAL_PENALTY, RANK_VIOLATION};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("kernels/pdhg.wgsl");
+    let source = std::fs::read_to_string(&path).unwrap();
+    let constant = |name: &str| -> f32 {
+        let line = source
+            .lines()
+            .find(|l| l.starts_with(&format!("const {name}: f32 = ")))
+            .unwrap_or_else(|| panic!("no f32 constant {name} in {}", path.display()));
+        line.split('=')
+            .nth(1)
+            .unwrap()
+            .trim()
+            .trim_end_matches(';')
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(constant("VIOLATION_RANK"), RANK_VIOLATION);
+    assert_eq!(constant("DUAL_PENALTY"), DUAL_PENALTY);
+}

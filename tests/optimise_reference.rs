@@ -94,12 +94,31 @@ fn a_hand_solved_lp_gives_its_optimum_and_duals() {
         Family::Elevator,
         "c",
     );
+    // By hand, the least widening of each: c to x1 + x2 >= 5 (1 - t) with x1 + x2 <= 4 gives
+    // t = 0.2; a to x1 + x2 <= 4 (1 + t) with x1 + x2 >= 5 gives t = 0.25 (x = (5, 0) keeps b).
     match LpSolver::new(lp).unwrap().solve().status {
-        Status::Infeasible { culprits } => assert_eq!(
+        Status::Infeasible {
             culprits,
-            vec![vec![Family::Elevator], vec![Family::Loads]],
-            "the families whose removal restores feasibility"
-        ),
+            relaxations,
+        } => {
+            assert_eq!(
+                culprits,
+                vec![vec![Family::Elevator], vec![Family::Loads]],
+                "the families whose removal restores feasibility"
+            );
+            let least: Vec<(Family, f64, &str)> = relaxations
+                .iter()
+                .map(|r| (r.family, r.widening, r.binding.as_str()))
+                .collect();
+            assert_eq!(least.len(), 2, "{relaxations:?}");
+            for ((family, fraction, binding), (want, by_hand, row)) in least
+                .iter()
+                .zip([(Family::Elevator, 0.2, "c"), (Family::Loads, 0.25, "a")])
+            {
+                assert_eq!((*family, *binding), (want, row));
+                assert!((fraction - by_hand).abs() < 1e-7, "{family:?}: {fraction}");
+            }
+        }
         other => panic!("expected infeasible, got {other}"),
     }
 }
@@ -700,4 +719,142 @@ fn the_hinge_reach_is_the_largest_strip_moment_over_the_budget_box_by_brute_forc
             "{load:?}: closed form {closed} against the vertices' {brute}"
         );
     }
+}
+
+/// The least relaxations an infeasible status reports, checked on programs built afresh with
+/// the limits changed (no relaxation variable): partial TE (`y2 = 0.85`) at 9.4 kPa, whose MLA
+/// program is infeasible with the budgets its roll leaves. The angle-of-attack limit widened by
+/// the reported fraction (plus 1e-4 of it) makes the program feasible and by 1 % less does
+/// not; likewise every budget widened by the reported downwash.
+#[test]
+fn the_least_relaxations_of_an_infeasible_mla_program_are_the_least_that_restore_it() {
+    let mut region = paper_region();
+    region.y2 = 0.85;
+    let c = case(3, region);
+    let m = mla_case(&c);
+    let roll_rate = 15f64.to_radians();
+    let (hq, hq_index, _) = study::solve_hq(
+        &m.model,
+        &limits(),
+        roll_rate,
+        Chordwise::Rigid,
+        &m.envelope,
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert!(hq.is_optimal(), "{}", hq.status);
+    let roll = downwash::optimise::outcome::hq_state(&m.model, &hq_index, &hq.x);
+    let budgets = problem::budgets(&limits().movable, &roll.flap, &roll.aileron);
+    let solve = |limits: Limits, budgets: &[[f64; 2]]| {
+        let mut data = data(&m, budgets, Chordwise::Rigid);
+        data.limits = limits;
+        let (lp, _) = problem::mla(&m.model, &data, EQUAL, None);
+        LpSolver::new(lp).unwrap().solve()
+    };
+    let Status::Infeasible { relaxations, .. } = solve(limits(), &budgets).status else {
+        panic!("partial TE at 9.4 kPa should be infeasible");
+    };
+    let widening = |family: Family| {
+        relaxations
+            .iter()
+            .find(|r| r.family == family)
+            .unwrap_or_else(|| panic!("no {family:?} relaxation in {relaxations:?}"))
+            .widening
+    };
+    let aoa = widening(Family::AngleOfAttack);
+    let with_aoa = |factor: f64| {
+        let mut l = limits();
+        l.alpha_rad *= 1.0 + factor * aoa;
+        solve(l, &budgets).is_optimal()
+    };
+    assert!(
+        with_aoa(1.0 + 1e-4),
+        "alpha limit {aoa} wider is not enough"
+    );
+    assert!(
+        !with_aoa(0.99),
+        "alpha limit 0.99 x {aoa} wider is already enough"
+    );
+    let defl = widening(Family::Deflection);
+    let with_defl = |factor: f64| {
+        let t = factor * defl;
+        let wider: Vec<[f64; 2]> = budgets.iter().map(|[lo, hi]| [lo - t, hi + t]).collect();
+        solve(limits(), &wider).is_optimal()
+    };
+    assert!(with_defl(1.0 + 1e-4), "budgets {defl} wider are not enough");
+    assert!(
+        !with_defl(0.99),
+        "budgets 0.99 x {defl} wider are already enough"
+    );
+}
+
+/// The hinge arms against the lattice's geometry, on the reference wing (tapered and swept) with
+/// a region whose hinge line cuts panels (`c_mov = 0.23`) and whose ends cut strips: for every
+/// covered starboard panel, the hinge moment per newton on that panel alone, from the trim side
+/// (`hinge::strip_moments`) and from the affine model's strip weights (`coverage q A r` over
+/// `q A`), equals the panel's geometric coverage times the chordwise distance from the hinge
+/// line (`x = le + (1 - c_mov) c` at the strip's mid-span) to the covered part's load point,
+/// taken from the panel's corners: its 1/4-chord point where the panel is wholly aft of the
+/// hinge, 1/4 of the part aft of the hinge where the hinge cuts it.
+#[test]
+fn hinge_arms_are_the_distances_from_the_hinge_line_in_the_lattice_geometry() {
+    let region = Region {
+        y1: 0.13,
+        y2: 0.71,
+        c_mov: 0.23,
+        dy_cp: 3.0,
+    };
+    let c = case(8, region);
+    let lattice = c.setup.lattice();
+    let model = AffineModel::new(&c.setup, &c.point, c.spline.clone(), c.panels.clone()).unwrap();
+    let basis = downwash::movables::BasisMatrix::build(&c.spline, &c.panels).unwrap();
+    let hinge_fraction = 1.0 - region.c_mov;
+    let q = c.point.flight.q_pa;
+    let (mut checked, mut cut) = (0, 0);
+    for (j, hinge_strip) in model.strips.iter().enumerate() {
+        let strip = &c.panels.strips[hinge_strip.strip];
+        let hinge_x = strip.le_x + hinge_fraction * strip.chord;
+        for &(p, weight) in &hinge_strip.weights {
+            let panel = &lattice.panels[p];
+            let coverage = common::region_coverage(panel, region.y1, region.y2, region.c_mov);
+            assert!(coverage > 0.0, "strip {j}: panel {p} is not covered");
+            // The panel's chordwise extent at mid-span from its 1/4-chord point and its chord.
+            let (front, aft) = (
+                panel.l.x - 0.25 * panel.chord,
+                panel.l.x + 0.75 * panel.chord,
+            );
+            let load_x = if front >= hinge_x - 1e-9 {
+                panel.l.x
+            } else {
+                cut += 1;
+                hinge_x + 0.25 * (aft - hinge_x)
+            };
+            let arm = load_x - hinge_x;
+            let expected = coverage * arm;
+            let affine = weight / (q * panel.area);
+            let mut force = vec![0.0; lattice.len()];
+            force[p] = 1.0;
+            let trim_side: f64 = downwash::movables::hinge::strip_moments(
+                &basis,
+                &c.panels,
+                hinge_fraction,
+                &force,
+                &[downwash::geometry::Side::Right],
+            )
+            .iter()
+            .map(|m| m.m)
+            .sum();
+            for (what, value) in [("affine model", affine), ("strip_moments", trim_side)] {
+                assert!(
+                    (value - expected).abs() <= 1e-9 * (1.0 + expected.abs()),
+                    "{what}, strip {j}, panel {p}: {value} against the geometry's {expected}"
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(
+        cut > 0 && checked > cut,
+        "{checked} panels, {cut} cut by the hinge"
+    );
 }

@@ -24,8 +24,10 @@ fn spec_text(regions: &str, points: &str, weights: &str, top_k: usize) -> String
 const ELEVEN: &str = "[[1.05, 0.05], [0.95, 0.15], [0.85, 0.25], [0.75, 0.35], [0.65, 0.45], \
                       [0.55, 0.55], [0.45, 0.65], [0.35, 0.75], [0.25, 0.85], [0.15, 0.95], [0.05, 1.05]]";
 
-/// 300 regions at 12.8 kPa, all solved exactly: for every weighting, the exact top 10 lie
-/// within the screen's top 100 (recall >= 0.95 over all weightings).
+/// 300 regions at 12.8 kPa, every one solved exactly (a `top_k` as large as the grid passes
+/// the regions the screen found infeasible on to the exact stage too, so a region the screen
+/// wrongly rejects would show): for every weighting, the exact top 10 lie within the screen's
+/// top 100 (recall >= 0.95 over all weightings).
 #[test]
 fn the_screen_recalls_the_exact_top_ten() {
     let scratch = Scratch::new("sweep-recall");
@@ -52,6 +54,12 @@ fn the_screen_recalls_the_exact_top_ten() {
     )
     .unwrap();
     let weights = &everything.spec.mla.weights;
+    let solved = exhaustive
+        .rows
+        .iter()
+        .filter(|r| r.stage == Stage::Exact)
+        .count();
+    assert_eq!(solved, 300 * weights.len(), "every region solved exactly");
     let (mut found, mut wanted) = (0, 0);
     for w in weights {
         let mut exact: Vec<(f64, usize)> = exhaustive
@@ -79,6 +87,53 @@ fn the_screen_recalls_the_exact_top_ten() {
     let recall = found as f64 / wanted as f64;
     eprintln!("recall of the exact top 10 in the screen's top 100: {found} of {wanted}");
     assert!(recall >= 0.95, "recall {recall}");
+}
+
+/// Shards pool other problems than the whole run does (the HQ screens go 16 problems to a
+/// register, and a shard's batches hold other regions), yet every row the shards store equals
+/// the whole run's to the bit, on 300 regions, and the merged rows are the whole run's rows.
+#[test]
+fn shards_screen_every_region_as_the_whole_run_does() {
+    let scratch = Scratch::new("sweep-shards-300");
+    let regions = "y1 = { min = 0.0, max = 0.4, n = 5 }\ny2 = { min = 0.6, max = 1.0, n = 5 }\n\
+                   c_mov = [0.15, 0.2, 0.25, 0.3]\ndy_cp = [2.0, 3.0, 4.0]";
+    let path = scratch.file(
+        "shards.toml",
+        &spec_text(regions, "[8]", "[[1.0, 1.0], [0.2, 1.0]]", 4),
+    );
+    let mut sweep = spec::load(std::path::Path::new(&path)).unwrap();
+    assert_eq!(sweep.candidates.regions.len(), 300);
+    sweep.spec.refinement.sqp = false;
+    let run = |shard: Shard| {
+        let mut journal = MemoryJournal::default();
+        let result = execute::run(&sweep, &CpuBackend::default(), shard, &mut journal).unwrap();
+        (result.rows, journal.rows())
+    };
+    let (whole, whole_stored) = run(Shard::WHOLE);
+    let key = |r: &execute::Row| (r.stage, r.region_index, r.weighting);
+    let mut stored: Vec<execute::Row> = ["0/2", "1/2"]
+        .iter()
+        .flat_map(|s| run(Shard::parse(s).unwrap()).1)
+        .collect();
+    let merged = downwash::sweep::merge::merge(stored.clone(), &[8], 4);
+    stored.sort_by_key(key);
+    let mut expected = whole_stored;
+    expected.sort_by_key(key);
+    // The shards solve exactly their own top 4, the whole run only the overall top 4.
+    let screens = |rows: &[execute::Row]| -> Vec<execute::Row> {
+        rows.iter()
+            .filter(|r| r.stage == Stage::Screen)
+            .cloned()
+            .collect()
+    };
+    assert_eq!(screens(&stored).len(), 300 * 2);
+    for (a, b) in screens(&stored).iter().zip(&screens(&expected)) {
+        assert_eq!(a, b, "a shard's screened row differs from the whole run's");
+    }
+    assert!(
+        merged == whole,
+        "the merged rows differ from the whole run's"
+    );
 }
 
 /// At a pure-hinge weighting every region's hinge moment is divided by one scale (the paper

@@ -15,7 +15,9 @@
 //! - [`Backend::screen`]: an approximate solve of many candidates' MLA or HQ problems
 //!   ([`screen::ScreenProblem`]) for many weightings at once, by a fixed budget of restarted,
 //!   preconditioned PDHG iterations ([`cpu::pdhg`] says why); every score is what its point
-//!   really achieves plus its worst violation, so a sweep can rank on it.
+//!   really achieves plus its worst violation and a dual penalty (the estimated multipliers
+//!   times the rows' excess), so that a sweep can rank on it: no score is better than its
+//!   point, and none falls below its problem's optimum by leaving a costly constraint.
 //!
 //! Screening is f32 on every backend so that they do the same work; exact solves stay f64
 //! (clarabel) on the CPU.

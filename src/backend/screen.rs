@@ -11,9 +11,12 @@
 
 use super::DenseF32;
 
-/// The PDHG iterations of a screen: 1500 brings 99-100 % of the reference aircraft's
-/// candidates within 1 % of the exact optimum (1000: 96-97 %, 500: 85 %; `downwash bench
-/// backends` measures it).
+/// The PDHG iterations of a screen. The screening accuracy is one figure, the one `downwash
+/// bench backends` prints as `quality_within_1pct`: the share of its 20-region x 11-weighting
+/// sample whose screened score is within 1 % of clarabel's optimum with a violation <= 1e-3.
+/// With this budget it is 96.8 % on the CPU at every SIMD level (which ends a screen early once
+/// it stalls, `backend::cpu::pdhg`); the GPU kernel, which runs the whole budget, reaches
+/// 98.6 % of the same sample.
 pub const ITERATIONS: usize = 1500;
 
 /// The PDHG iterations of an HQ screen (one weighting, smaller problems): 500 bring 20 of 20
@@ -51,7 +54,12 @@ pub struct Screened {
     pub objective: f64,
     /// The worst interval-row violation at `x`, relative to the row's bound magnitude.
     pub violation: f64,
-    /// `objective + violation`: what a sweep ranks on (never better than the point).
+    /// The backend's dual penalty of `x`, in objective units: twice the estimated multipliers
+    /// times the rows' excess (`backend::cpu::pdhg::DUAL_PENALTY`); 0 where `x` is feasible.
+    pub penalty: f64,
+    /// `objective + penalty + violation`: what a sweep ranks on. Never better than the point,
+    /// and, by the Lagrangian bound, not below the problem's optimum where the dual estimate
+    /// is good (`tests/backend_suite.rs` measures both).
     pub score: f64,
 }
 
@@ -116,8 +124,9 @@ impl ScreenProblem {
         out
     }
 
-    /// The objective, violation and score of `x` (projected onto the box first).
-    pub fn evaluate(&self, x: &[f32], weights: [f32; 2]) -> Screened {
+    /// The objective, violation and score of `x` (projected onto the box first), with the
+    /// dual penalty the backend found for it.
+    pub fn evaluate(&self, x: &[f32], weights: [f32; 2], penalty: f64) -> Screened {
         let x: Vec<f32> = x
             .iter()
             .zip(self.lower.iter().zip(&self.upper))
@@ -144,7 +153,8 @@ impl ScreenProblem {
             x,
             objective,
             violation,
-            score: objective + violation,
+            penalty,
+            score: objective + penalty + violation,
         }
     }
 }

@@ -229,33 +229,13 @@ fn bench_trim(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()
     Ok(())
 }
 
-/// `n` different regions spread over the design space (deterministic).
-pub fn sample_regions(n: usize) -> Vec<crate::movables::Region> {
-    (0..n)
-        .map(|k| {
-            // Low-discrepancy (golden-ratio) sequences in each coordinate.
-            let frac = |a: f64| (k as f64 * a).fract();
-            let y1 = 0.6 * frac(0.618_033_988_75);
-            let y2 = (y1 + 0.2 + 0.8 * frac(0.754_877_666_25)).min(1.0);
-            let c_mov = 0.1 + 0.25 * frac(0.569_840_290_99);
-            let dy_cp = 1.5 + 3.0 * frac(0.438_579_837_11);
-            crate::movables::Region {
-                y1,
-                y2,
-                c_mov,
-                dy_cp,
-            }
-        })
-        .collect()
-}
-
 fn bench_basis(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     use crate::movables::{BasisMatrix, SplineSurface, SurfacePanels, SurfaceSpec};
     use rayon::prelude::*;
     let aircraft = reference_aircraft()?;
     let lattice = Lattice::half(&aircraft)?;
     let panels = SurfacePanels::new(&lattice, 0);
-    let regions = sample_regions(10_000);
+    let regions = super::bench_backends::sample_regions(10_000);
     let build_all = |parallel: bool| -> usize {
         let work = |(basis, region): (&mut BasisMatrix, &crate::movables::Region)| {
             let spline = SplineSurface::new(*region, SurfaceSpec::default(), panels.span_m)

@@ -323,7 +323,7 @@ pub fn run(
     let selected = select(choice, simd)?;
     let backend = selected.backend.as_ref();
     let context = reference_context()?;
-    let region_list = super::bench::sample_regions(regions);
+    let region_list = sample_regions(regions);
     let h = DenseF32::from_f64(&context.operator.symmetric);
     let (stage, bases, symmetric) =
         stages(backend, selected.kind == "gpu", &context, &region_list, &h)?;
@@ -422,4 +422,24 @@ pub fn run(
         100.0 * within
     )?;
     Ok(())
+}
+
+/// `n` different regions spread over the design space (deterministic).
+pub fn sample_regions(n: usize) -> Vec<crate::movables::Region> {
+    (0..n)
+        .map(|k| {
+            // Low-discrepancy (golden-ratio) sequences in each coordinate.
+            let frac = |a: f64| (k as f64 * a).fract();
+            let y1 = 0.6 * frac(0.618_033_988_75);
+            let y2 = (y1 + 0.2 + 0.8 * frac(0.754_877_666_25)).min(1.0);
+            let c_mov = 0.1 + 0.25 * frac(0.569_840_290_99);
+            let dy_cp = 1.5 + 3.0 * frac(0.438_579_837_11);
+            crate::movables::Region {
+                y1,
+                y2,
+                c_mov,
+                dy_cp,
+            }
+        })
+        .collect()
 }

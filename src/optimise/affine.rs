@@ -20,58 +20,15 @@
 
 use super::OptimiseError;
 use super::operator::SurfaceOperator;
+pub use super::rows::{Component, FZ, HingeStrip, PITCH, ROLL, StationPosition};
+use super::rows::{Layout, hinge_strips, stations};
 use crate::aero::{LatticeModel, Symmetry};
-use crate::geometry::Side;
 use crate::model::STANDARD_GRAVITY;
 use crate::movables::hinge::HingeLoad;
 use crate::movables::{BasisMatrix, SplineSurface, SurfacePanels};
 use crate::trim::setup::{ALPHA, ELEVATOR, INERTIA, PITCH_RATE, TWIST};
 use crate::trim::{FlightPointSetup, Outputs, TrimSetup};
 use faer::{Col, Mat};
-
-/// Row of the body-z force [N].
-pub const FZ: usize = 0;
-/// Row of the pitching moment about the CG [N m].
-pub const PITCH: usize = 1;
-/// Row of the rolling moment [N m].
-pub const ROLL: usize = 2;
-
-/// A section-load component at a station.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Component {
-    Fz = 0,
-    Mx = 1,
-    My = 2,
-}
-
-impl Component {
-    pub const ALL: [Component; 3] = [Component::Fz, Component::Mx, Component::My];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Fz => "fz",
-            Self::Mx => "mx",
-            Self::My => "my",
-        }
-    }
-}
-
-/// A starboard monitoring station.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StationPosition {
-    pub eta: f64,
-    pub y: f64,
-}
-
-/// A starboard strip of the region, with the hinge-arm weights of its covered panels.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HingeStrip {
-    /// Index into [`SurfacePanels::strips`].
-    pub strip: usize,
-    pub y: f64,
-    /// `(panel, coverage q A r)`: the strip's hinge moment is the sum of these times `dcp`.
-    pub weights: Vec<(usize, f64)>,
-}
 
 /// The affine model of a region at a flight point.
 #[derive(Debug, Clone)]
@@ -319,85 +276,4 @@ fn check_setup(setup: &TrimSetup) -> Result<(), OptimiseError> {
         return Err(OptimiseError::NoStructure);
     }
     Ok(())
-}
-
-/// The starboard monitoring stations, root first.
-fn stations(point: &FlightPointSetup) -> Vec<StationPosition> {
-    point.symmetric[ALPHA]
-        .loads
-        .iter()
-        .filter(|l| l.side == Side::Right)
-        .map(|l| StationPosition { eta: l.eta, y: l.y })
-        .collect()
-}
-
-/// The hinge-arm weights of the region's starboard strips (as `Movable::hinge_moments` sums
-/// them), root first.
-fn hinge_strips(
-    setup: &TrimSetup,
-    basis: &BasisMatrix,
-    panels: &SurfacePanels,
-    c_mov: f64,
-    point: &FlightPointSetup,
-) -> Vec<HingeStrip> {
-    let lattice = setup.lattice();
-    let hinge_fraction = 1.0 - c_mov;
-    let mut strips: Vec<HingeStrip> = Vec::new();
-    for row in &basis.rows {
-        let strip = &panels.strips[row.strip];
-        if strip.side != Side::Right {
-            continue;
-        }
-        let arm = (row.load_chord_fraction - hinge_fraction) * strip.chord;
-        let weight = row.coverage * point.flight.q_pa * lattice.panels[row.panel].area * arm;
-        match strips.iter_mut().find(|s| s.strip == row.strip) {
-            Some(s) => s.weights.push((row.panel, weight)),
-            None => strips.push(HingeStrip {
-                strip: row.strip,
-                y: strip.y,
-                weights: vec![(row.panel, weight)],
-            }),
-        }
-    }
-    strips.sort_by(|a, b| a.y.total_cmp(&b.y));
-    strips
-}
-
-/// Row `r` of the model's first rows (resultants, then the starboard stations' loads) in a
-/// trim output.
-pub(super) fn head_value(o: &Outputs, r: usize) -> f64 {
-    match r {
-        FZ => o.fz_n,
-        PITCH => o.pitch_moment_nm,
-        ROLL => o.roll_moment_nm,
-        r => {
-            let load = &o.loads[(r - 3) / 3];
-            [load.fz, load.mx, load.my][(r - 3) % 3]
-        }
-    }
-}
-
-/// How trim outputs become rows.
-struct Layout<'a> {
-    stations: usize,
-    strips: &'a [HingeStrip],
-}
-
-impl Layout<'_> {
-    fn column(&self, o: &Outputs) -> Col<f64> {
-        let n = 3 + 3 * self.stations + self.strips.len();
-        Col::from_fn(n, |r| match r {
-            r if r < 3 + 3 * self.stations => head_value(o, r),
-            r => self.strips[r - 3 - 3 * self.stations]
-                .weights
-                .iter()
-                .map(|(panel, w)| w * o.dcp[*panel])
-                .sum(),
-        })
-    }
-
-    fn matrix(&self, columns: &[&Outputs]) -> Mat<f64> {
-        let cols: Vec<Col<f64>> = columns.iter().map(|o| self.column(o)).collect();
-        Mat::from_fn(cols[0].nrows(), cols.len(), |r, c| cols[c][r])
-    }
 }

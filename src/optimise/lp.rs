@@ -220,9 +220,11 @@ impl Lp {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Status {
     Optimal,
-    /// Infeasible; the relaxable families (or pairs) whose removal makes it feasible.
+    /// Infeasible; the relaxable families (or pairs) whose removal makes it feasible, and for
+    /// each single culprit the least widening of its bounds that does.
     Infeasible {
         culprits: Vec<Vec<Family>>,
+        relaxations: Vec<Relaxation>,
     },
     Unbounded,
     /// clarabel stopped without an accepted solution (its status), or the checks failed.
@@ -233,19 +235,54 @@ impl fmt::Display for Status {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Optimal => f.write_str("optimal"),
-            Self::Infeasible { culprits } if culprits.is_empty() => {
+            Self::Infeasible { culprits, .. } if culprits.is_empty() => {
                 f.write_str("infeasible (no single family or pair of families explains it)")
             }
-            Self::Infeasible { culprits } => {
+            Self::Infeasible {
+                culprits,
+                relaxations,
+            } => {
                 let names: Vec<String> = culprits
                     .iter()
                     .map(|set| set.iter().map(|f| f.name()).collect::<Vec<_>>().join("+"))
                     .collect();
-                write!(f, "infeasible ({})", names.join(" or "))
+                write!(f, "infeasible ({})", names.join(" or "))?;
+                let least: Vec<String> = relaxations.iter().map(|r| r.to_string()).collect();
+                if !least.is_empty() {
+                    write!(f, "; feasible with {}", least.join(", or "))?;
+                }
+                Ok(())
             }
             Self::Unbounded => f.write_str("unbounded"),
             Self::Failed(why) => write!(f, "failed ({why})"),
         }
+    }
+}
+
+/// The least widening of one family's bounds that makes an infeasible program feasible, the
+/// others held: every row `a'x <= b` of the family becomes `a'x <= b + t s` (an equality
+/// `|a'x - b| <= t s`); the least `t` is a phase-one program's optimum. For C_defl, whose rows
+/// share one unit and whose budgets (Eq. 16) can be 0, `s = 1`: `t` is a downwash. For the
+/// others `s = max(|b|, 1e-3 max |b| over the family)`: `t` is a fraction of each bound (of
+/// the angle-of-attack limit, of every envelope value).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Relaxation {
+    pub family: Family,
+    /// The least `t`: a downwash for C_defl, a fraction of each bound otherwise.
+    pub widening: f64,
+    /// The row with the largest multiplier in the phase-one optimum: the bound that most needs
+    /// the widening.
+    pub binding: String,
+}
+
+impl fmt::Display for Relaxation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = self.family.name();
+        match self.family {
+            Family::Deflection => write!(f, "{name} {:.4} wider", self.widening)?,
+            _ => write!(f, "{name} {:.2} % wider", 100.0 * self.widening)?,
+        }
+        write!(f, " (binding: {})", self.binding)
     }
 }
 
@@ -451,8 +488,17 @@ impl LpSolver {
                 self.check(&mut solution, &z);
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                let culprits = diagnose(&self.lp);
+                let relaxations = culprits
+                    .iter()
+                    .filter_map(|set| match set.as_slice() {
+                        [family] => least_relaxation(&self.lp, *family),
+                        _ => None,
+                    })
+                    .collect();
                 solution.status = Status::Infeasible {
-                    culprits: diagnose(&self.lp),
+                    culprits,
+                    relaxations,
                 };
             }
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
@@ -572,4 +618,79 @@ fn diagnose(lp: &Lp) -> Vec<Vec<Family>> {
         }
     }
     pairs
+}
+
+/// The least widening of `family`'s bounds that makes `lp` feasible ([`Relaxation`]): the
+/// phase-one program `min t` over `t >= 0` with the family's rows widened by `t s`.
+fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
+    let largest = lp
+        .rows
+        .iter()
+        .filter(|r| r.family == family)
+        .map(|r| r.rhs.abs())
+        .fold(0.0_f64, f64::max);
+    let floor = if largest > 0.0 { 1e-3 * largest } else { 1.0 };
+    let scale = |rhs: f64| match family {
+        Family::Deflection => 1.0,
+        _ => rhs.abs().max(floor),
+    };
+    let mut phase_one = Lp {
+        variables: lp.variables.clone(),
+        objective: vec![0.0; lp.variables.len()],
+        rows: Vec::with_capacity(lp.rows.len() + 1),
+    };
+    let t = phase_one.variable("relaxation", 1.0);
+    // Which phase-one rows are the family's, by the label of the row they widen.
+    let mut widened: Vec<(usize, &str)> = Vec::new();
+    for row in &lp.rows {
+        if row.family != family {
+            phase_one.rows.push(row.clone());
+            continue;
+        }
+        let s = scale(row.rhs);
+        let mut push = |sign: f64| {
+            let mut coefficients: Vec<(usize, f64)> = row
+                .coefficients
+                .iter()
+                .map(|&(j, a)| (j, sign * a))
+                .collect();
+            coefficients.push((t, -s));
+            widened.push((phase_one.rows.len(), row.label.as_str()));
+            phase_one.push(
+                Sense::AtMost,
+                coefficients,
+                sign * row.rhs,
+                Family::Epigraph,
+                row.label.clone(),
+            );
+        };
+        push(1.0);
+        if row.sense == Sense::Equal {
+            push(-1.0);
+        }
+    }
+    phase_one.push(
+        Sense::AtMost,
+        vec![(t, -1.0)],
+        0.0,
+        Family::Epigraph,
+        "relaxation >= 0",
+    );
+    let mut solver = LpSolver::new(phase_one).ok()?;
+    let solution = solver.solve();
+    if !solution.is_optimal() {
+        return None;
+    }
+    let binding = widened
+        .iter()
+        .max_by(|a, b| {
+            let dual = |r: usize| solution.duals.get(r).map_or(0.0, |d| d.abs());
+            dual(a.0).total_cmp(&dual(b.0))
+        })
+        .map(|(_, label)| label.to_string())?;
+    Some(Relaxation {
+        family,
+        widening: solution.x[t].max(0.0),
+        binding,
+    })
 }

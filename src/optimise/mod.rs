@@ -16,6 +16,7 @@ pub mod operator;
 pub mod outcome;
 pub mod pareto;
 pub mod problem;
+pub mod rows;
 pub mod screen;
 pub mod spec;
 pub mod study;

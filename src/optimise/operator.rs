@@ -9,7 +9,7 @@
 //! are then `G = H[:, region panels] B` (paper Eq. 10's basis, at most 9 entries per panel),
 //! and its hinge rows are sparse sums of the pressure rows: no solve per region.
 
-use super::affine::{HingeStrip, head_value};
+use super::rows::{HingeStrip, head_value};
 use crate::aero::Symmetry;
 use crate::geometry::Side;
 use crate::movables::BasisMatrix;

@@ -317,7 +317,7 @@ impl Context<'_> {
                 }
             },
         )?;
-        if let Status::Infeasible { culprits } = &solution.status
+        if let Status::Infeasible { culprits, .. } = &solution.status
             && culprits.contains(&vec![Family::RollRate])
         {
             return Err(self.unreachable_roll_rate(model, n).into());

@@ -12,7 +12,7 @@
 //! instead; `downwash merge` then resumes the merged store as one run, which refines what is
 //! missing (and nothing else: every other batch is found done).
 
-use super::execute::{BATCH, EXACT_BATCH, Row, Stage, best_exact};
+use super::execute::{BATCH, EXACT_BATCH, Row, Stage, best_exact, exact_order};
 use std::collections::BTreeMap;
 
 /// Per (flight point, region, weighting), the row a whole run reports, given every stored row
@@ -36,17 +36,15 @@ pub fn merge(rows: Vec<Row>, flight_points: &[usize], top_k: usize) -> Vec<Row> 
         };
     }
     // The overall top k of every (flight point, weighting), as the executor ranks them.
-    let mut ranked: BTreeMap<(usize, usize), Vec<(f64, usize)>> = BTreeMap::new();
-    for (&(fp, region, w), row) in &screen {
-        if let (true, Some(objective)) = (row.feasible, row.objective) {
-            ranked.entry((fp, w)).or_default().push((objective, region));
-        }
+    let mut ranked: BTreeMap<(usize, usize), Vec<&Row>> = BTreeMap::new();
+    for (&(fp, _, w), row) in &screen {
+        ranked.entry((fp, w)).or_default().push(row);
     }
     let mut chosen = std::collections::BTreeSet::new();
     for ((fp, w), mut list) in ranked {
-        list.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (_, region) in list.into_iter().take(top_k) {
-            chosen.insert((fp, region, w));
+        list.sort_by(|a, b| exact_order(a, b));
+        for row in list.into_iter().take(top_k) {
+            chosen.insert((fp, row.region_index, w));
         }
     }
     let merged: Vec<Row> = screen

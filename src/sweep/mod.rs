@@ -3,7 +3,8 @@
 //!
 //! - [`candidates`]: the candidate regions (grid or Latin hypercube) and sharding.
 //! - [`spec`]: the sweep spec.
-//! - [`execute`]: the screen and the exact solves, and the Pareto rows.
+//! - [`execute`]: the stages, one file each (screen, exact, refine, report), and their driver.
+//! - [`row`]: the record of a sweep, one row per region, weighting and flight point.
 //! - [`store`]: the journal of finished batches (`results.sqlite`), for resuming.
 //! - [`refine`]: the SQP on the geometry of the best layouts, with envelope-theorem gradients.
 //! - [`discretise`]: the Pareto layouts as K rigid movables, re-trimmed.
@@ -14,6 +15,7 @@ pub mod discretise;
 pub mod execute;
 pub mod merge;
 pub mod refine;
+pub mod row;
 pub mod spec;
 pub mod store;
 

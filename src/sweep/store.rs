@@ -11,7 +11,7 @@
 //! refuses a folder started from other inputs. Its `rows` table can be queried with SQL.
 //! [`MemoryJournal`] keeps them in memory (tests, library use).
 
-use super::execute::{Row, Stage};
+use super::row::{Row, Stage};
 use crate::movables::Region;
 use rusqlite::{Connection, OptionalExtension, params};
 use std::collections::HashMap;
@@ -52,6 +52,17 @@ pub trait Journal {
 #[derive(Debug, Default)]
 pub struct MemoryJournal {
     batches: HashMap<(usize, Stage, usize), Vec<Row>>,
+}
+
+impl MemoryJournal {
+    /// Every row recorded, batch by batch in the order of (flight point, stage, batch).
+    pub fn rows(&self) -> Vec<Row> {
+        let mut keys: Vec<_> = self.batches.keys().copied().collect();
+        keys.sort();
+        keys.iter()
+            .flat_map(|k| self.batches[k].iter().cloned())
+            .collect()
+    }
 }
 
 impl Journal for MemoryJournal {

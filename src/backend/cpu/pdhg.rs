@@ -15,21 +15,30 @@
 //! a GPU kernel as they are; an interior-point method would need a factorisation per iteration.
 //! Diagonal preconditioning (Ruiz equilibration of `K`) and restarts to the running average
 //! (when the average scores better) are what make a fixed budget of iterations enough. The
-//! point returned is the best-scoring iterate seen, scored honestly by
-//! [`ScreenProblem::evaluate`] on the unscaled problem: objective plus worst violation.
+//! point returned is the best-ranking iterate seen, scored honestly by
+//! [`ScreenProblem::evaluate`] on the unscaled problem: objective plus worst violation plus
+//! the dual penalty ([`DUAL_PENALTY`]).
+//!
+//! **Ranking.** At each restart check the best point so far, the iterate and the running
+//! average are ranked under one dual estimate, the current `y`: objective, plus ten times the
+//! worst relative violation, plus the dual penalty. The best point is re-ranked each time, so
+//! that a point kept early, under a small dual estimate, cannot hold its place once the
+//! multipliers are known. Without the dual penalty a row whose multiplier exceeds the
+//! violation's weight lets a slightly infeasible point outrank the optimum (issue 19: the HQ
+//! roll-rate row); `tests/backend_suite.rs` has the closed-form case.
 //!
 //! Unlike the kernel, which runs the whole budget (uniform trip counts across a workgroup),
-//! the CPU twin ends a problem early when no lane's best score has moved for
-//! [`STALLED_CHECKS`] restart checks: per problem, so its results do not depend on the
-//! thread count.
+//! the CPU twin ends a problem early once its lanes have stalled ([`Stall`]): per problem, so
+//! its results do not depend on the thread count, and per lane where the lanes are problems,
+//! so that they do not depend on the problems pooled beside them.
 //!
 //! **One iteration, two layouts, every SIMD level.** The lanes of a [`Pool`] are either the
 //! weightings of one problem (this module: `K` shared, broadcast into every lane) or up to 16
 //! problems of one weighting ([`super::pooled`]: `K` interleaved, one entry per lane). Both run
 //! the one driver below, whose vector bodies are [`super::simd`]'s, at the [`SimdLevel`] the
 //! backend was given. Iterates are compared at each restart check by their rank computed in
-//! f32 on the scaled rows (one more product per check); the point kept is scored in f64 on the
-//! unscaled problem at the end.
+//! f32 on the scaled rows (three more products per check); the point kept is scored in f64 on
+//! the unscaled problem at the end, with the penalty of its last check.
 
 use super::simd::{
     self, DualInterval, DualObjective, Entry, LANES, Lane, LaneKernel, PerLane, Primal, RankRows,
@@ -39,10 +48,20 @@ use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 use pulp::Simd;
 
-/// How iterates are compared: the score with the violation counted ten times, so that of two
-/// iterates of about the same score the nearly feasible one is kept (the score reported is
-/// still the objective plus the violation once).
-pub(super) const RANK_VIOLATION: f32 = 10.0;
+/// How iterates are compared: the objective, plus the worst relative violation counted ten
+/// times, plus the dual penalty (below), so that of two iterates of about the same score the
+/// nearly feasible one is kept (the score reported counts the violation once).
+pub const RANK_VIOLATION: f32 = 10.0;
+
+/// The dual penalty of a point: this times the sum over interval rows of the dual estimate's
+/// `|y_r|` times the row's excess. With the exact multipliers `y*` and any factor >= 1,
+/// `objective(x) + sum |y*_r| excess_r(x) >= objective(x) + y*' g(x) >= optimum` for every `x`
+/// in the box (the Lagrangian bound), so a point's score cannot fall below the optimum by
+/// leaving a constraint whose multiplier is large: the roll-rate row of an HQ screen, whose
+/// multiplier is the whole hinge moment per unit roll rate, is the case that needs it (its
+/// score had been `J*(1 - v) + v`, below `J*` once `J* > 1`). Twice the estimate leaves room
+/// for the estimate's error.
+pub const DUAL_PENALTY: f32 = 2.0;
 
 /// Iterations between score checks and restart decisions.
 pub(super) const RESTART: usize = 64;
@@ -79,7 +98,10 @@ pub fn pdhg(
             chunk
                 .iter()
                 .enumerate()
-                .map(|(l, w)| problem.evaluate(&scaled.unscale(&lane_of(&best, l)), *w))
+                .map(|(l, w)| {
+                    let x = scaled.unscale(&lane_of(&best.x, l));
+                    problem.evaluate(&x, *w, f64::from(best.penalty[l]))
+                })
                 .collect::<Vec<_>>()
         })
         .collect()
@@ -125,6 +147,8 @@ pub(super) struct Pool<'a> {
     pub violation_weight: Vec<Lane>,
     /// The objective's constant part, weighted.
     pub constant: Lane,
+    /// Whether each lane stops improving on its own stall (lanes that are separate problems).
+    pub freeze: bool,
 }
 
 /// One row's values for the lanes, from the problem's row kind: `(bound, lo, hi, violation
@@ -171,6 +195,7 @@ impl<'a> Pool<'a> {
             hi: vec![zero; rows],
             violation_weight: vec![zero; rows],
             constant: zero,
+            freeze: false,
         }
     }
 
@@ -208,7 +233,7 @@ impl<'a> Pool<'a> {
     }
 
     /// The best point (scaled, per column, lane by lane) of `iterations` PDHG steps at `level`.
-    pub(super) fn iterate(&self, level: SimdLevel, iterations: usize) -> Vec<Lane> {
+    pub(super) fn iterate(&self, level: SimdLevel, iterations: usize) -> Best {
         level.run(Iterate {
             pool: self,
             iterations,
@@ -222,10 +247,10 @@ struct Iterate<'a> {
 }
 
 impl LaneKernel for Iterate<'_> {
-    type Output = Vec<Lane>;
+    type Output = Best;
 
     #[inline(always)]
-    fn run<S: Simd, const R: usize, const B: usize>(self, simd: S) -> Vec<Lane> {
+    fn run<S: Simd, const R: usize, const B: usize>(self, simd: S) -> Best {
         match &self.pool.matrix {
             Matrix::Shared(k) => drive::<S, R, B, f32>(simd, self.pool, k, self.iterations),
             Matrix::PerLane(k) => {
@@ -245,25 +270,34 @@ struct Iterates {
     y_sum: Vec<Lane>,
     kx: Vec<Lane>,
     averaged: usize,
-    best_x: Vec<Lane>,
-    best_rank: Lane,
+    best: Best,
 }
 
-/// Every lane's rank at `x` (the rows `K x` go through `kx`).
+/// Each lane's best point, its rank and its dual penalty, all under the dual estimate of the
+/// last check the lane took part in.
+pub(super) struct Best {
+    pub x: Vec<Lane>,
+    pub rank: Lane,
+    pub penalty: Lane,
+}
+
+/// Every lane's rank and penalty at `x` under the dual estimate `y` (the rows `K x` go
+/// through `kx`).
 #[inline(always)]
 fn ranks<S: Simd, const R: usize, const B: usize, E: Entry<S, R>>(
     simd: S,
     k: &[E],
     rank_rows: &RankRows<'_, S, R>,
     x: &[Lane],
+    y: &[Lane],
     kx: &mut [Lane],
-) -> Lane {
+) -> [Lane; 2] {
     let (rows, columns) = (kx.len(), x.len());
     let mut store = Store(simd::wide_mut(simd, kx));
     simd::forward::<S, R, B, E, _>(simd, k, columns, simd::wide(simd, x), 0..rows, &mut store);
-    let rank = simd::rank(simd, rank_rows, simd::wide(simd, kx));
-    let mut out = [0.0; LANES];
-    simd::wide_mut(simd, std::slice::from_mut(&mut out))[0] = rank;
+    let ranked = simd::rank(simd, rank_rows, simd::wide(simd, kx), simd::wide(simd, y));
+    let mut out = [[0.0; LANES]; 2];
+    simd::wide_mut(simd, &mut out).copy_from_slice(&ranked);
     out
 }
 
@@ -273,7 +307,7 @@ fn drive<S: Simd, const R: usize, const B: usize, E: Entry<S, R>>(
     pool: &Pool<'_>,
     k: &[E],
     iterations: usize,
-) -> Vec<Lane> {
+) -> Best {
     let (rows, columns) = (pool.rows, pool.columns);
     let zero = [0.0_f32; LANES];
     let start: Vec<Lane> = (0..columns)
@@ -289,25 +323,30 @@ fn drive<S: Simd, const R: usize, const B: usize, E: Entry<S, R>>(
         violation_weight: simd::wide(simd, &pool.violation_weight),
         constant: simd::lane::<S, R>(simd, &pool.constant),
         violation_factor: RANK_VIOLATION,
+        dual_factor: DUAL_PENALTY,
     };
     let tau = simd::lane::<S, R>(simd, &pool.tau);
     let sigma = simd::lane::<S, R>(simd, &pool.sigma);
     let inverse_sigma = simd::lane::<S, R>(simd, &inverse_sigma);
     let m = pool.objective_rows;
     let mut kx = vec![zero; rows];
-    let best_rank = ranks::<S, R, B, E>(simd, k, &rank_rows, &start, &mut kx);
+    let y = vec![zero; rows];
+    let [rank, penalty] = ranks::<S, R, B, E>(simd, k, &rank_rows, &start, &y, &mut kx);
     let mut it = Iterates {
         x: start.clone(),
         x_bar: start.clone(),
-        y: vec![zero; rows],
+        y,
         x_sum: vec![zero; columns],
         y_sum: vec![zero; rows],
         kx,
         averaged: 0,
-        best_x: start,
-        best_rank,
+        best: Best {
+            x: start,
+            rank,
+            penalty,
+        },
     };
-    let mut stall = Stall::default();
+    let mut stall = Stall::new(pool.used, pool.freeze);
     for step in 1..=iterations {
         let mut primal = Primal::<S, R> {
             tau,
@@ -342,45 +381,45 @@ fn drive<S: Simd, const R: usize, const B: usize, E: Entry<S, R>>(
         simd::forward::<S, R, B, E, _>(simd, k, columns, x_bar, m..rows, &mut interval);
         it.averaged += 1;
         if step % RESTART == 0 || step == iterations {
+            // The best point, the iterate and the running average, ranked under one dual
+            // estimate: the current iterate's.
             let n = it.averaged as f32;
             let x_avg: Vec<Lane> = it.x_sum.iter().map(|s| s.map(|v| v / n)).collect();
-            let current = ranks::<S, R, B, E>(simd, k, &rank_rows, &it.x, &mut it.kx);
-            let average = ranks::<S, R, B, E>(simd, k, &rank_rows, &x_avg, &mut it.kx);
-            it.restart(pool.used, &x_avg, current, average);
-            if stall.ended(
-                it.best_rank[..pool.used]
-                    .iter()
-                    .map(|&r| f64::from(r))
-                    .collect(),
-            ) {
+            let best = ranks::<S, R, B, E>(simd, k, &rank_rows, &it.best.x, &it.y, &mut it.kx);
+            let current = ranks::<S, R, B, E>(simd, k, &rank_rows, &it.x, &it.y, &mut it.kx);
+            let average = ranks::<S, R, B, E>(simd, k, &rank_rows, &x_avg, &it.y, &mut it.kx);
+            it.check(&stall.frozen, &x_avg, [best, current, average]);
+            if stall.ended(&it.best.rank) {
                 break;
             }
         }
     }
-    it.best_x
+    it.best
 }
 
 impl Iterates {
-    /// Every lane: keep the better of the iterate and the running average as the best seen,
-    /// and restart from the average when it ranks better. Clears the sums.
-    fn restart(&mut self, used: usize, x_avg: &[Lane], current: Lane, average: Lane) {
+    /// Every lane not yet frozen: keep the best of the best point so far, the iterate and the
+    /// running average, each `[rank, penalty]`. Every lane: restart from the average when it
+    /// ranks better than the iterate. Clears the sums.
+    fn check(&mut self, frozen: &[bool], x_avg: &[Lane], [best, current, average]: [[Lane; 2]; 3]) {
         let n = self.averaged as f32;
-        for l in 0..used {
-            if current[l] < self.best_rank[l] {
-                self.best_rank[l] = current[l];
-                self.best_x
-                    .iter_mut()
-                    .zip(&self.x)
-                    .for_each(|(b, v)| b[l] = v[l]);
+        for (l, &frozen) in frozen.iter().enumerate() {
+            if !frozen {
+                self.best.rank[l] = best[0][l];
+                self.best.penalty[l] = best[1][l];
+                for (candidate, ranked) in [(&self.x, current), (&x_avg.to_vec(), average)] {
+                    if ranked[0][l] < self.best.rank[l] {
+                        self.best.rank[l] = ranked[0][l];
+                        self.best.penalty[l] = ranked[1][l];
+                        self.best
+                            .x
+                            .iter_mut()
+                            .zip(candidate)
+                            .for_each(|(b, v)| b[l] = v[l]);
+                    }
+                }
             }
-            if average[l] < self.best_rank[l] {
-                self.best_rank[l] = average[l];
-                self.best_x
-                    .iter_mut()
-                    .zip(x_avg)
-                    .for_each(|(b, v)| b[l] = v[l]);
-            }
-            if average[l] < current[l] {
+            if average[0][l] < current[0][l] {
                 self.x.iter_mut().zip(x_avg).for_each(|(x, v)| x[l] = v[l]);
                 self.y
                     .iter_mut()
@@ -397,25 +436,50 @@ impl Iterates {
     }
 }
 
-/// The early end of a screen: counts the restart checks in a row at which no lane's best
-/// rank improved by more than [`STALL`] (relative).
-#[derive(Default)]
+/// The early end of a screen. A lane stalls when its best rank has improved by no more than
+/// [`STALL`] (relative) at [`STALLED_CHECKS`] restart checks in a row; the screen ends once
+/// every lane has stalled.
+///
+/// With `freeze` (a pool of problems), a lane that stalls is frozen: its best point and
+/// penalty are kept as they are, so that what a problem returns depends on it alone, never on
+/// the problems pooled beside it. Without (the weightings of one problem), every lane improves
+/// until the last one stalls: on `downwash bench backends`' sample the weightings, frozen each
+/// on its own, came within 1 % of clarabel at 86 % against 97 % (`tests/backend_suite.rs`),
+/// and one problem's weightings are the same in every shard of a sweep.
 struct Stall {
-    previous: Vec<f64>,
-    checks: usize,
+    freeze: bool,
+    previous: Vec<f32>,
+    checks: Vec<usize>,
+    frozen: Vec<bool>,
 }
 
 impl Stall {
-    /// Records the best ranks of a check; true once [`STALLED_CHECKS`] in a row have stalled.
-    fn ended(&mut self, ranks: Vec<f64>) -> bool {
-        let stalled = self.previous.len() == ranks.len()
-            && self
-                .previous
-                .iter()
-                .zip(&ranks)
-                .all(|(p, n)| p - n <= STALL * (n.abs() + STALL_FLOOR));
-        self.checks = if stalled { self.checks + 1 } else { 0 };
-        self.previous = ranks;
-        self.checks >= STALLED_CHECKS
+    fn new(used: usize, freeze: bool) -> Self {
+        Self {
+            freeze,
+            previous: vec![f32::INFINITY; used],
+            checks: vec![0; used],
+            frozen: vec![false; used],
+        }
+    }
+
+    /// Records the best ranks of a check; true once every lane has stalled.
+    fn ended(&mut self, ranks: &Lane) -> bool {
+        let lanes = self
+            .frozen
+            .iter_mut()
+            .zip(self.checks.iter_mut())
+            .zip(self.previous.iter_mut().zip(ranks));
+        for ((frozen, checks), (previous, &rank)) in lanes {
+            if *frozen {
+                continue;
+            }
+            let (p, n) = (f64::from(*previous), f64::from(rank));
+            let stalled = p - n <= STALL * (n.abs() + STALL_FLOOR);
+            *checks = if stalled { *checks + 1 } else { 0 };
+            *previous = rank;
+            *frozen = self.freeze && *checks >= STALLED_CHECKS;
+        }
+        self.checks.iter().all(|&c| c >= STALLED_CHECKS)
     }
 }

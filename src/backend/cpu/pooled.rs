@@ -10,11 +10,23 @@
 //! padded objective row a zero dual bound, a padded interval row the interval `[0, 0]` and a
 //! zero row of `K`, so their primal and dual values stay at 0. Objective rows come first in
 //! every problem; the pool aligns the objective blocks and the interval blocks separately.
+//!
+//! **A problem's result does not depend on its pool-mates** (so that shards and the whole run,
+//! which pool different problems, agree to the bit). Lanes are independent in the arithmetic,
+//! padding adds exact zeros, and each lane stops improving its best point on its own stall
+//! ([`super::pdhg`]). One thing would still couple them: `K' y` sums the rows of its last,
+//! narrower block of columns in interleaved partial sums, so the rounding of a column's sum
+//! would depend on the pool's width. Pools are therefore padded to whole blocks of
+//! [`COLUMN_BLOCK`] columns, where every column's rows are summed in order.
 
 use super::pdhg::{Matrix, Pool, lane_of, row_data};
 use super::simd::{LANES, SimdLevel};
 use crate::backend::scaling::{Scaled, precondition};
 use crate::backend::screen::{ScreenProblem, Screened};
+
+/// Columns of a pool come in whole multiples of this: the widest block of `K' y` at any SIMD
+/// level (AVX-512's 8), so that no column is summed as a remainder.
+pub const COLUMN_BLOCK: usize = 8;
 
 /// Up to 16 problems (objective rows first), interleaved lane by lane on their preconditioned
 /// form, for one weighting.
@@ -29,10 +41,16 @@ fn pool<'a>(problems: &[&ScreenProblem], scaled: &[Scaled], weight: [f32; 2]) ->
         .max()
         .unwrap_or(0);
     let rows = objective_rows + interval_rows;
-    let columns = problems.iter().map(|p| p.n_variables()).max().unwrap_or(0);
+    let columns = problems
+        .iter()
+        .map(|p| p.n_variables())
+        .max()
+        .unwrap_or(0)
+        .next_multiple_of(COLUMN_BLOCK);
     let mut k = vec![[0.0; LANES]; rows * columns];
     let mut pool = Pool::idle(rows, columns, objective_rows, Matrix::PerLane(Vec::new()));
     pool.used = problems.len();
+    pool.freeze = true;
     for (l, (problem, s)) in problems.iter().zip(scaled).enumerate() {
         pool.tau[l] = s.step;
         pool.sigma[l] = s.step;
@@ -81,8 +99,9 @@ pub fn pdhg_pooled(
                 .zip(&scaled)
                 .enumerate()
                 .map(|(l, (problem, s))| {
-                    let point = lane_of(&best, l);
-                    problem.evaluate(&s.unscale(&point[..s.columns]), weight)
+                    let point = lane_of(&best.x, l);
+                    let penalty = f64::from(best.penalty[l]);
+                    problem.evaluate(&s.unscale(&point[..s.columns]), weight, penalty)
                 })
                 .collect::<Vec<_>>()
         })

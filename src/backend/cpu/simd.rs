@@ -548,22 +548,31 @@ pub struct RankRows<'a, S: Simd, const R: usize> {
     /// The objective's constant part, weighted.
     pub constant: Wide<S, R>,
     pub violation_factor: f32,
+    /// What multiplies the dual estimate in the penalty (`rank`).
+    pub dual_factor: f32,
 }
 
-/// Every lane's `objective + factor * violation` from its rows `K x` (`kx`).
+/// Every lane's rank and dual penalty from its rows `K x` (`kx`) and the dual estimate `y`
+/// (read on the interval rows): the penalty is `dual_factor` times the sum over interval rows
+/// of `|y_r|` times the row's excess, in objective units (the scaled rows' duals are the
+/// multipliers of the scaled rows), and the rank is `objective + violation_factor *
+/// violation + penalty`.
 #[inline(always)]
 pub fn rank<S: Simd, const R: usize>(
     simd: S,
     rows: &RankRows<'_, S, R>,
     kx: &[Wide<S, R>],
-) -> Wide<S, R> {
+    y: &[Wide<S, R>],
+) -> [Wide<S, R>; 2] {
     let n = kx.len();
     let m = rows.objective_rows.min(n);
     let (offset, bound) = (&rows.offset[..n], &rows.bound[..n]);
     let (lo, hi, weight) = (&rows.lo[..n], &rows.hi[..n], &rows.violation_weight[..n]);
+    let y = &y[..n];
     let zero = simd.splat_f32s(0.0);
     let mut objective = rows.constant;
     let mut violation = [zero; R];
+    let mut penalty = [zero; R];
     for r in 0..m {
         for i in 0..R {
             let value = simd.abs_f32s(simd.add_f32s(kx[r][i], offset[r][i]));
@@ -576,10 +585,19 @@ pub fn rank<S: Simd, const R: usize>(
             let above = simd.sub_f32s(kx[r][i], hi[r][i]);
             let excess = simd.max_f32s(simd.max_f32s(below, above), zero);
             violation[i] = simd.max_f32s(violation[i], simd.mul_f32s(excess, weight[r][i]));
+            penalty[i] = simd.mul_add_e_f32s(simd.abs_f32s(y[r][i]), excess, penalty[i]);
         }
     }
-    let factor = simd.splat_f32s(rows.violation_factor);
-    std::array::from_fn(|i| simd.mul_add_e_f32s(factor, violation[i], objective[i]))
+    let (factor, dual) = (
+        simd.splat_f32s(rows.violation_factor),
+        simd.splat_f32s(rows.dual_factor),
+    );
+    let penalty: Wide<S, R> = std::array::from_fn(|i| simd.mul_f32s(dual, penalty[i]));
+    let rank = std::array::from_fn(|i| {
+        let ranked = simd.mul_add_e_f32s(factor, violation[i], objective[i]);
+        simd.add_f32s(ranked, penalty[i])
+    });
+    [rank, penalty]
 }
 
 #[cfg(test)]

@@ -88,9 +88,10 @@ impl Packed {
             state: self.state_len as u32,
             pad: [0; 3],
         });
-        self.best_len += weightings * scaled.columns;
+        // The points, then each weighting's dual penalty.
+        self.best_len += weightings * (scaled.columns + 1);
         let (n_x, n_y) = (LANES * scaled.columns, LANES * scaled.rows);
-        self.state_len += chunks * (3 * n_x + 2 * n_y + LANES + 1);
+        self.state_len += chunks * (4 * n_x + 2 * n_y + 2 * LANES + 1);
         let trips = trips(scaled.rows, scaled.columns);
         self.trips = [self.trips[0].max(trips[0]), self.trips[1].max(trips[1])];
         self.matrix.extend_from_slice(&scaled.by_row);
@@ -134,7 +135,7 @@ fn trips(rows: usize, columns: usize) -> [usize; 2] {
         (LANES * rows).div_ceil(WORKGROUP),
     );
     let iteration = x_count * (rows + 1) + y_count * (columns + 1) + 1;
-    let check = 3 * y_count * (columns + 1) + 6 * x_count + 3 * y_count + 3 * LANES;
+    let check = 4 * y_count * (columns + 1) + 9 * x_count + 4 * y_count + 4 * LANES;
     [iteration, check]
 }
 
@@ -184,7 +185,7 @@ pub fn screen(
         while end < on_gpu.len()
             && (end == start
                 || (packed.bytes() < budget
-                    && 4 * (packed.best_len + weights.len() * scaled[end].columns)
+                    && 4 * (packed.best_len + weights.len() * (scaled[end].columns + 1))
                         < budget as usize
                     && 4 * packed.state_len < budget as usize
                     && ((end - start + 1) * chunks) as u64 <= max_groups))
@@ -202,7 +203,8 @@ pub fn screen(
                     .enumerate()
                     .map(|(w, weight)| {
                         let at = header.best as usize + w * n;
-                        problems[i].evaluate(&best[at..at + n], *weight)
+                        let penalty = best[header.best as usize + weights.len() * n + w];
+                        problems[i].evaluate(&best[at..at + n], *weight, f64::from(penalty))
                     })
                     .collect(),
             );

@@ -1,0 +1,238 @@
+//! The exact stage: the `top_k` best screened regions of every weighting (in
+//! [`exact_order`]) solved with clarabel on the f64 model, HQ in two stages then MLA, as
+//! `downwash optimise` solves them; and the exact programs of a region, which the refinement
+//! re-solves as the layout moves.
+
+use super::{Context, EXACT_BATCH, MlaParts, Progress, Row, Stage};
+use crate::movables::{Region, SplineSurface, SurfaceSpec};
+use crate::optimise::lp::{Lp, LpSolver, Solution};
+use crate::optimise::operator::SurfaceOperator;
+use crate::optimise::outcome::{HqState, hq_state, mla_state};
+use crate::optimise::problem::{self, MlaIndex, Weights};
+use crate::optimise::study::solve_hq;
+use crate::optimise::{AffineModel, OptimiseError};
+use crate::sweep::SweepError;
+use crate::sweep::store::Journal;
+use crate::trim::FlightPointSetup;
+use rayon::prelude::*;
+
+impl Context<'_> {
+    /// Solves exactly the `top_k` best screened regions of every weighting; returns how many
+    /// rows became exact.
+    pub(super) fn solve_best(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        regions: &[(usize, Region)],
+        rows: &mut [Row],
+        journal: &mut dyn Journal,
+        progress: &dyn Progress,
+    ) -> Result<usize, SweepError> {
+        let n_w = self.weights.len();
+        let top_k = self.sweep.top_k();
+        let mut chosen = vec![vec![false; n_w]; regions.len()];
+        for w_i in 0..n_w {
+            let mut ranked: Vec<usize> = (0..regions.len()).collect();
+            ranked.sort_by(|&a, &b| exact_order(&rows[a * n_w + w_i], &rows[b * n_w + w_i]));
+            for &k in ranked.iter().take(top_k) {
+                chosen[k][w_i] = true;
+            }
+        }
+        let picked: Vec<usize> = (0..regions.len())
+            .filter(|&k| chosen[k].contains(&true))
+            .collect();
+        let mut count = 0;
+        progress.start(&format!("exact fp {}", point.index + 1), picked.len());
+        let fp = point.index + 1;
+        for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
+            let exact_rows = match journal.done(fp, Stage::Exact, b)? {
+                Some(done) => done,
+                None => {
+                    let solved: Vec<Vec<Option<Row>>> = chunk
+                        .par_iter()
+                        .map(|&k| self.exact(point, operator, regions[k], &chosen[k]))
+                        .collect::<Result<_, _>>()?;
+                    let fresh: Vec<Row> = solved.into_iter().flatten().flatten().collect();
+                    journal.record(fp, Stage::Exact, b, &fresh)?;
+                    fresh
+                }
+            };
+            for row in exact_rows {
+                let Some(k) = chunk
+                    .iter()
+                    .copied()
+                    .find(|&k| regions[k].0 == row.region_index)
+                else {
+                    return Err(crate::sweep::store::StoreError::Refused(format!(
+                        "the journal's exact batch {b} of flight point {fp} holds region {}, which this run did not choose: the store is not this run's",
+                        row.region_index
+                    ))
+                    .into());
+                };
+                let at = k * n_w + row.weighting;
+                rows[at] = row;
+                count += 1;
+            }
+            progress.advance(chunk.len());
+        }
+        progress.finish();
+        Ok(count)
+    }
+
+    /// The exact programs of `region` at `point`: its model, its exact roll (HQ in two
+    /// stages), the MLA inputs from that roll and the MLA program (weights unset); or the
+    /// status of a region that has no MLA program (no HQ optimum, no MLA trim).
+    pub(super) fn programs(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        region: Region,
+    ) -> Result<Result<Programs, String>, OptimiseError> {
+        let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
+        let model =
+            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?
+                .with_hinge_load(self.sweep.spec.hinge_load);
+        let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
+        let chordwise = self.sweep.chordwise;
+        let (hq, hq_index, _) = solve_hq(
+            &model,
+            &self.limits,
+            roll_rate,
+            chordwise,
+            &self.envelope,
+            |_, _, _| {},
+        )?;
+        if !hq.is_optimal() {
+            return Ok(Err(format!("HQ {}", hq.status)));
+        }
+        let roll = hq_state(&model, &hq_index, &hq.x);
+        let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron) else {
+            return Ok(Err("no MLA trim".into()));
+        };
+        let unit = Weights {
+            hinge: 1.0,
+            rbm: 1.0,
+        };
+        let (lp, index) = problem::mla(&model, &self.data(&parts, roll.hinge_nm), unit, None);
+        Ok(Ok(Programs {
+            model,
+            roll,
+            parts,
+            lp,
+            index,
+        }))
+    }
+
+    /// The MLA objective of weighting `w` on `programs`' variables, and the constant that
+    /// makes its optimal value the row's objective (`w_hinge M_beta,roll / M_beta,max`).
+    pub(super) fn objective(&self, programs: &Programs, w: [f64; 2]) -> (Vec<f64>, f64) {
+        let data = self.data(&programs.parts, programs.roll.hinge_nm);
+        let weights = Weights {
+            hinge: w[0],
+            rbm: w[1],
+        };
+        let c = problem::mla_objective(&programs.lp, &programs.index, &data, weights);
+        (
+            c,
+            w[0] * programs.roll.hinge_nm / programs.parts.hinge_max_nm,
+        )
+    }
+
+    /// A region's row of weighting `w` from its MLA solution.
+    pub(super) fn exact_row(&self, blank: Row, programs: &Programs, solution: &Solution) -> Row {
+        let mut row = Row {
+            status: solution.status.to_string(),
+            ..blank
+        };
+        if !solution.is_optimal() {
+            return row;
+        }
+        let w = row.weights;
+        let (roll, parts) = (&programs.roll, &programs.parts);
+        let n_z = self.n_z();
+        let s = mla_state(
+            &programs.model,
+            n_z,
+            &programs.index,
+            &solution.x,
+            parts.rbm_clean_nm,
+        );
+        row.objective =
+            Some(w[0] * (roll.hinge_nm + s.hinge_nm) / parts.hinge_max_nm + w[1] * s.rbm_ratio);
+        row.rbm_reduction_pct = Some(100.0 * (1.0 - s.rbm_ratio));
+        row.hinge_roll_nm = Some(roll.hinge_nm);
+        row.hinge_mla_nm = Some(s.hinge_nm);
+        row.hinge_all_nm = Some(roll.hinge_nm + s.hinge_nm);
+        row.feasible = true;
+        row.status = "optimal".into();
+        row.net = Some(s.net);
+        row
+    }
+
+    /// The exact HQ and MLA solutions of one region for the weightings in `which`.
+    fn exact(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        (index, region): (usize, Region),
+        which: &[bool],
+    ) -> Result<Vec<Option<Row>>, OptimiseError> {
+        let blank = |w: [f64; 2]| Row {
+            stage: Stage::Exact,
+            n_ctrl_u: SurfaceSpec::default().n_ctrl_u,
+            ..self.blank(point, (index, region), w)
+        };
+        let programs = match self.programs(point, operator, region)? {
+            Ok(programs) => programs,
+            Err(status) => {
+                return Ok(self
+                    .weights
+                    .iter()
+                    .zip(which)
+                    .map(|(w, &on)| {
+                        on.then(|| Row {
+                            status: status.clone(),
+                            ..blank(*w)
+                        })
+                    })
+                    .collect());
+            }
+        };
+        let mut solver = LpSolver::new(programs.lp.clone()).map_err(OptimiseError::Solver)?;
+        let mut out = Vec::with_capacity(self.weights.len());
+        for (&w, &on) in self.weights.iter().zip(which) {
+            if !on {
+                out.push(None);
+                continue;
+            }
+            let (objective, _) = self.objective(&programs, w);
+            solver
+                .set_objective(&objective)
+                .map_err(OptimiseError::Solver)?;
+            let solution = solver.solve();
+            out.push(Some(self.exact_row(blank(w), &programs, &solution)));
+        }
+        Ok(out)
+    }
+}
+
+/// The order in which the screened rows of one weighting go to the exact stage: those the
+/// screen made feasible by their score, then the rest by score (rows without one last), ties
+/// by region. The rest only fill places the feasible rows leave, so that a `top_k` as large as
+/// the grid solves every region exactly, also where the screen found no feasible point.
+pub fn exact_order(a: &Row, b: &Row) -> std::cmp::Ordering {
+    let key = |r: &Row| (!r.feasible, r.objective.unwrap_or(f64::INFINITY));
+    let ((fa, oa), (fb, ob)) = (key(a), key(b));
+    fa.cmp(&fb)
+        .then(oa.total_cmp(&ob))
+        .then(a.region_index.cmp(&b.region_index))
+}
+
+/// The exact programs of a region at a flight point ([`Context::programs`]).
+pub(super) struct Programs {
+    pub model: AffineModel,
+    pub roll: HqState,
+    pub parts: MlaParts,
+    pub lp: Lp,
+    pub index: MlaIndex,
+}

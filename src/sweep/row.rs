@@ -1,0 +1,54 @@
+//! The record of a sweep: one row per (region, weighting, flight point) at the last stage it
+//! reached, what the executor produces ([`super::execute`]), the journal stores
+//! ([`super::store`]) and the shards merge ([`super::merge`]).
+
+use crate::movables::Region;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    Screen,
+    Exact,
+    Refined,
+}
+
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Screen => "screen",
+            Stage::Exact => "exact",
+            Stage::Refined => "refined",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        [Stage::Screen, Stage::Exact, Stage::Refined]
+            .into_iter()
+            .find(|s| s.name() == name)
+    }
+}
+
+/// One (region, weighting, flight point).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Index of the region among all candidates of the spec (not only this shard's).
+    pub region_index: usize,
+    pub region: Region,
+    pub weights: [f64; 2],
+    /// Counted from 1.
+    pub flight_point: usize,
+    pub q_pa: f64,
+    /// The MLA objective (Eqs. 13-14, with the roll's hinge moment), or the screen's score.
+    pub objective: Option<f64>,
+    pub rbm_reduction_pct: Option<f64>,
+    pub hinge_roll_nm: Option<f64>,
+    pub hinge_mla_nm: Option<f64>,
+    pub hinge_all_nm: Option<f64>,
+    pub feasible: bool,
+    pub status: String,
+    pub stage: Stage,
+    /// Exact rows: the MLA net (every control point) and the chordwise count.
+    pub net: Option<Vec<f64>>,
+    pub n_ctrl_u: usize,
+    /// Index of the weighting in the spec's `mla.weights`.
+    pub weighting: usize,
+}

@@ -1,0 +1,162 @@
+//! The module layout of DESIGN.md keeps lower layers from importing higher ones, so no two
+//! modules may import each other (a circle of two is how an upward import shows first). The
+//! imports are read from the sources: every `crate::` and `super::` path, in `use` items (with
+//! their brace groups) and inline, resolved to the deepest module it names. A module and its
+//! own ancestors or descendants do not count (a parent declares its children).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+type Module = Vec<String>;
+
+/// Every module of `src/` by path (`["sweep", "execute"]`), with its source.
+fn modules(root: &Path) -> BTreeMap<Module, String> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let relative = path.strip_prefix(root).unwrap().with_extension("");
+            let mut parts: Module = relative
+                .iter()
+                .map(|p| p.to_string_lossy().into_owned())
+                .collect();
+            if parts.last().is_some_and(|p| p == "mod") {
+                parts.pop();
+            }
+            if parts == ["lib"] || parts == ["main"] {
+                parts.clear();
+            }
+            out.insert(parts, std::fs::read_to_string(&path).unwrap());
+        }
+    }
+    out
+}
+
+/// The `crate::`/`super::` paths in `source` outside comments (doc links are not imports),
+/// brace groups of `use` items expanded one level.
+fn paths(source: &str) -> Vec<String> {
+    let source: String = source
+        .lines()
+        .map(|line| line.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let mut out = Vec::new();
+    let ident = |c: char| c.is_alphanumeric() || c == '_' || c == ':';
+    let bytes: Vec<char> = source.chars().collect();
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest: String = bytes[i..bytes.len().min(i + 7)].iter().collect();
+        let starts = (rest.starts_with("crate::") || rest.starts_with("super::"))
+            && (i == 0 || !ident(bytes[i - 1]));
+        if !starts {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < bytes.len() && ident(bytes[j]) {
+            j += 1;
+        }
+        let head: String = bytes[i..j].iter().collect();
+        let head = head.trim_end_matches(':').to_string();
+        if j < bytes.len() && bytes[j] == '{' {
+            let close = (j..bytes.len()).find(|&k| bytes[k] == '}').unwrap_or(j);
+            let group: String = bytes[j + 1..close].iter().collect();
+            for item in group.split(',') {
+                let first = item.trim().split("::").next().unwrap_or("").trim();
+                if !first.is_empty() && first.chars().all(|c| c.is_alphanumeric() || c == '_') {
+                    out.push(format!("{head}::{first}"));
+                }
+            }
+        }
+        out.push(head);
+        i = j;
+    }
+    out
+}
+
+/// The deepest module `path` names, seen from `module`.
+fn resolve(modules: &BTreeMap<Module, String>, module: &Module, path: &str) -> Option<Module> {
+    let mut segments: Vec<&str> = path.split("::").collect();
+    let mut base: Module = match segments.first() {
+        Some(&"crate") => Vec::new(),
+        Some(&"super") => module[..module.len().saturating_sub(1)].to_vec(),
+        _ => return None,
+    };
+    segments.remove(0);
+    while segments.first() == Some(&"super") {
+        base.pop();
+        segments.remove(0);
+    }
+    (0..=segments.len()).rev().find_map(|k| {
+        let mut candidate = base.clone();
+        candidate.extend(segments[..k].iter().map(|s| s.to_string()));
+        modules.contains_key(&candidate).then_some(candidate)
+    })
+}
+
+fn related(a: &Module, b: &Module) -> bool {
+    a.starts_with(b) || b.starts_with(a)
+}
+
+fn circles(root: &Path) -> Vec<String> {
+    let modules = modules(root);
+    let mut imports: BTreeSet<(Module, Module)> = BTreeSet::new();
+    for (module, source) in &modules {
+        for path in paths(source) {
+            if let Some(target) = resolve(&modules, module, &path)
+                && !related(module, &target)
+            {
+                imports.insert((module.clone(), target));
+            }
+        }
+    }
+    imports
+        .iter()
+        .filter(|(a, b)| a < b && imports.contains(&(b.clone(), a.clone())))
+        .map(|(a, b)| format!("{} <-> {}", a.join("::"), b.join("::")))
+        .collect()
+}
+
+#[test]
+fn no_two_modules_import_each_other() {
+    let found = circles(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
+    assert!(found.is_empty(), "modules importing each other: {found:?}");
+}
+
+/// The check can fail: two modules that import each other are found.
+#[test]
+fn a_circle_of_two_modules_is_found() {
+    let root = std::env::temp_dir().join(format!("downwash-layers-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(root.join("sweep")).unwrap();
+    let files = [
+        ("lib.rs", "pub mod sweep;\n"),
+        (
+            "sweep/mod.rs",
+            "pub mod store;\npub mod execute;\npub mod pareto;\n",
+        ),
+        ("sweep/pareto.rs", "use super::store::Row;\n"),
+        (
+            "sweep/store.rs",
+            "//! Not [`super::pareto`].\nuse super::execute::{Row, Stage};\n",
+        ),
+        (
+            "sweep/execute.rs",
+            "fn f() { let _ = crate::sweep::store::FILE; }\n",
+        ),
+    ];
+    for (name, text) in files {
+        std::fs::write(root.join(name), text).unwrap();
+    }
+    let found = circles(&root);
+    std::fs::remove_dir_all(&root).unwrap();
+    assert_eq!(found, ["sweep::execute <-> sweep::store"]);
+}
