@@ -1122,3 +1122,33 @@ fn check_reports_what_a_run_would_do() {
     );
     assert_input_error(&["check", &bad], &[&bad, "mla.load_factor"]);
 }
+
+/// `downwash modes --json` on the reference aircraft: ascending frequencies, one entry per
+/// mode with every starboard beam node, the clamped root at rest; and its bad input.
+#[test]
+fn modes_json_lists_ascending_frequencies_with_their_shapes() {
+    let model = REFERENCE;
+    let value = common::json(&["modes", model, "--clamped", "--count", "6", "--json"]);
+    let frequencies: Vec<f64> = value["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_f64().unwrap())
+        .collect();
+    assert_eq!(frequencies.len(), 6);
+    assert!(frequencies[0] > 0.0 && frequencies.windows(2).all(|w| w[0] <= w[1]));
+    let modes = value["modes"].as_array().unwrap();
+    for (mode, f) in modes.iter().zip(&frequencies) {
+        assert_eq!(mode["frequency_hz"].as_f64().unwrap(), *f);
+        let nodes = mode["nodes"].as_array().unwrap();
+        assert_eq!(nodes[0]["eta"].as_f64().unwrap(), 0.0);
+        let root = nodes[0]["translation"].as_array().unwrap();
+        assert!(root.iter().all(|v| v.as_f64() == Some(0.0)), "{root:?}");
+        assert_eq!(nodes.last().unwrap()["eta"].as_f64().unwrap(), 1.0);
+    }
+    common::assert_input_error(&["modes", model], &["--clamped", "free aircraft"]);
+    common::assert_input_error(
+        &["modes", model, "--clamped", "--count", "-1"],
+        &["--count = -1"],
+    );
+}

@@ -226,3 +226,103 @@ fn uniform_pressure_lumps_to_the_hand_computed_nodal_loads() {
         }
     }
 }
+
+/// The uniform cantilever's normal modes against Euler-Bernoulli's closed forms, at 31
+/// elements: bending in both planes `omega_n = (beta_n L)^2 sqrt(EI / (m L^4))` with
+/// `beta_n L = 1.8751, 4.6941, 7.8548`; torsion `omega_n = (2n - 1) pi / (2 L) sqrt(GJ / J)`
+/// and stretching likewise with `EA / m`, n = 1, 2. Each closed-form frequency has a computed one within
+/// 1e-3, and the lowest computed modes are exactly those (no spurious mode below them).
+#[test]
+fn uniform_cantilever_frequencies_are_euler_bernoulli_closed_forms() {
+    let (span, m, j) = (20.0, 50.0, 2.0);
+    let [ei_flap, ei_chord, gj, ea] = STIFFNESS;
+    let station = |eta: f64| {
+        format!(
+            "{}torsion_inertia_per_length = {j}\n",
+            common::station(eta, STIFFNESS, m)
+        )
+    };
+    let aircraft = common::uniform_beam_wing_with_stations(span, 31, &[station(0.0), station(1.0)]);
+    let structure = Structure::new(&aircraft, false).unwrap();
+    let modes = structure.clamped_modes(40).unwrap();
+    let computed: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
+    let hz = |omega: f64| omega / std::f64::consts::TAU;
+    let mut expected = Vec::new();
+    for beta_l in [1.8751_f64, 4.6941, 7.8548] {
+        for ei in [ei_flap, ei_chord] {
+            expected.push(hz(beta_l.powi(2) * (ei / (m * span.powi(4))).sqrt()));
+        }
+    }
+    // Linear twist and stretch elements err by about (k l)^2 / 24 in frequency: 1e-4 and 1e-3
+    // for the first two modes at 31 elements, 2.7e-3 for the third.
+    for n in 1..=2 {
+        let k = (2 * n - 1) as f64 * std::f64::consts::PI / (2.0 * span);
+        expected.push(hz(k * (gj / j).sqrt()));
+        expected.push(hz(k * (ea / m).sqrt()));
+    }
+    for f in &expected {
+        let nearest = computed
+            .iter()
+            .min_by(|a, b| (*a - f).abs().total_cmp(&(*b - f).abs()))
+            .unwrap();
+        assert!(
+            (nearest / f - 1.0).abs() <= 1e-3,
+            "closed form {f:.6} Hz: nearest computed {nearest:.6} Hz"
+        );
+    }
+    // Nothing below the lowest closed form, and the modes ascend.
+    let lowest = expected.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!((computed[0] / lowest - 1.0).abs() <= 1e-3, "{computed:?}");
+    assert!(computed.windows(2).all(|w| w[0] <= w[1]));
+    // Unit generalised mass.
+    let mass = structure.mass_matrix();
+    for mode in &modes[..5] {
+        let phi = &mode.shape;
+        let generalised: f64 = (0..phi.len())
+            .map(|r| phi[r] * (0..phi.len()).map(|c| mass[(r, c)] * phi[c]).sum::<f64>())
+            .sum();
+        assert!((generalised - 1.0).abs() < 1e-9, "{generalised}");
+    }
+}
+
+/// The consistent mass matrix holds the beam's mass: a unit translation of every free node, in
+/// each direction, and a unit twist, carry the mass (torsional inertia) of all elements but the
+/// root one, plus the root element's far-node self term (its root node is clamped).
+#[test]
+fn the_mass_matrix_holds_the_beams_mass_and_torsional_inertia() {
+    let (span, m, j, n) = (20.0, 50.0, 2.0, 31);
+    let station = |eta: f64| {
+        format!(
+            "{}torsion_inertia_per_length = {j}\n",
+            common::station(eta, STIFFNESS, m)
+        )
+    };
+    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
+    let structure = Structure::new(&aircraft, false).unwrap();
+    let mass = structure.mass_matrix();
+    let l = span / n as f64;
+    // The wing lies along y: global x and z translations bend the beam, y stretches it and a
+    // rotation about y twists it.
+    for (component, density) in [(0, m), (1, m), (2, m), (4, j)] {
+        let r: Vec<f64> = (0..structure.n_dof)
+            .map(|k| if k % 6 == component { 1.0 } else { 0.0 })
+            .collect();
+        let total: f64 = (0..r.len())
+            .map(|a| r[a] * (0..r.len()).map(|b| mass[(a, b)] * r[b]).sum::<f64>())
+            .sum();
+        // Linear shapes (stretch, twist) give m l / 3 + m l / 6 per element to the moving end
+        // (l/2 of an element), Hermite bending 156/420 + 54/420 of m l (also l/2): each free
+        // node carries m l except the tip's m l / 2, and the root element gives its far node's
+        // self term only, m l / 3 (linear) or 156 m l / 420 (Hermite).
+        let root = if component == 1 || component == 4 {
+            1.0 / 3.0
+        } else {
+            156.0 / 420.0
+        };
+        let expected = density * (l * (n as f64 - 1.0) + root * l);
+        assert!(
+            (total / expected - 1.0).abs() < 1e-12,
+            "component {component}: {total} against {expected}"
+        );
+    }
+}

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod bench_backends;
 pub mod check;
 pub mod mesh;
+pub mod modes;
 pub mod movables;
 pub mod optimise;
 pub mod schema;
@@ -42,6 +43,8 @@ pub enum Command {
     Trim(trim::TrimArgs),
     /// Write the limit-load envelope over the paper's Table 5 manoeuvres and all flight points.
     Loads(trim::LoadsArgs),
+    /// The normal modes of the wing's beam (clamped at the root): frequencies and shapes.
+    Modes(modes::ModesArgs),
     /// The static divergence dynamic pressure at a Mach number.
     Divergence(trim::DivergenceArgs),
     /// Control effectiveness along the span (paper Eq. 17).
@@ -92,6 +95,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Discretise(args) => movables::run_discretise(&args, out),
         Command::Trim(args) => trim::run_trim(&args, out),
         Command::Loads(args) => trim::run_loads(&args, out),
+        Command::Modes(args) => modes::run(&args, out),
         Command::Divergence(args) => trim::run_divergence(&args, out),
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
         Command::Optimise(args) => optimise::run(&args, out),

@@ -107,6 +107,11 @@ pub struct BeamStation {
     pub ea: f64,
     /// Mass per unit length of the beam, on the elastic axis [kg/m].
     pub mass_per_length: f64,
+    /// The section's mass moment of inertia about the elastic axis per unit length [kg m]
+    /// (torsional inertia; only the modes use it). An estimate where a model gives one; 0, the
+    /// default, leaves torsion without inertia, so no torsion mode has a finite frequency.
+    #[serde(default)]
+    pub torsion_inertia_per_length: f64,
 }
 
 /// A strut (bar, axial stiffness only) from a foot on the fuselage to a point on the wing.

@@ -264,6 +264,11 @@ fn stations(check: &Checker, stations: &[BeamStation]) -> Result<(), InputError>
             station.mass_per_length,
             mass_per_length,
         )?;
+        check.value(
+            &key("torsion_inertia_per_length"),
+            station.torsion_inertia_per_length,
+            torsion_inertia_per_length,
+        )?;
         if i > 0 && station.eta <= stations[i - 1].eta {
             return Err(check.bad(&key("eta"), station.eta, "stations must increase in eta"));
         }
@@ -496,6 +501,15 @@ fn stiffness(value: f64) -> Result<(), String> {
 
 fn axial_stiffness(value: f64) -> Result<(), String> {
     positive_up_to(value, MAX_AXIAL_STIFFNESS_N, "N")
+}
+
+fn torsion_inertia_per_length(value: f64) -> Result<(), String> {
+    finite(value)?;
+    if value < 0.0 {
+        Err("must not be negative".into())
+    } else {
+        Ok(())
+    }
 }
 
 fn mass_per_length(value: f64) -> Result<(), String> {

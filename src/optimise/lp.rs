@@ -263,8 +263,9 @@ impl fmt::Display for Status {
 /// others held: every row `a'x <= b` of the family becomes `a'x <= b + t s` (an equality
 /// `|a'x - b| <= t s`); the least `t` is a phase-one program's optimum. For C_defl, whose rows
 /// share one unit and whose budgets (Eq. 16) can be 0, `s = 1`: `t` is a downwash. For the
-/// others `s = max(|b|, 1e-3 max |b| over the family)`: `t` is a fraction of each bound (of
-/// the angle-of-attack limit, of every envelope value).
+/// others `s = max(|b|, 1e-3 max |b| over the family)`: `t` is a fraction of each bound as the
+/// row holds it (of the angle-of-attack limit; for a load row, of the envelope value less the
+/// part of the load the variables cannot change, which is what the row's right-hand side is).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Relaxation {
     pub family: Family,

@@ -22,6 +22,9 @@ pub struct Element {
     pub nodes: [usize; 2],
     pub length: f64,
     pub properties: FrameProperties,
+    /// Mass and torsional inertia per length [kg/m, kg m], for the consistent mass matrix.
+    pub mass_per_length: f64,
+    pub torsion_inertia_per_length: f64,
     pub axes: ElementAxes,
     /// 12 x 12 global-axes stiffness.
     pub stiffness: [[f64; 12]; 12],
@@ -125,6 +128,8 @@ impl Beam {
                     nodes: [i, i + 1],
                     length,
                     properties,
+                    mass_per_length: station.mass_per_length,
+                    torsion_inertia_per_length: station.torsion_inertia_per_length,
                     axes,
                     stiffness: global_stiffness(length, &properties, &axes),
                 }
@@ -220,23 +225,8 @@ impl Structure {
             beams.push(beams[0].mirrored(offset));
         }
         let n_dof = beams.iter().map(Beam::n_free_dofs).sum();
-        let mut stiffness = Mat::zeros(n_dof, n_dof);
+        let mut stiffness = assemble(&beams, n_dof, |e| e.stiffness);
         for beam in &beams {
-            for element in &beam.elements {
-                let dofs: Vec<Option<usize>> = element
-                    .nodes
-                    .iter()
-                    .flat_map(|&n| (0..NODE_DOFS).map(move |c| (n, c)))
-                    .map(|(n, c)| beam.dof(n, c))
-                    .collect();
-                for (i, di) in dofs.iter().enumerate() {
-                    for (j, dj) in dofs.iter().enumerate() {
-                        if let (Some(di), Some(dj)) = (di, dj) {
-                            stiffness[(*di, *dj)] += element.stiffness[i][j];
-                        }
-                    }
-                }
-            }
             if let Some(strut) = &beam.strut {
                 // k e e^T on the attachment point's displacement, which is G u_node with
                 // G = [I, -[arm]x]: the point moves by t + theta x arm.
@@ -296,6 +286,35 @@ impl Structure {
     }
 }
 
+/// The free DOFs' matrix assembled from one 12 x 12 global-axes matrix per element (the
+/// clamped root's rows and columns left out).
+pub fn assemble(
+    beams: &[Beam],
+    n_dof: usize,
+    element_matrix: impl Fn(&Element) -> [[f64; 12]; 12],
+) -> Mat<f64> {
+    let mut out = Mat::zeros(n_dof, n_dof);
+    for beam in beams {
+        for element in &beam.elements {
+            let matrix = element_matrix(element);
+            let dofs: Vec<Option<usize>> = element
+                .nodes
+                .iter()
+                .flat_map(|&n| (0..NODE_DOFS).map(move |c| (n, c)))
+                .map(|(n, c)| beam.dof(n, c))
+                .collect();
+            for (i, di) in dofs.iter().enumerate() {
+                for (j, dj) in dofs.iter().enumerate() {
+                    if let (Some(di), Some(dj)) = (di, dj) {
+                        out[(*di, *dj)] += matrix[i][j];
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Station properties at `eta`, interpolated linearly (the stations span [0, 1]).
 fn interpolate(stations: &[BeamStation], eta: f64) -> BeamStation {
     if stations.len() == 1 {
@@ -315,5 +334,6 @@ fn interpolate(stations: &[BeamStation], eta: f64) -> BeamStation {
         gj: mix(a.gj, b.gj),
         ea: mix(a.ea, b.ea),
         mass_per_length: mix(a.mass_per_length, b.mass_per_length),
+        torsion_inertia_per_length: mix(a.torsion_inertia_per_length, b.torsion_inertia_per_length),
     }
 }

@@ -74,9 +74,48 @@ pub fn local_stiffness(length: f64, p: &FrameProperties) -> [[f64; 12]; 12] {
     k
 }
 
+/// 12 x 12 consistent mass matrix in local axes, row-major, for `mass_per_length` `m` and the
+/// torsional inertia per length `j`: linear shape functions for stretching (`m l / 6 [2 1; 1 2]`)
+/// and twist (`j l / 6 [2 1; 1 2]`), the cubic Hermite ones of the stiffness for bending in both
+/// planes (`m l / 420 [156 22l 54 -13l; ...]`, Przemieniecki, Theory of Matrix Structural
+/// Analysis, 1968, §11), with the slope signs of [`local_stiffness`].
+pub fn local_mass(length: f64, m: f64, j: f64) -> [[f64; 12]; 12] {
+    let mut k = [[0.0; 12]; 12];
+    let l = length;
+    let mut add = |i: usize, jj: usize, v: f64| {
+        k[i][jj] += v;
+        if i != jj {
+            k[jj][i] += v;
+        }
+    };
+    for (dof, density) in [(0, m), (3, j)] {
+        add(dof, dof, density * l / 3.0);
+        add(dof + 6, dof + 6, density * l / 3.0);
+        add(dof, dof + 6, density * l / 6.0);
+    }
+    for (w, th, sign) in [(1, 5, 1.0), (2, 4, -1.0)] {
+        let c = m * l / 420.0;
+        add(w, w, 156.0 * c);
+        add(w + 6, w + 6, 156.0 * c);
+        add(w, w + 6, 54.0 * c);
+        add(th, th, 4.0 * l * l * c);
+        add(th + 6, th + 6, 4.0 * l * l * c);
+        add(th, th + 6, -3.0 * l * l * c);
+        add(w, th, sign * 22.0 * l * c);
+        add(w + 6, th + 6, -sign * 22.0 * l * c);
+        add(w, th + 6, -sign * 13.0 * l * c);
+        add(w + 6, th, sign * 13.0 * l * c);
+    }
+    k
+}
+
 /// 12 x 12 stiffness in global axes: `T^T K_local T` with `T = diag(R, R, R, R)`.
 pub fn global_stiffness(length: f64, p: &FrameProperties, axes: &ElementAxes) -> [[f64; 12]; 12] {
-    let local = local_stiffness(length, p);
+    to_global(&local_stiffness(length, p), axes)
+}
+
+/// A 12 x 12 element matrix from local to global axes: `T^T A T`.
+pub fn to_global(local: &[[f64; 12]; 12], axes: &ElementAxes) -> [[f64; 12]; 12] {
     let rows = axes.rows();
     // t[i][j]: local dof i from global dof j.
     let mut t = [[0.0; 12]; 12];

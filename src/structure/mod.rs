@@ -6,6 +6,7 @@
 //! to attach. The horizontal tail and the fuselage are rigid and have no structure here.
 
 pub mod beam;
+pub mod dynamics;
 pub mod frame;
 pub mod sections;
 pub mod spline;

@@ -56,6 +56,25 @@ n_elements = {n_elements}
     Aircraft::from_toml(&text, "test beam").expect("valid test model")
 }
 
+/// [`uniform_beam_wing`]'s straight wing with the given `[[structure.station]]` blocks.
+#[allow(dead_code)]
+pub fn uniform_beam_wing_with_stations(
+    span: f64,
+    n_elements: usize,
+    stations: &[String],
+) -> Aircraft {
+    let text = format!(
+        "[reference]\narea = {area}\nchord = 1.0\nspan = {full}\nmoment_point = [0.25, 0.0, 0.0]\n\
+         [[surface]]\nname = \"wing\"\nn_chord = 4\n[[surface.section]]\nleading_edge = [0.0, 0.0, 0.0]\n\
+         chord = 1.0\nn_span = 20\n[[surface.section]]\nleading_edge = [0.0, {span}, 0.0]\nchord = 1.0\n\
+         [structure]\nelastic_axis = 0.4\nn_elements = {n_elements}\n{stations}",
+        area = 2.0 * span,
+        full = 2.0 * span,
+        stations = stations.concat(),
+    );
+    Aircraft::from_toml(&text, "test beam").expect("valid test model")
+}
+
 /// One `[[structure.station]]` block with stiffnesses `[EI_flap, EI_chord, GJ, EA]`.
 pub fn station(eta: f64, stiffness: [f64; 4], mass_per_length: f64) -> String {
     let [ei_flap, ei_chord, gj, ea] = stiffness;
