@@ -326,3 +326,51 @@ fn the_mass_matrix_holds_the_beams_mass_and_torsional_inertia() {
         );
     }
 }
+
+/// The centre-of-gravity offset's coupling in the mass matrix is the beam's static moment:
+/// a unit plunge of every free node against a unit nose-up twist of every free node gives
+/// `m e` times the mass's span, less the clamped root's share (the root element gives its far
+/// node's Hermite-by-linear integral only, 7/20 of `m e l`); the twist of an aft centre of
+/// gravity moves it down, so the product is negative.
+#[test]
+fn the_centre_of_gravity_offset_couples_plunge_and_twist_by_the_static_moment() {
+    let (span, m, e, n) = (20.0, 50.0, 0.3, 31);
+    let station = |eta: f64| {
+        format!(
+            "{}torsion_inertia_per_length = 2.0\ncg_offset = {e}\n",
+            common::station(eta, STIFFNESS, m)
+        )
+    };
+    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
+    let structure = Structure::new(&aircraft, false).unwrap();
+    let mass = structure.mass_matrix();
+    let unit = |component: usize| -> Vec<f64> {
+        (0..structure.n_dof)
+            .map(|k| if k % 6 == component { 1.0 } else { 0.0 })
+            .collect()
+    };
+    let (plunge, twist) = (unit(2), unit(4));
+    let product: f64 = (0..plunge.len())
+        .map(|a| {
+            plunge[a]
+                * (0..twist.len())
+                    .map(|b| mass[(a, b)] * twist[b])
+                    .sum::<f64>()
+        })
+        .sum();
+    let l = span / n as f64;
+    // A rotation about +y (the span) by theta moves a point at x = +e (aft) by z = -e theta.
+    let expected = -m * e * (l * (n as f64 - 1.0) + 7.0 / 20.0 * l);
+    assert!(
+        (product / expected - 1.0).abs() < 1e-12,
+        "{product} against {expected}"
+    );
+    // The coupled mass matrix stays positive definite: the coupled modes come out, ascending.
+    let modes = structure.clamped_modes(12).unwrap();
+    assert_eq!(modes.len(), 12);
+    assert!(
+        modes
+            .windows(2)
+            .all(|w| w[0].frequency_hz <= w[1].frequency_hz)
+    );
+}

@@ -112,6 +112,10 @@ pub struct BeamStation {
     /// default, leaves torsion without inertia, so no torsion mode has a finite frequency.
     #[serde(default)]
     pub torsion_inertia_per_length: f64,
+    /// The section's centre of gravity aft of the elastic axis [m] (modes only; default 0): it
+    /// couples plunge and twist in the mass matrix.
+    #[serde(default)]
+    pub cg_offset: f64,
 }
 
 /// A strut (bar, axial stiffness only) from a foot on the fuselage to a point on the wing.

@@ -269,6 +269,7 @@ fn stations(check: &Checker, stations: &[BeamStation]) -> Result<(), InputError>
             station.torsion_inertia_per_length,
             torsion_inertia_per_length,
         )?;
+        check.value(&key("cg_offset"), station.cg_offset, finite)?;
         if i > 0 && station.eta <= stations[i - 1].eta {
             return Err(check.bad(&key("eta"), station.eta, "stations must increase in eta"));
         }

@@ -25,6 +25,8 @@ pub struct Element {
     /// Mass and torsional inertia per length [kg/m, kg m], for the consistent mass matrix.
     pub mass_per_length: f64,
     pub torsion_inertia_per_length: f64,
+    /// The sections' centre of gravity aft of the elastic axis [m].
+    pub cg_offset: f64,
     pub axes: ElementAxes,
     /// 12 x 12 global-axes stiffness.
     pub stiffness: [[f64; 12]; 12],
@@ -130,6 +132,7 @@ impl Beam {
                     properties,
                     mass_per_length: station.mass_per_length,
                     torsion_inertia_per_length: station.torsion_inertia_per_length,
+                    cg_offset: station.cg_offset,
                     axes,
                     stiffness: global_stiffness(length, &properties, &axes),
                 }
@@ -335,5 +338,6 @@ fn interpolate(stations: &[BeamStation], eta: f64) -> BeamStation {
         ea: mix(a.ea, b.ea),
         mass_per_length: mix(a.mass_per_length, b.mass_per_length),
         torsion_inertia_per_length: mix(a.torsion_inertia_per_length, b.torsion_inertia_per_length),
+        cg_offset: mix(a.cg_offset, b.cg_offset),
     }
 }

@@ -3,8 +3,9 @@
 //!
 //! **Mass.** Each frame element contributes its consistent mass matrix
 //! ([`super::frame::local_mass`]): `mass_per_length` on the translations (linear shape
-//! functions along the element, the Hermite cubics of the stiffness across it) and
-//! `torsion_inertia_per_length` on the twist, all on the elastic axis. The strut is a massless
+//! functions along the element, the Hermite cubics of the stiffness across it),
+//! `torsion_inertia_per_length` (about the elastic axis) on the twist, and `cg_offset` (the
+//! centre of gravity aft of the elastic axis) coupling plunge and twist. The strut is a massless
 //! bar; the root node's share belongs to the fuselage. The lumped nodal masses that the static
 //! trim uses for its inertia loads stay as they are: both give the beam's mass, and the
 //! consistent matrix is what converges to the continuous beam's frequencies.
@@ -16,9 +17,8 @@
 //! 0: no finite frequency, and they are left out. Modes are scaled to unit generalised mass
 //! (`phi' M phi = 1`) with the largest translation positive.
 //!
-//! **Not yet** (issue 20, §3): the section's centre-of-gravity offset from the elastic axis
-//! (`cg_offset`), and the free aircraft (the fuselage and tail as a rigid body with mass, CG
-//! and pitch inertia, for the plunge and pitch modes). Until then only the clamped wing has
+//! **Not yet** (issue 20, §3): the free aircraft (the fuselage and tail as a rigid body with
+//! mass, CG and pitch inertia, for the plunge and pitch modes). Until then only the clamped wing has
 //! modes, and `downwash modes` says so when `--clamped` is left out.
 
 use super::beam::{NODE_DOFS, Structure, assemble};
@@ -48,7 +48,13 @@ impl Structure {
     pub fn mass_matrix(&self) -> Mat<f64> {
         assemble(&self.beams, self.n_dof, |e| {
             to_global(
-                &local_mass(e.length, e.mass_per_length, e.torsion_inertia_per_length),
+                &local_mass(
+                    e.length,
+                    e.mass_per_length,
+                    e.torsion_inertia_per_length,
+                    // The offset is aft (+x); local_mass takes it along -e2.
+                    -e.cg_offset * e.axes.e2.x,
+                ),
                 &e.axes,
             )
         })

@@ -74,12 +74,18 @@ pub fn local_stiffness(length: f64, p: &FrameProperties) -> [[f64; 12]; 12] {
     k
 }
 
-/// 12 x 12 consistent mass matrix in local axes, row-major, for `mass_per_length` `m` and the
-/// torsional inertia per length `j`: linear shape functions for stretching (`m l / 6 [2 1; 1 2]`)
-/// and twist (`j l / 6 [2 1; 1 2]`), the cubic Hermite ones of the stiffness for bending in both
-/// planes (`m l / 420 [156 22l 54 -13l; ...]`, Przemieniecki, Theory of Matrix Structural
-/// Analysis, 1968, §11), with the slope signs of [`local_stiffness`].
-pub fn local_mass(length: f64, m: f64, j: f64) -> [[f64; 12]; 12] {
+/// 12 x 12 consistent mass matrix in local axes, row-major, for `mass_per_length` `m`, the
+/// torsional inertia per length about the elastic axis `j` and the centre of gravity `e` behind
+/// it along `-e2` (aft on the starboard wing): linear shape functions for stretching (`m l / 6 [2 1; 1 2]`) and twist
+/// (`j l / 6 [2 1; 1 2]`), the cubic Hermite ones of the stiffness for bending in both planes
+/// (`m l / 420 [156 22l 54 -13l; ...]`, Przemieniecki, Theory of Matrix Structural Analysis,
+/// 1968, §11), with the slope signs of [`local_stiffness`].
+///
+/// The offset couples plunge and twist: a twist `th1` moves the centre of gravity at `-e e2` by
+/// `-e th1` along `e3`, and the kinetic energy's cross term `-m e u3' th1'` gives `-m e` times the
+/// integrals of the Hermite against the linear shape functions (7/20, 3/20; l/20, l/30 for the
+/// slopes).
+pub fn local_mass(length: f64, m: f64, j: f64, e: f64) -> [[f64; 12]; 12] {
     let mut k = [[0.0; 12]; 12];
     let l = length;
     let mut add = |i: usize, jj: usize, v: f64| {
@@ -105,6 +111,19 @@ pub fn local_mass(length: f64, m: f64, j: f64) -> [[f64; 12]; 12] {
         add(w + 6, th + 6, -sign * 22.0 * l * c);
         add(w, th + 6, -sign * 13.0 * l * c);
         add(w + 6, th, sign * 13.0 * l * c);
+    }
+    // Plunge-twist coupling: rows w = u3 (2, 8) and its slopes th2 (4, 10, th2 = -dw/dx),
+    // columns th1 (3, 9).
+    let c = -m * e * l;
+    let slope = -1.0;
+    for (row, [near, far]) in [
+        (2, [7.0 / 20.0, 3.0 / 20.0]),
+        (8, [3.0 / 20.0, 7.0 / 20.0]),
+        (4, [slope * l / 20.0, slope * l / 30.0]),
+        (10, [-slope * l / 30.0, -slope * l / 20.0]),
+    ] {
+        add(row, 3, c * near);
+        add(row, 9, c * far);
     }
     k
 }
