@@ -1146,7 +1146,13 @@ fn modes_json_lists_ascending_frequencies_with_their_shapes() {
         assert!(root.iter().all(|v| v.as_f64() == Some(0.0)), "{root:?}");
         assert_eq!(nodes.last().unwrap()["eta"].as_f64().unwrap(), 1.0);
     }
-    common::assert_input_error(&["modes", model], &["--clamped", "free aircraft"]);
+    // The free aircraft: two rigid modes at zero frequency, each with the fuselage's plunge and
+    // pitch, then the elastic ones.
+    let free = common::json(&["modes", model, "--count", "4", "--json"]);
+    let frequencies = free["frequencies_hz"].as_array().unwrap();
+    assert!(frequencies[0].as_f64().unwrap() < 1e-4 && frequencies[1].as_f64().unwrap() < 1e-4);
+    assert!(frequencies[2].as_f64().unwrap() > 0.1);
+    assert_eq!(free["modes"][0]["rigid"].as_array().unwrap().len(), 2);
     common::assert_input_error(
         &["modes", model, "--clamped", "--count", "-1"],
         &["--count = -1"],

@@ -374,3 +374,67 @@ fn the_centre_of_gravity_offset_couples_plunge_and_twist_by_the_static_moment() 
             .all(|w| w[0].frequency_hz <= w[1].frequency_hz)
     );
 }
+
+/// The free aircraft's symmetric modes against the free-free beam: with all the aircraft's
+/// mass in its wings (`[mass] total` the two beams' mass, the pitch inertia their own), the
+/// half model's symmetric modes are those of a uniform free-free beam of length 2L that are
+/// symmetric about its middle: two rigid modes (plunge, pitch) at zero frequency; flap
+/// bending `(beta 2L)^2 sqrt(EI / m (2L)^4)` with `beta 2L = 4.7300, 10.9956`; twist
+/// `pi / L sqrt(GJ / J)`. (In-plane bending keeps its cantilever modes: the rigid body has
+/// no fore-aft motion in these modes.)
+#[test]
+fn the_free_aircrafts_symmetric_modes_are_the_free_free_beams() {
+    let (span, m, j, n) = (20.0, 50.0, 2.0, 31);
+    let [ei_flap, _, gj, _] = STIFFNESS;
+    let station = |eta: f64| {
+        format!(
+            "{}torsion_inertia_per_length = {j}\n",
+            common::station(eta, STIFFNESS, m)
+        )
+    };
+    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
+    let structure = Structure::new(&aircraft, false).unwrap();
+    // The elastic axis is at 0.4 of the 1 m chord.
+    let (total, inertia) = (2.0 * m * span, 2.0 * j * span);
+    let modes = structure
+        .free_modes(total, [0.4, 0.0, 0.0], inertia, 24)
+        .unwrap();
+    let frequencies: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
+    assert!(
+        frequencies[0] < 1e-4 && frequencies[1] < 1e-4,
+        "{frequencies:?}"
+    );
+    // The rigid modes are rigid: one plunges, the other pitches, neither bends.
+    for mode in &modes[..2] {
+        let elastic = mode.elastic.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let rigid = mode.rigid[0].abs().max(mode.rigid[1].abs());
+        assert!(
+            elastic < 1e-6 * rigid,
+            "{:?} bends by {elastic}",
+            mode.rigid
+        );
+    }
+    let hz = |omega: f64| omega / std::f64::consts::TAU;
+    let length = 2.0 * span;
+    let expected = [
+        hz(4.730_040_7_f64.powi(2) * (ei_flap / (m * length.powi(4))).sqrt()),
+        hz(10.995_607_8_f64.powi(2) * (ei_flap / (m * length.powi(4))).sqrt()),
+        hz(std::f64::consts::PI / span * (gj / j).sqrt()),
+    ];
+    for f in expected {
+        let nearest = frequencies[2..]
+            .iter()
+            .min_by(|a, b| (*a - f).abs().total_cmp(&(*b - f).abs()))
+            .unwrap();
+        assert!(
+            (nearest / f - 1.0).abs() <= 1e-3,
+            "closed form {f:.6} Hz: nearest {nearest:.6} Hz in {frequencies:?}"
+        );
+    }
+    // A pitch inertia below the wings' own is refused.
+    assert!(
+        structure
+            .free_modes(total, [0.4, 0.0, 0.0], 0.5 * inertia, 4)
+            .is_err()
+    );
+}

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 pub struct ModesArgs {
     /// Aircraft model (TOML).
     pub model: PathBuf,
-    /// The wing clamped at its root (the free aircraft's modes need the fuselage's mass and
-    /// inertia, which the model does not have yet: this flag is required for now).
+    /// The wing clamped at its root, instead of the free aircraft's symmetric modes (which need
+    /// `[mass] pitch_inertia`).
     #[arg(long)]
     pub clamped: bool,
     /// How many modes, lowest first.
@@ -37,6 +37,9 @@ struct ModesJson {
 #[derive(Serialize)]
 struct ModeJson {
     frequency_hz: f64,
+    /// The free aircraft's `[plunge m, pitch rad]` of the fuselage (absent when clamped).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rigid: Option<[f64; 2]>,
     /// Starboard beam nodes, root first: `[ux, uy, uz]` [m] and `[rx, ry, rz]` [rad] for unit
     /// generalised mass.
     nodes: Vec<NodeJson>,
@@ -55,14 +58,6 @@ pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         super::output_path(path, "--out")?;
     }
     let count = int_flag("--count", args.count, 1)?;
-    if !args.clamped {
-        return Err(InputError::flag(
-            "--clamped",
-            "(missing)",
-            "only the wing clamped at its root has modes so far (the free aircraft needs the fuselage's mass and inertia): give --clamped",
-        )
-        .into());
-    }
     let file = args.model.display().to_string();
     let aircraft = Aircraft::from_file(&args.model)?;
     let structure = Structure::new(&aircraft, false).ok_or_else(|| {
@@ -73,25 +68,64 @@ pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             "the model has no [structure]: no beam, no modes",
         )
     })?;
-    let modes = structure.clamped_modes(count).map_err(|e| {
-        let value = match e {
-            ModesError::Stiffness => "(stiffness)",
-            ModesError::NoMass => "(mass_per_length)",
-            ModesError::Solver => "(modes)",
+    let explain = |e: ModesError| {
+        let (key, value) = match &e {
+            ModesError::Stiffness => ("structure", "(stiffness)".to_string()),
+            ModesError::NoMass => ("structure", "(mass_per_length)".to_string()),
+            ModesError::Solver => ("structure", "(modes)".to_string()),
+            ModesError::RigidBody { .. } => (
+                "mass",
+                aircraft
+                    .mass
+                    .as_ref()
+                    .map_or("(missing)".to_string(), |m| format!("total = {}", m.total)),
+            ),
         };
-        InputError::new(&file, "structure", value, e.to_string())
-    })?;
+        InputError::new(&file, key, value, e.to_string())
+    };
+    let shapes: Vec<(f64, Option<[f64; 2]>, Vec<f64>)> = if args.clamped {
+        structure
+            .clamped_modes(count)
+            .map_err(explain)?
+            .into_iter()
+            .map(|m| (m.frequency_hz, None, m.shape))
+            .collect()
+    } else {
+        let mass = aircraft.mass.as_ref().ok_or_else(|| {
+            InputError::new(
+                &file,
+                "mass",
+                "(missing)",
+                "the free aircraft's modes need [mass] total, cg and pitch_inertia; or give --clamped",
+            )
+        })?;
+        let inertia = mass.pitch_inertia.ok_or_else(|| {
+            InputError::new(
+                &file,
+                "mass.pitch_inertia",
+                "(missing)",
+                "the free aircraft's modes need the aircraft's pitch inertia about its CG [kg m^2]; or give --clamped",
+            )
+        })?;
+        structure
+            .free_modes(mass.total, mass.cg, inertia, count)
+            .map_err(explain)?
+            .into_iter()
+            .map(|m| (m.frequency_hz, Some(m.rigid), m.elastic))
+            .collect()
+    };
     let beam = &structure.beams[0];
     let json = ModesJson {
-        clamped: true,
-        frequencies_hz: modes.iter().map(|m| m.frequency_hz).collect(),
-        modes: modes
+        clamped: args.clamped,
+        frequencies_hz: shapes.iter().map(|m| m.0).collect(),
+        modes: shapes
             .iter()
-            .map(|m| ModeJson {
-                frequency_hz: m.frequency_hz,
+            .map(|(frequency_hz, rigid, shape)| ModeJson {
+                frequency_hz: *frequency_hz,
+                rigid: *rigid,
                 nodes: (0..beam.nodes.len())
                     .map(|node| {
-                        let (t, r) = beam.node_motion(node, &m.shape);
+                        let (t, r) = beam.node_motion(node, shape);
                         let p = beam.nodes[node];
                         NodeJson {
                             eta: beam.eta[node],
@@ -116,14 +150,22 @@ pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
 
 /// One line per mode: its frequency and where its tip moves most.
 fn table(json: &ModesJson) -> String {
+    let what = if json.clamped {
+        "of the wing clamped at its root"
+    } else {
+        "of the free aircraft, symmetric (tip motion relative to the fuselage)"
+    };
     let mut text = format!(
-        "{} modes of the wing clamped at its root (unit generalised mass)\n  mode  frequency [Hz]   tip uz [m]   tip ry [rad]   tip uy [m]\n",
+        "{} modes {what}, unit generalised mass\n  mode  frequency [Hz]   tip uz [m]   tip ry [rad]   tip uy [m]   plunge [m]   pitch [rad]\n",
         json.modes.len()
     );
     for (i, mode) in json.modes.iter().enumerate() {
         let tip = mode.nodes.last().expect("a beam has a tip");
+        let [plunge, pitch] = mode.rigid.map_or(["-".to_string(), "-".to_string()], |r| {
+            [format!("{:.3e}", r[0]), format!("{:.3e}", r[1])]
+        });
         text.push_str(&format!(
-            "  {:>4}  {:>14.4}  {:>11.3e}  {:>13.3e}  {:>11.3e}\n",
+            "  {:>4}  {:>14.4}  {:>11.3e}  {:>13.3e}  {:>11.3e}  {plunge:>11}  {pitch:>12}\n",
             i + 1,
             mode.frequency_hz,
             tip.translation[2],

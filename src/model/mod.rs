@@ -138,6 +138,10 @@ pub struct Strut {
 pub struct Mass {
     pub total: f64,
     pub cg: [f64; 3],
+    /// The whole aircraft's pitch moment of inertia about its CG [kg m^2]: the free aircraft's
+    /// modes need it (`downwash modes` without `--clamped`). An estimate where a model gives it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_inertia: Option<f64>,
 }
 
 /// A flight point of the paper's Table 2.

@@ -360,6 +360,16 @@ fn strut(
 
 fn mass(check: &Checker, mass: &Mass) -> Result<(), InputError> {
     check.value("mass.total", mass.total, total_mass)?;
+    if let Some(inertia) = mass.pitch_inertia {
+        check.value("mass.pitch_inertia", inertia, |v| {
+            finite(v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err("must be positive".into())
+            }
+        })?;
+    }
     check.point("mass.cg", &mass.cg)
 }
 
