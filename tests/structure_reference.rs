@@ -227,6 +227,19 @@ fn uniform_pressure_lumps_to_the_hand_computed_nodal_loads() {
     }
 }
 
+/// The uniform straight wing of `span` with `[mass_per_length, torsion_inertia_per_length,
+/// cg_offset]` at every station, on `n` elements.
+fn massive_wing(span: f64, n: usize, [m, j, e]: [f64; 3]) -> Structure {
+    let station = |eta: f64| {
+        format!(
+            "{}torsion_inertia_per_length = {j}\ncg_offset = {e}\n",
+            common::station(eta, STIFFNESS, m)
+        )
+    };
+    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
+    Structure::new(&aircraft, false).unwrap()
+}
+
 /// The uniform cantilever's normal modes against Euler-Bernoulli's closed forms, at 31
 /// elements: bending in both planes `omega_n = (beta_n L)^2 sqrt(EI / (m L^4))` with
 /// `beta_n L = 1.8751, 4.6941, 7.8548`; torsion `omega_n = (2n - 1) pi / (2 L) sqrt(GJ / J)`
@@ -236,14 +249,7 @@ fn uniform_pressure_lumps_to_the_hand_computed_nodal_loads() {
 fn uniform_cantilever_frequencies_are_euler_bernoulli_closed_forms() {
     let (span, m, j) = (20.0, 50.0, 2.0);
     let [ei_flap, ei_chord, gj, ea] = STIFFNESS;
-    let station = |eta: f64| {
-        format!(
-            "{}torsion_inertia_per_length = {j}\n",
-            common::station(eta, STIFFNESS, m)
-        )
-    };
-    let aircraft = common::uniform_beam_wing_with_stations(span, 31, &[station(0.0), station(1.0)]);
-    let structure = Structure::new(&aircraft, false).unwrap();
+    let structure = massive_wing(span, 31, [m, j, 0.0]);
     let modes = structure.clamped_modes(40).unwrap();
     let computed: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
     let hz = |omega: f64| omega / std::f64::consts::TAU;
@@ -291,14 +297,7 @@ fn uniform_cantilever_frequencies_are_euler_bernoulli_closed_forms() {
 #[test]
 fn the_mass_matrix_holds_the_beams_mass_and_torsional_inertia() {
     let (span, m, j, n) = (20.0, 50.0, 2.0, 31);
-    let station = |eta: f64| {
-        format!(
-            "{}torsion_inertia_per_length = {j}\n",
-            common::station(eta, STIFFNESS, m)
-        )
-    };
-    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
-    let structure = Structure::new(&aircraft, false).unwrap();
+    let structure = massive_wing(span, n, [m, j, 0.0]);
     let mass = structure.mass_matrix();
     let l = span / n as f64;
     // The wing lies along y: global x and z translations bend the beam, y stretches it and a
@@ -335,14 +334,7 @@ fn the_mass_matrix_holds_the_beams_mass_and_torsional_inertia() {
 #[test]
 fn the_centre_of_gravity_offset_couples_plunge_and_twist_by_the_static_moment() {
     let (span, m, e, n) = (20.0, 50.0, 0.3, 31);
-    let station = |eta: f64| {
-        format!(
-            "{}torsion_inertia_per_length = 2.0\ncg_offset = {e}\n",
-            common::station(eta, STIFFNESS, m)
-        )
-    };
-    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
-    let structure = Structure::new(&aircraft, false).unwrap();
+    let structure = massive_wing(span, n, [m, 2.0, e]);
     let mass = structure.mass_matrix();
     let unit = |component: usize| -> Vec<f64> {
         (0..structure.n_dof)
@@ -386,14 +378,7 @@ fn the_centre_of_gravity_offset_couples_plunge_and_twist_by_the_static_moment() 
 fn the_free_aircrafts_symmetric_modes_are_the_free_free_beams() {
     let (span, m, j, n) = (20.0, 50.0, 2.0, 31);
     let [ei_flap, _, gj, _] = STIFFNESS;
-    let station = |eta: f64| {
-        format!(
-            "{}torsion_inertia_per_length = {j}\n",
-            common::station(eta, STIFFNESS, m)
-        )
-    };
-    let aircraft = common::uniform_beam_wing_with_stations(span, n, &[station(0.0), station(1.0)]);
-    let structure = Structure::new(&aircraft, false).unwrap();
+    let structure = massive_wing(span, n, [m, j, 0.0]);
     // The elastic axis is at 0.4 of the 1 m chord.
     let (total, inertia) = (2.0 * m * span, 2.0 * j * span);
     let modes = structure
