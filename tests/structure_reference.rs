@@ -423,3 +423,82 @@ fn the_free_aircrafts_symmetric_modes_are_the_free_free_beams() {
             .is_err()
     );
 }
+
+/// The consistent mass matrix moved rigidly holds the wing's rigid-body mass exactly (a rigid
+/// motion is linear along each element, which the shape functions reproduce): on the
+/// reference aircraft's swept, tapered, strut-braced wing, and with torsional inertia on a
+/// straight one, the plunge mass, the static moment and the pitch inertia about a point equal
+/// the direct integrals over the elements' line masses (`int m ds`, `-int m dx ds`,
+/// `int m (dx^2 + dz^2) ds + int J (e1.y)^2 ds`), computed here from the node positions alone.
+#[test]
+fn the_mass_matrix_holds_the_wings_rigid_body_mass_by_direct_integration() {
+    let reference = downwash::model::reference_aircraft().unwrap();
+    let cases = [
+        (Structure::new(&reference, false).unwrap(), [22.3, 0.0, 0.0]),
+        (massive_wing(20.0, 31, [50.0, 2.0, 0.0]), [-1.0, 0.0, 0.5]),
+    ];
+    for (structure, cg) in cases {
+        let beam = &structure.beams[0];
+        let (mut mass, mut moment, mut inertia) = (0.0, 0.0, 0.0);
+        for e in &beam.elements {
+            let (a, b) = (beam.nodes[e.nodes[0]], beam.nodes[e.nodes[1]]);
+            let (m, l) = (e.mass_per_length, e.length);
+            let (xa, xb) = (a.x - cg[0], b.x - cg[0]);
+            let (za, zb) = (a.z - cg[2], b.z - cg[2]);
+            // Integrals of a linear function and of its square along the element.
+            let linear = |fa: f64, fb: f64| l * (fa + fb) / 2.0;
+            let square = |fa: f64, fb: f64| l * (fa * fa + fa * fb + fb * fb) / 3.0;
+            let along_y = (b.y - a.y) / l;
+            mass += m * l;
+            moment -= m * linear(xa, xb);
+            inertia += m * (square(xa, xb) + square(za, zb))
+                + e.torsion_inertia_per_length * l * along_y * along_y;
+        }
+        let got = structure.wing_rigid_mass(cg);
+        for (what, value, expected) in [
+            ("mass", got[0][0], mass),
+            ("static moment", got[0][1], moment),
+            ("pitch inertia", got[1][1], inertia),
+        ] {
+            assert!(
+                (value - expected).abs() <= 1e-10 * expected.abs().max(1.0),
+                "{what}: {value} against {expected}"
+            );
+        }
+        assert!((got[0][1] - got[1][0]).abs() <= 1e-12 * moment.abs().max(1.0));
+    }
+}
+
+/// The free aircraft's two rigid modes carry the whole aircraft's mass and pitch inertia about
+/// its CG, whatever the wing's own CG: their plunge and pitch amplitudes `R` (2 x 2, unit
+/// generalised mass, no bending) satisfy `R R' = diag(2 / M, 2 / I)` in the half model. On the
+/// reference aircraft the wing's CG is far from the aircraft's, so a body that did not balance
+/// the wing's static moment would show here.
+#[test]
+fn the_free_aircrafts_rigid_modes_carry_its_mass_and_inertia_about_its_cg() {
+    let reference = downwash::model::reference_aircraft().unwrap();
+    let mass = reference.mass.clone().unwrap();
+    let inertia = mass.pitch_inertia.unwrap();
+    let structure = Structure::new(&reference, false).unwrap();
+    assert!(
+        structure.wing_rigid_mass(mass.cg)[0][1].abs() > 1e3,
+        "the wing's static moment"
+    );
+    let modes = structure
+        .free_modes(mass.total, mass.cg, inertia, 2)
+        .unwrap();
+    let r = [modes[0].rigid, modes[1].rigid];
+    let product = |i: usize, j: usize| r[0][i] * r[0][j] + r[1][i] * r[1][j];
+    let expected = [[2.0 / mass.total, 0.0], [0.0, 2.0 / inertia]];
+    for i in 0..2 {
+        for j in 0..2 {
+            let scale = expected[i][i].max(expected[j][j]);
+            assert!(
+                (product(i, j) - expected[i][j]).abs() <= 1e-6 * scale,
+                "R R'[{i}][{j}] = {} against {}",
+                product(i, j),
+                expected[i][j]
+            );
+        }
+    }
+}

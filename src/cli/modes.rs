@@ -41,7 +41,7 @@ struct ModeJson {
     #[serde(skip_serializing_if = "Option::is_none")]
     rigid: Option<[f64; 2]>,
     /// Starboard beam nodes, root first: `[ux, uy, uz]` [m] and `[rx, ry, rz]` [rad] for unit
-    /// generalised mass.
+    /// generalised mass; for the free aircraft, relative to the fuselage.
     nodes: Vec<NodeJson>,
 }
 

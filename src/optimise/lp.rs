@@ -271,8 +271,8 @@ pub struct Relaxation {
     pub family: Family,
     /// The least `t`: a downwash for C_defl, a fraction of each bound otherwise.
     pub widening: f64,
-    /// The row with the largest multiplier in the phase-one optimum: the bound that most needs
-    /// the widening.
+    /// The row with the largest share of the phase-one optimum (its multiplier times its
+    /// widening scale): the bound that most needs the widening.
     pub binding: String,
 }
 
@@ -641,8 +641,8 @@ fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
         rows: Vec::with_capacity(lp.rows.len() + 1),
     };
     let t = phase_one.variable("relaxation", 1.0);
-    // Which phase-one rows are the family's, by the label of the row they widen.
-    let mut widened: Vec<(usize, &str)> = Vec::new();
+    // Which phase-one rows are the family's: their index, widening scale and label.
+    let mut widened: Vec<(usize, f64, &str)> = Vec::new();
     for row in &lp.rows {
         if row.family != family {
             phase_one.rows.push(row.clone());
@@ -656,7 +656,7 @@ fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
                 .map(|&(j, a)| (j, sign * a))
                 .collect();
             coefficients.push((t, -s));
-            widened.push((phase_one.rows.len(), row.label.as_str()));
+            widened.push((phase_one.rows.len(), s, row.label.as_str()));
             phase_one.push(
                 Sense::AtMost,
                 coefficients,
@@ -682,13 +682,14 @@ fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
     if !solution.is_optimal() {
         return None;
     }
+    // By KKT, sum y_i s_i = 1 over the widened rows: y_i s_i is each row's share of the
+    // widening, in the same units for every row (a raw dual would favour small bounds).
+    let share =
+        |(r, s, _): &(usize, f64, &str)| solution.duals.get(*r).map_or(0.0, |d| d.abs()) * s;
     let binding = widened
         .iter()
-        .max_by(|a, b| {
-            let dual = |r: usize| solution.duals.get(r).map_or(0.0, |d| d.abs());
-            dual(a.0).total_cmp(&dual(b.0))
-        })
-        .map(|(_, label)| label.to_string())?;
+        .max_by(|a, b| share(a).total_cmp(&share(b)))
+        .map(|(_, _, label)| label.to_string())?;
     Some(Relaxation {
         family,
         widening: solution.x[t].max(0.0),

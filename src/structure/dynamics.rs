@@ -54,10 +54,12 @@ pub struct FreeMode {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModesError {
     #[error(
-        "the aircraft's mass or pitch inertia is less than its wings' alone ({wing_mass:.1} kg, {wing_inertia:.4e} kg m^2 about the CG)"
+        "the aircraft's mass, CG and pitch inertia leave its fuselage a negative mass or inertia: the wings alone have {wing_mass:.1} kg and {wing_inertia:.4e} kg m^2 about the CG, and their own static moment about it must be balanced by the rest"
     )]
     RigidBody { wing_mass: f64, wing_inertia: f64 },
-    #[error("the clamped structure's stiffness is not positive definite")]
+    #[error(
+        "the structure's stiffness is not positive definite (check the stations and the strut)"
+    )]
     Stiffness,
     #[error("the structure has no mass: every station's mass_per_length is 0")]
     NoMass,
@@ -109,25 +111,24 @@ impl Structure {
         let beam = &self.beams[0];
         let n = self.n_dof;
         let all = NODE_DOFS * beam.nodes.len();
-        // Every node's DOFs (the root's too) moved by the rigid plunge and pitch.
-        let mut rigid = Mat::<f64>::zeros(all, 2);
-        for (node, r) in beam.nodes.iter().enumerate() {
-            let (dx, dz) = (r.x - cg[0], r.z - cg[2]);
-            rigid[(NODE_DOFS * node + 2, 0)] = 1.0;
-            // A pitch about +y moves a point by y x d = (dz, 0, -dx) and turns it about y.
-            rigid[(NODE_DOFS * node, 1)] = dz;
-            rigid[(NODE_DOFS * node + 2, 1)] = -dx;
-            rigid[(NODE_DOFS * node + 4, 1)] = 1.0;
-        }
+        let rigid = rigid_motion(beam, cg);
         let unclamped = beam_mass_all_nodes(beam);
         // The wing's share of the rigid-body mass, and the rest (fuselage, tail, systems): what
         // the aircraft's mass and inertia leave. Half of each in the half model.
+        assert_eq!(n, all - NODE_DOFS, "free_modes takes the half model");
         let wing = rigid.transpose() * &unclamped * &rigid;
+        // The whole aircraft's block is diag(M / 2, I / 2) about its CG (no static moment), so
+        // the body carries the rest, the opposite of the wing's static moment included; it
+        // must be positive semi-definite.
         let body = [
-            0.5 * aircraft_mass - wing[(0, 0)],
-            0.5 * pitch_inertia - wing[(1, 1)],
+            [0.5 * aircraft_mass - wing[(0, 0)], -wing[(0, 1)]],
+            [-wing[(1, 0)], 0.5 * pitch_inertia - wing[(1, 1)]],
         ];
-        if body[0] < -1e-9 * aircraft_mass || body[1] < -1e-9 * pitch_inertia {
+        let tolerance = 1e-9 * aircraft_mass * pitch_inertia;
+        if body[0][0] < -1e-9 * aircraft_mass
+            || body[1][1] < -1e-9 * pitch_inertia
+            || body[0][0] * body[1][1] - body[0][1] * body[1][0] < -tolerance
+        {
             return Err(ModesError::RigidBody {
                 wing_mass: 2.0 * wing[(0, 0)],
                 wing_inertia: 2.0 * wing[(1, 1)],
@@ -149,9 +150,8 @@ impl Structure {
         }
         for r in 0..2 {
             for c in 0..2 {
-                mass[(n + r, n + c)] = wing[(r, c)];
+                mass[(n + r, n + c)] = wing[(r, c)] + body[r][c];
             }
-            mass[(n + r, n + r)] += body[r].max(0.0);
         }
         // The rigid modes make the stiffness singular: shift it by the mass (module docs).
         let shift = (std::f64::consts::TAU * 0.1).powi(2);
@@ -168,6 +168,16 @@ impl Structure {
                 }
             })
             .collect())
+    }
+
+    /// The starboard wing's share of the rigid-body mass matrix: `[[m, S], [S, I]]` for the
+    /// plunge and the pitch about `cg`, from its consistent mass matrix over every node (the
+    /// clamped root's included) moved rigidly.
+    pub fn wing_rigid_mass(&self, cg: [f64; 3]) -> [[f64; 2]; 2] {
+        let beam = &self.beams[0];
+        let rigid = rigid_motion(beam, cg);
+        let wing = rigid.transpose() * beam_mass_all_nodes(beam) * &rigid;
+        [[wing[(0, 0)], wing[(0, 1)]], [wing[(1, 0)], wing[(1, 1)]]]
     }
 
     /// A shape with its largest translation (or, for a rigid shape, its largest rigid
@@ -191,6 +201,20 @@ impl Structure {
             .filter(|(k, _)| k % NODE_DOFS < 3)
             .map(|(_, v)| *v)
     }
+}
+
+/// Every node's DOFs (the root's too), columns plunge and pitch about `cg`: a pitch about +y
+/// moves a point by `y x d = (dz, 0, -dx)` and turns it about y.
+fn rigid_motion(beam: &super::Beam, cg: [f64; 3]) -> Mat<f64> {
+    let mut rigid = Mat::<f64>::zeros(NODE_DOFS * beam.nodes.len(), 2);
+    for (node, r) in beam.nodes.iter().enumerate() {
+        let (dx, dz) = (r.x - cg[0], r.z - cg[2]);
+        rigid[(NODE_DOFS * node + 2, 0)] = 1.0;
+        rigid[(NODE_DOFS * node, 1)] = dz;
+        rigid[(NODE_DOFS * node + 2, 1)] = -dx;
+        rigid[(NODE_DOFS * node + 4, 1)] = 1.0;
+    }
+    rigid
 }
 
 /// The consistent mass matrix of one beam over all its nodes, the clamped root's included
