@@ -224,12 +224,16 @@ fn the_affine_model_equals_the_trim_of_the_movable_on_random_nets() {
         let hinge_scale = scale(strips.iter().map(|s| s.m));
         let n_strips = model.strips.len();
         assert_eq!(strips.len(), 2 * n_strips, "both wings' strips");
-        for (k, strip) in strips.iter().enumerate() {
-            let (j, parity) = if k < n_strips {
+        // Strips come starboard then port; a port strip mirrors starboard strip `k - n`.
+        let starboard_strip = |k: usize| {
+            if k < n_strips {
                 (k, 1.0)
             } else {
                 (k - n_strips, -1.0)
-            };
+            }
+        };
+        for (k, strip) in strips.iter().enumerate() {
+            let (j, parity) = starboard_strip(k);
             let r = model.strip_row(j);
             assert!(
                 (strip.y - parity * model.strips[j].y).abs() < 1e-12,
@@ -250,11 +254,7 @@ fn the_affine_model_equals_the_trim_of_the_movable_on_random_nets() {
         let antisymmetric = control.evaluate_antisymmetric(p, &aileron);
         let own_scale = scale(own.iter().map(|s| s.m));
         for (k, strip) in own.iter().enumerate() {
-            let (j, parity) = if k < n_strips {
-                (k, 1.0)
-            } else {
-                (k - n_strips, -1.0)
-            };
+            let (j, parity) = starboard_strip(k);
             let r = control.strip_row(j);
             close(
                 symmetric[r] + parity * antisymmetric[r],

@@ -29,7 +29,7 @@
 //! after the wings' (half of each in the half model), so that the rigid plunge and pitch carry
 //! the whole aircraft's mass and inertia.
 
-use super::beam::{NODE_DOFS, Structure, assemble};
+use super::beam::{Element, NODE_DOFS, Structure, assemble};
 use super::frame::{local_mass, to_global};
 use faer::Mat;
 
@@ -70,18 +70,7 @@ pub enum ModesError {
 impl Structure {
     /// The consistent mass matrix of the free DOFs (module docs).
     pub fn mass_matrix(&self) -> Mat<f64> {
-        assemble(&self.beams, self.n_dof, |e| {
-            to_global(
-                &local_mass(
-                    e.length,
-                    e.mass_per_length,
-                    e.torsion_inertia_per_length,
-                    // The offset is aft (+x); local_mass takes it along -e2.
-                    -e.cg_offset * e.axes.e2.x,
-                ),
-                &e.axes,
-            )
-        })
+        assemble(&self.beams, self.n_dof, element_mass)
     }
 
     /// The lowest `count` normal modes of the wing clamped at its root with a finite
@@ -137,7 +126,8 @@ impl Structure {
         let coupling = unclamped.as_ref().subrows(NODE_DOFS, all - NODE_DOFS) * &rigid;
         let mut mass = Mat::<f64>::zeros(n + 2, n + 2);
         let mut stiffness = Mat::<f64>::zeros(n + 2, n + 2);
-        let flexible = self.mass_matrix();
+        // The free DOFs are every node's but the root's, in the same order (half model).
+        let flexible = unclamped.as_ref().submatrix(NODE_DOFS, NODE_DOFS, n, n);
         for i in 0..n {
             for j in 0..n {
                 mass[(i, j)] = flexible[(i, j)];
@@ -217,19 +207,25 @@ fn rigid_motion(beam: &super::Beam, cg: [f64; 3]) -> Mat<f64> {
     rigid
 }
 
+/// An element's consistent mass matrix in global axes.
+fn element_mass(e: &Element) -> [[f64; 12]; 12] {
+    // The offset is aft (+x); local_mass takes it along -e2.
+    let local = local_mass(
+        e.length,
+        e.mass_per_length,
+        e.torsion_inertia_per_length,
+        -e.cg_offset * e.axes.e2.x,
+    );
+    to_global(&local, &e.axes)
+}
+
 /// The consistent mass matrix of one beam over all its nodes, the clamped root's included
 /// (node `i`'s DOFs at `6 i`).
 fn beam_mass_all_nodes(beam: &super::Beam) -> Mat<f64> {
     let all = NODE_DOFS * beam.nodes.len();
     let mut out = Mat::<f64>::zeros(all, all);
     for e in &beam.elements {
-        let local = local_mass(
-            e.length,
-            e.mass_per_length,
-            e.torsion_inertia_per_length,
-            -e.cg_offset * e.axes.e2.x,
-        );
-        let global = to_global(&local, &e.axes);
+        let global = element_mass(e);
         let dofs: Vec<usize> = e
             .nodes
             .iter()

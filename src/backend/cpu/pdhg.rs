@@ -407,7 +407,7 @@ impl Iterates {
             if !frozen {
                 self.best.rank[l] = best[0][l];
                 self.best.penalty[l] = best[1][l];
-                for (candidate, ranked) in [(&self.x, current), (&x_avg.to_vec(), average)] {
+                for (candidate, ranked) in [(self.x.as_slice(), current), (x_avg, average)] {
                     if ranked[0][l] < self.best.rank[l] {
                         self.best.rank[l] = ranked[0][l];
                         self.best.penalty[l] = ranked[1][l];
