@@ -13,14 +13,17 @@ use downwash::optimise::AffineModel;
 use downwash::optimise::operator::SurfaceOperator;
 use downwash::trim::TrimSetup;
 
-/// The CPU backend at every SIMD level this CPU has, scalar included (the levels it lacks are
-/// named by `every_simd_level_screens_as_the_scalar_level`), and the GPU backend when there is
-/// an adapter (see `common::gpu_backend`).
+/// The CPU backend with its simplex screen, the CPU's PDHG twin at every SIMD level this CPU
+/// has, scalar included (the levels it lacks are named by
+/// `every_simd_level_screens_as_the_scalar_level`), and the GPU backend when there is an
+/// adapter (see `common::gpu_backend`).
 fn backends(test: &str) -> Vec<Box<dyn Backend>> {
-    let mut all: Vec<Box<dyn Backend>> = SimdLevel::available()
-        .into_iter()
-        .map(|level| Box::new(CpuBackend::new(level)) as Box<dyn Backend>)
-        .collect();
+    let mut all: Vec<Box<dyn Backend>> = vec![Box::new(CpuBackend::default())];
+    all.extend(
+        SimdLevel::available()
+            .into_iter()
+            .map(|level| Box::new(CpuBackend::pdhg(level)) as Box<dyn Backend>),
+    );
     if let Some(gpu) = common::gpu_backend(test) {
         all.push(Box::new(gpu));
     }
@@ -309,6 +312,11 @@ fn data_of<'a>(
 /// rounding and the dual estimate's error, not a constraint left.
 const UNDERCUT: f64 = 1e-4;
 
+/// How far (relative to the optimum, or to 1e-3 where it is smaller) the simplex's screened
+/// score may be from clarabel's optimum of the f64 model: the f32 rounding of the problem and
+/// of the point, and the simplex's 1e-7 perturbation of its kinks.
+const EXACT_SCREEN: f64 = 1e-4;
+
 /// 20 regions x 11 weightings at 12.8 kPa: the screened score within 1 % (or 1e-3) of
 /// clarabel's optimum with violation <= 1e-3 for at least 95 % of them, and no score better
 /// than what its point achieves on the f64 model plus its violation.
@@ -336,6 +344,7 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
             .unwrap();
         let (mut within, mut total, mut worst) = (0, 0, 0.0_f64);
         let mut worst_undercut = f64::NEG_INFINITY;
+        let mut worst_error = 0.0_f64;
         for (case, results) in cases.iter().zip(&screened) {
             let (model, data) = (&case.0, data_of(case, &envelope, limits));
             let n_u = model.spline.n_ctrl_u();
@@ -375,6 +384,7 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
                 worst = worst.max(violation);
                 total += 1;
                 let error = (s.score - optimum).abs();
+                worst_error = worst_error.max(error / optimum.abs().max(1e-3));
                 if (error <= 0.01 * optimum.abs() || error <= 1e-3) && violation <= 1e-3 {
                     within += 1;
                 }
@@ -382,9 +392,19 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         }
         eprintln!(
             "{}: {within} of {total} candidates within 1 % of clarabel, worst violation \
-             {worst:.1e}, worst undercut of the optimum {worst_undercut:.1e}",
+             {worst:.1e}, worst undercut of the optimum {worst_undercut:.1e}, worst error \
+             {worst_error:.1e}",
             backend.name()
         );
+        // The simplex solves each screening LP exactly: what is left is the f32 rounding of
+        // the problem and of the point, against clarabel on the f64 model.
+        if backend.name().contains("simplex") {
+            assert!(
+                worst_error <= EXACT_SCREEN,
+                "{}: a screened score {worst_error:.1e} (relative) off the optimum",
+                backend.name()
+            );
+        }
         assert!(
             worst_undercut <= UNDERCUT,
             "{}: a screened score {worst_undercut:.1e} (relative) below its exact optimum",
@@ -481,9 +501,13 @@ fn bench_backends_prints_its_documented_keys() {
         "influence_gflops",
         "faer_gemm_gflops",
         "quality_within_1pct",
+        "cpu_screen",
+        "cpu_pdhg_candidates_per_s",
+        "cpu_pdhg_quality_within_1pct",
     ] {
         assert!(value.get(key).is_some(), "missing {key}: {value}");
     }
+    assert_eq!(value["cpu_screen"], "simplex");
     assert!(
         value["backend"] == "cpu" || value["backend"] == "gpu",
         "{}",
@@ -533,7 +557,7 @@ fn bench_backends_on_the_gpu_reports_the_adapter() {
 #[test]
 fn auto_takes_only_a_hardware_adapter() {
     use downwash::backend::select::{BackendChoice, select};
-    let selected = select(BackendChoice::Auto, SimdLevel::best()).unwrap();
+    let selected = select(BackendChoice::Auto, CpuBackend::default()).unwrap();
     match selected.kind {
         "cpu" => assert!(
             selected.note.contains("no hardware GPU adapter"),
@@ -623,7 +647,7 @@ fn a_device_failure_mid_run_falls_back_to_the_cpu() {
         Box::new(FailsAfterOneCall {
             calls: Default::default(),
         }),
-        SimdLevel::best(),
+        CpuBackend::default(),
         move |w| sink.lock().unwrap().push(w.to_string()),
     );
     let first = fallback.bases(&panels, &regions, spec).unwrap();
@@ -684,7 +708,7 @@ fn a_destroyed_gpu_device_falls_back_to_the_cpu() {
         .unwrap();
     let warned = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let count = warned.clone();
-    let fallback = Fallback::new(Box::new(gpu.clone()), SimdLevel::best(), move |_| {
+    let fallback = Fallback::new(Box::new(gpu.clone()), CpuBackend::default(), move |_| {
         count.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     });
     fallback.bases(&panels, &regions, spec).unwrap();
@@ -818,7 +842,7 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
                 downwash::backend::screen::HQ_ITERATIONS,
             )
             .unwrap();
-        let (mut within, mut worst) = (0, 0.0_f64);
+        let (mut within, mut worst, mut worst_error) = (0, 0.0_f64, 0.0_f64);
         for (case, result) in cases.iter().zip(&screened) {
             // The screen poses HQ without load rows: the LP it is measured against, too.
             let (lp, index) = problem::hq(&case.0, &limits, roll, Chordwise::Rigid, &[]);
@@ -833,15 +857,24 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
                 s.score
             );
             worst = worst.max(s.violation);
+            worst_error = worst_error.max((s.score - optimum).abs() / optimum);
             if (s.score - optimum).abs() <= 0.01 * optimum && s.violation <= 1e-3 {
                 within += 1;
             }
         }
         eprintln!(
-            "{}: HQ {within} of {} within 1 %, worst violation {worst:.1e}",
+            "{}: HQ {within} of {} within 1 %, worst violation {worst:.1e}, worst error \
+             {worst_error:.1e}",
             backend.name(),
             cases.len()
         );
+        if backend.name().contains("simplex") {
+            assert!(
+                worst_error <= EXACT_SCREEN,
+                "{}: an HQ score {worst_error:.1e} (relative) off the optimum",
+                backend.name()
+            );
+        }
         assert!(
             within as f64 >= 0.95 * cases.len() as f64,
             "{within} of {}",
@@ -1141,7 +1174,7 @@ fn the_gpu_kernel_screens_problems_of_any_size() {
             assert_eq!(gpu.screen_device(problem), Device::Gpu);
         }
         let screened = gpu.screen(problems, weights, iterations).unwrap();
-        let twin = CpuBackend::new(SimdLevel::Scalar)
+        let twin = CpuBackend::pdhg(SimdLevel::Scalar)
             .screen(problems, weights, iterations)
             .unwrap();
         // These free-chordwise problems converge slowly (see above), and the CPU twin ends on a
@@ -1176,5 +1209,31 @@ fn the_gpu_kernel_screens_problems_of_any_size() {
             "a screened score {} below the exact optimum {optimum}",
             result[0].score
         );
+    }
+}
+
+/// The environment's choices of CPU screen and SIMD level are checked like any input: a value
+/// that is not one is refused in one line naming the variable and the value (exit code 2).
+#[test]
+fn bad_screening_choices_in_the_environment_are_refused_by_name() {
+    for (variable, value, hint) in [
+        ("DOWNWASH_CPU_SCREEN", "fastest", "use simplex or pdhg"),
+        ("DOWNWASH_SIMD", "avx9", "not a SIMD level"),
+    ] {
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_downwash"))
+            .args(["bench", "backends", "--regions", "2", "--backend", "cpu"])
+            .env(variable, value)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(
+            output.status.code(),
+            Some(2),
+            "{variable}={value}: {stderr}"
+        );
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        for needle in ["environment", variable, value, hint] {
+            assert!(stderr.contains(needle), "'{needle}' not in: {stderr}");
+        }
     }
 }

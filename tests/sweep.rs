@@ -610,8 +610,8 @@ fn merged_shards_equal_one_run() {
     );
 }
 
-/// One spec at the scalar SIMD level and at the best one this CPU has: the screens differ in
-/// rounding only, so the same regions reach the exact stage, and the exact rows (clarabel on
+/// One spec at the scalar SIMD level and at the best one this CPU has, screened by the CPU's
+/// PDHG twin (the simplex does not depend on the level): the screens differ in rounding only, so the same regions reach the exact stage, and the exact rows (clarabel on
 /// the f64 model) agree to 1e-9. A resume at another level than the run began on is refused.
 #[test]
 fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
@@ -627,7 +627,11 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
     let spec = hundred_region_spec(&scratch, "levels.toml");
     let run = |level: SimdLevel| {
         let out = scratch.0.join(level.name());
-        succeeds(sweep_command(&spec, &out).env("DOWNWASH_SIMD", level.name()));
+        succeeds(
+            sweep_command(&spec, &out)
+                .env("DOWNWASH_SIMD", level.name())
+                .env("DOWNWASH_CPU_SCREEN", "pdhg"),
+        );
         (out.clone(), read_csv(&out.join("results.csv")))
     };
     let (scalar_out, scalar) = run(SimdLevel::Scalar);
@@ -674,6 +678,7 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
     }
     let resumed = sweep_command(&spec, &scalar_out)
         .env("DOWNWASH_SIMD", best.name())
+        .env("DOWNWASH_CPU_SCREEN", "pdhg")
         .arg("--resume")
         .output()
         .unwrap();

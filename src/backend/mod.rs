@@ -12,15 +12,17 @@
 //! - [`Backend::influence`]: the products `G = H[:, region panels] B` of a flight point's
 //!   surface operator `H` ([`crate::optimise::operator::SurfaceOperator`], in f32) with each
 //!   region's basis.
-//! - [`Backend::screen`]: an approximate solve of many candidates' MLA or HQ problems
-//!   ([`screen::ScreenProblem`]) for many weightings at once, by a fixed budget of restarted,
-//!   preconditioned PDHG iterations ([`cpu::pdhg`] says why); every score is what its point
+//! - [`Backend::screen`]: a solve of many candidates' MLA or HQ problems
+//!   ([`screen::ScreenProblem`]) for many weightings at once: on the CPU exactly, by a
+//!   warm-started simplex ([`cpu::simplex`]; the fastest on a CPU, measured), on the GPU (and
+//!   by the CPU's twin on request) by a fixed budget of restarted, preconditioned PDHG
+//!   iterations ([`cpu::pdhg`] says why); every score is what its point
 //!   really achieves plus its worst violation and a dual penalty (the estimated multipliers
 //!   times the rows' excess), so that a sweep can rank on it: no score is better than its
 //!   point, and none falls below its problem's optimum by leaving a costly constraint.
 //!
-//! Screening is f32 on every backend so that they do the same work; exact solves stay f64
-//! (clarabel) on the CPU.
+//! The screening problems are f32 on every backend; the PDHG iterates in f32 on both, the
+//! simplex in f64 on the f32 data. The exact stage's solves stay f64 (clarabel) on the CPU.
 
 pub mod cpu;
 pub mod gpu;
@@ -159,7 +161,7 @@ impl std::ops::AddAssign for ScreenedBy {
 
 /// The batched stages of a sweep.
 pub trait Backend: Send + Sync {
-    /// A short name for reports: `cpu (2 threads, avx2)`, or the adapter's.
+    /// A short name for reports: `cpu (2 threads, avx2, simplex)`, or the adapter's.
     fn name(&self) -> String;
 
     /// The device that screens `problem` (asked after [`Backend::screen`]: that screened it).
@@ -186,8 +188,9 @@ pub trait Backend: Send + Sync {
         bases: &[SparseBasis],
     ) -> Result<Vec<DenseF32>, BackendError>;
 
-    /// Screens every problem for every weighting `[w_hinge, w_rbm]` with a fixed budget of
-    /// `iterations` (one result per problem and weighting, weightings innermost).
+    /// Screens every problem for every weighting `[w_hinge, w_rbm]` (one result per problem
+    /// and weighting, weightings innermost); a PDHG screen runs at most `iterations`, the
+    /// CPU's simplex solves to its vertex and ignores them.
     fn screen(
         &self,
         problems: &[screen::ScreenProblem],

@@ -1,7 +1,8 @@
 //! Which backend a command runs on (`--backend auto|cpu|gpu`), and the fallback that keeps a
 //! run going when the GPU fails.
 //!
-//! - `cpu`: the CPU backend.
+//! - `cpu`: the CPU backend, with the screening method and SIMD level it is given (the CLI
+//!   reads them from `DOWNWASH_CPU_SCREEN` and `DOWNWASH_SIMD`).
 //! - `gpu`: the GPU backend on the best adapter there is, a software one (lavapipe) included;
 //!   no adapter at all is an error.
 //! - `auto`: the GPU backend on a hardware adapter, else the CPU (never a software adapter: on
@@ -13,7 +14,7 @@
 //! [`Selected::ran_on`] and the screen counts say `cpu (fallback from gpu: REASON)`, never
 //! `gpu`.
 
-use super::cpu::{CpuBackend, SimdLevel};
+use super::cpu::CpuBackend;
 use super::gpu::{AdapterPolicy, GpuBackend};
 use super::screen::{ScreenProblem, Screened};
 use super::{Backend, BackendError, DenseF32, Device, SparseBasis};
@@ -34,7 +35,8 @@ pub struct Selected {
     /// `cpu` or `gpu`.
     pub kind: &'static str,
     /// The SIMD level of the CPU backend, or of the GPU's CPU fallback.
-    pub simd: SimdLevel,
+    /// The CPU backend: the whole backend for `cpu`, the fallback's for `gpu`.
+    pub cpu: CpuBackend,
     /// The adapter's description, or the CPU's architecture.
     pub adapter: String,
     /// One line for the user: what was picked and why.
@@ -55,24 +57,24 @@ pub fn cpu_name() -> String {
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 
-fn cpu(simd: SimdLevel, note: String) -> Selected {
+fn cpu(cpu: CpuBackend, note: String) -> Selected {
     Selected {
-        backend: Box::new(CpuBackend::new(simd)),
+        backend: Box::new(cpu),
         kind: "cpu",
-        simd,
+        cpu,
         adapter: cpu_name(),
         note,
     }
 }
 
-fn gpu(gpu: GpuBackend, simd: SimdLevel, note: String) -> Selected {
+fn gpu(gpu: GpuBackend, cpu: CpuBackend, note: String) -> Selected {
     Selected {
         adapter: gpu.adapter(),
-        backend: Box::new(Fallback::new(Box::new(gpu), simd, |warning| {
+        backend: Box::new(Fallback::new(Box::new(gpu), cpu, |warning| {
             eprintln!("{warning}")
         })),
         kind: "gpu",
-        simd,
+        cpu,
         note,
     }
 }
@@ -90,26 +92,30 @@ impl Selected {
     /// What a store's results depend on beyond the inputs: the backend, its adapter and the
     /// SIMD level (the results are byte-identical only where these are the same).
     pub fn identity(&self) -> String {
-        format!("{} on {}, {}", self.kind, self.adapter, self.simd)
+        format!("{} on {}, {}", self.kind, self.adapter, self.cpu.describe())
     }
 }
 
-/// Resolves `choice`, with the CPU (and the GPU's CPU fallback) at SIMD level `simd`; `gpu`
+/// Resolves `choice`, with `cpu_backend` as the CPU (and as the GPU's CPU fallback); `gpu`
 /// without any adapter is [`BackendError::Device`].
-pub fn select(choice: BackendChoice, simd: SimdLevel) -> Result<Selected, BackendError> {
+pub fn select(choice: BackendChoice, cpu_backend: CpuBackend) -> Result<Selected, BackendError> {
+    let described = cpu_backend.describe();
     match choice {
-        BackendChoice::Cpu => Ok(cpu(simd, format!("backend: cpu ({simd})"))),
+        BackendChoice::Cpu => Ok(cpu(cpu_backend, format!("backend: cpu ({described})"))),
         BackendChoice::Gpu => {
             let backend = GpuBackend::shared(AdapterPolicy::AnyIncludingSoftware)?;
             let note = format!("backend: gpu on {}", backend.adapter());
-            Ok(gpu(backend, simd, note))
+            Ok(gpu(backend, cpu_backend, note))
         }
         BackendChoice::Auto => Ok(match GpuBackend::shared(AdapterPolicy::HardwareOnly) {
             Ok(backend) => {
                 let note = format!("backend: gpu on {} (auto)", backend.adapter());
-                gpu(backend, simd, note)
+                gpu(backend, cpu_backend, note)
             }
-            Err(why) => cpu(simd, format!("backend: cpu ({simd}; auto: {why})")),
+            Err(why) => cpu(
+                cpu_backend,
+                format!("backend: cpu ({described}; auto: {why})"),
+            ),
         }),
     }
 }
@@ -127,12 +133,12 @@ pub struct Fallback {
 impl Fallback {
     pub fn new(
         primary: Box<dyn Backend>,
-        simd: SimdLevel,
+        cpu: CpuBackend,
         warn: impl Fn(&str) + Send + Sync + 'static,
     ) -> Self {
         Self {
             primary,
-            cpu: CpuBackend::new(simd),
+            cpu,
             failed: OnceLock::new(),
             warn: Box::new(warn),
         }

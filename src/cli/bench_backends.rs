@@ -137,23 +137,27 @@ fn faer_gemm_gflops(h: &DenseF32, bases: &[SparseBasis], threads: usize) -> anyh
     Ok(flops / seconds / 1e9)
 }
 
-/// The share of a sample's candidates within 1 % (or 1e-3) of clarabel with violation <= 1e-3.
+/// For each backend, the share of a sample's candidates within 1 % (or 1e-3) of clarabel with
+/// violation <= 1e-3.
 fn quality(
-    backend: &dyn Backend,
+    backends: &[&dyn Backend],
     c: &Context,
     sample: &[Candidate],
     problems: &[ScreenProblem],
-) -> anyhow::Result<f64> {
+) -> anyhow::Result<Vec<f64>> {
     let weights = weightings();
-    let screened = backend.screen(problems, &weights, ITERATIONS)?;
-    let (mut within, mut total) = (0, 0);
-    for (screened_candidate, results) in sample.iter().zip(&screened) {
+    let screened: Vec<_> = backends
+        .iter()
+        .map(|b| b.screen(problems, &weights, ITERATIONS))
+        .collect::<Result<_, _>>()?;
+    let (mut within, mut total) = (vec![0; backends.len()], 0);
+    for (k, screened_candidate) in sample.iter().enumerate() {
         // The reference: clarabel on the exact f64 model of the same region.
         let Some(candidate) = candidate(c, screened_candidate.region, None) else {
             continue;
         };
         let data = candidate.data(c);
-        for (w, s) in weights.iter().zip(results) {
+        for (l, w) in weights.iter().enumerate() {
             let w = Weights {
                 hinge: f64::from(w[0]),
                 rbm: f64::from(w[1]),
@@ -166,13 +170,19 @@ fn quality(
             let state = mla_state(&candidate.model, 2.5, &index, &exact.x, data.rbm_clean_nm);
             let optimum = w.hinge * state.hinge_nm / data.hinge_max_nm + w.rbm * state.rbm_ratio;
             total += 1;
-            let error = (s.score - optimum).abs();
-            if (error <= 0.01 * optimum.abs() || error <= 1e-3) && s.violation <= 1e-3 {
-                within += 1;
+            for (count, results) in within.iter_mut().zip(&screened) {
+                let s = &results[k][l];
+                let error = (s.score - optimum).abs();
+                if (error <= 0.01 * optimum.abs() || error <= 1e-3) && s.violation <= 1e-3 {
+                    *count += 1;
+                }
             }
         }
     }
-    Ok(within as f64 / total.max(1) as f64)
+    Ok(within
+        .into_iter()
+        .map(|n| n as f64 / total.max(1) as f64)
+        .collect())
 }
 
 /// The reference aircraft set up at flight point 8, with the limit-load envelope of all.
@@ -203,8 +213,8 @@ fn reference_context() -> anyhow::Result<Context> {
 }
 
 /// The backend `--backend` picks; `gpu` without an adapter is an input error (exit code 2).
-pub fn select(choice: BackendChoice, simd: SimdLevel) -> anyhow::Result<Selected> {
-    backend::select::select(choice, simd).map_err(|error| {
+pub fn select(choice: BackendChoice, cpu: CpuBackend) -> anyhow::Result<Selected> {
+    backend::select::select(choice, cpu).map_err(|error| {
         crate::model::InputError::flag(
             "--backend",
             "gpu",
@@ -279,16 +289,20 @@ fn stages(
     Ok((stages, bases, products))
 }
 
-/// Screening rates: the CPU on one and on all threads, and the selected backend.
+/// Screening rates: the CPU's screen and its PDHG twin on one and on all threads, and the
+/// selected backend.
 struct Rates {
     cpu_one: f64,
     cpu_all: f64,
+    pdhg_one: f64,
+    pdhg_all: f64,
     selected: f64,
 }
 
 fn rates(
     selected: &Selected,
     cpu: &CpuBackend,
+    pdhg: &CpuBackend,
     problems: &[ScreenProblem],
     repeats: usize,
 ) -> anyhow::Result<Rates> {
@@ -296,6 +310,14 @@ fn rates(
     let all = rayon::current_num_threads();
     let cpu_one = screening_rate(cpu, problems, &weights, 1, repeats)?;
     let cpu_all = screening_rate(cpu, problems, &weights, all, repeats)?;
+    let (pdhg_one, pdhg_all) = if pdhg == cpu {
+        (cpu_one, cpu_all)
+    } else {
+        (
+            screening_rate(pdhg, problems, &weights, 1, repeats)?,
+            screening_rate(pdhg, problems, &weights, all, repeats)?,
+        )
+    };
     let selected = if selected.kind == "gpu" {
         selected
             .backend
@@ -307,6 +329,8 @@ fn rates(
     Ok(Rates {
         cpu_one,
         cpu_all,
+        pdhg_one,
+        pdhg_all,
         selected,
     })
 }
@@ -318,9 +342,10 @@ pub fn run(
     repeats: usize,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    let simd = super::simd_level()?;
-    let cpu = CpuBackend::new(simd);
-    let selected = select(choice, simd)?;
+    let cpu = super::cpu_backend()?;
+    let simd = cpu.simd;
+    let pdhg = CpuBackend::pdhg(simd);
+    let selected = select(choice, cpu)?;
     let backend = selected.backend.as_ref();
     let context = reference_context()?;
     let region_list = sample_regions(regions);
@@ -339,17 +364,18 @@ pub fn run(
         .iter()
         .filter_map(|c| screen::mla(&c.model, &c.data(&context)))
         .collect();
-    let rate = rates(&selected, &cpu, &problems, repeats)?;
+    let rate = rates(&selected, &cpu, &pdhg, &problems, repeats)?;
     let sample = 20.min(candidates.len());
     // Which device screened the problems, asked after the timed runs (a fallback moves them).
     let mut screened_by = backend::ScreenedBy::default();
     screened_by.add(backend, &problems);
     let within = quality(
-        backend,
+        &[backend, &pdhg],
         &context,
         &candidates[..sample],
         &problems[..sample],
     )?;
+    let (within, pdhg_within) = (within[0], within[1]);
     let all = rayon::current_num_threads();
     if json {
         let value = serde_json::json!({
@@ -361,6 +387,10 @@ pub fn run(
             "candidates_per_s": rate.selected,
             "cpu_candidates_per_s": rate.cpu_all,
             "cpu_candidates_per_s_one_thread": rate.cpu_one,
+            "cpu_screen": cpu.screen.name(),
+            "cpu_pdhg_candidates_per_s": rate.pdhg_all,
+            "cpu_pdhg_candidates_per_s_one_thread": rate.pdhg_one,
+            "cpu_pdhg_quality_within_1pct": pdhg_within,
             "influence_gflops": stage.influence_gflops,
             "faer_gemm_gflops": stage.gemm_gflops,
             "faer_gemm_threads": all,
@@ -394,14 +424,25 @@ pub fn run(
     )?;
     writeln!(
         out,
-        "  screening, cpu 1 thread        {:>10.0} candidates/s",
+        "  screening, cpu {:<7} 1 thread {:>10.0} candidates/s",
+        cpu.screen.name(),
         rate.cpu_one
     )?;
     writeln!(
         out,
-        "  screening, cpu {all} threads       {:>10.0} candidates/s (goal >= 10^4 on 2 cores)",
+        "  screening, cpu {:<7} {all} threads{:>10.0} candidates/s (goal >= 10^4 on 2 cores)",
+        cpu.screen.name(),
         rate.cpu_all
     )?;
+    if pdhg != cpu {
+        writeln!(
+            out,
+            "  screening, cpu pdhg    {all} threads{:>10.0} candidates/s (1 thread {:.0}; {simd}, the GPU kernel's twin; {:.1} % within 1 %)",
+            rate.pdhg_all,
+            rate.pdhg_one,
+            100.0 * pdhg_within
+        )?;
+    }
     if selected.kind == "gpu" {
         writeln!(
             out,
@@ -422,6 +463,18 @@ pub fn run(
         100.0 * within
     )?;
     Ok(())
+}
+
+/// The MLA screening problems of `n` sample regions ([`sample_regions`]) at the bench's flight
+/// point, from the exact f64 influence products (for comparisons of screening methods on the
+/// problems this bench screens, e.g. `benches/screen_simplex.rs`).
+pub fn sample_problems(n: usize) -> anyhow::Result<Vec<ScreenProblem>> {
+    let context = reference_context()?;
+    Ok(sample_regions(n)
+        .into_iter()
+        .filter_map(|r| candidate(&context, r, None))
+        .filter_map(|c| screen::mla(&c.model, &c.data(&context)))
+        .collect())
 }
 
 /// `n` different regions spread over the design space (deterministic).

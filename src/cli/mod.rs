@@ -157,6 +157,22 @@ pub(crate) fn simd_level() -> Result<crate::backend::cpu::SimdLevel, InputError>
     })
 }
 
+/// The CPU backend the environment asks for: `DOWNWASH_CPU_SCREEN`'s method (`simplex`, the
+/// default, or `pdhg`) at [`simd_level`]'s level. A method that is not one is bad input.
+pub(crate) fn cpu_backend() -> Result<crate::backend::cpu::CpuBackend, InputError> {
+    use crate::backend::cpu::{CpuBackend, CpuScreen, SCREEN_VARIABLE};
+    let simd = simd_level()?;
+    let screen = CpuScreen::from_env().map_err(|value| {
+        InputError::new(
+            "environment",
+            SCREEN_VARIABLE,
+            value,
+            "not a CPU screening method; use simplex or pdhg".to_string(),
+        )
+    })?;
+    Ok(CpuBackend { simd, screen })
+}
+
 /// A finite number from a flag, or an error naming the flag.
 pub(crate) fn finite_flag(flag: &str, value: f64) -> Result<f64, InputError> {
     if value.is_finite() {

@@ -237,8 +237,8 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         Some(text) => Shard::parse(text)?,
         None => Shard::WHOLE,
     };
-    let simd = super::simd_level()?;
-    let selected = select::select(args.backend.unwrap_or(sweep.backend), simd).map_err(|e| {
+    let cpu = super::cpu_backend()?;
+    let selected = select::select(args.backend.unwrap_or(sweep.backend), cpu).map_err(|e| {
         InputError::flag(
             "--backend",
             "gpu",
@@ -307,7 +307,8 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "pareto": front,
         "backend": selected.ran_on(),
         "adapter": selected.adapter,
-        "simd": selected.simd.name(),
+        "simd": selected.cpu.simd.name(),
+        "cpu_screen": selected.cpu.screen.name(),
         "screened_by": result.screened_by,
         "screened_now": result.screened_now,
         "candidates_per_s": result.screened_now as f64 / result.times.screen_s.max(1e-9),
@@ -605,7 +606,7 @@ pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     claim_output(&args.out, &[], args.force)?;
     // The merged folder holds the store an unsharded run would have written; it is finished
     // on the CPU, at the level this machine gives.
-    let finisher = select::select(BackendChoice::Cpu, super::simd_level()?)?.identity();
+    let finisher = select::select(BackendChoice::Cpu, super::cpu_backend()?)?.identity();
     let mut merged = Store::create(&args.out, &store_fingerprint(&inputs, &finisher))
         .map_err(|e| store_error(&args.out, e))?;
     let mut screen = Vec::new();

@@ -1,39 +1,102 @@
-//! The CPU backend: rayon across the regions of a batch, and the screening's f32 inner loops
-//! written once over the SIMD width ([`simd`]) and run at the backend's [`SimdLevel`]. Each
-//! module is the CPU twin of the kernel of the same name.
+//! The CPU backend: rayon across the regions of a batch. It screens by one of two methods
+//! ([`CpuScreen`]): the exact, warm-started [`simplex`] (the default: on the sweep's problems
+//! it is faster than PDHG on a CPU and exact, `benches/screen_simplex.rs`), or [`pdhg`], the
+//! CPU twin of the GPU kernel, whose f32 inner loops are written once over the SIMD width
+//! ([`simd`]) and run at the backend's [`SimdLevel`]. `basis`, `influence`, `pdhg` and
+//! `pooled` are the CPU twins of the kernels of the same name.
 
 pub mod basis;
 pub mod influence;
 pub mod pdhg;
 pub mod pooled;
 pub mod simd;
+pub mod simplex;
 
 use super::screen::{ScreenProblem, Screened};
 use super::{Backend, BackendError, DenseF32, Device, SparseBasis};
 use crate::movables::{Region, SurfacePanels, SurfaceSpec};
 pub use simd::SimdLevel;
+use std::fmt;
 
-/// The reference backend, screening at one SIMD level.
+/// The variable that picks the CPU's screening method.
+pub const SCREEN_VARIABLE: &str = "DOWNWASH_CPU_SCREEN";
+
+/// How the CPU screens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CpuScreen {
+    /// The warm-started simplex ([`simplex`]): exact, and the iteration budget does not apply.
+    Simplex,
+    /// The PDHG twin of the GPU kernel ([`pdhg`], [`pooled`]) at the backend's SIMD level.
+    Pdhg,
+}
+
+impl CpuScreen {
+    pub fn name(self) -> &'static str {
+        match self {
+            CpuScreen::Simplex => "simplex",
+            CpuScreen::Pdhg => "pdhg",
+        }
+    }
+
+    /// `simplex` or `pdhg`; anything else gives back the value.
+    pub fn parse(value: &str) -> Result<Self, String> {
+        match value.trim().to_ascii_lowercase().as_str() {
+            "simplex" => Ok(CpuScreen::Simplex),
+            "pdhg" => Ok(CpuScreen::Pdhg),
+            _ => Err(value.to_string()),
+        }
+    }
+
+    /// [`SCREEN_VARIABLE`]'s method, or the simplex when it is unset or empty.
+    pub fn from_env() -> Result<Self, String> {
+        match std::env::var(SCREEN_VARIABLE) {
+            Ok(value) if !value.trim().is_empty() => Self::parse(&value),
+            _ => Ok(CpuScreen::Simplex),
+        }
+    }
+}
+
+impl fmt::Display for CpuScreen {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The reference backend: one screening method, and the SIMD level of its f32 loops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CpuBackend {
     pub simd: SimdLevel,
+    pub screen: CpuScreen,
 }
 
 impl Default for CpuBackend {
-    /// The best level this CPU has (`DOWNWASH_SIMD` is read by [`CpuBackend::from_env`]).
+    /// The simplex, and the best level this CPU has (the CLI reads `DOWNWASH_SIMD` and
+    /// [`SCREEN_VARIABLE`] instead).
     fn default() -> Self {
         Self::new(SimdLevel::best())
     }
 }
 
 impl CpuBackend {
+    /// The simplex screen, with `simd` for the rest.
     pub fn new(simd: SimdLevel) -> Self {
-        Self { simd }
+        Self {
+            simd,
+            screen: CpuScreen::Simplex,
+        }
     }
 
-    /// At the level `DOWNWASH_SIMD` forces, or the best one.
-    pub fn from_env() -> Result<Self, simd::SimdError> {
-        SimdLevel::from_env().map(Self::new)
+    /// The PDHG twin of the GPU kernel at `simd`.
+    pub fn pdhg(simd: SimdLevel) -> Self {
+        Self {
+            simd,
+            screen: CpuScreen::Pdhg,
+        }
+    }
+
+    /// What the name and the stores' fingerprints call it: `avx2, simplex`.
+    pub fn describe(&self) -> String {
+        format!("{}, {}", self.simd, self.screen)
     }
 }
 
@@ -42,7 +105,7 @@ impl Backend for CpuBackend {
         format!(
             "cpu ({} threads, {})",
             rayon::current_num_threads(),
-            self.simd
+            self.describe()
         )
     }
 
@@ -74,6 +137,12 @@ impl Backend for CpuBackend {
         iterations: usize,
     ) -> Result<Vec<Vec<Screened>>, BackendError> {
         use rayon::prelude::*;
+        if self.screen == CpuScreen::Simplex {
+            return Ok(problems
+                .par_iter()
+                .map(|p| simplex::simplex(p, weights))
+                .collect());
+        }
         if let [weight] = weights {
             return Ok(screen_pooled(self.simd, problems, *weight, iterations)
                 .into_iter()
