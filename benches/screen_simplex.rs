@@ -127,7 +127,7 @@ fn main() {
     let problems = sample_problems(REGIONS).expect("the reference aircraft sets up");
     let weights = weightings();
     let simd = SimdLevel::best();
-    let cpu = CpuBackend::new(simd);
+    let cpu = CpuBackend::pdhg(simd);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

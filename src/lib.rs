@@ -26,6 +26,7 @@ pub mod aeroelastic;
 pub mod backend;
 pub mod cli;
 pub mod geometry;
+pub mod gust;
 pub mod model;
 pub mod movables;
 pub mod optimise;

@@ -338,6 +338,11 @@ fn screening_comes_within_one_percent_of_the_exact_optimum() {
         .iter()
         .map(|c| screen::mla(&c.0, &data_of(c, &envelope, limits)).unwrap())
         .collect();
+    // The simplex finishes every descent of the sample: none ends on its iteration cap.
+    for problem in &problems {
+        let (_, work) = downwash::backend::cpu::simplex::simplex_counted(problem, &weights);
+        assert_eq!(work.capped, 0, "{work:?}");
+    }
     for backend in backends("screening_comes_within_one_percent_of_the_exact_optimum") {
         let screened = backend
             .screen(&problems, &weights, downwash::backend::screen::ITERATIONS)
@@ -857,7 +862,7 @@ fn hq_screening_comes_within_one_percent_of_the_exact_optimum() {
                 s.score
             );
             worst = worst.max(s.violation);
-            worst_error = worst_error.max((s.score - optimum).abs() / optimum);
+            worst_error = worst_error.max((s.score - optimum).abs() / optimum.max(1e-3));
             if (s.score - optimum).abs() <= 0.01 * optimum && s.violation <= 1e-3 {
                 within += 1;
             }

@@ -13,6 +13,7 @@
 pub mod aic;
 pub mod analysis;
 pub mod condition;
+pub mod dlm;
 pub mod lattice;
 pub mod loads;
 pub mod steady;

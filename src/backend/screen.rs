@@ -54,10 +54,12 @@ pub struct Screened {
     pub objective: f64,
     /// The worst interval-row violation at `x`, relative to the row's bound magnitude.
     pub violation: f64,
-    /// The backend's dual penalty of `x`, in objective units: twice the estimated multipliers
-    /// times the rows' excess (`backend::cpu::pdhg::DUAL_PENALTY`), computed in f32 on the
-    /// scaled rows before the point is projected onto the box (so near 0, not exactly 0, where
-    /// `x` is feasible only after rounding).
+    /// The backend's penalty of `x` for the rows it leaves, in objective units. PDHG: twice
+    /// the estimated multipliers times the rows' excess (`backend::cpu::pdhg::DUAL_PENALTY`),
+    /// computed in f32 on the scaled rows before the point is projected onto the box (so near
+    /// 0, not exactly 0, where `x` is feasible only after rounding). The simplex: its exact
+    /// penalty's weight times the excess past its perturbed bounds (`backend::cpu::simplex`;
+    /// 0 where the point is feasible).
     pub penalty: f64,
     /// `objective + penalty + violation`: what a sweep ranks on. Never better than the point,
     /// and, by the Lagrangian bound, not below the problem's optimum where the dual estimate

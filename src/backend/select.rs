@@ -34,7 +34,6 @@ pub struct Selected {
     pub backend: Box<dyn Backend>,
     /// `cpu` or `gpu`.
     pub kind: &'static str,
-    /// The SIMD level of the CPU backend, or of the GPU's CPU fallback.
     /// The CPU backend: the whole backend for `cpu`, the fallback's for `gpu`.
     pub cpu: CpuBackend,
     /// The adapter's description, or the CPU's architecture.
@@ -89,8 +88,9 @@ impl Selected {
         }
     }
 
-    /// What a store's results depend on beyond the inputs: the backend, its adapter and the
-    /// SIMD level (the results are byte-identical only where these are the same).
+    /// What a store's results depend on beyond the inputs: the backend, its adapter, the CPU's
+    /// screen and, for PDHG, the SIMD level (the results are byte-identical only where these
+    /// are the same).
     pub fn identity(&self) -> String {
         format!("{} on {}, {}", self.kind, self.adapter, self.cpu.describe())
     }

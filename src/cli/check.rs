@@ -1,5 +1,6 @@
 //! `downwash check FILE`: reads a model, a sweep spec or an optimise spec with the loaders the
-//! commands use, and prints what a run would do (panels, elements, masses, flight points,
+//! commands use, and prints what a run would do (panels, elements, masses, flight points and
+//! their CS-25 design gust velocities,
 //! regions, control points, candidates, solves and an estimate of the time) without running
 //! it. The kind of file is told by its top-level tables: a model has `[reference]`, a sweep
 //! spec `[regions]`, an optimise spec `[region]`.
@@ -8,6 +9,7 @@
 //! EPYC with AVX-512: about 6e3 screened candidates/s per core, 3.3 ms per region solved
 //! exactly, 0.45 s per refinement, 0.7 s of set-up) by the number of threads here; it says so.
 
+use crate::gust::cs25;
 use crate::model::{Aircraft, InputError};
 use crate::movables::{SurfacePanels, lifting_surface};
 use std::fmt::Write as _;
@@ -89,9 +91,19 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
     }
     let controls: Vec<&str> = aircraft.controls.iter().map(|c| c.name.as_str()).collect();
     writeln!(text, "  controls: {}", controls.join(", "))?;
+    if let Some(g) = &aircraft.gust {
+        writeln!(
+            text,
+            "  gusts (CS-25.341(a)): MLW {} kg, MZFW {} kg, Z_mo {} m; U_ds at H = {} m and V_C below",
+            g.max_landing_mass,
+            g.max_zero_fuel_mass,
+            g.max_operating_altitude_m,
+            cs25::GRADIENT_MAX_M
+        )?;
+    }
     writeln!(text, "  flight points: {}", aircraft.flight_points.len())?;
     for (i, p) in aircraft.flight_points.iter().enumerate() {
-        writeln!(
+        write!(
             text,
             "    {}: Mach {}, {} m, q = {} Pa",
             i + 1,
@@ -99,6 +111,14 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
             p.altitude_m,
             p.q_pa
         )?;
+        match cs25::DiscreteGust::at(&aircraft, p, cs25::GRADIENT_MAX_M, 1.0) {
+            Ok(gust) => writeln!(
+                text,
+                ", gust U_ds {:.2} m/s EAS ({:.2} m/s TAS)",
+                gust.design_eas_m_s, gust.design_tas_m_s
+            )?,
+            Err(_) => writeln!(text)?,
+        }
     }
     Ok(text)
 }

@@ -51,6 +51,20 @@ pub struct Aircraft {
     /// Downwash limits of the continuous movables (paper Table 4, `C_defl`).
     #[serde(default)]
     pub movable_limits: Option<MovableLimits>,
+    /// What the CS-25 design gusts need beyond `[mass]`.
+    #[serde(default)]
+    pub gust: Option<GustData>,
+}
+
+/// The inputs of CS-25.341(a)(6)'s flight profile alleviation factor `F_g` beyond the maximum
+/// take-off mass (`mass.total`): the maximum landing and zero-fuel masses [kg] and the maximum
+/// operating altitude `Z_mo` [m].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GustData {
+    pub max_landing_mass: f64,
+    pub max_zero_fuel_mass: f64,
+    pub max_operating_altitude_m: f64,
 }
 
 /// Downwash limits `[min, max]` of the flap, aileron and flaperon surfaces (paper Table 4).

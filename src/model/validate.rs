@@ -9,8 +9,8 @@
 //! is a typing error, not an aircraft.
 
 use super::{
-    Aircraft, BeamStation, Control, FlightPoint, Fuselage, InputError, Mass, MovableLimits,
-    Reference, Section, Structure, Strut, Surface,
+    Aircraft, BeamStation, Control, FlightPoint, Fuselage, GustData, InputError, Mass,
+    MovableLimits, Reference, Section, Structure, Strut, Surface,
 };
 use std::fmt::Display;
 
@@ -74,6 +74,9 @@ pub(super) fn aircraft(aircraft: &Aircraft, source: &str) -> Result<(), InputErr
     }
     if let Some(limits) = &aircraft.movable_limits {
         movable_limits(&check, limits)?;
+    }
+    if let Some(data) = &aircraft.gust {
+        gust(&check, data, aircraft.mass.as_ref())?;
     }
     for (i, control) in aircraft.controls.iter().enumerate() {
         if aircraft.controls[..i]
@@ -371,6 +374,52 @@ fn mass(check: &Checker, mass: &Mass) -> Result<(), InputError> {
         })?;
     }
     check.point("mass.cg", &mass.cg)
+}
+
+/// The highest maximum operating altitude [m]: CS-25.341(a)(5) gives the reference gust
+/// velocity up to 18288 m (60000 ft).
+pub const MAX_OPERATING_ALTITUDE_M: f64 = 18_288.0;
+
+/// `F_g`'s inputs: masses within `(0, MTOW]` (the ratios `R1 = MLW / MTOW` and
+/// `R2 = MZFW / MTOW` of CS-25.341(a)(6) are at most 1) and `0 < Z_mo <= 18288 m`.
+fn gust(check: &Checker, data: &GustData, mass: Option<&Mass>) -> Result<(), InputError> {
+    let Some(mass) = mass else {
+        return Err(check.bad(
+            "gust",
+            "[gust]",
+            "the design gusts need the maximum take-off mass: add [mass] total",
+        ));
+    };
+    for (key, value) in [
+        ("gust.max_landing_mass", data.max_landing_mass),
+        ("gust.max_zero_fuel_mass", data.max_zero_fuel_mass),
+    ] {
+        check.value(key, value, total_mass)?;
+        if value > mass.total {
+            return Err(check.bad(
+                key,
+                value,
+                format!(
+                    "exceeds the maximum take-off mass mass.total = {}",
+                    mass.total
+                ),
+            ));
+        }
+    }
+    check.value(
+        "gust.max_operating_altitude_m",
+        data.max_operating_altitude_m,
+        |v| {
+            finite(v)?;
+            if v > 0.0 && v <= MAX_OPERATING_ALTITUDE_M {
+                Ok(())
+            } else {
+                Err(format!(
+                    "must be above 0 and at most {MAX_OPERATING_ALTITUDE_M} m (CS-25.341(a)(5))"
+                ))
+            }
+        },
+    )
 }
 
 fn flight_point(check: &Checker, i: usize, point: &FlightPoint) -> Result<(), InputError> {

@@ -94,9 +94,14 @@ impl CpuBackend {
         }
     }
 
-    /// What the name and the stores' fingerprints call it: `avx2, simplex`.
+    /// What the name and the stores' fingerprints call it: `simplex`, or `pdhg, avx2` (the
+    /// simplex is f64 scalar code, and nothing else a sweep computes on the CPU depends on the
+    /// level: the VLM's vector assembly is bit for bit the scalar one).
     pub fn describe(&self) -> String {
-        format!("{}, {}", self.simd, self.screen)
+        match self.screen {
+            CpuScreen::Simplex => self.screen.to_string(),
+            CpuScreen::Pdhg => format!("{}, {}", self.screen, self.simd),
+        }
     }
 }
 

@@ -25,7 +25,8 @@
 //!   (relative excess above [`FEASIBLE`]), `M` grows a hundredfold and the method continues
 //!   from the same vertex; an exact penalty with `M` above every multiplier has the LP's own
 //!   minimiser, so this ends either feasible or with `M` at [`PENALTY_MAX`] on an infeasible
-//!   problem, whose score then carries `M` times its excess.
+//!   problem, whose score then carries `M` times its excess. A descent the iteration cap ends
+//!   (none on the bench's sample or the test suite's) is charged at [`PENALTY_MAX`] too.
 //! - **Warm start.** Weightings differ only in the slopes of the objective rows, so each
 //!   starts from the previous one's vertex: measured on the bench's sample, consecutive
 //!   weightings' optima share all but about one active plane.
@@ -33,13 +34,15 @@
 //!   of the flight point that sets the envelope sits exactly on its bound, and the two wings'
 //!   hinge rows coincide. Zero-length pivots among such planes cycled (measured: 2 of 3 sample
 //!   problems). So every kink is moved by a tiny, row-dependent amount ([`perturbation`],
-//!   1e-7 relative, bounds outwards): no two planes then meet by construction, every pivot
-//!   moves, and `F` falls at each. An iteration cap is the last guard; whatever point it
-//!   leaves is scored honestly.
+//!   1e-7 relative, bounds outwards): no two planes then meet by construction, and a
+//!   zero-length pivot can only come from round-off. Prices below the round-off of the
+//!   gradient count as zero, so flat faces (equal weights) end the descent. An iteration cap
+//!   is the last guard; whatever point it leaves is scored honestly.
 //!
-//! Everything is f64 on the f32 problem, so the vertex is the screening LP's optimum to
-//! round-off; the point returned is rounded to f32 and scored by [`ScreenProblem::evaluate`]
-//! like every backend's, with the exact penalty's own term as its penalty.
+//! Everything is f64 on the f32 problem, so the vertex is the screening LP's optimum up to the
+//! 1e-7 perturbation; the point returned is rounded to f32 and scored by
+//! [`ScreenProblem::evaluate`] like every backend's, with the exact penalty's own term as its
+//! penalty. The box must be finite (the budgets of `C_defl` make it so).
 
 use crate::backend::screen::{RowKind, ScreenProblem, Screened};
 
@@ -57,6 +60,9 @@ const REFACTOR: usize = 32;
 const AT_KINK: f64 = 1e-11;
 /// A rate below this (relative to the terms it is made of) is zero.
 const ZERO_RATE: f64 = 1e-11;
+/// A row or box face whose rate along an edge is below this (relative to the row's 1-norm
+/// times the edge's length) is parallel to it: it neither blocks nor enters.
+const PIVOT: f64 = 1e-9;
 
 /// How an active plane holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,8 +111,9 @@ impl Term {
 struct Rows {
     n: usize,
     m: usize,
-    /// Row-major `K`, scaled.
+    /// Row-major `K`, scaled, and each row's 1-norm.
     k: Vec<f64>,
+    norm: Vec<f64>,
     offset: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -138,7 +145,15 @@ impl Rows {
                             0.0
                         }
                     };
-                    let scale = finite(lo).max(finite(hi)).max(1e-30);
+                    // A row bounded at 0 only is measured on its own coefficients instead.
+                    let largest = (0..n)
+                        .map(|j| f64::from(problem.k.get(r, j)).abs())
+                        .fold(0.0, f64::max);
+                    let scale = match finite(lo).max(finite(hi)) {
+                        s if s > 0.0 => s,
+                        _ if largest > 0.0 => largest,
+                        _ => 1.0,
+                    };
                     let mut count = 0;
                     for v in [lo, hi] {
                         if v.is_finite() {
@@ -156,10 +171,14 @@ impl Rows {
             }
             offset[r] = f64::from(problem.offset[r]) / scale;
         }
+        let norm = (0..m)
+            .map(|r| k[r * n..(r + 1) * n].iter().map(|v| v.abs()).sum())
+            .collect();
         Self {
             n,
             m,
             k,
+            norm,
             offset,
             lower: problem.lower.iter().map(|v| f64::from(*v)).collect(),
             upper: problem.upper.iter().map(|v| f64::from(*v)).collect(),
@@ -241,7 +260,7 @@ impl Vertex {
     fn start(rows: &Rows) -> Self {
         let n = rows.n;
         let x: Vec<f64> = (0..n)
-            .map(|j| 0.0_f64.clamp(rows.lower[j], rows.upper[j]))
+            .map(|j| 0.0_f64.max(rows.lower[j]).min(rows.upper[j]))
             .collect();
         let planes = (0..n)
             .map(|j| {
@@ -333,8 +352,9 @@ impl Vertex {
         true
     }
 
-    /// Plane `i` leaves for `entering`, whose normal's product with edge `i` is `pivot`.
-    fn exchange(&mut self, rows: &Rows, i: usize, entering: Plane, pivot: f64) {
+    /// Plane `i` leaves for `entering`, whose normal's product with edge `i` is `pivot`;
+    /// `false` where the refactorisation finds the planes dependent (round-off).
+    fn exchange(&mut self, rows: &Rows, i: usize, entering: Plane, pivot: f64) -> bool {
         let n = rows.n;
         let normal = Self::normal(rows, entering);
         let edge: Vec<f64> = self.edge(n, i).iter().map(|v| v / pivot).collect();
@@ -351,9 +371,7 @@ impl Vertex {
         self.inverse[i * n..(i + 1) * n].copy_from_slice(&edge);
         self.planes[i] = entering;
         self.since_refactor += 1;
-        if self.since_refactor >= REFACTOR && !self.refactor(rows) {
-            unreachable!("an exchange with a non-zero pivot keeps the planes independent");
-        }
+        self.since_refactor < REFACTOR || self.refactor(rows)
     }
 
     /// Descends `F` (the `terms`) from this vertex to a vertex that minimises it, or until
@@ -374,8 +392,11 @@ impl Vertex {
             for (r, yr) in y.iter_mut().enumerate() {
                 *yr = rows.output(r, &self.x);
             }
-            // The gradient of the inactive rows' terms, and each plane's price.
+            // The gradient of the inactive rows' terms, and each plane's price. A price is
+            // zero below the round-off of the sum it comes from (`scale` times the edge's
+            // length), so that flat faces (equal weights, coinciding rows) end the descent.
             let mut gradient = vec![0.0; n];
+            let mut scale = 0.0;
             for r in 0..m {
                 if active_row[r] == usize::MAX {
                     let slope = terms[r].slope(terms[r].segment(y[r]));
@@ -383,6 +404,7 @@ impl Vertex {
                         for (g, k) in gradient.iter_mut().zip(rows.row(r)) {
                             *g += slope * k;
                         }
+                        scale += slope.abs() * rows.norm[r];
                     }
                 }
             }
@@ -404,10 +426,10 @@ impl Vertex {
                         _ => 0.0,
                     };
                     let derivative = delta * price + own;
-                    if derivative >= -ZERO_RATE * (price.abs() + own.abs()) {
+                    let length = dot(edge, edge).sqrt();
+                    if derivative >= -ZERO_RATE * (price.abs() + own.abs() + scale * length) {
                         continue;
                     }
-                    let length = dot(edge, edge).sqrt();
                     let steepness = derivative / length;
                     if steepness < best {
                         best = steepness;
@@ -420,10 +442,18 @@ impl Vertex {
             };
             let direction: Vec<f64> = self.edge(n, leaving).iter().map(|v| delta * v).collect();
             let size = dot(&direction, &direction).sqrt();
-            // The first box face in the way.
+            // The first box face in the way, of the coordinates no other plane holds.
+            let mut held = vec![false; n];
+            for (i, plane) in self.planes.iter().enumerate() {
+                if let (Plane::Lower(j) | Plane::Upper(j) | Plane::Free(j), true) =
+                    (*plane, i != leaving)
+                {
+                    held[j] = true;
+                }
+            }
             let mut block = (f64::INFINITY, None);
             for (j, &d) in direction.iter().enumerate() {
-                if d.abs() <= ZERO_RATE * size {
+                if held[j] || d.abs() <= PIVOT * size {
                     continue;
                 }
                 let (to, plane) = if d > 0.0 {
@@ -448,8 +478,7 @@ impl Vertex {
                     continue;
                 }
                 rate[r] = dot(rows.row(r), &direction);
-                let scale: f64 = rows.row(r).iter().map(|v| v.abs()).sum::<f64>() * size;
-                if rate[r].abs() <= ZERO_RATE * scale {
+                if rate[r].abs() <= PIVOT * rows.norm[r] * size {
                     continue;
                 }
                 let term = &terms[r];
@@ -483,9 +512,8 @@ impl Vertex {
             let (t, plane, pivot) = match (entering, block) {
                 (Some(e), _) => e,
                 (None, (t, Some((plane, d)))) => (t, plane, d * delta),
-                (None, (_, None)) => {
-                    unreachable!("a box holds every direction, so a face is in the way")
-                }
+                // Only an infinite box lets an edge run without end.
+                (None, (_, None)) => return (End::Capped, pivots),
             };
             for (x, d) in self.x.iter_mut().zip(&direction) {
                 *x += t * d;
@@ -497,7 +525,9 @@ impl Vertex {
                     rows.upper[j]
                 };
             }
-            self.exchange(rows, leaving, plane, pivot);
+            if !self.exchange(rows, leaving, plane, pivot) {
+                return (End::Capped, pivots + 1);
+            }
         }
         (End::Capped, cap)
     }
@@ -531,21 +561,24 @@ pub fn simplex_counted(problem: &ScreenProblem, weights: &[[f32; 2]]) -> (Vec<Sc
     let screened = weights
         .iter()
         .map(|&w| {
-            loop {
+            let reported = loop {
                 let terms = rows.terms(w, penalty);
                 let (end, pivots) = vertex.descend(&rows, &terms, cap);
                 work.pivots += pivots;
                 if end == End::Capped {
+                    // An unfinished descent proves nothing about the rows it leaves violated:
+                    // they are charged at the largest weight, so the score cannot undercut
+                    // the optimum.
                     work.capped += 1;
-                    break;
+                    break PENALTY_MAX * largest;
                 }
                 if excess(&rows, &vertex.x) <= FEASIBLE || penalty >= PENALTY_MAX * largest {
-                    break;
+                    break penalty;
                 }
                 penalty *= 100.0;
-            }
+            };
             let x: Vec<f32> = vertex.x.iter().map(|v| *v as f32).collect();
-            let terms = rows.terms(w, penalty);
+            let terms = rows.terms(w, reported);
             let exact_penalty: f64 = (0..rows.m)
                 .filter(|&r| rows.group[r].is_none())
                 .map(|r| terms[r].value(rows.output(r, &vertex.x)))
@@ -605,7 +638,7 @@ mod tests {
     }
 
     /// `min 3 |x0 - 1| + |x1 + 2|` over `[-1, 1]^2` subject to `x0 + x1 = 0.5` (an equality row,
-    /// two coinciding kinds) and a duplicate of it: by hand, x1 = 0.5 - x0 with cost
+    /// two coinciding kinks) and a duplicate of it: by hand, x1 = 0.5 - x0 with cost
     /// `3 (1 - x0) + (2.5 - x0)`, falling in x0, so x0 = 1, x1 = -0.5, optimum 1.5.
     #[test]
     fn an_equality_row_and_its_duplicate() {
