@@ -1158,3 +1158,65 @@ fn modes_json_lists_ascending_frequencies_with_their_shapes() {
         &["--count = -1"],
     );
 }
+
+/// `aero --reduced-frequency` on the reference aircraft's half lattice with `w = N_z` from
+/// `mesh --json`: at k = 0 its CL is the steady analysis's CL_alpha (per rad, a separate code
+/// path: the real VLM solve of `aero --alpha-deg`), with no imaginary part; at k = 0.5 the
+/// same keys hold complex values and one dcp per panel.
+#[test]
+fn aero_with_a_reduced_frequency_solves_the_doublet_lattice_method() {
+    let scratch = common::Scratch::new("aero-dlm");
+    let model = format!("{}/sweeps/aircraft/uharw.toml", env!("CARGO_MANIFEST_DIR"));
+    let mesh = common::json(&["mesh", &model]);
+    let panels = mesh["panels"].as_array().unwrap();
+    let mut csv = String::from("panel,re,im\n");
+    for (i, p) in panels.iter().enumerate() {
+        csv += &format!("{i},{},0\n", p["normal"][2].as_f64().unwrap());
+    }
+    let w = scratch.0.join("w.csv");
+    std::fs::write(&w, csv).unwrap();
+    let w = w.to_str().unwrap();
+    let steady = common::json(&[
+        "aero",
+        &model,
+        "--mach",
+        "0.5",
+        "--alpha-deg",
+        "1",
+        "--json",
+    ]);
+    let cl_alpha = steady["CL_alpha"].as_f64().unwrap();
+    let at = |k: &str| {
+        common::json(&[
+            "aero",
+            &model,
+            "--mach",
+            "0.5",
+            "--reduced-frequency",
+            k,
+            "--downwash",
+            w,
+            "--json",
+        ])
+    };
+    let zero = at("0");
+    let cl = zero["CL"]["re"].as_f64().unwrap();
+    assert!(
+        (cl - cl_alpha).abs() <= 1e-9 * cl_alpha,
+        "{cl} against {cl_alpha}"
+    );
+    assert!(zero["CL"]["im"].as_f64().unwrap().abs() <= 1e-12 * cl_alpha);
+    let half = at("0.5");
+    assert_eq!(half["dcp"].as_array().unwrap().len(), panels.len());
+    assert_eq!(half["n_panels"].as_u64().unwrap() as usize, panels.len());
+    assert!(half["CL"]["im"].as_f64().unwrap().abs() > 1e-3 * cl_alpha);
+    for key in [
+        "mach",
+        "reduced_frequency",
+        "omega_over_u_per_m",
+        "Cm",
+        "symmetry",
+    ] {
+        assert!(half.get(key).is_some(), "missing {key}");
+    }
+}

@@ -1,8 +1,10 @@
 //! The doublet-lattice method (DLM, issue 20; DESIGN.md §4b): the oscillatory kernel of the
 //! subsonic lifting-surface integral equation, whose increment over the steady kernel the DLM
-//! adds to the vortex lattice (the steady part stays the VLM's horseshoes).
+//! adds to the vortex lattice (the steady part stays the VLM's horseshoes), integrated along
+//! each box's doublet line ([`increment`]) and assembled into `A(k) = A_VLM + A_inc(k)`
+//! ([`Oscillatory`], `A(k) dcp = -w`, the VLM's convention).
 //!
-//! This part is the kernel itself, in Landahl's closed form (Landahl 1967, "Kernel function for
+//! **The kernel**, in Landahl's closed form (Landahl 1967, "Kernel function for
 //! nonplanar oscillating surfaces in a subsonic flow", AIAA J. 5(5); as written in Rodden,
 //! Giesing and Kálmán 1972, AGARD-CP-80, and Rodden, Taylor and McIntosh 1998, J. Aircraft
 //! 35(5)). For a receiving point at `(x0, y0, z0)` from a sending point, with `r1 = sqrt(y0^2 +
@@ -21,17 +23,86 @@
 //! **I1 and I2.** Integrating by parts twice reduces both to
 //! `I0 = int_u1^inf e^(-i k1 u) f(u) du` and `J0 = int_u1^inf u e^(-i k1 u) f(u) du` with
 //! `f = 1 - u / sqrt(1 + u^2)` (derived in the comments of [`integrals`]), and `f` is replaced
-//! by Laschka's eleven exponentials (Laschka 1963, the approximation Nastran's DLM uses), which
-//! integrate in closed form; its error is at most 1.35e-3 (`tests` measure it). For `u1 < 0`,
-//! the evenness of `(1 + u^2)^(-p)` gives `I(u1) = 2 Re I(0) - conj I(-u1)`.
+//! by a sum of exponentials ([`Approximation`]: Desmarais' twelve, which Rodden, Taylor and
+//! McIntosh 1998 adopted and PanelAero's quartic DLM uses, error below 2.6e-5; or Laschka's
+//! eleven, 1.35e-3), which integrate in closed form. For `u1 < 0`, the evenness of
+//! `(1 + u^2)^(-p)` gives `I(u1) = 2 Re I(0) - conj I(-u1)`.
+//!
+//! **The box integral** (Rodden, Taylor and McIntosh 1998): the numerators
+//! `P1 = (K1 e^(-i omega x0 / U) - K10) T1` and `P2 = (K2 e^(-i omega x0 / U) - K20) T2` are
+//! fitted by quartics through five points of the doublet line (its ends, quarter points and
+//! middle), whose integrals against `1 / r1^2` and `1 / r1^4` are taken in closed form near the
+//! line, as finite parts within the box's plane (`|z| <= 1e-3 e`, where the non-planar term
+//! vanishes), and by 16-point Gauss-Legendre beyond two half-widths, where the closed forms'
+//! recurrences would cancel (both integrate the same quartic). `A_inc = c_box / (8 pi) (int P1 /
+//! r1^2 + int P2 / r1^4)`, with the sign that makes `A(k)` continuous with the VLM's `A`;
+//! `tests/dlm_reference.rs` checks it against PanelAero to 1e-6 (measured 1e-10).
 //!
 //! The sign convention is `e^(+i omega t)`: a quantity `A e^(i omega t)`, so the kernel's
 //! retardation is `e^(-i omega x0 / U)`. Frequencies here are `omega / U` [1/m]; the CLI's
 //! reduced frequency is Nastran's `k = omega c_ref / (2 U)`.
 
+use super::lattice::{Lattice, LatticeModel, Panel};
+use super::{AeroError, Symmetry};
+use crate::geometry::Vec3;
 use faer::c64;
 
-/// Laschka's fit `1 - u / sqrt(1 + u^2) ~ sum_n a_n exp(-n c u)` for `u >= 0` (n = 1..11).
+/// How `1 - u / sqrt(1 + u^2)` is approximated by exponentials `sum a_n exp(-p_n u)` (u >= 0)
+/// in `I1` and `I2`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Approximation {
+    /// Desmarais 1982 (NASA TM-84502): 12 terms, `p_n = 2^n b`, `b = 0.009054814793`; the one
+    /// Rodden, Taylor and McIntosh 1998 adopted with the quartic, and the default. Its error is
+    /// below 2.6e-5 (`tests`).
+    Desmarais,
+    /// Laschka 1963: 11 terms, `p_n = n c`, `c = 0.372` (Rodden 1968's), error below 1.35e-3.
+    Laschka,
+}
+
+impl Approximation {
+    /// The exponents `p_n` and coefficients `a_n`.
+    fn terms(self) -> impl Iterator<Item = (f64, f64)> {
+        let (laschka, desmarais) = match self {
+            Approximation::Laschka => (Some(LASCHKA_A.iter()), None),
+            Approximation::Desmarais => (None, Some(DESMARAIS_A.iter())),
+        };
+        let laschka = laschka
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(n, a)| ((n + 1) as f64 * LASCHKA_C, *a));
+        let desmarais = desmarais
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(n, a)| (2f64.powi(n as i32 + 1) * DESMARAIS_B, *a));
+        laschka.chain(desmarais)
+    }
+
+    /// The fit of `1 - u / sqrt(1 + u^2)` at `u >= 0`.
+    pub fn fit(self, u: f64) -> f64 {
+        self.terms().map(|(p, a)| a * (-p * u).exp()).sum()
+    }
+}
+
+/// Desmarais' coefficients and base exponent (NASA TM-84502, 1982).
+const DESMARAIS_B: f64 = 0.009_054_814_793;
+const DESMARAIS_A: [f64; 12] = [
+    0.000_319_759_140,
+    -0.000_055_461_471,
+    0.002_726_074_362,
+    0.005_749_551_566,
+    0.031_455_895_072,
+    0.106_031_126_212,
+    0.406_838_011_567,
+    0.798_112_357_155,
+    -0.417_749_229_098,
+    0.077_480_713_894,
+    -0.012_677_284_771,
+    0.001_787_032_960,
+];
+
+/// Laschka's coefficients and exponent step (as tabulated by Rodden et al. 1971).
 const LASCHKA_C: f64 = 0.372;
 const LASCHKA_A: [f64; 11] = [
     0.241_861_98,
@@ -52,22 +123,13 @@ fn f(u: f64) -> f64 {
     1.0 - u / (1.0 + u * u).sqrt()
 }
 
-/// Laschka's fit of [`f`], for `u >= 0`.
-pub fn laschka(u: f64) -> f64 {
-    LASCHKA_A
-        .iter()
-        .enumerate()
-        .map(|(n, a)| a * (-((n + 1) as f64) * LASCHKA_C * u).exp())
-        .sum()
-}
-
 /// `I1(u1, k1)` and `I2(u1, k1)` (module docs), for any `u1` and `k1 >= 0`.
-pub fn integrals(u1: f64, k1: f64) -> [c64; 2] {
+pub fn integrals(u1: f64, k1: f64, fit: Approximation) -> [c64; 2] {
     if u1 >= 0.0 {
-        return integrals_ahead(u1, k1);
+        return integrals_ahead(u1, k1, fit);
     }
-    let [a0, b0] = integrals_ahead(0.0, k1);
-    let [a, b] = integrals_ahead(-u1, k1);
+    let [a0, b0] = integrals_ahead(0.0, k1, fit);
+    let [a, b] = integrals_ahead(-u1, k1, fit);
     [
         c64::new(2.0 * a0.re, 0.0) - a.conj(),
         c64::new(2.0 * b0.re, 0.0) - b.conj(),
@@ -79,14 +141,14 @@ pub fn integrals(u1: f64, k1: f64) -> [c64; 2] {
 /// With `f' = -(1 + u^2)^(-3/2)`, by parts: `I1 = e^(-i k1 u1) f(u1) - i k1 I0`. With
 /// `(1 + u^2)^(-5/2) = (2/3)(1 + u^2)^(-3/2) + (1/3) d/du [u (1 + u^2)^(-3/2)]` and once more by
 /// parts, `3 I2 = e^(-i k1 u1) ((2 + i k1 u1) f(u1) - u1 (1 + u1^2)^(-3/2)) - i k1 I0 + k1^2 J0`.
-/// Laschka's terms give `I0 = e^(-i k1 u1) sum a_n e^(-n c u1) / (n c + i k1)` and
-/// `J0 = e^(-i k1 u1) sum a_n e^(-n c u1) (u1 / (n c + i k1) + 1 / (n c + i k1)^2)`.
-fn integrals_ahead(u1: f64, k1: f64) -> [c64; 2] {
+/// The exponentials give `I0 = e^(-i k1 u1) sum a_n e^(-p_n u1) / (p_n + i k1)` and
+/// `J0 = e^(-i k1 u1) sum a_n e^(-p_n u1) (u1 / (p_n + i k1) + 1 / (p_n + i k1)^2)`.
+fn integrals_ahead(u1: f64, k1: f64, fit: Approximation) -> [c64; 2] {
     let phase = c64::new(0.0, -k1 * u1).exp();
     let (mut i0, mut j0) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-    for (n, a) in LASCHKA_A.iter().enumerate() {
-        let s = c64::new((n + 1) as f64 * LASCHKA_C, k1);
-        let term = a * (-((n + 1) as f64) * LASCHKA_C * u1).exp() / s;
+    for (p, a) in fit.terms() {
+        let s = c64::new(p, k1);
+        let term = a * (-p * u1).exp() / s;
         i0 += term;
         j0 += term * (u1 + 1.0 / s);
     }
@@ -115,7 +177,7 @@ pub struct KernelFactors {
 /// `K1`, `K2` with their retardation, and `K10`, `K20`, at `(x0, r1)` for `omega / U =
 /// frequency` [1/m] and Mach `mach` (module docs). `r1 = 0` takes the limit: behind the sending
 /// point (`x0 > 0`) `K1 = 2`, `K2 = -4` times the retardation; ahead of it 0.
-pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64) -> KernelFactors {
+pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64, fit: Approximation) -> KernelFactors {
     let beta2 = 1.0 - mach * mach;
     let retard = c64::new(0.0, -frequency * x0).exp();
     if r1 <= 1e-12 * x0.abs().max(1e-300) {
@@ -130,7 +192,7 @@ pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64) -> KernelFactors {
     let r = (x0 * x0 + beta2 * r1 * r1).sqrt();
     let k1 = frequency * r1;
     let u1 = (mach * r - x0) / (beta2 * r1);
-    let [i1, i2] = integrals(u1, k1);
+    let [i1, i2] = integrals(u1, k1, fit);
     let root = (1.0 + u1 * u1).sqrt();
     let phase = c64::new(0.0, -k1 * u1).exp();
     let m_r1_r = mach * r1 / r;
@@ -145,6 +207,293 @@ pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64) -> KernelFactors {
         k2: retard * big_k2,
         k10: 1.0 + x0 / r,
         k20: -2.0 - (x0 / r) * (2.0 + beta2 * r1 * r1 / (r * r)),
+    }
+}
+
+/// A box's doublet line in its own frame: the 1/4-chord line's midpoint, half-width `e` in the
+/// box's plane, sweep `tan(Lambda)`, dihedral `gamma` (its spanwise unit vector is
+/// `(tan Lambda, cos gamma, sin gamma)` per unit of `eta`), and the box's chord.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DoubletLine {
+    pub mid: Vec3,
+    pub half_width: f64,
+    pub tan_sweep: f64,
+    pub cos_dihedral: f64,
+    pub sin_dihedral: f64,
+    pub chord: f64,
+}
+
+/// A receiving point: the box's 3/4-chord point and its dihedral.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Receiver {
+    pub point: Vec3,
+    pub cos_dihedral: f64,
+    pub sin_dihedral: f64,
+}
+
+/// The spanwise unit vector of a box with upward normal `n`: `n x x` in the y-z plane, so that
+/// (x, spanwise, n) is right-handed whichever side of the aircraft the box is on.
+fn dihedral_of(normal: Vec3) -> (f64, f64) {
+    let (c, s) = (normal.z, -normal.y);
+    let norm = (c * c + s * s).sqrt();
+    (c / norm, s / norm)
+}
+
+impl DoubletLine {
+    /// The line of `panel`'s bound vortex, mirrored to the port side when `mirrored`.
+    pub fn of(panel: &Panel, mirrored: bool) -> Self {
+        let flip = |v: Vec3| if mirrored { v.mirrored() } else { v };
+        let (a, b) = (flip(panel.vortex[0]), flip(panel.vortex[1]));
+        let normal = flip(panel.normal);
+        let (cos_dihedral, sin_dihedral) = dihedral_of(normal);
+        let span = |v: Vec3| v.y * cos_dihedral + v.z * sin_dihedral;
+        let (minus, plus) = if span(b) >= span(a) { (a, b) } else { (b, a) };
+        let half_width = 0.5 * ((plus.y - minus.y).powi(2) + (plus.z - minus.z).powi(2)).sqrt();
+        Self {
+            mid: minus.lerp(plus, 0.5),
+            half_width,
+            tan_sweep: (plus.x - minus.x) / (2.0 * half_width),
+            cos_dihedral,
+            sin_dihedral,
+            chord: panel.chord,
+        }
+    }
+
+    fn point_at(&self, eta: f64) -> Vec3 {
+        Vec3::new(
+            self.mid.x + eta * self.tan_sweep,
+            self.mid.y + eta * self.cos_dihedral,
+            self.mid.z + eta * self.sin_dihedral,
+        )
+    }
+}
+
+impl Receiver {
+    pub fn of(panel: &Panel) -> Self {
+        let (cos_dihedral, sin_dihedral) = dihedral_of(panel.normal);
+        Self {
+            point: panel.j,
+            cos_dihedral,
+            sin_dihedral,
+        }
+    }
+}
+
+/// The five points of the quartic fit along a doublet line, in units of its half-width.
+const QUARTIC_POINTS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+
+/// A receiving point farther than this many half-widths from the line's midpoint is integrated
+/// by Gauss-Legendre quadrature instead of the closed forms, whose recurrences lose digits to
+/// cancellation far away (both integrate the same quartic exactly, to round-off).
+const FAR_FIELD: f64 = 2.0;
+
+/// A receiving point this close to the sending box's plane (relative to its half-width) is in
+/// it: the planar integrals are taken as finite parts and the non-planar term vanishes
+/// (Rodden, Taylor and McIntosh 1998; Nastran's value).
+const PLANAR: f64 = 1e-3;
+
+/// The coefficients `[A, B, C, D, E]` of the quartic through `values` at
+/// [`QUARTIC_POINTS`] times `e`.
+fn quartic(values: [c64; 5], e: f64) -> [c64; 5] {
+    let [p0, p1, p2, p3, p4] = values;
+    let h = 0.5 * e;
+    let (s1, s2) = ((p1 + p3) * 0.5 - p2, (p0 + p4) * 0.5 - p2);
+    let (o1, o2) = ((p3 - p1) * 0.5, (p4 - p0) * 0.5);
+    [
+        p2,
+        (o1 * 8.0 - o2) / (6.0 * h),
+        (s1 * 16.0 - s2) / (12.0 * h * h),
+        (o2 - o1 * 2.0) / (6.0 * h * h * h),
+        (s2 - s1 * 4.0) / (12.0 * h * h * h * h),
+    ]
+}
+
+/// `F_n = int_-e^e eta^n / ((eta - y)^2 + z^2) d eta` and `H_n` with the square of the
+/// denominator, n = 0..4, in closed form (a finite part where `z = 0` and `|y| < e`). With
+/// `eta^2 = Q + 2 y eta - (y^2 + z^2)`: `F_n = int eta^(n-2) + 2 y F_(n-1) - (y^2 + z^2) F_(n-2)`,
+/// and `H_n = -dF_n / d(z^2)`: `H_n = 2 y H_(n-1) + F_(n-2) - (y^2 + z^2) H_(n-2)`.
+fn line_integrals(y: f64, z: f64, e: f64) -> ([f64; 5], [f64; 5]) {
+    let s = z * z;
+    let (ta, tb) = (-e - y, e - y);
+    let moment = |m: usize| {
+        if m.is_multiple_of(2) {
+            2.0 * e.powi(m as i32 + 1) / (m as f64 + 1.0)
+        } else {
+            0.0
+        }
+    };
+    let mut f = [0.0; 5];
+    let mut h = [0.0; 5];
+    if s == 0.0 {
+        f[0] = 1.0 / ta - 1.0 / tb;
+    } else {
+        let az = z.abs();
+        f[0] = ((tb / az).atan() - (ta / az).atan()) / az;
+        h[0] = (tb / (tb * tb + s) - ta / (ta * ta + s)) / (2.0 * s) + f[0] / (2.0 * s);
+        h[1] = -0.5 / (tb * tb + s) + 0.5 / (ta * ta + s) + y * h[0];
+    }
+    f[1] = y * f[0] + 0.5 * ((tb * tb + s) / (ta * ta + s)).ln();
+    let r2 = y * y + s;
+    for n in 2..5 {
+        f[n] = moment(n - 2) + 2.0 * y * f[n - 1] - r2 * f[n - 2];
+        if s != 0.0 {
+            h[n] = 2.0 * y * h[n - 1] + f[n - 2] - r2 * h[n - 2];
+        }
+    }
+    (f, h)
+}
+
+/// `int_-e^e P(eta) / ((eta - y)^2 + z^2)^power d eta` for the quartic `P` (coefficients
+/// `[A..E]`) by 16-point Gauss-Legendre: the far field, where the integrand is smooth.
+fn far_integral(coefficients: &[c64; 5], y: f64, z: f64, e: f64, power: i32) -> c64 {
+    let mut sum = c64::new(0.0, 0.0);
+    for (x, w) in GAUSS_16.iter() {
+        for sign in [-1.0, 1.0] {
+            let eta = sign * x * e;
+            let p = coefficients
+                .iter()
+                .rev()
+                .fold(c64::new(0.0, 0.0), |acc, c| acc * eta + c);
+            let q = (eta - y) * (eta - y) + z * z;
+            sum += p * (w * e / q.powi(power));
+        }
+    }
+    sum
+}
+
+/// The positive nodes and weights of 16-point Gauss-Legendre on [-1, 1].
+const GAUSS_16: [(f64, f64); 8] = [
+    (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
+    (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
+    (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
+    (0.617_876_244_402_643_7, 0.149_595_988_816_576_7),
+    (0.755_404_408_355_003, 0.124_628_971_255_533_9),
+    (0.865_631_202_387_831_7, 0.095_158_511_682_492_78),
+    (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
+    (0.989_400_934_991_649_9, 0.027_152_459_411_754_09),
+];
+
+/// The DLM increment of the normalwash at `receiver` per unit `dcp` on the box of `line`, in
+/// the units of the steady matrix `A = D diag(c / 2)` (`A dcp = -w`):
+/// `chord / (8 pi) int (P1 / r1^2 + P2 / r1^4) d eta`, with `P1 = (K1 - K10) T1` and
+/// `P2 = (K2 - K20) T2` (retardation included) fitted by quartics in `eta` (Rodden, Taylor and
+/// McIntosh 1998). `frequency` is `omega / U` [1/m]; `fit` approximates `I1` and `I2`.
+pub fn increment(
+    receiver: &Receiver,
+    line: &DoubletLine,
+    frequency: f64,
+    mach: f64,
+    fit: Approximation,
+) -> c64 {
+    let e = line.half_width;
+    let d = receiver.point - line.mid;
+    let (cs, ss) = (line.cos_dihedral, line.sin_dihedral);
+    let y = d.y * cs + d.z * ss;
+    let mut z = d.z * cs - d.y * ss;
+    // The dihedral of the receiver relative to the sender.
+    let cos_rel = receiver.cos_dihedral * cs + receiver.sin_dihedral * ss;
+    let sin_rel = receiver.sin_dihedral * cs - receiver.cos_dihedral * ss;
+    let planar = z.abs() <= PLANAR * e;
+    if planar {
+        z = 0.0;
+    }
+    let mut p1 = [c64::new(0.0, 0.0); 5];
+    let mut p2 = [c64::new(0.0, 0.0); 5];
+    for (k, fraction) in QUARTIC_POINTS.iter().enumerate() {
+        let eta = fraction * e;
+        let at = line.point_at(eta);
+        let x0 = receiver.point.x - at.x;
+        let r1 = ((y - eta) * (y - eta) + z * z).sqrt();
+        let kernel = kernel(x0, r1, frequency, mach, fit);
+        p1[k] = (kernel.k1 - kernel.k10) * cos_rel;
+        if !planar {
+            let t2 = z * (z * cos_rel - (y - eta) * sin_rel);
+            p2[k] = (kernel.k2 - kernel.k20) * t2;
+        }
+    }
+    let (c1, c2) = (quartic(p1, e), quartic(p2, e));
+    let far = y * y + z * z > (FAR_FIELD * e).powi(2);
+    let total = if far {
+        far_integral(&c1, y, z, e, 1) + far_integral(&c2, y, z, e, 2)
+    } else {
+        let (f, h) = line_integrals(y, z, e);
+        let sum = |c: &[c64; 5], w: &[f64; 5]| {
+            c.iter()
+                .zip(w)
+                .fold(c64::new(0.0, 0.0), |acc, (c, w)| acc + c * *w)
+        };
+        sum(&c1, &f)
+            + if planar {
+                c64::new(0.0, 0.0)
+            } else {
+                sum(&c2, &h)
+            }
+    };
+    total * (line.chord / (8.0 * std::f64::consts::PI))
+}
+
+/// The oscillatory influence matrix at one reduced frequency: `A(k) = A_VLM + A_inc(k)`
+/// (complex, column-major), with the half model's images as the VLM takes them.
+pub struct Oscillatory {
+    pub matrix: faer::Mat<c64>,
+    /// `omega / U` [1/m].
+    pub frequency: f64,
+    pub mach: f64,
+}
+
+impl Oscillatory {
+    /// Assembles `A(k)` for `frequency = omega / U` [1/m]: the steady matrix of
+    /// [`super::Influence`] plus [`increment`] for every pair, columns in parallel. At
+    /// `frequency = 0` the increment is zero (to round-off: `K1 = K10`, `K2 = K20`).
+    pub fn assemble(
+        lattice: &Lattice,
+        mach: f64,
+        frequency: f64,
+        symmetry: Symmetry,
+        fit: Approximation,
+    ) -> Result<Self, AeroError> {
+        use rayon::prelude::*;
+        let steady = super::Influence::assemble(lattice, mach, symmetry)?;
+        let n = lattice.len();
+        let receivers: Vec<Receiver> = lattice.panels.iter().map(Receiver::of).collect();
+        let image = match (lattice.model, symmetry) {
+            (LatticeModel::Full, _) => None,
+            (LatticeModel::Half, Symmetry::Symmetric) => Some(1.0),
+            (LatticeModel::Half, Symmetry::Antisymmetric) => Some(-1.0),
+        };
+        let columns: Vec<Vec<c64>> = lattice
+            .panels
+            .par_iter()
+            .map(|panel| {
+                let line = DoubletLine::of(panel, false);
+                let mirrored = image.map(|sign| (sign, DoubletLine::of(panel, true)));
+                receivers
+                    .iter()
+                    .map(|r| {
+                        let mut a = increment(r, &line, frequency, mach, fit);
+                        if let Some((sign, m)) = &mirrored {
+                            a += increment(r, m, frequency, mach, fit) * *sign;
+                        }
+                        a
+                    })
+                    .collect()
+            })
+            .collect();
+        let a = steady.matrix();
+        let matrix = faer::Mat::from_fn(n, n, |r, c| c64::new(a[(r, c)], 0.0) + columns[c][r]);
+        Ok(Self {
+            matrix,
+            frequency,
+            mach,
+        })
+    }
+
+    /// `dcp = -A(k)^-1 w` for each complex downwash column of `w`.
+    pub fn dcp(&self, w: &[c64]) -> Vec<c64> {
+        use faer::linalg::solvers::Solve;
+        let rhs = faer::Mat::from_fn(w.len(), 1, |i, _| -w[i]);
+        let x = self.matrix.partial_piv_lu().solve(&rhs);
+        (0..w.len()).map(|i| x[(i, 0)]).collect()
     }
 }
 
@@ -179,18 +528,23 @@ mod tests {
         sum
     }
 
-    /// Laschka's fit is within its published accuracy of `f` everywhere on `u >= 0`, and
-    /// its coefficients sum to `f(0) = 1` within it.
+    /// Each fit is within its stated accuracy of `f` on `u >= 0` (to u = 1000, beyond which
+    /// both and `f` are below 1e-6), and its coefficients sum to `f(0) = 1` within it.
     #[test]
-    fn laschka_fits_the_function_it_replaces() {
-        let worst = (0..30_000)
-            .map(|i| {
-                let u = i as f64 * 1e-3;
-                (laschka(u) - f(u)).abs()
-            })
-            .fold(0.0, f64::max);
-        assert!(worst < 1.35e-3, "{worst}");
-        assert!((LASCHKA_A.iter().sum::<f64>() - 1.0).abs() < 2e-5);
+    fn the_fits_match_the_function_they_replace() {
+        for (fit, bound) in [
+            (Approximation::Laschka, 1.35e-3),
+            (Approximation::Desmarais, 2.6e-5),
+        ] {
+            let worst = (0..1_000_000)
+                .map(|i| {
+                    let u = i as f64 * 1e-3;
+                    (fit.fit(u) - f(u)).abs()
+                })
+                .fold(0.0, f64::max);
+            assert!(worst < bound, "{fit:?}: {worst}");
+            assert!((fit.fit(0.0) - 1.0).abs() < bound, "{fit:?}");
+        }
     }
 
     /// I1 and I2 against direct quadrature of their definitions (to u = 400, where the
@@ -200,7 +554,7 @@ mod tests {
     fn i1_and_i2_equal_their_integrals() {
         for &u1 in &[-3.0, -0.7, 0.0, 0.4, 2.5] {
             for &k1 in &[0.0, 0.1, 0.8, 3.0] {
-                let [i1, i2] = integrals(u1, k1);
+                let [i1, i2] = integrals(u1, k1, Approximation::Laschka);
                 for (p, value) in [(1.5, i1), (2.5, i2)] {
                     let exact = quadrature(u1, 400.0, 4_000, |u| {
                         c64::new(0.0, -k1 * u).exp() / (1.0 + u * u).powf(p)
@@ -220,7 +574,7 @@ mod tests {
     #[test]
     fn the_steady_integrals_are_closed_forms() {
         for &u1 in &[-2.0, -0.3, 0.0, 0.6, 4.0] {
-            let [i1, i2] = integrals(u1, 0.0);
+            let [i1, i2] = integrals(u1, 0.0, Approximation::Desmarais);
             let root = (1.0 + u1 * u1).sqrt();
             let i2_exact = (2.0 * f(u1) - u1 / (root * root * root)) / 3.0;
             // For u1 < 0 via the reflection: I(u1) = 2 I(0) - I(-u1), with f(0) = 1.
@@ -243,7 +597,7 @@ mod tests {
     fn the_kernel_at_zero_frequency_is_the_steady_kernel() {
         for &mach in &[0.0, 0.5, 0.8] {
             for &(x0, r1) in &[(-3.0, 0.5), (0.0, 1.0), (0.7, 0.2), (5.0, 1.5), (0.3, 4.0)] {
-                let k = kernel(x0, r1, 0.0, mach);
+                let k = kernel(x0, r1, 0.0, mach, Approximation::Desmarais);
                 let scale = 1.0 + k.k20.abs();
                 assert!((k.k1.re - k.k10).abs() < 1e-12, "{mach} {x0} {r1}: {k:?}");
                 assert!(
@@ -260,14 +614,15 @@ mod tests {
     /// retardation `exp(-i omega x0 / U)`; and the r1 -> 0 limit is continuous.
     #[test]
     fn the_kernel_s_limits() {
-        let ahead = kernel(-1e4, 1.0, 0.3, 0.6);
+        let fit = Approximation::Desmarais;
+        let ahead = kernel(-1e4, 1.0, 0.3, 0.6, fit);
         assert!(
             ahead.k1.norm() < 1e-3 && ahead.k2.norm() < 1e-3,
             "{ahead:?}"
         );
         let x0 = 2.0;
-        let near = kernel(x0, 1e-7, 0.3, 0.6);
-        let on = kernel(x0, 0.0, 0.3, 0.6);
+        let near = kernel(x0, 1e-7, 0.3, 0.6, fit);
+        let on = kernel(x0, 0.0, 0.3, 0.6, fit);
         let retard = c64::new(0.0, -0.3 * x0).exp();
         assert!((on.k1 - retard * 2.0).norm() < 1e-12);
         assert!((near.k1 - on.k1).norm() < 1e-5, "{near:?} against {on:?}");

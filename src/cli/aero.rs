@@ -1,4 +1,6 @@
-//! `downwash aero`: CL, CL_alpha, Cm, centre of pressure and span loads of the rigid aircraft.
+//! `downwash aero`: CL, CL_alpha, Cm, centre of pressure and span loads of the rigid aircraft;
+//! with `--reduced-frequency`, the doublet-lattice pressures of a complex downwash
+//! ([`crate::aero::dlm`]).
 
 use super::{finite_flag, finite_json, load_lattice, mach_flag};
 use crate::aero::{LatticeModel, steady_analysis};
@@ -13,9 +15,26 @@ pub struct AeroArgs {
     /// Free-stream Mach number, 0 <= M < 1.
     #[arg(long, allow_negative_numbers = true)]
     pub mach: f64,
-    /// Angle of attack [deg].
-    #[arg(long, allow_negative_numbers = true)]
-    pub alpha_deg: f64,
+    /// Angle of attack [deg] (the steady analysis).
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present = "reduced_frequency"
+    )]
+    pub alpha_deg: Option<f64>,
+    /// Nastran's reduced frequency `k = omega c_ref / (2 U)`: solve the doublet-lattice method
+    /// for `--downwash` instead of the steady analysis.
+    #[arg(
+        long,
+        requires = "downwash",
+        conflicts_with = "alpha_deg",
+        allow_negative_numbers = true
+    )]
+    pub reduced_frequency: Option<f64>,
+    /// A complex downwash per panel, normalised by U: CSV `panel,re,im`, panels in the order
+    /// of `downwash mesh` (of the same model, half or `--full`).
+    #[arg(long, requires = "reduced_frequency")]
+    pub downwash: Option<PathBuf>,
     /// Solve the explicit full model instead of the half model with images.
     #[arg(long)]
     pub full: bool,
@@ -26,7 +45,10 @@ pub struct AeroArgs {
 
 pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mach = mach_flag(args.mach)?;
-    let alpha_deg = finite_flag("--alpha-deg", args.alpha_deg)?;
+    if let Some(k) = args.reduced_frequency {
+        return oscillatory(args, mach, k, out);
+    }
+    let alpha_deg = finite_flag("--alpha-deg", args.alpha_deg.unwrap_or_default())?;
     if alpha_deg.abs() > 90.0 {
         return Err(InputError::flag(
             "--alpha-deg",
@@ -87,6 +109,133 @@ pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
             "  {:<10} {:>5} {:>9.4} {:>9.5} {:>11.5}",
             s.surface, side, s.y, s.cl, s.cl_c_cref
         )?;
+    }
+    Ok(())
+}
+
+/// Reads `panel,re,im` rows: every panel once, in order.
+fn read_downwash(path: &std::path::Path, n: usize) -> Result<Vec<faer::c64>, InputError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(path, format!("cannot read: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .map_err(|e| InputError::new(&source, "header", "", e.to_string()))?
+        .clone();
+    if headers.iter().collect::<Vec<_>>() != ["panel", "re", "im"] {
+        return Err(InputError::new(
+            &source,
+            "header",
+            headers.iter().collect::<Vec<_>>().join(","),
+            "must be panel,re,im",
+        ));
+    }
+    let mut w = Vec::with_capacity(n);
+    for (row, record) in reader.records().enumerate() {
+        let line = row + 2;
+        let record = record
+            .map_err(|e| InputError::new(&source, format!("line {line}"), "", e.to_string()))?;
+        let field = |k: usize, name: &str| -> Result<f64, InputError> {
+            let text = record.get(k).unwrap_or("");
+            text.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    InputError::new(
+                        &source,
+                        format!("line {line} {name}"),
+                        text,
+                        "not a finite number",
+                    )
+                })
+        };
+        let panel = record.get(0).unwrap_or("");
+        if panel.parse::<usize>().ok() != Some(row) {
+            return Err(InputError::new(
+                &source,
+                format!("line {line} panel"),
+                panel,
+                format!("expected panel {row} (every panel once, in mesh order)"),
+            ));
+        }
+        w.push(faer::c64::new(field(1, "re")?, field(2, "im")?));
+    }
+    if w.len() != n {
+        return Err(InputError::new(
+            &source,
+            "panel",
+            w.len(),
+            format!("the lattice has {n} panels"),
+        ));
+    }
+    Ok(w)
+}
+
+/// `--reduced-frequency`: the DLM pressures of a complex downwash, and CL and Cm (complex).
+fn oscillatory(
+    args: &AeroArgs,
+    mach: f64,
+    k: f64,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    use crate::aero::{Symmetry, Vec3, dlm, loads};
+    if !k.is_finite() || k < 0.0 {
+        return Err(
+            InputError::flag("--reduced-frequency", k, "must be a finite number >= 0").into(),
+        );
+    }
+    let (aircraft, lattice) = load_lattice(&args.model, args.full)?;
+    let path = args.downwash.as_ref().expect("clap requires --downwash");
+    let w = read_downwash(path, lattice.len())?;
+    let frequency = 2.0 * k / aircraft.reference.chord;
+    let unsteady = dlm::Oscillatory::assemble(
+        &lattice,
+        mach,
+        frequency,
+        Symmetry::Symmetric,
+        dlm::Approximation::Desmarais,
+    )
+    .map_err(|e| {
+        super::explain_aero(&e, &args.model.display().to_string())
+            .map_or_else(|| anyhow::Error::from(e), Into::into)
+    })?;
+    let dcp = unsteady.dcp(&w);
+    let moment_point = Vec3::from(aircraft.reference.moment_point);
+    let part = |f: fn(&faer::c64) -> f64| {
+        let values: Vec<f64> = dcp.iter().map(f).collect();
+        loads::coefficients(
+            &loads::resultants(&lattice, &values, moment_point, Symmetry::Symmetric),
+            &aircraft.reference,
+        )
+    };
+    let (re, im) = (part(|c| c.re), part(|c| c.im));
+    let value = serde_json::json!({
+        "model": lattice.model,
+        "n_panels": lattice.len(),
+        "mach": mach,
+        "reduced_frequency": k,
+        "omega_over_u_per_m": frequency,
+        "symmetry": "symmetric",
+        "CL": {"re": re.cl, "im": im.cl},
+        "Cm": {"re": re.cm, "im": im.cm},
+        "dcp": dcp.iter().map(|c| serde_json::json!({"re": c.re, "im": c.im})).collect::<Vec<_>>(),
+    });
+    let value = finite_json(&value, "aero")?;
+    if args.json {
+        writeln!(out, "{value}")?;
+    } else {
+        writeln!(
+            out,
+            "{}: {} panels, doublet-lattice method, Mach {mach:.3}, k = {k} (omega / U = {frequency:.5} 1/m)",
+            args.model.display(),
+            lattice.len()
+        )?;
+        writeln!(out, "  CL  {:>12.6} {:+.6}i", re.cl, im.cl)?;
+        writeln!(out, "  Cm  {:>12.6} {:+.6}i", re.cm, im.cm)?;
     }
     Ok(())
 }

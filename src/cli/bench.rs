@@ -41,6 +41,9 @@ pub struct BenchArgs {
 pub enum Stage {
     /// AIC assembly, factorisation and a solve.
     Aero,
+    /// The doublet-lattice method's oscillatory matrix (k = 0.5): assembly, complex LU and a
+    /// solve, on the reference aircraft's half and full lattices.
+    Dlm,
     /// Flight-point set-up beyond the AIC, and one trim.
     Trim,
     /// Building the basis matrix B for 10^4 different regions.
@@ -151,6 +154,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 "goals: 1840 half <= 50 ms, 4000 full <= 1500 ms (assemble + LU)"
             )?;
         }
+        Stage::Dlm => bench_dlm(mach, repeats, out)?,
         Stage::Trim => bench_trim(repeats, out)?,
         Stage::Basis => bench_basis(repeats, out)?,
         Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
@@ -432,6 +436,62 @@ fn bench_lps(
             pareto.solves()
         ),
         front_time,
+    )?;
+    Ok(())
+}
+
+/// `bench dlm`: [`crate::aero::dlm::Oscillatory`] at k = 0.5 on the reference aircraft's 920
+/// (half) and 1840 (full) panels: assembly (steady VLM plus the kernel increment) and the
+/// complex LU with one solve, medians of `repeats`.
+fn bench_dlm(mach: f64, repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    use crate::aero::dlm::{Approximation, Oscillatory};
+    let aircraft = reference_aircraft()?;
+    let k = 0.5;
+    let frequency = 2.0 * k / aircraft.reference.chord;
+    writeln!(
+        out,
+        "bench dlm: reference aircraft, Mach {mach}, k = {k} (quartic, Desmarais), median of {repeats} runs, {} rayon threads",
+        rayon::current_num_threads()
+    )?;
+    writeln!(
+        out,
+        "{:>7} {:<5} {:>12} {:>16}",
+        "panels", "model", "assemble ms", "LU + solve ms"
+    )?;
+    for full in [false, true] {
+        let lattice = Lattice::new(&aircraft, full)?;
+        let w: Vec<faer::c64> = lattice
+            .panels
+            .iter()
+            .map(|p| faer::c64::new(p.normal.z, 0.0))
+            .collect();
+        let (mut assemble, mut solve) = (Vec::new(), Vec::new());
+        for _ in 0..repeats.max(1) {
+            let start = Instant::now();
+            let a = Oscillatory::assemble(
+                &lattice,
+                mach,
+                frequency,
+                Symmetry::Symmetric,
+                Approximation::Desmarais,
+            )?;
+            assemble.push(start.elapsed().as_secs_f64());
+            let start = Instant::now();
+            std::hint::black_box(a.dcp(&w));
+            solve.push(start.elapsed().as_secs_f64());
+        }
+        writeln!(
+            out,
+            "{:>7} {:<5} {:>12.1} {:>16.1}",
+            lattice.len() * if full { 1 } else { 2 },
+            if full { "full" } else { "half" },
+            1e3 * median(assemble),
+            1e3 * median(solve)
+        )?;
+    }
+    writeln!(
+        out,
+        "PanelAero 2025.8's calc_Qjj (quartic) on the same 1840-panel full lattice: benches/peers/panelaero_dlm.py"
     )?;
     Ok(())
 }

@@ -1,0 +1,181 @@
+//! The doublet-lattice method (`aero::dlm`) against PanelAero's DLM (DLR, PyPI `panelaero`
+//! 2025.8, `DLM.calc_Qjj` with `method = "quartic"`, Desmarais' approximation of I1 and I2)
+//! on identical lattices, and against identities of the method itself.
+//!
+//! The PanelAero numbers are in `tests/fixtures/panelaero_dlm_*.json`, written by
+//! `benches/peers/panelaero_dlm.py`'s lattice conversion from `downwash mesh --full` of
+//! `tests/fixtures/dihedral_tail.toml` (a lattice no other test uses: dihedral, taper, sweep
+//! and a tail above the wing, so every non-planar branch runs) and of the reference aircraft,
+//! at Mach 0 and 0.78 and Nastran's k = 0.1, 0.5 and 1.0 (PanelAero's own k is omega / U =
+//! 2 k / c_ref), for the downwash `w = N_z (1 + 0.3 i)`.
+
+use downwash::aero::dlm::{Approximation, Oscillatory};
+use downwash::aero::{Lattice, SteadyVlm, Symmetry};
+use faer::c64;
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The agreement asked of every panel's dcp, relative to the largest |dcp| of the case.
+const AGREE: f64 = 1e-6;
+
+fn aircraft(path: &str) -> downwash::model::Aircraft {
+    downwash::model::Aircraft::from_file(std::path::Path::new(&format!("{ROOT}/{path}"))).unwrap()
+}
+
+fn downwash_of(lattice: &Lattice) -> Vec<c64> {
+    lattice
+        .panels
+        .iter()
+        .map(|p| c64::new(p.normal.z, 0.3 * p.normal.z))
+        .collect()
+}
+
+/// Every case of `fixture` on the full lattice of `model`: the worst relative difference.
+fn against_panelaero(model: &str, fixture: &str) {
+    let aircraft = aircraft(model);
+    let lattice = Lattice::new(&aircraft, true).unwrap();
+    let text = std::fs::read_to_string(format!("{ROOT}/tests/fixtures/{fixture}")).unwrap();
+    let reference: Value = serde_json::from_str(&text).unwrap();
+    let c_ref = reference["c_ref"].as_f64().unwrap();
+    assert_eq!(c_ref, aircraft.reference.chord);
+    let w = downwash_of(&lattice);
+    let cases = reference["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 6);
+    for case in cases {
+        let (mach, k) = (case["mach"].as_f64().unwrap(), case["k"].as_f64().unwrap());
+        let a = Oscillatory::assemble(
+            &lattice,
+            mach,
+            2.0 * k / c_ref,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        )
+        .unwrap();
+        let dcp = a.dcp(&w);
+        let panels = case["panels"].as_array().unwrap();
+        let values = case["dcp"].as_array().unwrap();
+        let theirs: Vec<(usize, c64)> = panels
+            .iter()
+            .zip(values)
+            .map(|(i, v)| {
+                (
+                    i.as_u64().unwrap() as usize,
+                    c64::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap()),
+                )
+            })
+            .collect();
+        let scale = theirs.iter().map(|(_, v)| v.norm()).fold(0.0, f64::max);
+        let worst = theirs
+            .iter()
+            .map(|(i, v)| (dcp[*i] - v).norm() / scale)
+            .fold(0.0, f64::max);
+        eprintln!("{model}: Mach {mach}, k {k}: dcp within {worst:.1e} of PanelAero");
+        assert!(
+            worst <= AGREE,
+            "{model}: Mach {mach}, k {k}: dcp {worst:.1e} (relative) from PanelAero"
+        );
+    }
+}
+
+#[test]
+fn dcp_equals_panelaero_on_a_lattice_with_dihedral_and_a_tail() {
+    against_panelaero(
+        "tests/fixtures/dihedral_tail.toml",
+        "panelaero_dlm_dihedral_tail.json",
+    );
+}
+
+/// On the reference aircraft's 1840-panel full lattice (every 7th panel is stored).
+#[test]
+fn dcp_equals_panelaero_on_the_reference_aircraft() {
+    against_panelaero("sweeps/aircraft/uharw.toml", "panelaero_dlm_reference.json");
+}
+
+/// At k = 0 the DLM is the steady VLM, to round-off.
+#[test]
+fn at_zero_frequency_the_dlm_is_the_steady_vlm() {
+    let aircraft = aircraft("tests/fixtures/dihedral_tail.toml");
+    let lattice = Lattice::new(&aircraft, false).unwrap();
+    for mach in [0.0, 0.78] {
+        let a = Oscillatory::assemble(
+            &lattice,
+            mach,
+            0.0,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        )
+        .unwrap();
+        let w: Vec<f64> = lattice.panels.iter().map(|p| p.normal.z).collect();
+        let steady = SteadyVlm::new(&lattice, mach, Symmetry::Symmetric)
+            .unwrap()
+            .dcp(&w);
+        let complex: Vec<c64> = w.iter().map(|v| c64::new(*v, 0.0)).collect();
+        let dcp = a.dcp(&complex);
+        let scale = steady.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (d, s) in dcp.iter().zip(&steady) {
+            assert!((d.re - s).abs() <= 1e-12 * scale && d.im.abs() <= 1e-12 * scale);
+        }
+    }
+}
+
+/// The half model with its mirror images equals the explicit full model, for a symmetric and
+/// an antisymmetric downwash (the starboard panels' dcp; the port ones mirror them).
+#[test]
+fn the_half_model_with_images_equals_the_full_model() {
+    let aircraft = aircraft("tests/fixtures/dihedral_tail.toml");
+    let (half, full) = (
+        Lattice::new(&aircraft, false).unwrap(),
+        Lattice::new(&aircraft, true).unwrap(),
+    );
+    let frequency = 2.0 * 0.5 / aircraft.reference.chord;
+    for (symmetry, parity) in [(Symmetry::Symmetric, 1.0), (Symmetry::Antisymmetric, -1.0)] {
+        let a_half =
+            Oscillatory::assemble(&half, 0.6, frequency, symmetry, Approximation::Desmarais)
+                .unwrap();
+        let a_full = Oscillatory::assemble(
+            &full,
+            0.6,
+            frequency,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        )
+        .unwrap();
+        let w_half = downwash_of(&half);
+        // The full lattice's panels: starboard as the half model's, port mirrored; each port
+        // panel gets its starboard twin's downwash times the parity.
+        let w_full: Vec<c64> = full
+            .panels
+            .iter()
+            .map(|p| {
+                let twin = half
+                    .panels
+                    .iter()
+                    .position(|h| {
+                        (h.j.x - p.j.x).abs() < 1e-12
+                            && (h.j.y - p.j.y.abs()).abs() < 1e-12
+                            && (h.j.z - p.j.z).abs() < 1e-12
+                    })
+                    .expect("every full panel has a starboard twin");
+                let sign = if p.j.y < 0.0 { parity } else { 1.0 };
+                w_half[twin] * sign
+            })
+            .collect();
+        let (dcp_half, dcp_full) = (a_half.dcp(&w_half), a_full.dcp(&w_full));
+        let scale = dcp_half.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for (p, d) in full.panels.iter().zip(&dcp_full) {
+            if p.j.y > 0.0 {
+                let twin = half
+                    .panels
+                    .iter()
+                    .position(|h| (h.j - p.j).norm() < 1e-12)
+                    .unwrap();
+                assert!(
+                    (dcp_half[twin] - d).norm() <= 1e-10 * scale,
+                    "{symmetry:?}: half {} against full {d}",
+                    dcp_half[twin]
+                );
+            }
+        }
+    }
+}
