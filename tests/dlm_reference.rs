@@ -179,3 +179,82 @@ fn the_half_model_with_images_equals_the_full_model() {
         }
     }
 }
+
+/// A tail in the wing's plane whose receiving points lie on the extensions of the wing boxes'
+/// edges (strips of 0.5 m on the wing, 1 m on the tail), where the kernel's finite part
+/// diverges: refused, naming the two panels; shifted 0.1 m sideways off those edges, every dcp
+/// is finite.
+#[test]
+fn coplanar_receivers_on_box_edges_are_refused_by_name() {
+    let model = |tail_root_y: f64| {
+        let text = format!(
+            r#"
+[reference]
+area = 8.0
+chord = 1.0
+span = 8.0
+moment_point = [0.25, 0.0, 0.0]
+
+[[surface]]
+name = "wing"
+mirror = true
+n_chord = 2
+
+[[surface.section]]
+leading_edge = [0.0, 0.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+n_span = 8
+
+[[surface.section]]
+leading_edge = [0.0, 4.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+
+[[surface]]
+name = "htp"
+mirror = true
+n_chord = 2
+
+[[surface.section]]
+leading_edge = [3.0, {tail_root_y}, 0.0]
+chord = 0.5
+twist_deg = 0.0
+n_span = 2
+
+[[surface.section]]
+leading_edge = [3.0, {tip}, 0.0]
+chord = 0.5
+twist_deg = 0.0
+"#,
+            tip = tail_root_y + 2.0
+        );
+        downwash::model::Aircraft::from_toml(&text, "coplanar").unwrap()
+    };
+    let assemble = |tail_root_y: f64| {
+        let lattice = Lattice::new(&model(tail_root_y), false).unwrap();
+        let a = Oscillatory::assemble(
+            &lattice,
+            0.5,
+            1.0,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        );
+        (lattice, a)
+    };
+    let (_, on) = assemble(0.0);
+    match on {
+        Err(downwash::aero::AeroError::OnDoubletEdge { receiver, sender }) => {
+            assert!(receiver != sender, "{receiver} {sender}")
+        }
+        other => panic!("expected OnDoubletEdge, got {:?}", other.map(|_| ())),
+    }
+    let (lattice, off) = assemble(0.1);
+    let w: Vec<c64> = lattice
+        .panels
+        .iter()
+        .map(|p| c64::new(p.normal.z, 0.0))
+        .collect();
+    let dcp = off.unwrap().dcp(&w);
+    assert!(dcp.iter().all(|c| c.re.is_finite() && c.im.is_finite()));
+}

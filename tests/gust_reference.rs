@@ -121,3 +121,21 @@ fn the_reference_aircraft_s_longest_gust_at_12_8_kpa() {
         Err(GustError::Gradient)
     );
 }
+
+/// The ISA density the gusts use where a flight point's speed is 0, against the ICAO table
+/// (Doc 7488): 0.7361 kg/m^3 at 5000 m, 0.3639 at 11000 m, 0.08803 at 20000 m (4 digits).
+#[test]
+fn the_isa_density_is_the_standard_atmosphere_table() {
+    for (altitude, table) in [
+        (0.0, 1.225),
+        (5_000.0, 0.7361),
+        (11_000.0, 0.3639),
+        (20_000.0, 0.08803),
+    ] {
+        let rho = cs25::isa_density(altitude);
+        assert!(
+            (rho - table).abs() < 5e-4 * table,
+            "{altitude} m: {rho} against {table}"
+        );
+    }
+}

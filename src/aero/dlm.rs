@@ -22,7 +22,7 @@
 //!
 //! **I1 and I2.** Integrating by parts twice reduces both to
 //! `I0 = int_u1^inf e^(-i k1 u) f(u) du` and `J0 = int_u1^inf u e^(-i k1 u) f(u) du` with
-//! `f = 1 - u / sqrt(1 + u^2)` (derived in the comments of [`integrals`]), and `f` is replaced
+//! `f = 1 - u / sqrt(1 + u^2)` (derived in the comments of `integrals_ahead`), and `f` is replaced
 //! by a sum of exponentials ([`Approximation`]: Desmarais' twelve, which Rodden, Taylor and
 //! McIntosh 1998 adopted and PanelAero's quartic DLM uses, error below 2.6e-5; or Laschka's
 //! eleven, 1.35e-3), which integrate in closed form. For `u1 < 0`, the evenness of
@@ -180,7 +180,8 @@ pub struct KernelFactors {
 pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64, fit: Approximation) -> KernelFactors {
     let beta2 = 1.0 - mach * mach;
     let retard = c64::new(0.0, -frequency * x0).exp();
-    if r1 <= 1e-12 * x0.abs().max(1e-300) {
+    // Lengths are in metres: below 1e-12 m (or that fraction of x0) r1 is 0.
+    if r1 <= 1e-12 * (x0.abs() + 1.0) {
         let (k10, k20) = if x0 > 0.0 { (2.0, -4.0) } else { (0.0, 0.0) };
         return KernelFactors {
             k1: retard * k10,
@@ -292,6 +293,10 @@ const FAR_FIELD: f64 = 2.0;
 /// (Rodden, Taylor and McIntosh 1998; Nastran's value).
 const PLANAR: f64 = 1e-3;
 
+/// In the plane, a receiving point closer than this (relative to the half-width) to the end of
+/// a doublet line's extension has no finite increment (see [`increment`]).
+const EDGE_CORE: f64 = 1e-3;
+
 /// The coefficients `[A, B, C, D, E]` of the quartic through `values` at
 /// [`QUARTIC_POINTS`] times `e`.
 fn quartic(values: [c64; 5], e: f64) -> [c64; 5] {
@@ -309,7 +314,8 @@ fn quartic(values: [c64; 5], e: f64) -> [c64; 5] {
 }
 
 /// `F_n = int_-e^e eta^n / ((eta - y)^2 + z^2) d eta` and `H_n` with the square of the
-/// denominator, n = 0..4, in closed form (a finite part where `z = 0` and `|y| < e`). With
+/// denominator, n = 0..4, in closed form (a finite part where `z = 0` and `|y| < e`; at
+/// `z = 0`, `|y| = e` it diverges, which [`increment`] keeps it from). With
 /// `eta^2 = Q + 2 y eta - (y^2 + z^2)`: `F_n = int eta^(n-2) + 2 y F_(n-1) - (y^2 + z^2) F_(n-2)`,
 /// and `H_n = -dF_n / d(z^2)`: `H_n = 2 y H_(n-1) + F_(n-2) - (y^2 + z^2) H_(n-2)`.
 fn line_integrals(y: f64, z: f64, e: f64) -> ([f64; 5], [f64; 5]) {
@@ -377,14 +383,16 @@ const GAUSS_16: [(f64, f64); 8] = [
 /// the units of the steady matrix `A = D diag(c / 2)` (`A dcp = -w`):
 /// `chord / (8 pi) int (P1 / r1^2 + P2 / r1^4) d eta`, with `P1 = (K1 - K10) T1` and
 /// `P2 = (K2 - K20) T2` (retardation included) fitted by quartics in `eta` (Rodden, Taylor and
-/// McIntosh 1998). `frequency` is `omega / U` [1/m]; `fit` approximates `I1` and `I2`.
+/// McIntosh 1998). `frequency` is `omega / U` [1/m]; `fit` approximates `I1` and `I2`. `None`
+/// where the receiver lies in the box's plane on the extension of the line's end, where the
+/// finite part diverges (as `1 / (e - |y|)`).
 pub fn increment(
     receiver: &Receiver,
     line: &DoubletLine,
     frequency: f64,
     mach: f64,
     fit: Approximation,
-) -> c64 {
+) -> Option<c64> {
     let e = line.half_width;
     let d = receiver.point - line.mid;
     let (cs, ss) = (line.cos_dihedral, line.sin_dihedral);
@@ -396,6 +404,11 @@ pub fn increment(
     let planar = z.abs() <= PLANAR * e;
     if planar {
         z = 0.0;
+        // In the plane, a receiving point on the extension of the line's end (coplanar
+        // surfaces with staggered strips) makes the finite part diverge.
+        if (y.abs() - e).abs() < EDGE_CORE * e {
+            return None;
+        }
     }
     let mut p1 = [c64::new(0.0, 0.0); 5];
     let mut p2 = [c64::new(0.0, 0.0); 5];
@@ -429,7 +442,7 @@ pub fn increment(
                 sum(&c2, &h)
             }
     };
-    total * (line.chord / (8.0 * std::f64::consts::PI))
+    Some(total * (line.chord / (8.0 * std::f64::consts::PI)))
 }
 
 /// The oscillatory influence matrix at one reduced frequency: `A(k) = A_VLM + A_inc(k)`
@@ -464,21 +477,25 @@ impl Oscillatory {
         let columns: Vec<Vec<c64>> = lattice
             .panels
             .par_iter()
-            .map(|panel| {
+            .enumerate()
+            .map(|(sender, panel)| {
                 let line = DoubletLine::of(panel, false);
                 let mirrored = image.map(|sign| (sign, DoubletLine::of(panel, true)));
                 receivers
                     .iter()
-                    .map(|r| {
-                        let mut a = increment(r, &line, frequency, mach, fit);
+                    .enumerate()
+                    .map(|(receiver, r)| {
+                        let edge = AeroError::OnDoubletEdge { receiver, sender };
+                        let mut a =
+                            increment(r, &line, frequency, mach, fit).ok_or(edge.clone())?;
                         if let Some((sign, m)) = &mirrored {
-                            a += increment(r, m, frequency, mach, fit) * *sign;
+                            a += increment(r, m, frequency, mach, fit).ok_or(edge)? * *sign;
                         }
-                        a
+                        Ok(a)
                     })
-                    .collect()
+                    .collect::<Result<Vec<c64>, AeroError>>()
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         let a = steady.matrix();
         let matrix = faer::Mat::from_fn(n, n, |r, c| c64::new(a[(r, c)], 0.0) + columns[c][r]);
         Ok(Self {
@@ -488,9 +505,13 @@ impl Oscillatory {
         })
     }
 
-    /// `dcp = -A(k)^-1 w` for each complex downwash column of `w`.
+    /// `dcp = -A(k)^-1 w` for one complex downwash per panel.
+    ///
+    /// # Panics
+    /// When `w` does not have one value per panel (the CLI checks the file first).
     pub fn dcp(&self, w: &[c64]) -> Vec<c64> {
         use faer::linalg::solvers::Solve;
+        assert_eq!(w.len(), self.matrix.nrows(), "one downwash per panel");
         let rhs = faer::Mat::from_fn(w.len(), 1, |i, _| -w[i]);
         let x = self.matrix.partial_piv_lu().solve(&rhs);
         (0..w.len()).map(|i| x[(i, 0)]).collect()

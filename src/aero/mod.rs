@@ -59,6 +59,10 @@ pub enum AeroError {
     #[error("Mach number {0} is outside the subsonic range 0 <= M < 1 of this VLM")]
     Mach(f64),
     #[error(
+        "panel {receiver}'s collocation point lies in the plane of panel {sender} on the extension of its doublet line's end, where the doublet-lattice kernel's integral diverges; align or stagger the two surfaces' strips"
+    )]
+    OnDoubletEdge { receiver: usize, sender: usize },
+    #[error(
         "the influence matrix is singular (a zero pivot at panel {index}, so its condition is infinite){}",
         closest_pair(closest)
     )]

@@ -136,9 +136,8 @@ fn read_downwash(path: &std::path::Path, n: usize) -> Result<Vec<faer::c64>, Inp
     }
     let mut w = Vec::with_capacity(n);
     for (row, record) in reader.records().enumerate() {
-        let line = row + 2;
-        let record = record
-            .map_err(|e| InputError::new(&source, format!("line {line}"), "", e.to_string()))?;
+        let record = record.map_err(|e| InputError::new(&source, "row", row, e.to_string()))?;
+        let line = record.position().map_or(row as u64 + 2, |p| p.line());
         let field = |k: usize, name: &str| -> Result<f64, InputError> {
             let text = record.get(k).unwrap_or("");
             text.parse::<f64>()
@@ -204,6 +203,15 @@ fn oscillatory(
             .map_or_else(|| anyhow::Error::from(e), Into::into)
     })?;
     let dcp = unsteady.dcp(&w);
+    // serde_json writes a non-finite number as null: refuse it here, by panel.
+    if let Some(i) = dcp
+        .iter()
+        .position(|c| !c.re.is_finite() || !c.im.is_finite())
+    {
+        anyhow::bail!(
+            "aero: the pressure of panel {i} is not a finite number; nothing was written (is a receiving point on another box's edge?)"
+        );
+    }
     let moment_point = Vec3::from(aircraft.reference.moment_point);
     let part = |f: fn(&faer::c64) -> f64| {
         let values: Vec<f64> = dcp.iter().map(f).collect();

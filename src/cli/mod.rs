@@ -133,6 +133,12 @@ pub(crate) fn explain_aero(error: &crate::aero::AeroError, file: &str) -> Option
             });
             Some(InputError::new(file, "surface", value, error.to_string()))
         }
+        AeroError::OnDoubletEdge { receiver, sender } => Some(InputError::new(
+            file,
+            "surface",
+            format!("panels {receiver} and {sender}"),
+            error.to_string(),
+        )),
         AeroError::Mach(_) => None,
     }
 }

@@ -25,7 +25,7 @@ pub const GRADIENT_MAX_M: f64 = 107.0;
 /// ISA sea-level density [kg/m^3], the reference of equivalent airspeed.
 pub const SEA_LEVEL_DENSITY: f64 = 1.225;
 
-/// The altitude [m] below which `F_gz` would be negative (CS-25.341(a)(6)).
+/// The altitude [m] above which `F_gz` would be negative (CS-25.341(a)(6)).
 const F_GZ_ALTITUDE_M: f64 = 76_200.0;
 
 /// The reference gust velocity's published points: altitude [m], `U_ref` at `V_C` [m/s EAS].
@@ -141,8 +141,30 @@ impl DiscreteGust {
     }
 }
 
-/// The flight point's density [kg/m^3] from its own dynamic pressure and speed.
+/// The flight point's density [kg/m^3] from its own dynamic pressure and speed, or, at Mach 0
+/// (where `q` says nothing about it), the ISA density at its altitude.
 pub fn density(point: &FlightPoint) -> f64 {
     let v = point.speed_m_s();
-    2.0 * point.q_pa / (v * v)
+    if v > 0.0 {
+        2.0 * point.q_pa / (v * v)
+    } else {
+        isa_density(point.altitude_m)
+    }
+}
+
+/// The ISA density [kg/m^3] (ICAO Doc 7488): `rho_0 (T / T_0)^(g / (R L) - 1)` in the
+/// troposphere (T = 288.15 K - 6.5 K/km), then `exp(-g (h - 11 km) / (R T_11))` above it.
+pub fn isa_density(altitude_m: f64) -> f64 {
+    const G: f64 = 9.806_65;
+    const GAS: f64 = 287.052_87;
+    const LAPSE: f64 = 0.0065;
+    const T0: f64 = 288.15;
+    let exponent = G / (GAS * LAPSE) - 1.0;
+    let troposphere = |h: f64| SEA_LEVEL_DENSITY * ((T0 - LAPSE * h) / T0).powf(exponent);
+    if altitude_m <= 11_000.0 {
+        troposphere(altitude_m)
+    } else {
+        let t11 = T0 - LAPSE * 11_000.0;
+        troposphere(11_000.0) * (-G * (altitude_m - 11_000.0) / (GAS * t11)).exp()
+    }
 }
