@@ -62,21 +62,11 @@ pub enum Approximation {
 impl Approximation {
     /// The exponents `p_n` and coefficients `a_n`.
     fn terms(self) -> impl Iterator<Item = (f64, f64)> {
-        let (laschka, desmarais) = match self {
-            Approximation::Laschka => (Some(LASCHKA_A.iter()), None),
-            Approximation::Desmarais => (None, Some(DESMARAIS_A.iter())),
+        let (coefficients, exponent): (&'static [f64], fn(usize) -> f64) = match self {
+            Approximation::Laschka => (&LASCHKA_A, |n| n as f64 * LASCHKA_C),
+            Approximation::Desmarais => (&DESMARAIS_A, |n| 2f64.powi(n as i32) * DESMARAIS_B),
         };
-        let laschka = laschka
-            .into_iter()
-            .flatten()
-            .enumerate()
-            .map(|(n, a)| ((n + 1) as f64 * LASCHKA_C, *a));
-        let desmarais = desmarais
-            .into_iter()
-            .flatten()
-            .enumerate()
-            .map(|(n, a)| (2f64.powi(n as i32 + 1) * DESMARAIS_B, *a));
-        laschka.chain(desmarais)
+        (1..).zip(coefficients).map(move |(n, a)| (exponent(n), *a))
     }
 
     /// The fit of `1 - u / sqrt(1 + u^2)` at `u >= 0`.

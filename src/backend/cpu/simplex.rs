@@ -486,10 +486,12 @@ impl Vertex {
                     Some((lr, k)) if lr == r => k + usize::from(rate[r] > 0.0),
                     _ => term.segment(y[r]),
                 };
-                let ahead: Vec<usize> = if rate[r] > 0.0 {
-                    (segment..term.count).collect()
+                // The kinks ahead in the direction of travel, nearest first (at most two).
+                let (forward, backward) = (segment..term.count, (0..segment).rev());
+                let ahead: &mut dyn Iterator<Item = usize> = if rate[r] > 0.0 {
+                    &mut forward.into_iter()
                 } else {
-                    (0..segment).rev().collect()
+                    &mut backward.into_iter()
                 };
                 for k in ahead {
                     let t = ((term.kinks[k] - y[r]) / rate[r]).max(0.0);
