@@ -10,83 +10,14 @@
 
 mod common;
 
-use common::simplex::{self, Simplex, SimplexRow};
+use common::simplex::{self, Simplex};
 use common::{Scratch, read_csv};
-use serde_json::Value;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// The agreement asked of every objective, relative to the larger of 1 and its magnitude (the
 /// LPs' objectives are of unit scale: hinge moments in 1e4 N m, RBM ratios, deflections).
 const AGREE: f64 = 1e-7;
-
-fn numbers(value: &Value) -> Vec<f64> {
-    value
-        .as_array()
-        .expect("an array of numbers")
-        .iter()
-        .map(|v| v.as_f64().expect("a number"))
-        .collect()
-}
-
-fn indices(value: &Value) -> Vec<usize> {
-    value
-        .as_array()
-        .expect("an array of indices")
-        .iter()
-        .map(|v| v.as_u64().expect("an index") as usize)
-        .collect()
-}
-
-/// Reads clarabel's JSON problem (`min q'x` s.t. `Ax + s = b`, `s` in zero then non-negative
-/// cones; `P` must be empty) and solves it with the simplex.
-fn solve_with_simplex(text: &str, file: &str) -> Simplex {
-    let data: Value = serde_json::from_str(text).unwrap_or_else(|e| panic!("{file}: {e}"));
-    assert!(
-        data["P"]["nzval"].as_array().is_some_and(|v| v.is_empty()),
-        "{file}: a quadratic term in an LP"
-    );
-    let q = numbers(&data["q"]);
-    let a = &data["A"];
-    let (m, n) = (
-        a["m"].as_u64().unwrap() as usize,
-        a["n"].as_u64().unwrap() as usize,
-    );
-    assert_eq!(n, q.len(), "{file}: columns of A against the length of q");
-    let (colptr, rowval, nzval) = (
-        indices(&a["colptr"]),
-        indices(&a["rowval"]),
-        numbers(&a["nzval"]),
-    );
-    let b = numbers(&data["b"]);
-    let mut senses = Vec::with_capacity(m);
-    for cone in data["cones"].as_array().unwrap() {
-        let (sense, count) = if let Some(k) = cone.get("ZeroConeT") {
-            (true, k.as_u64().unwrap())
-        } else if let Some(k) = cone.get("NonnegativeConeT") {
-            (false, k.as_u64().unwrap())
-        } else {
-            panic!("{file}: a cone other than zero or non-negative: {cone}");
-        };
-        senses.extend(std::iter::repeat_n(sense, count as usize));
-    }
-    assert_eq!(senses.len(), m, "{file}: cone sizes against the rows of A");
-    let mut rows: Vec<SimplexRow> = senses
-        .into_iter()
-        .zip(b)
-        .map(|(equal, rhs)| SimplexRow {
-            terms: Vec::new(),
-            equal,
-            rhs,
-        })
-        .collect();
-    for j in 0..n {
-        for k in colptr[j]..colptr[j + 1] {
-            rows[rowval[k]].terms.push((j, nzval[k]));
-        }
-    }
-    simplex::solve(&q, rows, file)
-}
 
 /// Runs `downwash optimise` on a spec of `sweeps/` with `--dump-problems`, re-solves every
 /// problem written, and returns how many it compared: optimal and infeasible for both, and
@@ -110,7 +41,7 @@ fn resolve_every_dumped_problem(spec: &str, agree: f64) -> Compared {
         let file = &row["file"];
         let text = std::fs::read_to_string(dump.join(file)).unwrap();
         let status = row["status"].as_str();
-        let simplex = solve_with_simplex(&text, file);
+        let simplex = simplex::solve_json(&text, file);
         match (simplex, status) {
             (Simplex::Optimal(simplex), "optimal") => {
                 let clarabel: f64 = row["objective"].parse().unwrap();

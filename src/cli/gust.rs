@@ -19,7 +19,7 @@ use crate::gust::cs25::{DiscreteGust, GRADIENT_MAX_M, GRADIENT_MIN_M, density};
 use crate::gust::envelope::DEFAULT_GRADIENTS_M as GRADIENTS_M;
 use crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES;
 use crate::gust::modal::Freedom;
-use crate::gust::response::{DN_Z, History, LIFT_N, PITCH_DEG, SECTIONS, TIP_M};
+use crate::gust::response::{DN_Z, History, LIFT_N, PITCH_DEG, SECTIONS, Schedule, TIP_M};
 use crate::gust::{FlightPointGusts, ResponseError};
 use crate::model::{Aircraft, InputError};
 use crate::report::plot::{Plot, Series, line_plot};
@@ -50,6 +50,187 @@ pub struct GustArgs {
     /// Write a CSV per gust, peaks.csv and the figures into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// A movable region (as `downwash field --region`) whose downwash follows `--schedule`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub region: Option<String>,
+    /// What the schedule drives: only `flap` (alike on both wings, as a symmetric gust needs).
+    #[arg(long, default_value = "flap")]
+    pub surface: String,
+    /// A control schedule `time_s,i,l,value` (what `downwash gla` writes): every control point
+    /// at knots `0, h, 2h, ...`, linear in between. Needs --region and --gradient-m; its peaks
+    /// are then the largest samples, as the GLA programs' rows are.
+    #[arg(long)]
+    pub schedule: Option<PathBuf>,
+    /// The lifting surface that carries the region (default: the structure's).
+    #[arg(long)]
+    pub lifting_surface: Option<String>,
+}
+
+/// The movable of `--region` and its `--schedule`: the control columns (one per control
+/// point, `n_panels x n_ctrl`) and the schedule, checked.
+fn scheduled_movable(
+    args: &GustArgs,
+    aircraft: &Aircraft,
+    lattice: &crate::aero::Lattice,
+    file: &str,
+) -> anyhow::Result<Option<(faer::Mat<f64>, Schedule)>> {
+    use crate::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+    let (region_text, path) = match (&args.region, &args.schedule) {
+        (None, None) => return Ok(None),
+        (Some(_), None) => {
+            return Err(InputError::flag("--region", "", "needs --schedule FILE").into());
+        }
+        (None, Some(p)) => {
+            return Err(InputError::flag("--schedule", p.display(), "needs --region").into());
+        }
+        (Some(r), Some(p)) => (r, p),
+    };
+    if args.gradient_m.is_none() {
+        return Err(InputError::flag(
+            "--schedule",
+            path.display(),
+            "a schedule is one gust's: give --gradient-m",
+        )
+        .into());
+    }
+    if args.surface != "flap" {
+        return Err(InputError::flag(
+            "--surface",
+            &args.surface,
+            "a symmetric gust's schedule drives a flap (alike on both wings)",
+        )
+        .into());
+    }
+    let bad_region =
+        |e: crate::movables::MovableError| InputError::flag("--region", region_text, e.to_string());
+    let region = Region::parse(region_text).map_err(bad_region)?;
+    let (surface, _) = crate::movables::lifting_surface(
+        aircraft,
+        args.lifting_surface.as_deref(),
+        file,
+        "--lifting-surface",
+    )?;
+    let panels = SurfacePanels::new(lattice, surface);
+    let spline =
+        SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).map_err(bad_region)?;
+    let basis = BasisMatrix::build(&spline, &panels).map_err(bad_region)?;
+    let mut columns = faer::Mat::<f64>::zeros(lattice.len(), basis.n_ctrl);
+    for row in &basis.rows {
+        for k in row.start as usize..row.end as usize {
+            columns[(row.panel, basis.columns[k] as usize)] += basis.values[k];
+        }
+    }
+    let schedule = read_schedule(path, spline.n_ctrl_u(), spline.n_ctrl_v())?;
+    Ok(Some((columns, schedule)))
+}
+
+/// Reads `time_s,i,l,value`: knots at `0, h, 2h, ...`, every control point at each.
+pub fn read_schedule(path: &Path, n_u: usize, n_v: usize) -> Result<Schedule, InputError> {
+    let source = path.display().to_string();
+    let bad = |line: usize, value: String, reason: &str| {
+        InputError::new(&source, format!("line {line}"), value, reason.to_string())
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(path, format!("cannot read the schedule: {e}")))?;
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, header)) if header.trim() == "time_s,i,l,value" => {}
+        other => {
+            return Err(bad(
+                1,
+                other.map_or(String::new(), |(_, h)| h.to_string()),
+                "expected the header time_s,i,l,value",
+            ));
+        }
+    }
+    let mut times: Vec<f64> = Vec::new();
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); n_u * n_v];
+    for (k, line) in lines {
+        let n = k + 1;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let [t, i, l, v] = fields[..] else {
+            return Err(bad(
+                n,
+                line.to_string(),
+                "expected four fields: time_s,i,l,value",
+            ));
+        };
+        let t: f64 = t
+            .parse()
+            .map_err(|_| bad(n, t.to_string(), "time_s is not a number"))?;
+        let v: f64 = v
+            .parse()
+            .map_err(|_| bad(n, v.to_string(), "value is not a number"))?;
+        let (Ok(i), Ok(l)) = (i.parse::<usize>(), l.parse::<usize>()) else {
+            return Err(bad(
+                n,
+                format!("{i},{l}"),
+                "i and l are control-point indices",
+            ));
+        };
+        if i >= n_u || l >= n_v {
+            return Err(bad(
+                n,
+                format!("{i},{l}"),
+                &format!("the region has {n_u} x {n_v} control points (i, l counted from 0)"),
+            ));
+        }
+        if !(t.is_finite() && v.is_finite()) {
+            return Err(bad(n, line.to_string(), "time and value must be finite"));
+        }
+        if times.last().is_none_or(|&last| t > last) {
+            times.push(t);
+        }
+        let knot = times.len() - 1;
+        if (t - times[knot]).abs() > 1e-12 * (1.0 + t.abs()) {
+            return Err(bad(n, t.to_string(), "knots must come in increasing time"));
+        }
+        let c = i + n_u * l;
+        if values[c].len() != knot {
+            return Err(bad(
+                n,
+                format!("{i},{l}"),
+                "each control point once per knot, from the first knot on",
+            ));
+        }
+        values[c].push(v);
+    }
+    let spacing_s = match times.as_slice() {
+        [first, second, ..] if first.abs() <= 1e-12 => second - first,
+        _ => {
+            return Err(InputError::new(
+                &source,
+                "time_s",
+                times.first().copied().unwrap_or(f64::NAN),
+                "a schedule starts at t = 0 and has at least two knots",
+            ));
+        }
+    };
+    for (k, t) in times.iter().enumerate() {
+        if (t - k as f64 * spacing_s).abs() > 1e-9 * spacing_s.max(t.abs()) {
+            return Err(InputError::new(
+                &source,
+                "time_s",
+                t,
+                format!(
+                    "knots must be evenly spaced: expected {}",
+                    k as f64 * spacing_s
+                ),
+            ));
+        }
+    }
+    if let Some(c) = values.iter().position(|v| v.len() != times.len()) {
+        return Err(InputError::new(
+            &source,
+            "i,l",
+            format!("{},{}", c % n_u, c / n_u),
+            "missing at some knots: every control point needs a value at every knot",
+        ));
+    }
+    Ok(Schedule { spacing_s, values })
 }
 
 #[derive(Serialize)]
@@ -63,6 +244,12 @@ struct GustJson {
     /// The coordinates' frequencies [Hz] (0 for rigid-body ones).
     frequencies_hz: Vec<f64>,
     reduced_frequencies: Vec<f64>,
+    /// How peaks are taken: `"refined"` (a parabola through the samples around each extreme)
+    /// or, with a schedule, `"samples"` (the largest sample, as the GLA programs' rows).
+    peaks: &'static str,
+    /// The control schedule applied, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    schedule: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     one_g: Option<OneG>,
     gusts: Vec<GustCase>,
@@ -125,6 +312,13 @@ fn freedom_flag(value: Option<&str>) -> Result<Freedom, InputError> {
             "use heave, heave-pitch or fixed (or leave it out for the flexible aircraft)",
         )),
     }
+}
+
+/// The sample of `channel` of largest magnitude, with its sign (what a GLA program's rows see).
+fn sampled(history: &History, channel: usize) -> f64 {
+    history.channels[channel]
+        .iter()
+        .fold(0.0, |m: f64, &v| if v.abs() > m.abs() { v } else { m })
 }
 
 /// The refined extreme of `channel` of largest magnitude, with its sign.
@@ -204,6 +398,7 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         )
         .into());
     }
+    let scheduled = scheduled_movable(args, &aircraft, &flexible.lattice, &file)?;
     let one_g = match flexible.structure() {
         Some(_) => Some(one_g_state(
             &aircraft,
@@ -213,24 +408,40 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         )?),
         None => None,
     };
-    let gusts = FlightPointGusts::new(
+    let none = faer::Mat::<f64>::zeros(flexible.lattice.len(), 0);
+    let controls = scheduled
+        .as_ref()
+        .map_or(none.as_ref(), |(c, _)| c.as_ref());
+    let gusts = FlightPointGusts::with_controls(
         &flexible,
         &mass,
         aircraft.reference.chord,
         &point,
         freedom,
         &DEFAULT_REDUCED_FREQUENCIES,
+        controls,
     )
     .map_err(|e| super::explain_response(e, &file, &point_key, mass.pitch_inertia))?;
     let speed = point.speed_m_s();
     let has_sections = gusts.transfer.n_stations > 0;
     let mut cases = Vec::new();
+    let schedule = scheduled.as_ref().map(|(_, s)| s);
     for design in &designs {
         let up = gusts
             .transfer
             .history(design.gradient_m, design.design_tas_m_s);
         let written_s = (gusts.transfer.extent_m + 2.0 * design.gradient_m) / speed + SETTLE_S;
         for sign in [1.0, -1.0] {
+            if let Some(schedule) = schedule {
+                // The schedule acts as it is in both gusts (it is not mirrored with the gust).
+                let history = gusts.transfer.history_with(
+                    design.gradient_m,
+                    sign * design.design_tas_m_s,
+                    Some(schedule),
+                );
+                cases.push(case(design, sign, history, written_s, one_g.as_ref(), true));
+                continue;
+            }
             let history = History {
                 time_s: up.time_s.clone(),
                 channels: up
@@ -239,7 +450,14 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
                     .map(|c| c.iter().map(|v| sign * v).collect())
                     .collect(),
             };
-            cases.push(case(design, sign, history, written_s, one_g.as_ref()));
+            cases.push(case(
+                design,
+                sign,
+                history,
+                written_s,
+                one_g.as_ref(),
+                false,
+            ));
         }
     }
     let critical = cases
@@ -264,6 +482,12 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         freedom: freedom.id(),
         frequencies_hz: gusts.modal.frequencies_hz.clone(),
         reduced_frequencies: gusts.reduced_frequencies.clone(),
+        peaks: if schedule.is_some() {
+            "samples"
+        } else {
+            "refined"
+        },
+        schedule: args.schedule.as_ref().map(|p| p.display().to_string()),
         one_g,
         gusts: cases,
         critical,
@@ -309,7 +533,15 @@ fn case(
     history: History,
     written_s: f64,
     one_g: Option<&OneG>,
+    samples: bool,
 ) -> GustCase {
+    let largest = |history: &History, channel: usize| {
+        if samples {
+            sampled(history, channel)
+        } else {
+            largest(history, channel)
+        }
+    };
     let written = history
         .time_s
         .iter()
@@ -320,7 +552,15 @@ fn case(
     let peak_pitch_deg = largest(&history, PITCH_DEG);
     let rbm = SECTIONS + 1;
     let sections = one_g.filter(|_| history.channels.len() > rbm);
-    let peak_rbm_nm = sections.map(|g| g.rbm_nm + largest(&history, rbm));
+    // With a schedule, the GLA programs' peak: the largest |increment| over the samples, in
+    // the gust's direction (an optimum's increments reach it with both signs).
+    let peak_rbm_nm = sections.map(|g| {
+        if samples {
+            g.rbm_nm + sign * crate::optimise::gla::largest_magnitude(&history.channels[rbm])
+        } else {
+            g.rbm_nm + largest(&history, rbm)
+        }
+    });
     let peak_tip = sections.map(|g| g.tip_deflection_m + largest(&history, TIP_M));
     // Only the written part is kept (the window holds up to 2^15 samples per channel).
     let kept = History {

@@ -8,6 +8,7 @@ pub mod aero;
 pub mod bench;
 pub mod bench_backends;
 pub mod check;
+pub mod gla;
 pub mod gust;
 pub mod mesh;
 pub mod modes;
@@ -49,6 +50,9 @@ pub enum Command {
     Loads(trim::LoadsArgs),
     /// The CS-25 discrete gusts at a flight point: time histories, peaks, the critical gust.
     Gust(gust::GustArgs),
+    /// Gust load alleviation: per flight point and CS-25 gust, the least peak root bending
+    /// moment any schedule of the region reaches (an exact LP) and a tuned load-factor law.
+    Gla(gla::GlaArgs),
     /// The normal modes of the wing's beam (clamped at the root): frequencies and shapes.
     Modes(modes::ModesArgs),
     /// The static divergence dynamic pressure at a Mach number.
@@ -103,6 +107,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Loads(args) => trim::run_loads(&args, out),
         Command::Modes(args) => modes::run(&args, out),
         Command::Gust(args) => gust::run(&args, out),
+        Command::Gla(args) => gla::run(&args, out),
         Command::Divergence(args) => trim::run_divergence(&args, out),
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
         Command::Optimise(args) => optimise::run(&args, out),

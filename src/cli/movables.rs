@@ -223,23 +223,42 @@ fn field_plot(
     movable: &Movable,
     w: &[f64],
 ) -> Result<String, crate::report::finite::NonFinite> {
+    let title = format!("downwash, region {}", movable.region);
+    let rows: Vec<f64> = movable.basis.rows.iter().map(|r| w[r.panel]).collect();
+    region_map(
+        &title,
+        lattice,
+        movable.panels.surface,
+        &movable.basis,
+        &rows,
+    )
+}
+
+/// The downwash map of a region: the lifting surface `surface` outlined and each basis row's
+/// panel coloured by `row_values` (one per row of `basis`).
+pub(super) fn region_map(
+    title: &str,
+    lattice: &Lattice,
+    surface: usize,
+    basis: &crate::movables::BasisMatrix,
+    row_values: &[f64],
+) -> Result<String, crate::report::finite::NonFinite> {
     let outline: Vec<[[f64; 2]; 4]> = lattice
         .panels
         .iter()
-        .filter(|p| p.surface == movable.panels.surface)
+        .filter(|p| p.surface == surface)
         .map(|p| p.corners.map(|c| [c.x, c.y]))
         .collect();
-    let patches: Vec<PanelPatch> = movable
-        .basis
+    let patches: Vec<PanelPatch> = basis
         .rows
         .iter()
-        .map(|r| PanelPatch {
+        .zip(row_values)
+        .map(|(r, w)| PanelPatch {
             corners: lattice.panels[r.panel].corners.map(|c| [c.x, c.y]),
-            w: w[r.panel],
+            w: *w,
         })
         .collect();
-    let title = format!("downwash, region {}", movable.region);
-    downwash_map(&title, &outline, &patches)
+    downwash_map(title, &outline, &patches)
 }
 
 fn print_field(

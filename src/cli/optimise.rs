@@ -209,7 +209,7 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
 
 /// Bad input in the error: the spec's own errors as they are, a flight point's trim failure
 /// explained as `downwash trim` explains it (divergence, stiffness, zero speed...).
-fn explain(error: OptimiseError, spec: &LoadedSpec) -> anyhow::Error {
+pub(super) fn explain(error: OptimiseError, spec: &LoadedSpec) -> anyhow::Error {
     match error {
         OptimiseError::Input(e) => e.into(),
         OptimiseError::FlightPoint(n, e) => {

@@ -6,6 +6,7 @@
 //!
 //! The layer sits above `aeroelastic` and below `optimise`; [`cs25`] needs the model alone.
 
+pub mod controller;
 pub mod cs25;
 pub mod envelope;
 pub mod gaf;
@@ -47,6 +48,29 @@ impl FlightPointGusts {
         freedom: Freedom,
         reduced_frequencies: &[f64],
     ) -> Result<Self, ResponseError> {
+        let none = faer::Mat::<f64>::zeros(flexible.lattice.len(), 0);
+        Self::with_controls(
+            flexible,
+            mass,
+            c_ref,
+            point,
+            freedom,
+            reduced_frequencies,
+            none.as_ref(),
+        )
+    }
+
+    /// [`Self::new`] with control inputs: each column of `controls` a downwash distribution on
+    /// the lattice's panels ([`TransferFunctions::with_controls`]).
+    pub fn with_controls(
+        flexible: &FlexibleAircraft,
+        mass: &Mass,
+        c_ref: f64,
+        point: &FlightPoint,
+        freedom: Freedom,
+        reduced_frequencies: &[f64],
+        controls: faer::MatRef<'_, f64>,
+    ) -> Result<Self, ResponseError> {
         let speed = point.speed_m_s();
         if speed <= 0.0 {
             return Err(ResponseError::ZeroSpeed);
@@ -61,7 +85,9 @@ impl FlightPointGusts {
             &rows,
             &modal,
         )?;
-        let transfer = TransferFunctions::new(flexible, &modal, &tables, c_ref, speed, point.q_pa);
+        let transfer = TransferFunctions::with_controls(
+            flexible, &modal, &tables, c_ref, speed, point.q_pa, controls,
+        );
         Ok(Self {
             modal,
             transfer,

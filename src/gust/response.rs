@@ -34,7 +34,7 @@ use super::modal::ModalModel;
 use crate::aeroelastic::FlexibleAircraft;
 use crate::model::STANDARD_GRAVITY;
 use faer::linalg::solvers::Solve;
-use faer::{Mat, c64};
+use faer::{Mat, MatRef, c64};
 use std::f64::consts::{PI, TAU};
 
 /// Channels of a history, then three per station (`Fz`, `Mx`, `My`).
@@ -61,6 +61,8 @@ pub struct TransferFunctions {
     pub omega: Vec<f64>,
     /// `n_channels x n_bins`, per unit `W(omega)` [channel unit per (m/s s)].
     transfer: Mat<c64>,
+    /// Per control input, `n_channels x n_bins`, per unit of the transform of its `u(t)`.
+    control: Vec<Mat<c64>>,
     pub n_stations: usize,
 }
 
@@ -91,9 +93,36 @@ impl TransferFunctions {
         speed_m_s: f64,
         q_pa: f64,
     ) -> Self {
+        let none = Mat::<f64>::zeros(flexible.lattice.len(), 0);
+        Self::with_controls(
+            flexible,
+            modal,
+            tables,
+            c_ref,
+            speed_m_s,
+            q_pa,
+            none.as_ref(),
+        )
+    }
+
+    /// [`Self::new`] with the transfer functions of control inputs as well: each column of
+    /// `controls` (`n_panels x n_controls`) is a downwash distribution `w / U` (a movable's
+    /// basis column, [`crate::movables::BasisMatrix`]) whose amplitude follows a history
+    /// `u(t)`; [`Self::control_at`] is per unit of `u`'s transform. A control's downwash has no
+    /// delay across the aircraft: it acts where it is, when it is commanded.
+    pub fn with_controls(
+        flexible: &FlexibleAircraft,
+        modal: &ModalModel,
+        tables: &AeroTables,
+        c_ref: f64,
+        speed_m_s: f64,
+        q_pa: f64,
+        controls: MatRef<'_, f64>,
+    ) -> Self {
         let n = modal.len();
         let lattice = &flexible.lattice;
         let n_panels = lattice.len();
+        let n_controls = controls.ncols();
         let extent = {
             let xs = lattice.panels.iter().map(|p| p.k.x);
             xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
@@ -147,9 +176,22 @@ impl TransferFunctions {
                 }
             }
         }
+        // The controls' pressure rows at every tabulated k, `P_i D`, interpolated per bin.
+        let control_tables: Vec<Mat<c64>> = (0..tables.reduced_frequencies.len())
+            .map(|i| {
+                let p = tables.pressure(i);
+                Mat::from_fn(n_rows, n_controls, |r, c| {
+                    (0..n_panels)
+                        .filter(|&j| controls[(j, c)] != 0.0)
+                        .map(|j| p[(r, j)] * controls[(j, c)])
+                        .sum()
+                })
+            })
+            .collect();
         let n_stations = modal.inertia_sections.as_ref().map_or(0, |m| m.nrows() / 3);
         let n_channels = SECTIONS + 3 * n_stations;
         let mut transfer = Mat::<c64>::zeros(n_channels, n_bins);
+        let mut control = vec![Mat::<c64>::zeros(n_channels, n_bins); n_controls];
         let i = c64::new(0.0, 1.0);
         for b in 0..n_bins {
             let w = omega[b];
@@ -163,29 +205,53 @@ impl TransferFunctions {
                     w * modal.damping[(r, c)],
                 ) - motion[(r, c)] * q_pa
             });
-            let rhs = Mat::from_fn(n, 1, |r, _| gust[(r, b)] * q_pa);
+            // Column 0 the gust's pressure rows, then each control's.
+            let inputs = Mat::from_fn(n_rows, 1 + n_controls, |r, c| {
+                if c == 0 {
+                    gust[(r, b)]
+                } else {
+                    weights[b]
+                        .iter()
+                        .map(|&(k, v)| control_tables[k][(r, c - 1)] * v)
+                        .sum()
+                }
+            });
+            let rhs = Mat::from_fn(n, 1 + n_controls, |r, c| inputs[(r, c)] * q_pa);
             let xi = if n > 0 {
                 system.partial_piv_lu().solve(&rhs)
             } else {
                 rhs
             };
             let acceleration = -w * w;
-            let dot = |v: &[f64]| (0..n).map(|m| xi[(m, 0)] * v[m]).sum::<c64>();
-            transfer[(DN_Z, b)] = dot(&modal.plunge) * (acceleration / STANDARD_GRAVITY);
-            transfer[(PITCH_DEG, b)] = dot(&modal.pitch) * (180.0 / PI);
-            transfer[(TIP_M, b)] = dot(&modal.tip);
-            // A row's pressures on the total downwash, at dynamic pressure q.
-            let aero = |r: usize| -> c64 {
-                (gust[(r, b)] + (0..n).map(|m| motion[(r, m)] * xi[(m, 0)]).sum::<c64>()) * q_pa
-            };
-            // The half model's lift, both halves.
-            transfer[(LIFT_N, b)] = aero(n) * 2.0;
-            if let (Some(inertia), Some(strut)) = (&modal.inertia_sections, &modal.strut_sections) {
-                for s in 0..3 * n_stations {
-                    let structural: c64 = (0..n)
-                        .map(|m| xi[(m, 0)] * (inertia[(s, m)] * acceleration + strut[(s, m)]))
-                        .sum();
-                    transfer[(SECTIONS + s, b)] = aero(n + 1 + s) + structural;
+            for input in 0..=n_controls {
+                let column = if input == 0 {
+                    &mut transfer
+                } else {
+                    &mut control[input - 1]
+                };
+                let dot = |v: &[f64]| (0..n).map(|m| xi[(m, input)] * v[m]).sum::<c64>();
+                column[(DN_Z, b)] = dot(&modal.plunge) * (acceleration / STANDARD_GRAVITY);
+                column[(PITCH_DEG, b)] = dot(&modal.pitch) * (180.0 / PI);
+                column[(TIP_M, b)] = dot(&modal.tip);
+                // A row's pressures on the total downwash, at dynamic pressure q.
+                let aero = |r: usize| -> c64 {
+                    (inputs[(r, input)]
+                        + (0..n).map(|m| motion[(r, m)] * xi[(m, input)]).sum::<c64>())
+                        * q_pa
+                };
+                // The half model's lift, both halves.
+                column[(LIFT_N, b)] = aero(n) * 2.0;
+                if let (Some(inertia), Some(strut)) =
+                    (&modal.inertia_sections, &modal.strut_sections)
+                {
+                    for s in 0..3 * n_stations {
+                        let structural: c64 = (0..n)
+                            .map(|m| {
+                                xi[(m, input)] * (inertia[(s, m)] * acceleration + strut[(s, m)])
+                            })
+                            .sum();
+                        column[(SECTIONS + s, b)] = aero(n + 1 + s) + structural;
+                    }
                 }
             }
         }
@@ -196,6 +262,7 @@ impl TransferFunctions {
             extent_m: extent,
             omega,
             transfer,
+            control,
             n_stations,
         }
     }
@@ -210,40 +277,72 @@ impl TransferFunctions {
         self.transfer[(channel, b)]
     }
 
-    /// The histories of a gust of gradient `gradient_m` and design velocity `amplitude_m_s`
-    /// (signed: negative for a down gust), sampled at 40 per gust length or 8 per period of
-    /// the highest frequency kept, whichever is finer, over the whole window.
-    pub fn history(&self, gradient_m: f64, amplitude_m_s: f64) -> History {
+    /// The number of control inputs.
+    pub fn n_controls(&self) -> usize {
+        self.control.len()
+    }
+
+    /// The transfer function of `channel` from control `input` at bin `b`.
+    pub fn control_at(&self, input: usize, channel: usize, b: usize) -> c64 {
+        self.control[input][(channel, b)]
+    }
+
+    /// The sampling of a gust of gradient `gradient_m`: `(samples, dt)` over the whole window,
+    /// 40 per gust length or 8 per period of the highest frequency kept, whichever is finer,
+    /// rounded to a power of two.
+    pub fn grid(&self, gradient_m: f64) -> (usize, f64) {
         let duration = 2.0 * gradient_m / self.speed_m_s;
         let top_hz = self.omega.last().copied().unwrap_or(0.0) / TAU;
         let dt_wanted = (duration / 40.0).min(1.0 / (8.0 * top_hz.max(1e-9)));
-        let window = self.window_s;
-        let samples = ((window / dt_wanted).ceil() as usize)
+        let samples = ((self.window_s / dt_wanted).ceil() as usize)
             .max(2 * self.omega.len() + 2)
             .next_power_of_two();
-        let dt = window / samples as f64;
-        let mut planner = rustfft::FftPlanner::<f64>::new();
-        let fft = planner.plan_fft_inverse(samples);
-        let spectrum: Vec<c64> = self
+        (samples, self.window_s / samples as f64)
+    }
+
+    /// The histories of a gust of gradient `gradient_m` and design velocity `amplitude_m_s`
+    /// (signed: negative for a down gust) on [`Self::grid`], over the whole window.
+    pub fn history(&self, gradient_m: f64, amplitude_m_s: f64) -> History {
+        self.history_with(gradient_m, amplitude_m_s, None)
+    }
+
+    /// [`Self::history`] with the controls following `schedule` as well (linearity: the
+    /// gust's response plus each control's).
+    ///
+    /// # Panics
+    /// When the schedule has another number of controls than these transfer functions.
+    pub fn history_with(
+        &self,
+        gradient_m: f64,
+        amplitude_m_s: f64,
+        schedule: Option<&Schedule>,
+    ) -> History {
+        let duration = 2.0 * gradient_m / self.speed_m_s;
+        let (samples, dt) = self.grid(gradient_m);
+        if let Some(s) = schedule {
+            assert_eq!(s.values.len(), self.n_controls(), "one history per control");
+        }
+        let gust: Vec<c64> = self
             .omega
             .iter()
             .map(|&w| gust_spectrum(w, duration, amplitude_m_s))
             .collect();
-        let mut buffer = vec![rustfft::num_complex::Complex::<f64>::new(0.0, 0.0); samples];
+        let commands: Vec<Vec<c64>> = schedule.map_or_else(Vec::new, |s| {
+            s.values
+                .iter()
+                .map(|u| self.omega.iter().map(|&w| s.spectrum(u, w)).collect())
+                .collect()
+        });
+        let mut synthesis = Synthesis::new(samples, self.window_s);
         let channels = (0..self.n_channels())
             .map(|c| {
-                buffer
-                    .iter_mut()
-                    .for_each(|v| *v = rustfft::num_complex::Complex::new(0.0, 0.0));
-                for (b, w) in spectrum.iter().enumerate() {
-                    let y = self.transfer[(c, b)] * *w;
-                    buffer[b] = rustfft::num_complex::Complex::new(y.re, y.im);
-                    if b > 0 {
-                        buffer[samples - b] = rustfft::num_complex::Complex::new(y.re, -y.im);
+                synthesis.run(self.omega.len(), |b| {
+                    let mut y = self.transfer[(c, b)] * gust[b];
+                    for (k, u) in commands.iter().enumerate() {
+                        y += self.control[k][(c, b)] * u[b];
                     }
-                }
-                fft.process(&mut buffer);
-                buffer.iter().map(|v| v.re / window).collect()
+                    y
+                })
             })
             .collect();
         History {
@@ -251,6 +350,116 @@ impl TransferFunctions {
             channels,
         }
     }
+
+    /// The response of `channel` to a unit hat of control `input` (one knot of a
+    /// [`Schedule`] of spacing `spacing_s`) at `t = 0`, on the grid of a gust of gradient
+    /// `gradient_m`. The window is periodic, so the hat at knot `k` gives this history
+    /// shifted by `k spacing_s`, exactly when the spacing is a whole number of samples.
+    pub fn hat_response(
+        &self,
+        gradient_m: f64,
+        input: usize,
+        channel: usize,
+        spacing_s: f64,
+    ) -> Vec<f64> {
+        let (samples, _) = self.grid(gradient_m);
+        let mut synthesis = Synthesis::new(samples, self.window_s);
+        synthesis.run(self.omega.len(), |b| {
+            self.control[input][(channel, b)] * hat_spectrum(self.omega[b], spacing_s)
+        })
+    }
+}
+
+/// Histories from one-sided spectra by an inverse FFT: a real signal's spectrum is Hermitian,
+/// so bin `b` and bin `samples - b` are conjugates.
+struct Synthesis {
+    fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    buffer: Vec<rustfft::num_complex::Complex<f64>>,
+    window_s: f64,
+}
+
+impl Synthesis {
+    fn new(samples: usize, window_s: f64) -> Self {
+        let mut planner = rustfft::FftPlanner::<f64>::new();
+        Self {
+            fft: planner.plan_fft_inverse(samples),
+            buffer: vec![rustfft::num_complex::Complex::new(0.0, 0.0); samples],
+            window_s,
+        }
+    }
+
+    /// The history of the spectrum `bin(b)` over bins `0..n_bins` (fewer than half the
+    /// samples, as [`TransferFunctions::grid`] makes them).
+    fn run(&mut self, n_bins: usize, bin: impl Fn(usize) -> c64) -> Vec<f64> {
+        let samples = self.buffer.len();
+        self.buffer
+            .iter_mut()
+            .for_each(|v| *v = rustfft::num_complex::Complex::new(0.0, 0.0));
+        for b in 0..n_bins {
+            let y = bin(b);
+            self.buffer[b] = rustfft::num_complex::Complex::new(y.re, y.im);
+            if b > 0 {
+                self.buffer[samples - b] = rustfft::num_complex::Complex::new(y.re, -y.im);
+            }
+        }
+        self.fft.process(&mut self.buffer);
+        self.buffer.iter().map(|v| v.re / self.window_s).collect()
+    }
+}
+
+/// The history of a one-sided spectrum over the first `spectrum.len()` bins, `samples` long
+/// over a window of `window_s`.
+pub fn synthesise(samples: usize, window_s: f64, spectrum: &[c64]) -> Vec<f64> {
+    Synthesis::new(samples, window_s).run(spectrum.len(), |b| spectrum[b])
+}
+
+/// Piecewise-linear control histories: knot `k` of every control at `t = k spacing_s`, linear
+/// in between and zero outside (each knot's value is the height of a hat of half-width
+/// `spacing_s`). Piecewise linear, so a limit on the value or on its rate holds everywhere
+/// exactly when it holds at the knots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    pub spacing_s: f64,
+    /// `values[control][knot]`.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Schedule {
+    /// The transform of one control's history `knots` at `omega`.
+    pub fn spectrum(&self, knots: &[f64], omega: f64) -> c64 {
+        let step = -omega * self.spacing_s;
+        let sum: c64 = knots
+            .iter()
+            .enumerate()
+            .filter(|(_, u)| **u != 0.0)
+            .map(|(k, u)| c64::new((step * k as f64).cos(), (step * k as f64).sin()) * *u)
+            .sum();
+        sum * hat_spectrum(omega, self.spacing_s)
+    }
+
+    /// The value of `control` at time `t` [s].
+    pub fn at(&self, control: usize, t: f64) -> f64 {
+        let x = t / self.spacing_s;
+        let k = x.floor();
+        let values = &self.values[control];
+        let value = |i: f64| {
+            if i < 0.0 {
+                0.0
+            } else {
+                values.get(i as usize).copied().unwrap_or(0.0)
+            }
+        };
+        let f = x - k;
+        (1.0 - f) * value(k) + f * value(k + 1.0)
+    }
+}
+
+/// The transform of a unit hat of half-width `h` centred at `t = 0`:
+/// `h (sin(omega h / 2) / (omega h / 2))^2`.
+pub fn hat_spectrum(omega: f64, h: f64) -> c64 {
+    let x = 0.5 * omega * h;
+    let sinc = if x.abs() < 1e-8 { 1.0 } else { x.sin() / x };
+    c64::new(h * sinc * sinc, 0.0)
 }
 
 /// The Fourier transform `int w(t) exp(-i omega t) dt` of a `1 - cos` gust of duration

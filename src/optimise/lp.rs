@@ -63,6 +63,9 @@ pub enum Family {
     Deflection,
     #[serde(rename = "C_loads")]
     Loads,
+    /// The actuator's rate limit on a control history (GLA).
+    #[serde(rename = "C_rate")]
+    Rate,
     /// The epsilon constraint on the RBM ratio.
     Epsilon,
 }
@@ -77,6 +80,7 @@ impl Family {
             Self::Elevator => "C_eta",
             Self::Deflection => "C_defl",
             Self::Loads => "C_loads",
+            Self::Rate => "C_rate",
             Self::Epsilon => "epsilon",
         }
     }
@@ -322,6 +326,26 @@ impl Solution {
     }
 }
 
+/// How clarabel factors its KKT systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Factorisation {
+    /// QDLDL, a simplicial LDL': the fastest for the sparse HQ and MLA programs.
+    #[default]
+    Simplicial,
+    /// faer's supernodal LDL': dense blocks by blocked kernels, for programs with dense rows
+    /// (GLA's load rows couple every knot before the sample: measured 10x faster there).
+    Supernodal,
+}
+
+impl Factorisation {
+    fn method(self) -> &'static str {
+        match self {
+            Self::Simplicial => "qdldl",
+            Self::Supernodal => "faer",
+        }
+    }
+}
+
 /// clarabel set up for one problem shape.
 pub struct LpSolver {
     lp: Lp,
@@ -329,6 +353,7 @@ pub struct LpSolver {
     order: Vec<usize>,
     scale: Vec<f64>,
     n_equal: usize,
+    factor: Factorisation,
     solver: DefaultSolver<f64>,
 }
 
@@ -337,11 +362,12 @@ pub struct LpSolver {
 /// solve to round-off and asks for residuals of 1e-12 (measured on the free-chordwise HQ
 /// problems, whose hinge rows span eight decades: the first attempt stops at `AlmostSolved`
 /// with a gap of 3e-7, the retry solves to 1e-8 of an independent simplex).
-fn settings(retry: bool) -> DefaultSettings<f64> {
+fn settings(retry: bool, factor: Factorisation) -> DefaultSettings<f64> {
     let tolerance = if retry { 1e-12 } else { 1e-10 };
     let mut settings = DefaultSettingsBuilder::default();
     settings
         .verbose(false)
+        .direct_solve_method(factor.method().to_string())
         .presolve_enable(false)
         .max_iter(400)
         .tol_gap_abs(tolerance)
@@ -360,10 +386,15 @@ fn settings(retry: bool) -> DefaultSettings<f64> {
 
 impl LpSolver {
     pub fn new(lp: Lp) -> Result<Self, String> {
-        Self::with_refinement(lp, false)
+        Self::with_refinement(lp, false, Factorisation::Simplicial)
     }
 
-    fn with_refinement(lp: Lp, refined: bool) -> Result<Self, String> {
+    /// [`Self::new`] with the KKT systems factored by `factor`.
+    pub fn with_factorisation(lp: Lp, factor: Factorisation) -> Result<Self, String> {
+        Self::with_refinement(lp, false, factor)
+    }
+
+    fn with_refinement(lp: Lp, refined: bool, factor: Factorisation) -> Result<Self, String> {
         let mut order: Vec<usize> = (0..lp.rows.len())
             .filter(|&i| lp.rows[i].sense == Sense::Equal)
             .collect();
@@ -413,13 +444,15 @@ impl LpSolver {
             SupportedConeT::ZeroConeT(n_equal),
             SupportedConeT::NonnegativeConeT(m - n_equal),
         ];
-        let solver = DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined))
-            .map_err(|e| e.to_string())?;
+        let solver =
+            DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined, factor))
+                .map_err(|e| e.to_string())?;
         Ok(Self {
             lp,
             order,
             scale,
             n_equal,
+            factor,
             solver,
         })
     }
@@ -459,7 +492,7 @@ impl LpSolver {
     pub fn solve(&mut self) -> Solution {
         let solution = self.solve_once();
         if matches!(solution.status, Status::Failed(_)) {
-            return match Self::with_refinement(self.lp.clone(), true) {
+            return match Self::with_refinement(self.lp.clone(), true, self.factor) {
                 Ok(mut refined) => refined.solve_once(),
                 Err(_) => solution,
             };

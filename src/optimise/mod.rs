@@ -11,6 +11,8 @@
 
 pub mod affine;
 pub mod export;
+pub mod gla;
+pub mod gla_study;
 pub mod lp;
 pub mod operator;
 pub mod outcome;
@@ -38,6 +40,10 @@ pub enum OptimiseError {
     FlightPoint(usize, TrimError),
     #[error(transparent)]
     GustLoads(#[from] crate::gust::envelope::GustLoadsError),
+    #[error("flight point {0}: {1}")]
+    GustResponse(usize, crate::gust::ResponseError),
+    #[error("flight point {0}: {1}")]
+    Gust(usize, crate::gust::cs25::GustError),
     #[error("clarabel: {0}")]
     Solver(String),
     #[error("the optimiser works on the half model with images, not the full model")]

@@ -50,6 +50,125 @@ pub struct OptimiseSpec {
     /// [`crate::gust::envelope`], several minutes more on the reference aircraft).
     #[serde(default)]
     pub envelope: LoadsEnvelope,
+    /// Gust load alleviation ([`super::gla`]): with this table the study solves, at every
+    /// flight point, the least peak root bending moment in each CS-25 gust within the budgets
+    /// that HQ leaves, and tunes a load-factor feedback law against it.
+    #[serde(default)]
+    pub gla: Option<GlaSpec>,
+}
+
+/// The `[gla]` table.
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GlaSpec {
+    /// Gust gradients H [m], 9 to 107 (default: ten from 9 to 107).
+    #[serde(default = "default_gradients")]
+    pub gradients_m: Vec<f64>,
+    /// `"up"`, `"down"` or `"both"`.
+    #[serde(default = "both")]
+    pub sign: String,
+    /// The actuator's rate as downwash per second (60 deg/s of a plain flap).
+    #[serde(default = "default_rate")]
+    pub downwash_rate_per_s: f64,
+    /// The schedules' knot spacing [s]: N knots per gust is its passage plus `settle_s` over it.
+    #[serde(default = "default_spacing")]
+    pub knot_spacing_s: f64,
+    /// How long the schedule may act after the gust has left the aircraft [s].
+    #[serde(default = "default_settle")]
+    pub settle_s: f64,
+    /// `[w_hinge, w_rbm]` of the GLA objective (Eqs. 13-14 with the gust's peak RBM).
+    #[serde(default = "default_gla_weights")]
+    pub weights: [f64; 2],
+    /// Monitoring stations of C_loads (fractions of the semi-span, the nearest station taken;
+    /// default the root and the strut attachment).
+    #[serde(default)]
+    pub load_stations: Option<Vec<f64>>,
+}
+
+impl GlaSpec {
+    /// The gust signs asked for: +1 up, -1 down.
+    pub fn signs(&self) -> Vec<f64> {
+        match self.sign.as_str() {
+            "up" => vec![1.0],
+            "down" => vec![-1.0],
+            _ => vec![1.0, -1.0],
+        }
+    }
+}
+
+fn default_gradients() -> Vec<f64> {
+    crate::gust::envelope::DEFAULT_GRADIENTS_M.to_vec()
+}
+
+fn both() -> String {
+    "both".to_string()
+}
+
+fn default_rate() -> f64 {
+    super::gla::DEFAULT_DOWNWASH_RATE_PER_S
+}
+
+fn default_spacing() -> f64 {
+    super::gla::DEFAULT_KNOT_SPACING_S
+}
+
+fn default_settle() -> f64 {
+    super::gla::DEFAULT_SETTLE_S
+}
+
+fn default_gla_weights() -> [f64; 2] {
+    [1.0, 1.0]
+}
+
+/// Checks a `[gla]` table; errors name `source` and the key.
+pub(crate) fn check_gla(source: &str, gla: &GlaSpec) -> Result<(), InputError> {
+    use crate::gust::cs25::{GRADIENT_MAX_M, GRADIENT_MIN_M};
+    if gla.gradients_m.is_empty() {
+        return Err(InputError::new(
+            source,
+            "gla.gradients_m",
+            "[]",
+            "lists no gust gradient",
+        ));
+    }
+    for (k, h) in gla.gradients_m.iter().enumerate() {
+        if !(h.is_finite() && (GRADIENT_MIN_M..=GRADIENT_MAX_M).contains(h)) {
+            return Err(InputError::new(
+                source,
+                format!("gla.gradients_m[{k}]"),
+                h,
+                format!("must be from {GRADIENT_MIN_M} to {GRADIENT_MAX_M} m (CS-25.341(a)(3))"),
+            ));
+        }
+    }
+    if !["up", "down", "both"].contains(&gla.sign.as_str()) {
+        return Err(InputError::new(
+            source,
+            "gla.sign",
+            &gla.sign,
+            "expected \"up\", \"down\" or \"both\"",
+        ));
+    }
+    positive(
+        source,
+        "gla.downwash_rate_per_s",
+        gla.downwash_rate_per_s,
+        100.0,
+    )?;
+    positive(source, "gla.knot_spacing_s", gla.knot_spacing_s, 1.0)?;
+    positive(source, "gla.settle_s", gla.settle_s, 10.0)?;
+    check_weights(source, "gla.weights", &[gla.weights])?;
+    for (k, eta) in gla.load_stations.iter().flatten().enumerate() {
+        if !(eta.is_finite() && (0.0..=1.0).contains(eta)) {
+            return Err(InputError::new(
+                source,
+                format!("gla.load_stations[{k}]"),
+                eta,
+                "a station is a fraction of the semi-span, 0 to 1",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Which cases the limit-load envelope holds.
@@ -340,6 +459,9 @@ pub fn load(path: &Path) -> Result<LoadedSpec, InputError> {
         .map_err(|e| InputError::new(&source, "region", spec.region, e.to_string()))?;
     check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
     check_hinge_scale(&source, spec.hinge_scale_nm)?;
+    if let Some(gla) = &spec.gla {
+        check_gla(&source, gla)?;
+    }
     if let Some(pareto) = &spec.pareto {
         if let Some(method) = &pareto.method
             && method != "exact"

@@ -65,6 +65,8 @@ pub struct PointOutcome {
     pub budgets: Option<Vec<[f64; 2]>>,
     pub mla: Vec<MlaOutcome>,
     pub front: FrontOutcome,
+    /// GLA, with a `[gla]` table and an HQ optimum (its budgets bound the schedules).
+    pub gla: Option<super::gla_study::GlaPointOutcome>,
     pub seconds: StageTimes,
 }
 
@@ -76,6 +78,7 @@ pub struct StageTimes {
     pub hq_s: f64,
     pub mla_s: f64,
     pub pareto_s: f64,
+    pub gla_s: f64,
 }
 
 /// The study on one spec.
@@ -236,6 +239,7 @@ impl Context<'_> {
                 budgets: None,
                 mla,
                 front: FrontOutcome::default(),
+                gla: None,
                 seconds,
             });
         };
@@ -267,6 +271,28 @@ impl Context<'_> {
             None => FrontOutcome::default(),
         };
         seconds.pareto_s = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let gla = match &self.spec.spec.gla {
+            Some(gla) => {
+                let inputs = super::gla_study::GlaInputs {
+                    setup: self.setup,
+                    point,
+                    model: &model,
+                    chordwise: self.spec.chordwise(),
+                    budgets: &budgets,
+                    envelope: self.envelope,
+                    hinge_scale_nm: hinge_max_nm,
+                };
+                let record = |label: &str, solver: &LpSolver, solution: &Solution| {
+                    if let Some(export) = self.export {
+                        export.record(label, n, solver, solution);
+                    }
+                };
+                Some(super::gla_study::run_point(&inputs, gla, &record)?)
+            }
+            None => None,
+        };
+        seconds.gla_s = clock.elapsed().as_secs_f64();
         Ok(PointOutcome {
             flight_point: n,
             model,
@@ -277,6 +303,7 @@ impl Context<'_> {
             budgets: Some(budgets),
             mla,
             front,
+            gla,
             seconds,
         })
     }

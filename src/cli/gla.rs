@@ -1,0 +1,473 @@
+//! `downwash gla SPEC --out DIR [--dump-problems DIR2]`: gust load alleviation on an optimise
+//! spec with a `[gla]` table ([`crate::optimise::gla`], [`crate::optimise::gla_study`]). The
+//! study runs HQ first at every flight point (its budgets bound the schedules), then, per gust,
+//! the bound and the tuned load-factor law. It writes:
+//!
+//! - `results.csv`, one row per flight point and gust: the clean, bound and controller peaks of
+//!   `|RBM|` (1 g included, over the same samples), the reductions, the hinge moment, the status
+//!   and binding families, and the schedule's file;
+//! - `schedules/fp{n}_h{H}_{up|down}.csv`: `time_s,i,l,value`, the control net's format with
+//!   the knot's time, every control point of every knot;
+//! - `controller.csv`: the tuned law per flight point;
+//! - `figures/`: per flight point the RBM against time in its critical gust (clean, bound,
+//!   controller), the schedule's downwash over the region at its largest, and the peak RBM
+//!   against the gradient.
+
+use super::optimise::{claim_output, folder_error, region_text, write_csv};
+use crate::model::InputError;
+use crate::optimise::export::Exporter;
+use crate::optimise::gla_study::{GlaCase, GlaPointOutcome};
+use crate::optimise::spec::{self, LoadedSpec};
+use crate::optimise::study::{self, PointOutcome};
+use crate::report::plot::{Plot, Series, line_plot};
+use clap::Args;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct GlaArgs {
+    /// An optimisation spec with a [gla] table (`sweeps/paper_gla.toml`).
+    pub spec: PathBuf,
+    /// Output folder (created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write every LP solved (the last program of each gust) in clarabel's JSON format,
+    /// with an index.csv.
+    #[arg(long)]
+    pub dump_problems: Option<PathBuf>,
+    /// Write into `--out` even if it holds files downwash did not write.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// One row of `results.csv` (the columns first).
+#[derive(Debug, Clone, Serialize)]
+pub struct GlaRow {
+    pub flight_point: usize,
+    pub gradient_m: f64,
+    pub sign: i32,
+    pub status: String,
+    pub rbm_clean_peak_nm: f64,
+    pub rbm_bound_peak_nm: Option<f64>,
+    pub rbm_controller_peak_nm: Option<f64>,
+    pub reduction_bound_pct: Option<f64>,
+    pub reduction_controller_pct: Option<f64>,
+    pub hinge_peak_nm: Option<f64>,
+    pub region: String,
+    pub surface: &'static str,
+    pub schedule: String,
+    /// The bound's schedule through a fresh forward response [N m].
+    pub rbm_resimulated_peak_nm: Option<f64>,
+    /// `reduction_bound_pct - reduction_controller_pct`.
+    pub gap_points: Option<f64>,
+    pub binding: String,
+    pub knots: usize,
+    pub knot_spacing_s: f64,
+    pub lp_variables: usize,
+    pub lp_rows: usize,
+    pub lp_nonzeros: usize,
+    pub lp_rounds: usize,
+    pub lp_seconds: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct ControllerRow {
+    flight_point: usize,
+    gain: Option<f64>,
+    lag_s: Option<f64>,
+    worst_clean_peak_nm: f64,
+    worst_bound_peak_nm: Option<f64>,
+    worst_controller_peak_nm: Option<f64>,
+    factor_s: f64,
+    bounds_s: f64,
+    tuning_s: f64,
+}
+
+pub fn run(args: &GlaArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let loaded = spec::load(&args.spec)?;
+    if loaded.spec.gla.is_none() {
+        return Err(InputError::new(
+            loaded.source(),
+            "gla",
+            "(missing)",
+            "downwash gla needs a [gla] table (gradients, sign, rate, knots, weights)",
+        )
+        .into());
+    }
+    claim_output(&args.out, &[], args.force)?;
+    let exporter = args
+        .dump_problems
+        .as_ref()
+        .map(|d| {
+            Exporter::new(d).map_err(|e| {
+                InputError::new(
+                    "command line",
+                    "--dump-problems",
+                    d.display(),
+                    format!("cannot write: {e}"),
+                )
+            })
+        })
+        .transpose()?;
+    let result =
+        study::run(&loaded, exporter.as_ref()).map_err(|e| super::optimise::explain(e, &loaded))?;
+    let rows = write_gla(&args.out, &loaded, result.setup.lattice(), &result.points)?;
+    if let (Some(exporter), Some(d)) = (&exporter, &args.dump_problems) {
+        let n = exporter.finish().map_err(|e| anyhow::anyhow!(e))?;
+        writeln!(out, "{n} problems written to {}", d.display())?;
+    }
+    print_table(out, &rows)?;
+    writeln!(
+        out,
+        "results, schedules and figures written to {} ({:.1} s)",
+        args.out.display(),
+        result.total_s
+    )?;
+    crate::report::folder::record(&args.out).map_err(|e| folder_error(&args.out, e))?;
+    Ok(())
+}
+
+fn sign_word(amplitude: f64) -> &'static str {
+    if amplitude > 0.0 { "up" } else { "down" }
+}
+
+/// Every row, schedule and figure of the study's GLA.
+pub fn write_gla(
+    folder: &Path,
+    loaded: &LoadedSpec,
+    lattice: &crate::aero::Lattice,
+    points: &[PointOutcome],
+) -> anyhow::Result<Vec<GlaRow>> {
+    for sub in ["schedules", "figures"] {
+        std::fs::create_dir_all(folder.join(sub)).map_err(|e| folder_error(folder, e))?;
+    }
+    let region = region_text(&loaded.spec.region);
+    let mut rows = Vec::new();
+    let mut controllers = Vec::new();
+    for point in points {
+        let n = point.flight_point;
+        let Some(gla) = &point.gla else {
+            // No HQ optimum: no budgets, no GLA problem.
+            for &h in &loaded
+                .spec
+                .gla
+                .as_ref()
+                .map_or(vec![], |g| g.gradients_m.clone())
+            {
+                rows.push(unsolved_row(n, h, &region, point));
+            }
+            continue;
+        };
+        for case in &gla.cases {
+            rows.push(case_row(folder, point, gla, case, &region)?);
+        }
+        let worst = |f: &dyn Fn(&GlaCase) -> Option<f64>| -> Option<f64> {
+            gla.cases
+                .iter()
+                .map(f)
+                .try_fold(0.0_f64, |m, v| Some(m.max(v?)))
+        };
+        controllers.push(ControllerRow {
+            flight_point: n,
+            gain: gla.law.map(|l| l.gain),
+            lag_s: gla.law.map(|l| l.lag_s),
+            worst_clean_peak_nm: worst(&|c| Some(c.bound.rbm_clean_peak_nm)).unwrap_or(0.0),
+            worst_bound_peak_nm: worst(&|c| c.bound.rbm_bound_peak_nm),
+            worst_controller_peak_nm: worst(&|c| c.controller_peak_nm),
+            factor_s: gla.factor_s,
+            bounds_s: gla.bounds_s,
+            tuning_s: gla.tuning_s,
+        });
+        write_figures(folder, lattice, point, gla)?;
+    }
+    write_csv(&folder.join("results.csv"), &rows, "results")?;
+    write_csv(&folder.join("controller.csv"), &controllers, "controller")?;
+    Ok(rows)
+}
+
+fn unsolved_row(n: usize, h: f64, region: &str, point: &PointOutcome) -> GlaRow {
+    GlaRow {
+        flight_point: n,
+        gradient_m: h,
+        sign: 0,
+        status: format!("not solved (HQ {})", point.hq.status()),
+        rbm_clean_peak_nm: 0.0,
+        rbm_bound_peak_nm: None,
+        rbm_controller_peak_nm: None,
+        reduction_bound_pct: None,
+        reduction_controller_pct: None,
+        hinge_peak_nm: None,
+        region: region.to_string(),
+        surface: "flap",
+        schedule: String::new(),
+        rbm_resimulated_peak_nm: None,
+        gap_points: None,
+        binding: String::new(),
+        knots: 0,
+        knot_spacing_s: 0.0,
+        lp_variables: 0,
+        lp_rows: 0,
+        lp_nonzeros: 0,
+        lp_rounds: 0,
+        lp_seconds: 0.0,
+    }
+}
+
+fn case_row(
+    folder: &Path,
+    point: &PointOutcome,
+    gla: &GlaPointOutcome,
+    case: &GlaCase,
+    region: &str,
+) -> anyhow::Result<GlaRow> {
+    let b = &case.bound;
+    let n = point.flight_point;
+    let word = sign_word(b.gust.amplitude_m_s);
+    let mut schedule_file = String::new();
+    if let Some(s) = &b.schedule {
+        schedule_file = format!("schedules/fp{n}_h{}_{word}.csv", b.gust.gradient_m);
+        write_schedule(
+            &folder.join(&schedule_file),
+            &gla.stations.per_point(s),
+            point.model.spline.n_ctrl_u(),
+        )?;
+    }
+    let reduction = |p: Option<f64>| p.map(|p| b.reduction_pct(p));
+    let (bound, controller) = (
+        reduction(b.rbm_bound_peak_nm),
+        reduction(case.controller_peak_nm),
+    );
+    let mut families: Vec<&str> = b.solution.binding.iter().map(|x| x.family.name()).collect();
+    families.sort_unstable();
+    families.dedup();
+    Ok(GlaRow {
+        flight_point: n,
+        gradient_m: b.gust.gradient_m,
+        sign: if b.gust.amplitude_m_s > 0.0 { 1 } else { -1 },
+        status: PointOutcome::status(Some(&b.solution)),
+        rbm_clean_peak_nm: b.rbm_clean_peak_nm,
+        rbm_bound_peak_nm: b.rbm_bound_peak_nm,
+        rbm_controller_peak_nm: case.controller_peak_nm,
+        reduction_bound_pct: bound,
+        reduction_controller_pct: controller,
+        hinge_peak_nm: b.hinge_peak_nm,
+        region: region.to_string(),
+        surface: "flap",
+        schedule: schedule_file,
+        rbm_resimulated_peak_nm: b.rbm_resimulated_peak_nm,
+        gap_points: bound.zip(controller).map(|(a, c)| a - c),
+        binding: families.join(";"),
+        knots: b.schedule.as_ref().map_or(0, |s| s.values[0].len()),
+        knot_spacing_s: b.spacing_s,
+        lp_variables: b.variables,
+        lp_rows: b.rows,
+        lp_nonzeros: b.nonzeros,
+        lp_rounds: b.rounds,
+        lp_seconds: b.seconds,
+    })
+}
+
+/// `time_s,i,l,value`: every control point at every knot, exact decimal values.
+pub fn write_schedule(
+    path: &Path,
+    schedule: &crate::gust::response::Schedule,
+    n_u: usize,
+) -> anyhow::Result<()> {
+    let mut text = String::from("time_s,i,l,value\n");
+    let knots = schedule.values.first().map_or(0, Vec::len);
+    for k in 0..knots {
+        let t = k as f64 * schedule.spacing_s;
+        for (c, values) in schedule.values.iter().enumerate() {
+            text += &format!("{t},{},{},{}\n", c % n_u, c / n_u, values[k]);
+        }
+    }
+    std::fs::write(path, text).map_err(|e| folder_error(path, e))?;
+    Ok(())
+}
+
+fn print_table(out: &mut dyn std::io::Write, rows: &[GlaRow]) -> anyhow::Result<()> {
+    writeln!(
+        out,
+        "  fp   H [m]  sign  clean peak [N m]  bound [N m]  controller [N m]  bound %  controller %  gap [pts]  LP s  status"
+    )?;
+    let show = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.*}", p));
+    for r in rows {
+        writeln!(
+            out,
+            "  {:>2}  {:>6.1}  {:>+4}  {:>16.4e}  {:>11}  {:>16}  {:>7}  {:>12}  {:>9}  {:>4.2}  {}",
+            r.flight_point,
+            r.gradient_m,
+            r.sign,
+            r.rbm_clean_peak_nm,
+            r.rbm_bound_peak_nm
+                .map_or("-".into(), |v| format!("{v:.4e}")),
+            r.rbm_controller_peak_nm
+                .map_or("-".into(), |v| format!("{v:.4e}")),
+            show(r.reduction_bound_pct, 2),
+            show(r.reduction_controller_pct, 2),
+            show(r.gap_points, 2),
+            r.lp_seconds,
+            r.status
+        )?;
+    }
+    Ok(())
+}
+
+/// The figures of one flight point (module docs).
+fn write_figures(
+    folder: &Path,
+    lattice: &crate::aero::Lattice,
+    point: &PointOutcome,
+    gla: &GlaPointOutcome,
+) -> anyhow::Result<()> {
+    let n = point.flight_point;
+    let Some(critical) = gla.cases.iter().max_by(|a, b| {
+        a.bound
+            .rbm_clean_peak_nm
+            .total_cmp(&b.bound.rbm_clean_peak_nm)
+    }) else {
+        return Ok(());
+    };
+    let t = &critical.traces;
+    let series = |label: &str, values: &[f64], colour: usize, dashed: bool| Series {
+        label: label.to_string(),
+        points: values
+            .iter()
+            .enumerate()
+            .map(|(s, v)| [s as f64 * t.dt_s, *v])
+            .collect(),
+        dashed,
+        markers: false,
+        colour,
+    };
+    let mut lines = vec![series("clean", &t.clean, 0, false)];
+    if !t.bound.is_empty() {
+        lines.push(series("bound (best schedule)", &t.bound, 1, false));
+    }
+    if !t.controller.is_empty() {
+        lines.push(series("load-factor law", &t.controller, 2, true));
+    }
+    let gust = critical.bound.gust;
+    let svg = line_plot(&Plot {
+        title: format!(
+            "root bending moment, H {} m {} gust, flight point {n} (1 g included)",
+            gust.gradient_m,
+            sign_word(gust.amplitude_m_s)
+        ),
+        x_label: "time [s]".into(),
+        y_label: "root bending moment [N m]".into(),
+        series: lines,
+    })
+    .map_err(super::not_written("the RBM history figure"))?;
+    write_text(&folder.join(format!("figures/fp{n}_rbm_history.svg")), &svg)?;
+    if let Some(schedule) = &critical.bound.schedule {
+        // The schedule's downwash per station against time: the map over span and time.
+        let lines: Vec<Series> = (0..schedule.values.len())
+            .map(|g| Series {
+                label: format!("station {g}"),
+                points: schedule.values[g]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| [k as f64 * schedule.spacing_s, *v])
+                    .collect(),
+                dashed: g % 2 == 1,
+                markers: false,
+                colour: g / 2,
+            })
+            .collect();
+        let svg = line_plot(&Plot {
+            title: format!(
+                "bound's schedule per spanwise station, H {} m {}, flight point {n}",
+                gust.gradient_m,
+                sign_word(gust.amplitude_m_s)
+            ),
+            x_label: "time [s]".into(),
+            y_label: "downwash [rad]".into(),
+            series: lines,
+        })
+        .map_err(super::not_written("the schedule figure"))?;
+        write_text(&folder.join(format!("figures/fp{n}_schedule.svg")), &svg)?;
+        write_map(folder, lattice, point, gla, schedule)?;
+    }
+    let peaks =
+        |label: &str, f: &dyn Fn(&GlaCase) -> Option<f64>, colour: usize, sign: f64| Series {
+            label: format!("{label} ({})", sign_word(sign)),
+            points: gla
+                .cases
+                .iter()
+                .filter(|c| c.bound.gust.amplitude_m_s * sign > 0.0)
+                .filter_map(|c| f(c).map(|v| [c.bound.gust.gradient_m, v]))
+                .collect(),
+            dashed: sign < 0.0,
+            markers: true,
+            colour,
+        };
+    let mut lines = Vec::new();
+    for sign in [1.0, -1.0] {
+        lines.push(peaks(
+            "clean",
+            &|c| Some(c.bound.rbm_clean_peak_nm),
+            0,
+            sign,
+        ));
+        lines.push(peaks("bound", &|c| c.bound.rbm_bound_peak_nm, 1, sign));
+        lines.push(peaks("law", &|c| c.controller_peak_nm, 2, sign));
+    }
+    lines.retain(|s| !s.points.is_empty());
+    let svg = line_plot(&Plot {
+        title: format!("peak |RBM| against the gust gradient, flight point {n}"),
+        x_label: "gradient H [m]".into(),
+        y_label: "peak |root bending moment| [N m]".into(),
+        series: lines,
+    })
+    .map_err(super::not_written("the peak figure"))?;
+    write_text(&folder.join(format!("figures/fp{n}_peak_rbm.svg")), &svg)?;
+    Ok(())
+}
+
+/// The schedule's downwash on the region's panels at its knot of largest magnitude.
+fn write_map(
+    folder: &Path,
+    lattice: &crate::aero::Lattice,
+    point: &PointOutcome,
+    gla: &GlaPointOutcome,
+    schedule: &crate::gust::response::Schedule,
+) -> anyhow::Result<()> {
+    let knots = schedule.values.first().map_or(0, Vec::len);
+    let Some(k) = (0..knots).max_by(|&a, &b| {
+        let most = |k: usize| {
+            schedule
+                .values
+                .iter()
+                .fold(0.0_f64, |m, v| m.max(v[k].abs()))
+        };
+        most(a).total_cmp(&most(b))
+    }) else {
+        return Ok(());
+    };
+    let per_point = gla.stations.per_point(schedule);
+    let net: Vec<f64> = per_point.values.iter().map(|v| v[k]).collect();
+    let model = &point.model;
+    let downwash = model.basis.row_downwash(&net);
+    let svg = super::movables::region_map(
+        &format!(
+            "bound's downwash at t {:.3} s (its largest), flight point {}",
+            k as f64 * schedule.spacing_s,
+            point.flight_point
+        ),
+        lattice,
+        model.panels.surface,
+        &model.basis,
+        &downwash,
+    )
+    .map_err(super::not_written("the downwash map"))?;
+    write_text(
+        &folder.join(format!("figures/fp{}_downwash_map.svg", point.flight_point)),
+        &svg,
+    )
+}
+
+fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
+    std::fs::write(path, text).map_err(|e| folder_error(path, e))?;
+    Ok(())
+}

@@ -1,0 +1,637 @@
+//! Gust load alleviation as a linear program (issue 21): the least peak root bending moment
+//! that any downwash history of a movable region can reach in one CS-25 gust, with the hinge
+//! moment beside it as in Eqs. 13-14.
+//!
+//! **Why it is an LP.** The aircraft is linear ([`crate::gust::response`]): the section loads in
+//! a gust over the 1 g trim are `L(t) = L_1g + L_gust(t) + sum_g (h_g * u_g)(t)`, affine in the
+//! control histories `u_g`. So a peak is an epigraph, and the program is exact: its optimum is
+//! what the best schedule, known in advance, achieves. It bounds every causal controller of the
+//! same region under the same limits ([`crate::gust::controller`] is one).
+//!
+//! **Parameterisation: a degree-1 B-spline in time.** The paper describes the movables by a
+//! B-spline over the span; here each spanwise control-point station (each control point with
+//! free chordwise points) also follows a B-spline in time, of degree 1: hats of half-width `h`
+//! at knots `t_k = k h` ([`Schedule`]). Degree 1 because every limit of a piecewise-linear
+//! history holds everywhere exactly when it holds at the knots: C_defl (the HQ budgets of
+//! Eq. 16, as for MLA), the rate limit `|u_{k+1} - u_k| <= r h` (C_rate) and the quasi-steady
+//! hinge moment. A degree-2 spline would need conservative convex-hull rows for all three.
+//! The first and last knots are 0: the schedule starts from the trim when the gust front
+//! reaches the aircraft's foremost panel (`t = 0`) and returns to it after the gust.
+//!
+//! **Rows.** The window is periodic and the knots lie on its samples (`h` is a whole number
+//! `m` of samples `dt`), so the response to knot `k` is the response to knot 0 shifted by
+//! `k m` samples: one inverse FFT per station and channel gives every column
+//! ([`TransferFunctions::hat_response`]). The peak is taken over the samples of the whole
+//! window: `|RBM(t_s)| <= r |RBM_clean|` and C_loads (`Fz`, `Mx`, `My` within the clean
+//! limit-load envelope) at the monitoring stations (by default the root and the strut
+//! attachment, the ones a trailing-edge schedule can make bind). Only the rows that bind are
+//! needed, so they are added lazily: the program starts with the RBM rows at the knots and,
+//! after each solve, takes in the rows of every local maximum of the violation over all the
+//! window's samples, until no sample breaks a row. The program solved last is the whole
+//! program's optimum; it is what `--dump-problems` writes.
+//!
+//! **Hinge moment.** Quasi-steady: each strip's hinge moment at a knot is the flexible
+//! aircraft's steady hinge moment of the knot's downwash (the affine model's own-load rows,
+//! Eq. 6), and the hinge term is `MLA_WINGS * sum_j max_k |M_j(t_k)| / M_beta,max` (the
+//! strip-wise peak, both wings; piecewise linear in time, so the knots hold the peaks). The
+//! unsteady part of a flap's hinge moment at these reduced frequencies (k < 0.3 for the gust's
+//! main content) is left out; the loads and the RBM are unsteady (DLM).
+//!
+//! **Convergence.** The knot spacing sets N (knots per gust); the default
+//! [`DEFAULT_KNOT_SPACING_S`] was chosen where halving it moves the bound's peak RBM by under
+//! 0.5 % on the reference aircraft (README, "Gust load alleviation").
+
+use super::affine::AffineModel;
+use super::lp::{Factorisation, Family, Lp, LpSolver, Sense, Solution};
+use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
+use crate::gust::response::{SECTIONS, Schedule, TransferFunctions};
+use crate::trim::EnvelopeStation;
+use faer::Mat;
+
+/// The default knot spacing of the schedules [s] (module docs).
+pub const DEFAULT_KNOT_SPACING_S: f64 = 0.1;
+
+/// The default actuator rate [downwash per second]: 60 deg/s of a plain flap, whose downwash
+/// follows its deflection one for one.
+pub const DEFAULT_DOWNWASH_RATE_PER_S: f64 = 1.047;
+
+/// Seconds the schedule may act after the gust has left the aircraft (the first bending
+/// mode's rebound is within a period and a half of 1.3 Hz).
+pub const DEFAULT_SETTLE_S: f64 = 1.5;
+
+/// Rows added per round and channel, at most: the largest local maxima of the violation.
+const ROWS_PER_ROUND: usize = 400;
+
+/// Rounds of adding rows before giving up (the rows found are then reported as broken).
+const MAX_ROUNDS: usize = 40;
+
+/// A violation below this fraction of a row's scale is not one.
+const VIOLATION: f64 = 1e-9;
+
+/// Coefficients below this fraction of a row's largest are dropped (the periodic response's
+/// round-off before a hat starts).
+const DROP: f64 = 1e-12;
+
+/// How the control points of a region are grouped into schedules.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stations {
+    /// The schedule of each control point.
+    pub of_point: Vec<usize>,
+    pub count: usize,
+}
+
+impl Stations {
+    /// One schedule per spanwise station (`Rigid`: its chordwise points alike) or per control
+    /// point (`Free`).
+    pub fn new(model: &AffineModel, chordwise: Chordwise) -> Self {
+        let n = model.n_ctrl();
+        let n_u = model.spline.n_ctrl_u();
+        let group = match chordwise {
+            Chordwise::Free => 1,
+            Chordwise::Rigid => n_u,
+        };
+        Self {
+            of_point: (0..n).map(|c| c / group).collect(),
+            count: n / group,
+        }
+    }
+
+    /// Each schedule's downwash on the lattice's panels (`n_panels x count`): the sum of its
+    /// control points' basis columns.
+    pub fn downwash(&self, model: &AffineModel, n_panels: usize) -> Mat<f64> {
+        let basis = &model.basis;
+        let mut w = Mat::<f64>::zeros(n_panels, self.count);
+        for row in &basis.rows {
+            for k in row.start as usize..row.end as usize {
+                w[(row.panel, self.of_point[basis.columns[k] as usize])] += basis.values[k];
+            }
+        }
+        w
+    }
+
+    /// The tightest of each schedule's control points' budgets.
+    pub fn budgets(&self, budgets: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let mut out = vec![[f64::NEG_INFINITY, f64::INFINITY]; self.count];
+        for (c, b) in budgets.iter().enumerate() {
+            let g = &mut out[self.of_point[c]];
+            g[0] = g[0].max(b[0]);
+            g[1] = g[1].min(b[1]);
+        }
+        out
+    }
+
+    /// The steady hinge moment of each starboard strip per unit of each schedule
+    /// (`n_strips x count`, the model's own-load strip rows).
+    pub fn hinge(&self, model: &AffineModel) -> Mat<f64> {
+        let mut h = Mat::<f64>::zeros(model.strips.len(), self.count);
+        for j in 0..model.strips.len() {
+            let r = model.strip_row(j);
+            for c in 0..model.n_ctrl() {
+                h[(j, self.of_point[c])] += model.symmetric[(r, 2 + c)];
+            }
+        }
+        h
+    }
+
+    /// A schedule per control point from one per station (the control net's form).
+    pub fn per_point(&self, schedule: &Schedule) -> Schedule {
+        Schedule {
+            spacing_s: schedule.spacing_s,
+            values: self
+                .of_point
+                .iter()
+                .map(|&g| schedule.values[g].clone())
+                .collect(),
+        }
+    }
+}
+
+/// A monitored load: a history channel and its envelope bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Monitor {
+    pub channel: usize,
+    pub name: String,
+    /// The 1 g trim's value.
+    pub one_g: f64,
+    pub bounds: [f64; 2],
+}
+
+/// The monitored loads of `stations` (indices of the starboard stations): `Fz`, `Mx` and
+/// `My`, with the envelope's bounds and the 1 g values (three per station, as the channels).
+pub fn monitors(
+    stations: &[usize],
+    envelope: &[EnvelopeStation],
+    one_g_sections: &[f64],
+) -> Vec<Monitor> {
+    let mut out = Vec::new();
+    for &s in stations {
+        let e = &envelope[s];
+        for (c, (name, bounds)) in [("Fz", &e.fz), ("Mx", &e.mx), ("My", &e.my)]
+            .into_iter()
+            .enumerate()
+        {
+            out.push(Monitor {
+                channel: SECTIONS + 3 * s + c,
+                name: format!("{name} at eta {:.3}", e.eta),
+                one_g: one_g_sections[3 * s + c],
+                bounds: [bounds[0].value, bounds[1].value],
+            });
+        }
+    }
+    out
+}
+
+/// Everything the GLA programs of one flight point share.
+pub struct GlaPoint<'a> {
+    /// Built with one control per schedule ([`Stations::downwash`]).
+    pub transfer: &'a TransferFunctions,
+    pub stations: Stations,
+    /// Per schedule, the C_defl interval (the HQ budgets of Eq. 16).
+    pub budgets: Vec<[f64; 2]>,
+    /// `n_strips x n_schedules` [N m per unit downwash].
+    pub hinge: Mat<f64>,
+    /// The root bending moment's channel and 1 g value.
+    pub rbm_channel: usize,
+    pub rbm_one_g: f64,
+    /// C_loads.
+    pub monitors: Vec<Monitor>,
+    /// The scale of the hinge term (`M_beta,max`) [N m].
+    pub hinge_scale_nm: f64,
+    pub rate_per_s: f64,
+    pub knot_spacing_s: f64,
+    pub settle_s: f64,
+    pub weights: Weights,
+}
+
+/// One gust: its gradient and its signed design velocity (negative: a down gust).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gust {
+    pub gradient_m: f64,
+    pub amplitude_m_s: f64,
+}
+
+/// The variables of a GLA program.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GlaIndex {
+    /// `u[g][k]` for the free knots `k = 1..knots - 1` of schedule g (knots 0 and `knots` are 0).
+    pub first: usize,
+    pub free_knots: usize,
+    pub n_schedules: usize,
+    pub rbm: usize,
+    pub hinge: std::ops::Range<usize>,
+}
+
+impl GlaIndex {
+    fn u(&self, g: usize, k: usize) -> usize {
+        self.first + g * self.free_knots + (k - 1)
+    }
+
+    /// The schedule of a solution: every knot of every station, the fixed ends included.
+    pub fn schedule(&self, x: &[f64], spacing_s: f64) -> Schedule {
+        Schedule {
+            spacing_s,
+            values: (0..self.n_schedules)
+                .map(|g| {
+                    let mut v = vec![0.0];
+                    v.extend((1..=self.free_knots).map(|k| x[self.u(g, k)]));
+                    v.push(0.0);
+                    v
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The outcome of one gust's program.
+#[derive(Debug, Clone)]
+pub struct GlaOutcome {
+    pub gust: Gust,
+    pub solution: Solution,
+    /// The 1 g trim's root bending moment [N m].
+    pub rbm_one_g_nm: f64,
+    /// The clean aircraft's peak RBM: 1 g plus the largest `|dRBM|` over the window's
+    /// samples, in the gust's direction [N m].
+    pub rbm_clean_peak_nm: f64,
+    /// The program's peak RBM: 1 g plus its epigraph `r |dRBM_clean|` in the gust's
+    /// direction (an optimum's increments reach `r` with both signs, so the direction is the
+    /// gust's, not a sample's) [N m], at an optimum.
+    pub rbm_bound_peak_nm: Option<f64>,
+    /// The schedule's peak RBM from a fresh forward response of the whole schedule
+    /// ([`TransferFunctions::history_with`]): 1 g plus its largest `|dRBM|` in the gust's
+    /// direction [N m].
+    pub rbm_resimulated_peak_nm: Option<f64>,
+    /// `MLA_WINGS sum_j max_k |M_j(t_k)|` of the schedule [N m].
+    pub hinge_peak_nm: Option<f64>,
+    pub schedule: Option<Schedule>,
+    /// The knots' sample step and the sample step [s].
+    pub spacing_s: f64,
+    pub dt_s: f64,
+    pub rounds: usize,
+    /// The size of the program solved last.
+    pub variables: usize,
+    pub rows: usize,
+    pub nonzeros: usize,
+    pub seconds: f64,
+}
+
+impl GlaOutcome {
+    /// The reduction of the peak RBM increment by a peak RBM `peak_nm` [%].
+    pub fn reduction_pct(&self, peak_nm: f64) -> f64 {
+        100.0
+            * (1.0
+                - (peak_nm - self.rbm_one_g_nm).abs()
+                    / (self.rbm_clean_peak_nm - self.rbm_one_g_nm).abs())
+    }
+}
+
+/// The number of samples a knot spans and the schedule's knots for a gust.
+fn knots(point: &GlaPoint, gust: &Gust) -> (usize, f64, usize, f64) {
+    let (_, dt) = point.transfer.grid(gust.gradient_m);
+    let m = ((point.knot_spacing_s / dt).round() as usize).max(1);
+    let h = m as f64 * dt;
+    let passage = (point.transfer.extent_m + 2.0 * gust.gradient_m) / point.transfer.speed_m_s;
+    let n = ((passage + point.settle_s) / h).ceil() as usize + 1;
+    (m, h, n.max(2), dt)
+}
+
+/// The responses of the program's channels: the clean history and the hats' (`[g][c][s]`).
+struct Responses {
+    channels: Vec<usize>,
+    clean: Vec<Vec<f64>>,
+    hats: Vec<Vec<Vec<f64>>>,
+    samples: usize,
+    m: usize,
+}
+
+impl Responses {
+    fn new(point: &GlaPoint, gust: &Gust, m: usize, h: f64) -> Self {
+        let mut channels = vec![point.rbm_channel];
+        channels.extend(point.monitors.iter().map(|mo| mo.channel));
+        let history = point.transfer.history(gust.gradient_m, gust.amplitude_m_s);
+        let clean: Vec<Vec<f64>> = channels
+            .iter()
+            .map(|&c| history.channels[c].clone())
+            .collect();
+        let hats = (0..point.stations.count)
+            .map(|g| {
+                channels
+                    .iter()
+                    .map(|&c| point.transfer.hat_response(gust.gradient_m, g, c, h))
+                    .collect()
+            })
+            .collect();
+        Self {
+            samples: history.time_s.len(),
+            channels,
+            clean,
+            hats,
+            m,
+        }
+    }
+
+    /// The coefficients of channel `c` (index into `channels`) at sample `s` on the free knots.
+    fn terms(&self, index: &GlaIndex, c: usize, s: usize, scale: f64) -> Vec<(usize, f64)> {
+        let n = self.samples;
+        let mut terms = Vec::with_capacity(index.n_schedules * index.free_knots);
+        for g in 0..index.n_schedules {
+            let y = &self.hats[g][c];
+            for k in 1..=index.free_knots {
+                let shift = (s + n - (k * self.m) % n) % n;
+                terms.push((index.u(g, k), y[shift] * scale));
+            }
+        }
+        let largest = terms.iter().fold(0.0_f64, |a, (_, v)| a.max(v.abs()));
+        terms.retain(|(_, v)| v.abs() > DROP * largest);
+        terms
+    }
+
+    /// Channel `c`'s increment over the clean history at every sample, for the knot values
+    /// `x`.
+    fn controlled(&self, index: &GlaIndex, c: usize, x: &[f64]) -> Vec<f64> {
+        let n = self.samples;
+        let mut y = self.clean[c].clone();
+        for g in 0..index.n_schedules {
+            let hat = &self.hats[g][c];
+            for k in 1..=index.free_knots {
+                let u = x[index.u(g, k)];
+                if u == 0.0 {
+                    continue;
+                }
+                let shift = (k * self.m) % n;
+                for (s, v) in y.iter_mut().enumerate() {
+                    *v += u * hat[(s + n - shift) % n];
+                }
+            }
+        }
+        y
+    }
+}
+
+/// The static part of a gust's program: variables, C_defl, C_rate.
+fn base_program(point: &GlaPoint, free_knots: usize, h: f64) -> (Lp, GlaIndex) {
+    let mut lp = Lp::default();
+    let n_g = point.stations.count;
+    let first = lp.variables.len();
+    for g in 0..n_g {
+        for k in 1..=free_knots {
+            lp.variable(format!("u[{g}][{k}]"), 0.0);
+        }
+    }
+    let rbm = lp.variable("rbm_ratio", point.weights.rbm);
+    let n_strips = point.hinge.nrows();
+    let hinge_cost = point.weights.hinge * MLA_WINGS * HINGE_UNIT_NM / point.hinge_scale_nm;
+    let hinge_start = lp.variables.len();
+    for j in 0..n_strips {
+        lp.variable(format!("t[{j}]"), hinge_cost);
+    }
+    let index = GlaIndex {
+        first,
+        free_knots,
+        n_schedules: n_g,
+        rbm,
+        hinge: hinge_start..hinge_start + n_strips,
+    };
+    let step = point.rate_per_s * h;
+    for g in 0..n_g {
+        let [lo, hi] = point.budgets[g];
+        for k in 1..=free_knots {
+            lp.push_range(
+                vec![(index.u(g, k), 1.0)],
+                [lo, hi],
+                Family::Deflection,
+                &format!("budget station {g} knot {k}"),
+            );
+        }
+        for k in 0..=free_knots {
+            let mut terms = Vec::with_capacity(2);
+            if k < free_knots {
+                terms.push((index.u(g, k + 1), 1.0));
+            }
+            if k >= 1 {
+                terms.push((index.u(g, k), -1.0));
+            }
+            lp.push_range(
+                terms,
+                [-step, step],
+                Family::Rate,
+                &format!("rate station {g} knots {k}-{}", k + 1),
+            );
+        }
+    }
+    for j in 0..n_strips {
+        for k in 1..=free_knots {
+            for sign in [1, -1] {
+                hinge_row(&mut lp, point, &index, (j, k, sign));
+            }
+        }
+    }
+    (lp, index)
+}
+
+/// The hinge epigraph row `sign M_j(t_k) <= t_j` of strip `j` at free knot `k`.
+fn hinge_row(lp: &mut Lp, point: &GlaPoint, index: &GlaIndex, (j, k, sign): (usize, usize, i8)) {
+    let sign = f64::from(sign);
+    let mut row: Vec<(usize, f64)> = (0..index.n_schedules)
+        .filter(|&g| point.hinge[(j, g)] != 0.0)
+        .map(|g| (index.u(g, k), sign * point.hinge[(j, g)]))
+        .collect();
+    row.push((index.hinge.start + j, -HINGE_UNIT_NM));
+    lp.push(
+        Sense::AtMost,
+        row,
+        0.0,
+        Family::Epigraph,
+        format!("|M_strip {j}| at knot {k}"),
+    );
+}
+
+/// The rows one sample of one channel adds: the RBM epigraph (channel 0) or C_loads.
+fn sample_rows(
+    lp: &mut Lp,
+    point: &GlaPoint,
+    responses: &Responses,
+    index: &GlaIndex,
+    (c, s): (usize, usize),
+    rbm_scale: f64,
+    dt: f64,
+) {
+    let clean = responses.clean[c][s];
+    let time = s as f64 * dt;
+    if c == 0 {
+        let base = clean / rbm_scale;
+        let terms = responses.terms(index, 0, s, 1.0 / rbm_scale);
+        for sign in [1.0, -1.0] {
+            let mut row: Vec<(usize, f64)> = terms.iter().map(|&(v, a)| (v, sign * a)).collect();
+            row.push((index.rbm, -1.0));
+            lp.push(
+                Sense::AtMost,
+                row,
+                -sign * base,
+                Family::Epigraph,
+                format!("|RBM| / |RBM_clean| at t {time:.4} s"),
+            );
+        }
+    } else {
+        let monitor = &point.monitors[c - 1];
+        let base = monitor.one_g + clean;
+        let [lo, hi] = monitor.bounds;
+        lp.push_range(
+            responses.terms(index, c, s, 1.0),
+            [lo - base, hi - base],
+            Family::Loads,
+            &format!("{} - clean part at t {time:.4} s", monitor.name),
+        );
+    }
+}
+
+/// The samples of each channel whose rows `x` breaks: the largest local maxima of the
+/// violation, at most [`ROWS_PER_ROUND`] per channel and side.
+fn broken(
+    point: &GlaPoint,
+    responses: &Responses,
+    index: &GlaIndex,
+    x: &[f64],
+    rbm_scale: f64,
+    active: &std::collections::HashSet<(usize, usize)>,
+) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for c in 0..responses.channels.len() {
+        let y = responses.controlled(index, c, x);
+        let violation: Vec<f64> = if c == 0 {
+            let r = x[index.rbm];
+            y.iter().map(|v| v.abs() / rbm_scale - r).collect()
+        } else {
+            let m = &point.monitors[c - 1];
+            let scale = m.bounds[0].abs().max(m.bounds[1].abs()).max(1.0);
+            y.iter()
+                .map(|v| {
+                    let total = m.one_g + v;
+                    (total - m.bounds[1]).max(m.bounds[0] - total) / scale
+                })
+                .collect()
+        };
+        let n = violation.len();
+        let mut peaks: Vec<(f64, usize)> = (0..n)
+            .filter(|&s| {
+                let v = violation[s];
+                v > VIOLATION
+                    && v >= violation[(s + n - 1) % n]
+                    && v >= violation[(s + 1) % n]
+                    && !active.contains(&(c, s))
+            })
+            .map(|s| (violation[s], s))
+            .collect();
+        peaks.sort_by(|a, b| b.0.total_cmp(&a.0));
+        out.extend(peaks.into_iter().take(ROWS_PER_ROUND).map(|(_, s)| (c, s)));
+    }
+    out
+}
+
+/// The least peak RBM of one gust (module docs); `record` sees the program solved last.
+pub fn solve(
+    point: &GlaPoint,
+    gust: Gust,
+    mut record: impl FnMut(&LpSolver, &Solution),
+) -> Result<GlaOutcome, String> {
+    let clock = std::time::Instant::now();
+    let (m, h, n_knots, dt) = knots(point, &gust);
+    let free_knots = n_knots - 2;
+    let responses = Responses::new(point, &gust, m, h);
+    let clean_increment = largest_magnitude(&responses.clean[0]);
+    let rbm_scale = clean_increment.max(f64::MIN_POSITIVE);
+    let (mut lp, index) = base_program(point, free_knots, h);
+    let mut active = std::collections::HashSet::new();
+    // The RBM at every knot, and at the clean peak.
+    let clean_peak = (0..responses.samples)
+        .max_by(|&a, &b| {
+            let v = |s: usize| responses.clean[0][s].abs();
+            v(a).total_cmp(&v(b))
+        })
+        .unwrap_or(0);
+    let mut start: Vec<usize> = (0..2 * n_knots)
+        .map(|k| (k * m / 2) % responses.samples)
+        .collect();
+    start.push(clean_peak);
+    for s in start {
+        if active.insert((0, s)) {
+            sample_rows(&mut lp, point, &responses, &index, (0, s), rbm_scale, dt);
+        }
+    }
+    let mut rounds = 0;
+    let (solver, solution) = loop {
+        rounds += 1;
+        let mut solver = LpSolver::with_factorisation(lp.clone(), Factorisation::Supernodal)?;
+        let solution = solver.solve();
+        if !solution.is_optimal() || rounds >= MAX_ROUNDS {
+            break (solver, solution);
+        }
+        let more = broken(point, &responses, &index, &solution.x, rbm_scale, &active);
+        if more.is_empty() {
+            break (solver, solution);
+        }
+        for key in more {
+            active.insert(key);
+            sample_rows(&mut lp, point, &responses, &index, key, rbm_scale, dt);
+        }
+    };
+    record(&solver, &solution);
+    let nonzeros = lp.rows.iter().map(|r| r.coefficients.len()).sum();
+    let mut outcome = GlaOutcome {
+        gust,
+        rbm_one_g_nm: point.rbm_one_g,
+        rbm_clean_peak_nm: point.rbm_one_g + gust.amplitude_m_s.signum() * clean_increment,
+        rbm_bound_peak_nm: None,
+        rbm_resimulated_peak_nm: None,
+        hinge_peak_nm: None,
+        schedule: None,
+        spacing_s: h,
+        dt_s: dt,
+        rounds,
+        variables: lp.variables.len(),
+        rows: lp.rows.len(),
+        nonzeros,
+        seconds: 0.0,
+        solution,
+    };
+    if outcome.solution.is_optimal() {
+        let x = &outcome.solution.x;
+        let schedule = index.schedule(x, h);
+        let forward =
+            point
+                .transfer
+                .history_with(gust.gradient_m, gust.amplitude_m_s, Some(&schedule));
+        let direction = gust.amplitude_m_s.signum();
+        outcome.rbm_bound_peak_nm = Some(point.rbm_one_g + direction * x[index.rbm] * rbm_scale);
+        outcome.rbm_resimulated_peak_nm = Some(
+            point.rbm_one_g + direction * largest_magnitude(&forward.channels[point.rbm_channel]),
+        );
+        outcome.hinge_peak_nm = Some(hinge_peak_nm(&point.hinge, &schedule));
+        outcome.schedule = Some(schedule);
+    }
+    outcome.seconds = clock.elapsed().as_secs_f64();
+    Ok(outcome)
+}
+
+/// `MLA_WINGS sum_j max_k |M_j(t_k)|` of a schedule per station, the strips' quasi-steady hinge
+/// moments (module docs) [N m].
+pub fn hinge_peak_nm(hinge: &Mat<f64>, schedule: &Schedule) -> f64 {
+    let knots = schedule.values.first().map_or(0, Vec::len);
+    let mut total = 0.0;
+    for j in 0..hinge.nrows() {
+        let most = (0..knots)
+            .map(|k| {
+                (0..hinge.ncols())
+                    .map(|g| hinge[(j, g)] * schedule.values[g][k])
+                    .sum::<f64>()
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        total += most;
+    }
+    MLA_WINGS * total
+}
+
+/// The largest magnitude of `values`.
+pub fn largest_magnitude(values: &[f64]) -> f64 {
+    values.iter().fold(0.0, |m: f64, v| m.max(v.abs()))
+}

@@ -1,0 +1,274 @@
+//! GLA at one flight point of a study (issue 21): the gust response with the region's stations
+//! as controls, the bound of every gust of the `[gla]` table ([`super::gla`]) within the
+//! budgets HQ leaves (Eq. 16), and the load-factor law tuned against the same gusts
+//! ([`crate::gust::controller`]).
+//!
+//! The flight point's gust response is factored once (the DLM tables, [`crate::gust`]) with
+//! one control column per station; its gusts are then solved in parallel. The controller's
+//! peaks are taken over the same samples as the bound's, so that the gap between them, in
+//! percentage points of RBM reduction, compares like with like.
+
+use super::OptimiseError;
+use super::affine::AffineModel;
+use super::gla::{self, GlaOutcome, GlaPoint, Gust, Stations};
+use super::lp::{LpSolver, Solution};
+use super::problem::{Chordwise, Weights};
+use super::spec::GlaSpec;
+use crate::gust::FlightPointGusts;
+use crate::gust::controller::{Law, Tuning};
+use crate::gust::cs25::DiscreteGust;
+use crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES;
+use crate::gust::modal::Freedom;
+use crate::gust::response::SECTIONS;
+use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, trim};
+use rayon::prelude::*;
+
+/// One gust of a flight point: the bound and the tuned law's response.
+#[derive(Debug, Clone)]
+pub struct GlaCase {
+    pub bound: GlaOutcome,
+    /// The tuned law's peak RBM in this gust (1 g plus its increment of largest magnitude)
+    /// [N m], when a law was admissible.
+    pub controller_peak_nm: Option<f64>,
+    /// `RBM(t)` on the bound's samples: clean, bound, controller (1 g included) [N m].
+    pub traces: Traces,
+}
+
+/// Root bending moment histories for the figures, from the gust's arrival until it has left
+/// the aircraft and settled.
+#[derive(Debug, Clone, Default)]
+pub struct Traces {
+    pub dt_s: f64,
+    pub clean: Vec<f64>,
+    pub bound: Vec<f64>,
+    pub controller: Vec<f64>,
+}
+
+/// GLA at one flight point.
+#[derive(Debug, Clone)]
+pub struct GlaPointOutcome {
+    pub stations: Stations,
+    /// Per station, the C_defl interval (the HQ budgets).
+    pub budgets: Vec<[f64; 2]>,
+    pub cases: Vec<GlaCase>,
+    pub law: Option<Law>,
+    /// Seconds to factor the gust response, to solve every bound, to tune the law.
+    pub factor_s: f64,
+    pub bounds_s: f64,
+    pub tuning_s: f64,
+}
+
+/// Everything GLA needs at a flight point besides the spec.
+pub struct GlaInputs<'a> {
+    pub setup: &'a TrimSetup,
+    pub point: &'a FlightPointSetup,
+    pub model: &'a AffineModel,
+    pub chordwise: Chordwise,
+    pub budgets: &'a [[f64; 2]],
+    pub envelope: &'a [EnvelopeStation],
+    pub hinge_scale_nm: f64,
+}
+
+/// The stations nearest `etas`, by index into `envelope`.
+fn nearest(envelope: &[EnvelopeStation], etas: &[f64]) -> Vec<usize> {
+    let mut out: Vec<usize> = etas
+        .iter()
+        .map(|&eta| {
+            (0..envelope.len())
+                .min_by(|&a, &b| {
+                    (envelope[a].eta - eta)
+                        .abs()
+                        .total_cmp(&(envelope[b].eta - eta).abs())
+                })
+                .unwrap_or(0)
+        })
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The default monitoring stations: the root and the strut attachment.
+pub fn default_load_stations(setup: &TrimSetup) -> Vec<f64> {
+    let mut etas = vec![0.0];
+    if let Some(strut) = setup
+        .aircraft
+        .structure
+        .as_ref()
+        .and_then(|s| s.strut.as_ref())
+    {
+        etas.push(strut.wing_eta);
+    }
+    etas
+}
+
+/// GLA at one flight point; `record` sees every program solved last (one per gust).
+pub fn run_point(
+    inputs: &GlaInputs,
+    spec: &GlaSpec,
+    record: &(dyn Fn(&str, &LpSolver, &Solution) + Sync),
+) -> Result<GlaPointOutcome, OptimiseError> {
+    let GlaInputs {
+        setup,
+        point,
+        model,
+        ..
+    } = *inputs;
+    let n = point.index + 1;
+    let clock = std::time::Instant::now();
+    let stations = Stations::new(model, inputs.chordwise);
+    let downwash = stations.downwash(model, setup.lattice().len());
+    let gusts = FlightPointGusts::with_controls(
+        &setup.flexible,
+        &setup.mass,
+        setup.aircraft.reference.chord,
+        &point.flight,
+        Freedom::Flexible,
+        &DEFAULT_REDUCED_FREQUENCIES,
+        downwash.as_ref(),
+    )
+    .map_err(|e| OptimiseError::GustResponse(n, e))?;
+    let factor_s = clock.elapsed().as_secs_f64();
+    let one_g =
+        trim(setup, point, Manoeuvre::LevelFlight).map_err(|e| OptimiseError::FlightPoint(n, e))?;
+    let sections: Vec<f64> = one_g
+        .section_loads
+        .iter()
+        .take(inputs.envelope.len())
+        .flat_map(|l| [l.fz, l.mx, l.my])
+        .collect();
+    let etas = spec
+        .load_stations
+        .clone()
+        .unwrap_or_else(|| default_load_stations(setup));
+    let monitored = nearest(inputs.envelope, &etas);
+    let budgets = stations.budgets(inputs.budgets);
+    let rbm_channel = SECTIONS + 1;
+    let glapoint = GlaPoint {
+        transfer: &gusts.transfer,
+        hinge: stations.hinge(model),
+        budgets: budgets.clone(),
+        rbm_channel,
+        rbm_one_g: sections[1],
+        monitors: gla::monitors(&monitored, inputs.envelope, &sections),
+        hinge_scale_nm: inputs.hinge_scale_nm,
+        rate_per_s: spec.downwash_rate_per_s,
+        knot_spacing_s: spec.knot_spacing_s,
+        settle_s: spec.settle_s,
+        weights: Weights {
+            hinge: spec.weights[0],
+            rbm: spec.weights[1],
+        },
+        stations: stations.clone(),
+    };
+    let mut list = Vec::new();
+    for &h in &spec.gradients_m {
+        let design = DiscreteGust::at(&setup.aircraft, &point.flight, h, 1.0)
+            .map_err(|e| OptimiseError::Gust(n, e))?;
+        for sign in spec.signs() {
+            list.push(Gust {
+                gradient_m: h,
+                amplitude_m_s: sign * design.design_tas_m_s,
+            });
+        }
+    }
+    let clock = std::time::Instant::now();
+    let bounds: Vec<GlaOutcome> = list
+        .par_iter()
+        .map(|&gust| {
+            let label = format!(
+                "GLA H{} {}",
+                gust.gradient_m,
+                if gust.amplitude_m_s > 0.0 {
+                    "up"
+                } else {
+                    "down"
+                }
+            );
+            gla::solve(&glapoint, gust, |solver, solution| {
+                record(&label, solver, solution)
+            })
+            .map_err(OptimiseError::Solver)
+        })
+        .collect::<Result<_, _>>()?;
+    let bounds_s = clock.elapsed().as_secs_f64();
+    let clock = std::time::Instant::now();
+    // The law's spanwise shape: each station's steady RBM per unit downwash, largest 1
+    // (crate::gust::controller).
+    let effect: Vec<f64> = (0..stations.count)
+        .map(|g| {
+            (0..model.n_ctrl())
+                .filter(|&c| stations.of_point[c] == g)
+                .map(|c| model.symmetric[(model.rbm_row(), 2 + c)])
+                .sum()
+        })
+        .collect();
+    // A linear law moves a station both ways (up and down gusts); one whose budget is
+    // one-sided (HQ uses all of the other side) stays at rest.
+    let effect: Vec<f64> = effect
+        .iter()
+        .zip(&budgets)
+        .map(|(e, [lo, hi])| if *lo < -1e-6 && *hi > 1e-6 { *e } else { 0.0 })
+        .collect();
+    let largest = effect.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let tuning = Tuning {
+        transfer: &gusts.transfer,
+        shape: effect
+            .iter()
+            .map(|v| if largest > 0.0 { v / largest } else { 0.0 })
+            .collect(),
+        budgets: budgets.clone(),
+        rate_per_s: spec.downwash_rate_per_s,
+        rbm_channel,
+        rbm_one_g: sections[1],
+        gusts: list
+            .iter()
+            .map(|g| (g.gradient_m, g.amplitude_m_s))
+            .collect(),
+    };
+    let law = tuning.tune().map(|(law, _)| law);
+    let cases = bounds
+        .into_iter()
+        .map(|bound| {
+            let gust = bound.gust;
+            let controlled = law.map(|l| tuning.respond(l, gust.gradient_m, gust.amplitude_m_s));
+            let written = ((gusts.transfer.extent_m + 2.0 * gust.gradient_m)
+                / gusts.transfer.speed_m_s
+                + spec.settle_s
+                + 2.0)
+                / bound.dt_s;
+            let written = written.ceil() as usize;
+            let clean = gusts.transfer.history(gust.gradient_m, gust.amplitude_m_s);
+            let with = bound.schedule.as_ref().map(|s| {
+                gusts
+                    .transfer
+                    .history_with(gust.gradient_m, gust.amplitude_m_s, Some(s))
+            });
+            let keep = |v: &[f64]| -> Vec<f64> {
+                v.iter().take(written).map(|x| x + sections[1]).collect()
+            };
+            let traces = Traces {
+                dt_s: bound.dt_s,
+                clean: keep(&clean.channels[rbm_channel]),
+                bound: with.map_or_else(Vec::new, |h| keep(&h.channels[rbm_channel])),
+                controller: controlled.as_ref().map_or_else(Vec::new, |r| {
+                    r.rbm_nm.iter().take(written).copied().collect()
+                }),
+            };
+            GlaCase {
+                controller_peak_nm: controlled.map(|r| r.peak_rbm_nm),
+                bound,
+                traces,
+            }
+        })
+        .collect();
+    Ok(GlaPointOutcome {
+        stations,
+        budgets,
+        cases,
+        law,
+        factor_s,
+        bounds_s,
+        tuning_s: clock.elapsed().as_secs_f64(),
+    })
+}

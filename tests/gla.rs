@@ -1,0 +1,210 @@
+//! Gust load alleviation (issue 21) on the reference aircraft at flight point 8, in the 50 m
+//! gust up and down: `downwash gla` once (its results, schedules and every program it solved),
+//! then each claim against a path the programs do not share:
+//!
+//! - the bound's schedule, put through the forward gust response of `downwash gust
+//!   --schedule` (a separate process: its own DLM tables, one control column per control
+//!   point where the program has one per station, the schedule's whole transform instead of
+//!   shifted hat responses), gives the program's peak RBM to 1e-6;
+//! - the zero schedule through the same path gives the clean aircraft's peak;
+//! - each schedule keeps the model's downwash limits and the actuator's rate at every knot;
+//! - each program, re-solved by the independent simplex (`microlp`), has clarabel's optimum;
+//! - the tuned load-factor law never does better than the bound.
+
+mod common;
+
+use common::simplex::{self, Simplex};
+use common::{Scratch, read_csv};
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The region of the spec, as `--region` takes it.
+const REGION: &str = "y1=0.0,y2=1.0,c_mov=0.2,dy_cp=3.0";
+
+struct Study {
+    scratch: Scratch,
+    rows: Vec<HashMap<String, String>>,
+}
+
+fn number(row: &HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = {:?} is not a number", row[key]))
+}
+
+/// The paper's region at flight point 8, H = 50 m up and down, knots every 0.1 s (the spec's).
+fn study() -> &'static Study {
+    static STUDY: OnceLock<Study> = OnceLock::new();
+    STUDY.get_or_init(|| {
+        let scratch = Scratch::new("gla");
+        let spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_gla.toml"))
+            .unwrap()
+            .replace(
+                "aircraft = \"aircraft/uharw.toml\"",
+                &format!("aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\""),
+            )
+            .replace("flight_points = \"all\"", "flight_points = [8]")
+            .replace(
+                "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
+                "gradients_m = [50.0]",
+            );
+        assert!(spec.contains("gradients_m = [50.0]") && spec.contains("knot_spacing_s = 0.1 "));
+        let path = scratch.file("gla.toml", &spec);
+        common::downwash_ok(&[
+            "gla",
+            &path,
+            "--out",
+            scratch.0.join("out").to_str().unwrap(),
+            "--dump-problems",
+            scratch.0.join("problems").to_str().unwrap(),
+        ]);
+        let rows = read_csv(&scratch.0.join("out/results.csv"));
+        Study { scratch, rows }
+    })
+}
+
+/// `downwash gust` at flight point 8, H = 50 m, with the region following `schedule`.
+fn forward(schedule: &std::path::Path) -> serde_json::Value {
+    common::json(&[
+        "gust",
+        &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
+        "--flight-point",
+        "8",
+        "--gradient-m",
+        "50",
+        "--region",
+        REGION,
+        "--surface",
+        "flap",
+        "--schedule",
+        schedule.to_str().unwrap(),
+        "--json",
+    ])
+}
+
+#[test]
+fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
+    let study = study();
+    assert_eq!(study.rows.len(), 2, "one row per gust sign");
+    for row in &study.rows {
+        assert_eq!(row["status"], "optimal", "{row:?}");
+        let bound = number(row, "rbm_bound_peak_nm");
+        // The study's own forward response of the whole schedule.
+        common::assert_close(
+            number(row, "rbm_resimulated_peak_nm"),
+            bound,
+            1e-6,
+            "the schedule's transform against the shifted hats",
+        );
+        // The knots: within C_defl of the model (Table 4's flaperon limits, which the HQ
+        // budgets lie inside) and the actuator's 1.047 /s.
+        let schedule = study.scratch.0.join("out").join(&row["schedule"]);
+        let knots = read_csv(&schedule);
+        let spacing = number(row, "knot_spacing_s");
+        let mut last: HashMap<(String, String), (f64, f64)> = HashMap::new();
+        for k in &knots {
+            let (t, v) = (number(k, "time_s"), number(k, "value"));
+            assert!((-0.4 - 1e-9..=0.55 + 1e-9).contains(&v), "{k:?}");
+            let key = (k["i"].clone(), k["l"].clone());
+            if let Some((t0, v0)) = last.insert(key, (t, v)) {
+                common::assert_close(t - t0, spacing, 1e-9, "knot spacing");
+                assert!(
+                    (v - v0).abs() <= 1.047 * spacing * (1.0 + 1e-7) + 1e-12,
+                    "rate {} > 1.047 /s at {k:?}",
+                    (v - v0) / spacing
+                );
+            }
+        }
+        // The ends are the trim's.
+        for k in knots.iter().filter(|k| number(k, "time_s") == 0.0) {
+            assert_eq!(number(k, "value"), 0.0);
+        }
+    }
+    // The up gust's schedule through `downwash gust --schedule`.
+    let up = study.rows.iter().find(|r| r["sign"] == "1").unwrap();
+    let value = forward(&study.scratch.0.join("out").join(&up["schedule"]));
+    assert_eq!(value["peaks"], "samples");
+    let case = value["gusts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["sign"].as_f64() == Some(1.0))
+        .unwrap();
+    common::assert_close(
+        case["peak_rbm_nm"].as_f64().unwrap(),
+        number(up, "rbm_bound_peak_nm"),
+        1e-6,
+        "downwash gust --schedule against the program's peak",
+    );
+}
+
+#[test]
+fn the_zero_schedule_gives_the_clean_aircraft() {
+    let study = study();
+    let up = study.rows.iter().find(|r| r["sign"] == "1").unwrap();
+    let bound = study.scratch.0.join("out").join(&up["schedule"]);
+    let zero: String = std::fs::read_to_string(&bound)
+        .unwrap()
+        .lines()
+        .enumerate()
+        .map(|(n, line)| {
+            if n == 0 {
+                format!("{line}\n")
+            } else {
+                let (head, _) = line.rsplit_once(',').unwrap();
+                format!("{head},0\n")
+            }
+        })
+        .collect();
+    let path = study.scratch.file("zero.csv", &zero);
+    let value = forward(std::path::Path::new(&path));
+    let case = value["gusts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["sign"].as_f64() == Some(1.0))
+        .unwrap();
+    common::assert_close(
+        case["peak_rbm_nm"].as_f64().unwrap(),
+        number(up, "rbm_clean_peak_nm"),
+        1e-9,
+        "the zero schedule against the clean peak of downwash gla",
+    );
+}
+
+#[test]
+fn the_load_factor_law_never_beats_the_bound() {
+    for row in &study().rows {
+        let (bound, law) = (
+            number(row, "reduction_bound_pct"),
+            number(row, "reduction_controller_pct"),
+        );
+        assert!(law > 0.0, "the tuned law reduces the increment: {row:?}");
+        assert!(law <= bound + 1e-9, "law {law} % against bound {bound} %");
+        common::assert_close(number(row, "gap_points"), bound - law, 1e-9, "the gap");
+    }
+}
+
+#[test]
+fn every_gla_program_agrees_with_a_simplex() {
+    let study = study();
+    let dump = study.scratch.0.join("problems");
+    let index = read_csv(&dump.join("index.csv"));
+    let gla: Vec<_> = index.iter().filter(|r| r["problem"] == "GLA").collect();
+    assert_eq!(gla.len(), 2, "the last program of each gust is written");
+    for row in gla {
+        let text = std::fs::read_to_string(dump.join(&row["file"])).unwrap();
+        let Simplex::Optimal(simplex) = simplex::solve_json(&text, &row["file"]) else {
+            panic!("{}: the simplex finds no optimum", row["file"]);
+        };
+        let clarabel: f64 = row["objective"].parse().unwrap();
+        let error = (simplex - clarabel).abs() / clarabel.abs().max(1.0);
+        assert!(
+            error <= 1e-7,
+            "{}: simplex {simplex:.12e} against clarabel {clarabel:.12e}",
+            row["file"]
+        );
+    }
+}
