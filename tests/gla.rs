@@ -175,6 +175,24 @@ fn the_zero_schedule_gives_the_clean_aircraft() {
 }
 
 #[test]
+fn the_figures_have_what_a_reader_needs() {
+    let figures = study().scratch.0.join("out/figures");
+    for name in [
+        "fp8_rbm_history.svg",
+        "fp8_schedule.svg",
+        "fp8_downwash_map.svg",
+        "fp8_peak_rbm.svg",
+    ] {
+        let svg = std::fs::read_to_string(figures.join(name)).unwrap();
+        common::figures::assert_trustworthy_figure(name, &svg);
+        assert!(
+            common::figures::title(&svg).contains("flight point 8"),
+            "{name}"
+        );
+    }
+}
+
+#[test]
 fn the_load_factor_law_never_beats_the_bound() {
     for row in &study().rows {
         let (bound, law) = (

@@ -47,6 +47,10 @@ pub enum Stage {
     /// The gust response at flight point 8 of the reference aircraft: factoring the flight point
     /// (modes, DLM tables, transfer functions), then the ten CS-25 gradients up and down.
     Gust,
+    /// One GLA bound at flight point 8 (the 50 m up gust on the region of `--spec`'s `[gla]`,
+    /// or of `sweeps/paper_gla.toml`): factoring with the region's controls, the program's
+    /// size, rounds and time, the law's tuning.
+    Gla,
     /// Flight-point set-up beyond the AIC, and one trim.
     Trim,
     /// Building the basis matrix B for 10^4 different regions.
@@ -159,6 +163,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         }
         Stage::Dlm => bench_dlm(mach, repeats, out)?,
         Stage::Gust => bench_gust(repeats, out)?,
+        Stage::Gla => bench_gla(&args.spec, out)?,
         Stage::Trim => bench_trim(repeats, out)?,
         Stage::Basis => bench_basis(repeats, out)?,
         Stage::Optimise => bench_optimise(&args.spec, repeats, out)?,
@@ -440,6 +445,59 @@ fn bench_lps(
             pareto.solves()
         ),
         front_time,
+    )?;
+    Ok(())
+}
+
+/// `bench gla` (see [`Stage::Gla`]).
+fn bench_gla(spec: &std::path::Path, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let mut loaded = crate::optimise::spec::load(spec)?;
+    if loaded.spec.gla.is_none() {
+        loaded = crate::optimise::spec::load(std::path::Path::new("sweeps/paper_gla.toml"))?;
+    }
+    loaded.spec.flight_points = crate::optimise::spec::FlightPoints::List(vec![8]);
+    if let Some(gla) = &mut loaded.spec.gla {
+        gla.gradients_m = vec![50.0];
+        gla.sign = "up".to_string();
+    }
+    let start = Instant::now();
+    let result = crate::optimise::study::run(&loaded, None)?;
+    let total_s = start.elapsed().as_secs_f64();
+    let point = &result.points[0];
+    let Some(gla) = &point.gla else {
+        anyhow::bail!("flight point 8 has no HQ optimum: no GLA budgets");
+    };
+    let bound = &gla.cases[0].bound;
+    writeln!(
+        out,
+        "bench gla: {}, flight point 8, H = 50 m up, {} stations x {} knots every {:.4} s, {} rayon threads",
+        loaded.path.display(),
+        gla.stations.count,
+        bound.schedule.as_ref().map_or(0, |s| s.values[0].len()),
+        bound.spacing_s,
+        rayon::current_num_threads()
+    )?;
+    writeln!(out, "{:<52} {:>10}", "stage", "seconds")?;
+    let rows = [
+        (
+            "factor the gust response with the region's controls",
+            gla.factor_s,
+        ),
+        ("the bound (every round of the lazy rows)", bound.seconds),
+        ("tune the load-factor law", gla.tuning_s),
+        ("the whole study (set-up, envelope, HQ, MLA, GLA)", total_s),
+    ];
+    for (what, seconds) in rows {
+        writeln!(out, "{what:<52} {seconds:>10.3}")?;
+    }
+    writeln!(
+        out,
+        "the last program: {} variables, {} rows, {} nonzeros, {} rounds, {}",
+        bound.variables,
+        bound.rows,
+        bound.nonzeros,
+        bound.rounds,
+        crate::optimise::study::PointOutcome::status(Some(&bound.solution))
     )?;
     Ok(())
 }

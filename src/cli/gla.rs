@@ -415,9 +415,9 @@ fn write_figures(
     }
     lines.retain(|s| !s.points.is_empty());
     let svg = line_plot(&Plot {
-        title: format!("peak |RBM| against the gust gradient, flight point {n}"),
+        title: format!("peak root bending moment against the gust gradient, flight point {n}"),
         x_label: "gradient H [m]".into(),
-        y_label: "peak |root bending moment| [N m]".into(),
+        y_label: "peak root bending moment [N m]".into(),
         series: lines,
     })
     .map_err(super::not_written("the peak figure"))?;
