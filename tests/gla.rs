@@ -65,9 +65,10 @@ fn study() -> &'static Study {
     })
 }
 
-/// `downwash gust` at flight point 8, H = 50 m, with the region following `schedule`.
-fn forward(schedule: &std::path::Path) -> serde_json::Value {
-    common::json(&[
+/// The up gust's peak RBM from `downwash gust` at flight point 8, H = 50 m, with the region
+/// following `schedule`.
+fn forward(schedule: &std::path::Path) -> f64 {
+    let value = common::json(&[
         "gust",
         &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
         "--flight-point",
@@ -81,7 +82,15 @@ fn forward(schedule: &std::path::Path) -> serde_json::Value {
         "--schedule",
         schedule.to_str().unwrap(),
         "--json",
-    ])
+    ]);
+    assert_eq!(value["peaks"], "samples");
+    let up = value["gusts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["sign"].as_f64() == Some(1.0))
+        .unwrap();
+    up["peak_rbm_nm"].as_f64().unwrap()
 }
 
 #[test]
@@ -124,16 +133,8 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
     }
     // The up gust's schedule through `downwash gust --schedule`.
     let up = study.rows.iter().find(|r| r["sign"] == "1").unwrap();
-    let value = forward(&study.scratch.0.join("out").join(&up["schedule"]));
-    assert_eq!(value["peaks"], "samples");
-    let case = value["gusts"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|g| g["sign"].as_f64() == Some(1.0))
-        .unwrap();
     common::assert_close(
-        case["peak_rbm_nm"].as_f64().unwrap(),
+        forward(&study.scratch.0.join("out").join(&up["schedule"])),
         number(up, "rbm_bound_peak_nm"),
         1e-6,
         "downwash gust --schedule against the program's peak",
@@ -159,15 +160,8 @@ fn the_zero_schedule_gives_the_clean_aircraft() {
         })
         .collect();
     let path = study.scratch.file("zero.csv", &zero);
-    let value = forward(std::path::Path::new(&path));
-    let case = value["gusts"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|g| g["sign"].as_f64() == Some(1.0))
-        .unwrap();
     common::assert_close(
-        case["peak_rbm_nm"].as_f64().unwrap(),
+        forward(std::path::Path::new(&path)),
         number(up, "rbm_clean_peak_nm"),
         1e-9,
         "the zero schedule against the clean peak of downwash gla",

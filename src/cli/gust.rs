@@ -114,12 +114,7 @@ fn scheduled_movable(
     let spline =
         SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).map_err(bad_region)?;
     let basis = BasisMatrix::build(&spline, &panels).map_err(bad_region)?;
-    let mut columns = faer::Mat::<f64>::zeros(lattice.len(), basis.n_ctrl);
-    for row in &basis.rows {
-        for k in row.start as usize..row.end as usize {
-            columns[(row.panel, basis.columns[k] as usize)] += basis.values[k];
-        }
-    }
+    let columns = basis.panel_columns(lattice.len());
     let schedule = read_schedule(path, spline.n_ctrl_u(), spline.n_ctrl_v())?;
     Ok(Some((columns, schedule)))
 }

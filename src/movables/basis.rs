@@ -186,6 +186,18 @@ impl BasisMatrix {
             .collect()
     }
 
+    /// `B` on the lattice's panels: `n_panels x n_ctrl`, each column a control point's unit
+    /// downwash (the columns the flexible solves and the gust response take).
+    pub fn panel_columns(&self, n_panels: usize) -> faer::Mat<f64> {
+        let mut w = faer::Mat::<f64>::zeros(n_panels, self.n_ctrl);
+        for row in &self.rows {
+            for k in row.start as usize..row.end as usize {
+                w[(row.panel, self.columns[k] as usize)] += self.values[k];
+            }
+        }
+        w
+    }
+
     /// `B` as a dense `rows x n_ctrl` table (tests and exports).
     pub fn dense_rows(&self) -> Vec<Vec<f64>> {
         self.rows

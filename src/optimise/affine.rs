@@ -65,12 +65,7 @@ impl AffineModel {
         check_setup(setup)?;
         let lattice = setup.lattice();
         let basis = BasisMatrix::build(&spline, &panels)?;
-        let mut w = Mat::<f64>::zeros(lattice.len(), basis.n_ctrl);
-        for row in &basis.rows {
-            for k in row.start as usize..row.end as usize {
-                w[(row.panel, basis.columns[k] as usize)] += basis.values[k];
-            }
-        }
+        let w = basis.panel_columns(lattice.len());
         let strips = hinge_strips(setup, &basis, &panels, spline.region.c_mov, point);
         let layout = Layout {
             stations: stations(point).len(),

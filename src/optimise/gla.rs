@@ -99,11 +99,11 @@ impl Stations {
     /// Each schedule's downwash on the lattice's panels (`n_panels x count`): the sum of its
     /// control points' basis columns.
     pub fn downwash(&self, model: &AffineModel, n_panels: usize) -> Mat<f64> {
-        let basis = &model.basis;
+        let points = model.basis.panel_columns(n_panels);
         let mut w = Mat::<f64>::zeros(n_panels, self.count);
-        for row in &basis.rows {
-            for k in row.start as usize..row.end as usize {
-                w[(row.panel, self.of_point[basis.columns[k] as usize])] += basis.values[k];
+        for (c, &g) in self.of_point.iter().enumerate() {
+            for j in 0..n_panels {
+                w[(j, g)] += points[(j, c)];
             }
         }
         w
