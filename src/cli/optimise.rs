@@ -191,6 +191,12 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
             .transpose()?;
         let result = study::run(loaded, exporter.as_ref()).map_err(|e| explain(e, loaded))?;
         let rows = write_study(&folder, loaded, &result)?;
+        if loaded.spec.gla.is_some() {
+            // HQ + MLA + GLA: the budgets HQ leaves bound both (`downwash gla`'s outputs).
+            let gla = folder.join("gla");
+            super::gla::write_gla(&gla, loaded, result.setup.lattice(), &result.points)?;
+            writeln!(out, "GLA results written to {}", gla.display())?;
+        }
         if let (Some(exporter), Some(d)) = (&exporter, &dump) {
             let n = exporter.finish().map_err(|e| anyhow::anyhow!(e))?;
             writeln!(out, "{n} problems written to {}", d.display())?;
