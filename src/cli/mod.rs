@@ -110,7 +110,15 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Gla(args) => gla::run(&args, out),
         Command::Divergence(args) => trim::run_divergence(&args, out),
         Command::Effectiveness(args) => trim::run_effectiveness(&args, out),
-        Command::Optimise(args) => optimise::run(&args, out),
+        Command::Optimise(args) => {
+            let write_gla =
+                |folder: &std::path::Path,
+                 spec: &crate::optimise::spec::LoadedSpec,
+                 result: &crate::optimise::study::StudyResult| {
+                    gla::write_gla(folder, spec, result.setup.lattice(), &result.points).map(|_| ())
+                };
+            optimise::run(&args, &write_gla, out)
+        }
         Command::Sweep(args) => sweep::run(&args, out),
         Command::Export(args) => sweep::run_export(&args, out),
         Command::Merge(args) => sweep::run_merge(&args, out),

@@ -153,7 +153,15 @@ pub(crate) fn write_net(
     Ok(())
 }
 
-pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+/// Writes a study's GLA outputs into a folder (`downwash gla`'s writer, handed in by the
+/// command table so that the two commands do not import each other).
+pub type GlaWriter<'a> = &'a dyn Fn(&Path, &LoadedSpec, &StudyResult) -> anyhow::Result<()>;
+
+pub fn run(
+    args: &OptimiseArgs,
+    write_gla: GlaWriter<'_>,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
     let specs: Vec<LoadedSpec> = args
         .specs
         .iter()
@@ -194,7 +202,7 @@ pub fn run(args: &OptimiseArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
         if loaded.spec.gla.is_some() {
             // HQ + MLA + GLA: the budgets HQ leaves bound both (`downwash gla`'s outputs).
             let gla = folder.join("gla");
-            super::gla::write_gla(&gla, loaded, result.setup.lattice(), &result.points)?;
+            write_gla(&gla, loaded, &result)?;
             writeln!(out, "GLA results written to {}", gla.display())?;
         }
         if let (Some(exporter), Some(d)) = (&exporter, &dump) {
