@@ -201,6 +201,151 @@ pub fn kernel(x0: f64, r1: f64, frequency: f64, mach: f64, fit: Approximation) -
     }
 }
 
+/// The most terms an [`Approximation`] has (Desmarais' twelve); shorter fits are padded with
+/// zero coefficients.
+const MAX_TERMS: usize = 12;
+
+/// The part of [`kernel`] that does not depend on the frequency, for one `(x0, r1)`: the
+/// geometry, `u1`, and the fit's exponentials `a_n exp(-p_n |u1|)`, which a table of many
+/// reduced frequencies shares ([`Oscillatory::assemble_many`]). [`Self::at`] then costs one or
+/// two `sincos` and twelve reciprocals per frequency instead of [`kernel`]'s three or four
+/// `sincos` and twelve to twenty-four `exp`.
+struct KernelGeometry {
+    x0: f64,
+    r1: f64,
+    k10: f64,
+    k20: f64,
+    /// `None` on the sending line's axis (`r1 = 0`, [`kernel`]'s limit).
+    off_axis: Option<OffAxis>,
+}
+
+struct OffAxis {
+    u1: f64,
+    /// `|u1|`, `f(|u1|)` and `|u1| (1 + u1^2)^(-3/2)`.
+    u: f64,
+    f_u: f64,
+    u_cubed_root: f64,
+    /// `M r1 / R`, `sqrt(1 + u1^2)`, `M^2 r1^2 / (R^2 root)` and the last term's factor of K2.
+    m_r1_r: f64,
+    root: f64,
+    k2_phase: f64,
+    k2_tail: f64,
+    /// `p_n`, `a_n` and `a_n exp(-p_n |u1|)`.
+    p: [f64; MAX_TERMS],
+    a: [f64; MAX_TERMS],
+    a_decayed: [f64; MAX_TERMS],
+}
+
+impl KernelGeometry {
+    fn new(x0: f64, r1: f64, mach: f64, fit: Approximation) -> Self {
+        let beta2 = 1.0 - mach * mach;
+        if r1 <= 1e-12 * (x0.abs() + 1.0) {
+            let (k10, k20) = if x0 > 0.0 { (2.0, -4.0) } else { (0.0, 0.0) };
+            return Self {
+                x0,
+                r1,
+                k10,
+                k20,
+                off_axis: None,
+            };
+        }
+        let r = (x0 * x0 + beta2 * r1 * r1).sqrt();
+        let u1 = (mach * r - x0) / (beta2 * r1);
+        let u = u1.abs();
+        let root = (1.0 + u1 * u1).sqrt();
+        let m_r1_r = mach * r1 / r;
+        let (mut p, mut a, mut a_decayed) = ([1.0; MAX_TERMS], [0.0; MAX_TERMS], [0.0; MAX_TERMS]);
+        for (n, (p_n, a_n)) in fit.terms().enumerate() {
+            p[n] = p_n;
+            a[n] = a_n;
+            a_decayed[n] = a_n * (-p_n * u).exp();
+        }
+        Self {
+            x0,
+            r1,
+            k10: 1.0 + x0 / r,
+            k20: -2.0 - (x0 / r) * (2.0 + beta2 * r1 * r1 / (r * r)),
+            off_axis: Some(OffAxis {
+                u1,
+                u,
+                f_u: f(u),
+                u_cubed_root: u / (root * root * root),
+                m_r1_r,
+                root,
+                k2_phase: mach * mach * r1 * r1 / (r * r * root),
+                k2_tail: m_r1_r
+                    * ((1.0 + u1 * u1) * beta2 * r1 * r1 / (r * r) + 2.0 + mach * r1 * u1 / r)
+                    / (root * root * root),
+                p,
+                a,
+                a_decayed,
+            }),
+        }
+    }
+
+    /// `(K1, K2)` with their retardation at `omega / U = frequency`, as [`kernel`] gives them.
+    ///
+    /// Every term of `I1`, `I2` for `u1 >= 0` carries the phase `exp(-i k1 u1)`
+    /// ([`integrals_ahead`]), and so does the reflected part for `u1 < 0`: `I(u1) = 2 Re I~(0)
+    /// - exp(-i k1 u1) conj I~(|u1|)`, with `I~` the integrals without their phase. So one
+    /// `sincos` of `omega (x0 + r1 u1) / U` serves the whole kernel, and a second, of the
+    /// retardation alone, the reflection's `2 Re I~(0)`.
+    fn at(&self, frequency: f64) -> (c64, c64) {
+        let retard_angle = -frequency * self.x0;
+        let Some(g) = &self.off_axis else {
+            let retard = c64::new(retard_angle.cos(), retard_angle.sin());
+            return (retard * self.k10, retard * self.k20);
+        };
+        let k1 = frequency * self.r1;
+        let (mut inv_re, mut inv_im) = ([0.0; MAX_TERMS], [0.0; MAX_TERMS]);
+        for n in 0..MAX_TERMS {
+            let d = 1.0 / (g.p[n] * g.p[n] + k1 * k1);
+            inv_re[n] = g.p[n] * d;
+            inv_im[n] = -k1 * d;
+        }
+        // The sums of I0 and J0 without their phase, `sum c_n / s_n` and `sum c_n (u + 1 / s_n)
+        // / s_n` with `s_n = p_n + i k1`.
+        let sums = |c: &[f64; MAX_TERMS], u: f64| {
+            let (mut s0, mut s1) = ([0.0; 2], [0.0; 2]);
+            for n in 0..MAX_TERMS {
+                let (t_re, t_im) = (c[n] * inv_re[n], c[n] * inv_im[n]);
+                s0[0] += t_re;
+                s0[1] += t_im;
+                let shifted = u + inv_re[n];
+                s1[0] += t_re * shifted - t_im * inv_im[n];
+                s1[1] += t_re * inv_im[n] + t_im * shifted;
+            }
+            (s0, s1)
+        };
+        let (s0, s1) = sums(&g.a_decayed, g.u);
+        let ik1 = c64::new(0.0, k1);
+        let phase_free = |u: f64, f_u: f64, u_cubed_root: f64, s0: [f64; 2], s1: [f64; 2]| {
+            let (s0, s1) = (c64::new(s0[0], s0[1]), c64::new(s1[0], s1[1]));
+            let i1 = f_u - ik1 * s0;
+            let i2 = ((2.0 + ik1 * u) * f_u - u_cubed_root - ik1 * s0 + k1 * k1 * s1) / 3.0;
+            [i1, i2]
+        };
+        let [i1, i2] = phase_free(g.u, g.f_u, g.u_cubed_root, s0, s1);
+        let angle = retard_angle - k1 * g.u1;
+        let phased = c64::new(angle.cos(), angle.sin());
+        // (I1, I2) times the retardation.
+        let (i1, i2) = if g.u1 >= 0.0 {
+            (phased * i1, phased * i2)
+        } else {
+            let (z0, z1) = sums(&g.a, 0.0);
+            let [a0, b0] = phase_free(0.0, 1.0, 0.0, z0, z1);
+            let retard = c64::new(retard_angle.cos(), retard_angle.sin());
+            (
+                retard * (2.0 * a0.re) - phased * i1.conj(),
+                retard * (2.0 * b0.re) - phased * i2.conj(),
+            )
+        };
+        let k1_out = i1 + phased * (g.m_r1_r / g.root);
+        let k2_out = -3.0 * i2 - ik1 * phased * g.k2_phase - phased * g.k2_tail;
+        (k1_out, k2_out)
+    }
+}
+
 /// A box's doublet line in its own frame: the 1/4-chord line's midpoint, half-width `e` in the
 /// box's plane, sweep `tan(Lambda)`, dihedral `gamma` (its spanwise unit vector is
 /// `(tan Lambda, cos gamma, sin gamma)` per unit of `eta`), and the box's chord.
@@ -289,7 +434,7 @@ const EDGE_CORE: f64 = 1e-3;
 
 /// The coefficients `[A, B, C, D, E]` of the quartic through `values` at
 /// [`QUARTIC_POINTS`] times `e`.
-fn quartic(values: [c64; 5], e: f64) -> [c64; 5] {
+fn quartic(values: [f64; 5], e: f64) -> [f64; 5] {
     let [p0, p1, p2, p3, p4] = values;
     let h = 0.5 * e;
     let (s1, s2) = ((p1 + p3) * 0.5 - p2, (p0 + p4) * 0.5 - p2);
@@ -301,6 +446,21 @@ fn quartic(values: [c64; 5], e: f64) -> [c64; 5] {
         (o2 - o1 * 2.0) / (6.0 * h * h * h),
         (s2 - s1 * 4.0) / (12.0 * h * h * h * h),
     ]
+}
+
+/// The weights `g_k` with `int P(eta) w(eta) d eta = sum_k g_k P(eta_k)` for every quartic `P`
+/// through the values at [`QUARTIC_POINTS`], from the moments `moments[n] = int eta^n w d eta`:
+/// the quartic's coefficients are linear in its values, so the integral is too.
+fn quartic_weights(moments: [f64; 5], e: f64) -> [f64; 5] {
+    std::array::from_fn(|k| {
+        let mut unit = [0.0; 5];
+        unit[k] = 1.0;
+        quartic(unit, e)
+            .iter()
+            .zip(&moments)
+            .map(|(c, m)| c * m)
+            .sum()
+    })
 }
 
 /// `F_n = int_-e^e eta^n / ((eta - y)^2 + z^2) d eta` and `H_n` with the square of the
@@ -339,22 +499,23 @@ fn line_integrals(y: f64, z: f64, e: f64) -> ([f64; 5], [f64; 5]) {
     (f, h)
 }
 
-/// `int_-e^e P(eta) / ((eta - y)^2 + z^2)^power d eta` for the quartic `P` (coefficients
-/// `[A..E]`) by 16-point Gauss-Legendre: the far field, where the integrand is smooth.
-fn far_integral(coefficients: &[c64; 5], y: f64, z: f64, e: f64, power: i32) -> c64 {
-    let mut sum = c64::new(0.0, 0.0);
+/// The moments `int_-e^e eta^n / ((eta - y)^2 + z^2)^power d eta`, n = 0..4, by 16-point
+/// Gauss-Legendre: the far field, where the integrand is smooth.
+fn far_moments(y: f64, z: f64, e: f64, power: i32) -> [f64; 5] {
+    let mut moments = [0.0; 5];
     for (x, w) in GAUSS_16.iter() {
         for sign in [-1.0, 1.0] {
             let eta = sign * x * e;
-            let p = coefficients
-                .iter()
-                .rev()
-                .fold(c64::new(0.0, 0.0), |acc, c| acc * eta + c);
             let q = (eta - y) * (eta - y) + z * z;
-            sum += p * (w * e / q.powi(power));
+            let weight = w * e / if power == 1 { q } else { q * q };
+            let mut power_of_eta = 1.0;
+            for m in &mut moments {
+                *m += weight * power_of_eta;
+                power_of_eta *= eta;
+            }
         }
     }
-    sum
+    moments
 }
 
 /// The positive nodes and weights of 16-point Gauss-Legendre on [-1, 1].
@@ -383,6 +544,23 @@ pub fn increment(
     mach: f64,
     fit: Approximation,
 ) -> Option<c64> {
+    let mut out = [c64::new(0.0, 0.0)];
+    increments(receiver, line, &[frequency], mach, fit, &mut out)?;
+    Some(out[0])
+}
+
+/// [`increment`] at every frequency of `frequencies`, added to `out` (one per frequency). The
+/// geometry, the kernel's exponentials and the quartic's integration weights do not depend on
+/// the frequency and are computed once.
+pub fn increments(
+    receiver: &Receiver,
+    line: &DoubletLine,
+    frequencies: &[f64],
+    mach: f64,
+    fit: Approximation,
+    out: &mut [c64],
+) -> Option<()> {
+    assert_eq!(out.len(), frequencies.len(), "one increment per frequency");
     let e = line.half_width;
     let d = receiver.point - line.mid;
     let (cs, ss) = (line.cos_dihedral, line.sin_dihedral);
@@ -400,39 +578,40 @@ pub fn increment(
             return None;
         }
     }
-    let mut p1 = [c64::new(0.0, 0.0); 5];
-    let mut p2 = [c64::new(0.0, 0.0); 5];
+    // int P1 / r1^2 = sum_k g1_k P1(eta_k), and likewise P2 with 1 / r1^4.
+    let far = y * y + z * z > (FAR_FIELD * e).powi(2);
+    let (f_moments, h_moments) = if far {
+        (far_moments(y, z, e, 1), far_moments(y, z, e, 2))
+    } else {
+        line_integrals(y, z, e)
+    };
+    let scale = line.chord / (8.0 * std::f64::consts::PI);
+    let g1 = quartic_weights(f_moments, e).map(|g| g * scale * cos_rel);
+    let g2 = if planar {
+        [0.0; 5]
+    } else {
+        quartic_weights(h_moments, e)
+    };
     for (k, fraction) in QUARTIC_POINTS.iter().enumerate() {
         let eta = fraction * e;
         let at = line.point_at(eta);
         let x0 = receiver.point.x - at.x;
         let r1 = ((y - eta) * (y - eta) + z * z).sqrt();
-        let kernel = kernel(x0, r1, frequency, mach, fit);
-        p1[k] = (kernel.k1 - kernel.k10) * cos_rel;
-        if !planar {
-            let t2 = z * (z * cos_rel - (y - eta) * sin_rel);
-            p2[k] = (kernel.k2 - kernel.k20) * t2;
+        let geometry = KernelGeometry::new(x0, r1, mach, fit);
+        let w2 = if planar {
+            0.0
+        } else {
+            g2[k] * scale * z * (z * cos_rel - (y - eta) * sin_rel)
+        };
+        for (value, &frequency) in out.iter_mut().zip(frequencies) {
+            let (k1, k2) = geometry.at(frequency);
+            *value += (k1 - geometry.k10) * g1[k];
+            if w2 != 0.0 {
+                *value += (k2 - geometry.k20) * w2;
+            }
         }
     }
-    let (c1, c2) = (quartic(p1, e), quartic(p2, e));
-    let far = y * y + z * z > (FAR_FIELD * e).powi(2);
-    let total = if far {
-        far_integral(&c1, y, z, e, 1) + far_integral(&c2, y, z, e, 2)
-    } else {
-        let (f, h) = line_integrals(y, z, e);
-        let sum = |c: &[c64; 5], w: &[f64; 5]| {
-            c.iter()
-                .zip(w)
-                .fold(c64::new(0.0, 0.0), |acc, (c, w)| acc + c * *w)
-        };
-        sum(&c1, &f)
-            + if planar {
-                c64::new(0.0, 0.0)
-            } else {
-                sum(&c2, &h)
-            }
-    };
-    Some(total * (line.chord / (8.0 * std::f64::consts::PI)))
+    Some(())
 }
 
 /// The oscillatory influence matrix at one reduced frequency: `A(k) = A_VLM + A_inc(k)`
@@ -447,7 +626,7 @@ pub struct Oscillatory {
 impl Oscillatory {
     /// Assembles `A(k)` for `frequency = omega / U` [1/m]: the steady matrix of
     /// [`super::Influence`] plus [`increment`] for every pair, columns in parallel. At
-    /// `frequency = 0` the increment is zero (to round-off: `K1 = K10`, `K2 = K20`).
+    /// `frequency = 0` the increment is zero (`K1 = K10`, `K2 = K20`) and is not computed.
     pub fn assemble(
         lattice: &Lattice,
         mach: f64,
@@ -455,6 +634,20 @@ impl Oscillatory {
         symmetry: Symmetry,
         fit: Approximation,
     ) -> Result<Self, AeroError> {
+        let mut one = Self::assemble_many(lattice, mach, &[frequency], symmetry, fit)?;
+        Ok(one.remove(0))
+    }
+
+    /// [`Self::assemble`] at every frequency of `frequencies`, in one pass over the pairs of
+    /// panels: what does not depend on the frequency (the geometry, the kernel's exponentials,
+    /// the steady matrix) is computed once for all of them ([`increments`]).
+    pub fn assemble_many(
+        lattice: &Lattice,
+        mach: f64,
+        frequencies: &[f64],
+        symmetry: Symmetry,
+        fit: Approximation,
+    ) -> Result<Vec<Self>, AeroError> {
         use rayon::prelude::*;
         let steady = super::Influence::assemble(lattice, mach, symmetry)?;
         let n = lattice.len();
@@ -464,35 +657,62 @@ impl Oscillatory {
             (LatticeModel::Half, Symmetry::Symmetric) => Some(1.0),
             (LatticeModel::Half, Symmetry::Antisymmetric) => Some(-1.0),
         };
+        let oscillating: Vec<f64> = frequencies.iter().copied().filter(|f| *f != 0.0).collect();
+        let m = oscillating.len();
+        // Per sending panel: its column's increments, frequency-major (`[f * n + receiver]`).
         let columns: Vec<Vec<c64>> = lattice
             .panels
             .par_iter()
             .enumerate()
             .map(|(sender, panel)| {
+                let mut column = vec![c64::new(0.0, 0.0); m * n];
+                if m == 0 {
+                    return Ok(column);
+                }
                 let line = DoubletLine::of(panel, false);
                 let mirrored = image.map(|sign| (sign, DoubletLine::of(panel, true)));
-                receivers
-                    .iter()
-                    .enumerate()
-                    .map(|(receiver, r)| {
-                        let edge = AeroError::OnDoubletEdge { receiver, sender };
-                        let mut a =
-                            increment(r, &line, frequency, mach, fit).ok_or(edge.clone())?;
-                        if let Some((sign, m)) = &mirrored {
-                            a += increment(r, m, frequency, mach, fit).ok_or(edge)? * *sign;
+                let (mut direct, mut reflected) =
+                    (vec![c64::new(0.0, 0.0); m], vec![c64::new(0.0, 0.0); m]);
+                for (receiver, r) in receivers.iter().enumerate() {
+                    let edge = || AeroError::OnDoubletEdge { receiver, sender };
+                    direct.fill(c64::new(0.0, 0.0));
+                    increments(r, &line, &oscillating, mach, fit, &mut direct).ok_or_else(edge)?;
+                    if let Some((sign, image_line)) = &mirrored {
+                        reflected.fill(c64::new(0.0, 0.0));
+                        increments(r, image_line, &oscillating, mach, fit, &mut reflected)
+                            .ok_or_else(edge)?;
+                        for (d, i) in direct.iter_mut().zip(&reflected) {
+                            *d += *i * *sign;
                         }
-                        Ok(a)
-                    })
-                    .collect::<Result<Vec<c64>, AeroError>>()
+                    }
+                    for (f, value) in direct.iter().enumerate() {
+                        column[f * n + receiver] = *value;
+                    }
+                }
+                Ok(column)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, AeroError>>()?;
         let a = steady.matrix();
-        let matrix = faer::Mat::from_fn(n, n, |r, c| c64::new(a[(r, c)], 0.0) + columns[c][r]);
-        Ok(Self {
-            matrix,
-            frequency,
-            mach,
-        })
+        let mut next = 0;
+        Ok(frequencies
+            .iter()
+            .map(|&frequency| {
+                let matrix = if frequency == 0.0 {
+                    faer::Mat::from_fn(n, n, |r, c| c64::new(a[(r, c)], 0.0))
+                } else {
+                    let f = next;
+                    next += 1;
+                    faer::Mat::from_fn(n, n, |r, c| {
+                        c64::new(a[(r, c)], 0.0) + columns[c][f * n + r]
+                    })
+                };
+                Self {
+                    matrix,
+                    frequency,
+                    mach,
+                }
+            })
+            .collect())
     }
 
     /// `dcp = -A(k)^-1 w` for one complex downwash per panel.
@@ -616,6 +836,34 @@ mod tests {
                     "{mach} {x0} {r1}: {k:?}"
                 );
                 assert!(k.k1.im.abs() < 1e-12 && k.k2.im.abs() < 1e-12);
+            }
+        }
+    }
+
+    /// The shared-geometry kernel of the multi-frequency assembly gives the scalar kernel's
+    /// values (the same equations reordered: one phase for every term, the reflection for
+    /// `u1 < 0` without its own `exp`), on and off the axis, ahead of and behind the sender.
+    #[test]
+    fn the_kernel_of_many_frequencies_is_the_scalar_kernel() {
+        for fit in [Approximation::Desmarais, Approximation::Laschka] {
+            for &mach in &[0.0, 0.6, 0.85] {
+                for &(x0, r1) in &[(-3.0, 0.5), (0.0, 1.0), (0.7, 0.2), (5.0, 1.5), (2.0, 0.0)] {
+                    let geometry = KernelGeometry::new(x0, r1, mach, fit);
+                    for &frequency in &[0.0, 0.05, 0.4, 2.5] {
+                        let reference = kernel(x0, r1, frequency, mach, fit);
+                        let (k1, k2) = geometry.at(frequency);
+                        let scale = 1.0 + reference.k2.norm();
+                        assert!(
+                            (k1 - reference.k1).norm() < 1e-12 * scale,
+                            "{k1} {reference:?}"
+                        );
+                        assert!(
+                            (k2 - reference.k2).norm() < 1e-12 * scale,
+                            "{k2} {reference:?}"
+                        );
+                        assert_eq!((geometry.k10, geometry.k20), (reference.k10, reference.k20));
+                    }
+                }
             }
         }
     }

@@ -623,6 +623,36 @@ fn bench_dlm(mach: f64, repeats: usize, out: &mut dyn std::io::Write) -> anyhow:
             1e3 * median(solve)
         )?;
     }
+    // The gust tables' way: every default reduced frequency in passes that share the
+    // frequency-independent part of the kernel (gust::gaf).
+    let lattice = Lattice::new(&aircraft, false)?;
+    let frequencies: Vec<f64> = crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES
+        .iter()
+        .filter(|k| **k > 0.0)
+        .map(|k| 2.0 * k / aircraft.reference.chord)
+        .collect();
+    let mut many = Vec::new();
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        for chunk in frequencies.chunks(10) {
+            std::hint::black_box(Oscillatory::assemble_many(
+                &lattice,
+                mach,
+                chunk,
+                Symmetry::Symmetric,
+                Approximation::Desmarais,
+            )?);
+        }
+        many.push(start.elapsed().as_secs_f64() / frequencies.len() as f64);
+    }
+    writeln!(
+        out,
+        "{:>7} {:<5} {:>12.1}   per k, the gust tables' {} k in passes of 10 (assemble_many)",
+        2 * lattice.len(),
+        "half",
+        1e3 * median(many),
+        frequencies.len()
+    )?;
     writeln!(
         out,
         "PanelAero 2025.8's calc_Qjj (quartic) on the same 1840-panel full lattice: benches/peers/panelaero_dlm.py"

@@ -36,6 +36,11 @@ pub const DEFAULT_REDUCED_FREQUENCIES: [f64; 20] = [
     1.25, 1.5, 1.75, 2.0,
 ];
 
+/// How many reduced frequencies are assembled in one pass over the panels' pairs: 10 matrices
+/// of the reference aircraft's 920 panels take 140 MB, and the default table's 19 oscillating
+/// frequencies (k = 0 is the steady matrix) take two passes.
+const FREQUENCIES_PER_ASSEMBLY: usize = 10;
+
 /// The aerodynamic tables of one Mach number (module docs).
 pub struct AeroTables {
     pub reduced_frequencies: Vec<f64>,
@@ -78,23 +83,28 @@ impl AeroTables {
         let complex =
             |m: &Mat<f64>| Mat::from_fn(m.nrows(), m.ncols(), |i, j| c64::new(m[(i, j)], 0.0));
         let (slope, heave) = (complex(&modal.slope), complex(&modal.heave));
-        for &k in reduced_frequencies {
-            let a = Oscillatory::assemble(
+        // The kernel's frequency-independent part is shared within a chunk
+        // (Oscillatory::assemble_many); chunks bound the memory the matrices take at once.
+        for chunk in reduced_frequencies.chunks(FREQUENCIES_PER_ASSEMBLY) {
+            let frequencies: Vec<f64> = chunk.iter().map(|k| 2.0 * k / c_ref).collect();
+            let matrices = Oscillatory::assemble_many(
                 lattice,
                 mach,
-                2.0 * k / c_ref,
+                &frequencies,
                 Symmetry::Symmetric,
                 Approximation::Desmarais,
             )?;
-            let lu = a.matrix.partial_piv_lu();
-            // P A = -F, solved as A' P' = -F'.
-            let mut p = Mat::from_fn(rows.nrows(), rows.ncols(), |i, j| {
-                c64::new(-rows[(i, j)], 0.0)
-            });
-            lu.solve_transpose_in_place_with_conj(faer::Conj::No, p.as_mut().transpose_mut());
-            tables.slope.push(&p * &slope);
-            tables.heave.push(&p * &heave);
-            tables.pressure.push(p);
+            for a in matrices {
+                let lu = a.matrix.partial_piv_lu();
+                // P A = -F, solved as A' P' = -F'.
+                let mut p = Mat::from_fn(rows.nrows(), rows.ncols(), |i, j| {
+                    c64::new(-rows[(i, j)], 0.0)
+                });
+                lu.solve_transpose_in_place_with_conj(faer::Conj::No, p.as_mut().transpose_mut());
+                tables.slope.push(&p * &slope);
+                tables.heave.push(&p * &heave);
+                tables.pressure.push(p);
+            }
         }
         Ok(tables)
     }
