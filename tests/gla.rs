@@ -220,3 +220,83 @@ fn every_gla_program_agrees_with_a_simplex() {
         );
     }
 }
+
+/// `downwash sweep` with a `[gla]` table: its exact rows carry the region's gust bounds, and
+/// `pareto_gust.csv` its front. The sweep builds the paper region's model through the surface
+/// operator and its own flight-point context (one hinge scale, tables factored once for every
+/// region), where `downwash gla` builds it directly: for that region in the 50 m up gust the
+/// two give one program, so the same peaks (1e-6), and a shorter region reduces the increment
+/// by less.
+#[test]
+fn a_sweep_with_gla_gives_gust_fronts_and_gla_s_bound() {
+    let scratch = Scratch::new("gla-sweep");
+    let spec = format!(
+        "aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\"\nflight_points = [8]\n\
+         [regions]\ny1 = [0.0]\ny2 = [0.5, 1.0]\nc_mov = [0.2]\ndy_cp = 3.0\n\
+         [hq]\nroll_rate_deg_s = 15.0\n[limits]\nalpha_deg = 10.0\nelevator_deg = 15.0\n\
+         [mla]\nload_factor = 2.5\nweights = [[1.0, 1.0]]\n[screening]\ntop_k = 2\n\
+         [refinement]\nsqp = false\n[outputs]\ndiscretise_k_max = 0\nmaps = false\n\
+         [gla]\ngradients_m = [50.0]\nsign = \"up\"\n"
+    );
+    let path = scratch.file("sweep.toml", &spec);
+    let out = scratch.0.join("out");
+    common::downwash_ok(&[
+        "sweep",
+        &path,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    let rows = read_csv(&out.join("results.csv"));
+    let exact: Vec<_> = rows.iter().filter(|r| r["stage"] == "exact").collect();
+    assert_eq!(exact.len(), 2, "both regions solved exactly");
+    let full = exact
+        .iter()
+        .find(|r| r["y2"] == "1.0")
+        .expect("the paper region");
+    let short = exact
+        .iter()
+        .find(|r| r["y2"] == "0.5")
+        .expect("the short region");
+    for r in [full, short] {
+        assert_eq!(r["gust_status"], "optimal", "{r:?}");
+    }
+    let gla = study()
+        .rows
+        .iter()
+        .find(|r| r["sign"] == "1")
+        .expect("the gla study's up gust");
+    for (sweep_key, gla_key) in [
+        ("gust_rbm_clean_nm", "rbm_clean_peak_nm"),
+        ("gust_rbm_bound_nm", "rbm_bound_peak_nm"),
+        ("gust_reduction_pct", "reduction_bound_pct"),
+        ("gust_hinge_nm", "hinge_peak_nm"),
+    ] {
+        let (ours, theirs) = (number(full, sweep_key), number(gla, gla_key));
+        assert!(
+            (ours - theirs).abs() <= 1e-6 * theirs.abs().max(1.0),
+            "{sweep_key} {ours} against gla's {gla_key} {theirs}"
+        );
+    }
+    assert!(
+        number(short, "gust_reduction_pct") < number(full, "gust_reduction_pct"),
+        "half the span alleviates less: {} against {}",
+        short["gust_reduction_pct"],
+        full["gust_reduction_pct"]
+    );
+    // One gust, w = [1, 1]: its objective is the remaining increment plus a hinge term, and
+    // the combined objective is MLA's plus GLA's (the programs share only the HQ budgets).
+    for r in [full, short] {
+        let gust_objective = number(r, "gust_objective");
+        let remaining = 1.0 - number(r, "gust_reduction_pct") / 100.0;
+        assert!(gust_objective >= remaining - 1e-9, "{r:?}");
+        let combined = number(r, "objective") + gust_objective;
+        assert!((number(r, "combined_objective") - combined).abs() <= 1e-12 * combined.abs());
+    }
+    let front = read_csv(&out.join("pareto_gust.csv"));
+    assert!(!front.is_empty(), "a gust front");
+    for r in &front {
+        assert!(number(r, "gust_reduction_pct") > 0.0, "{r:?}");
+    }
+}

@@ -99,6 +99,16 @@ struct CsvRow {
     surface: &'static str,
     manoeuvre: &'static str,
     net: String,
+    /// The region's GLA bounds over the `[gla]` gusts (exact rows; empty without `[gla]`).
+    gust_rbm_clean_nm: Option<f64>,
+    gust_rbm_bound_nm: Option<f64>,
+    gust_reduction_pct: Option<f64>,
+    gust_hinge_nm: Option<f64>,
+    gust_status: String,
+    /// The largest GLA objective over the gusts, and the MLA objective plus it (the combined
+    /// objective of HQ + MLA + GLA: the programs share only the HQ budgets).
+    gust_objective: Option<f64>,
+    combined_objective: Option<f64>,
 }
 
 fn net_path(row: &Row) -> String {
@@ -142,6 +152,19 @@ fn csv_row(row: &Row) -> CsvRow {
         surface: if exact { "flap" } else { "" },
         manoeuvre: if exact { "M1b" } else { "" },
         net: if exact { net_path(row) } else { String::new() },
+        gust_rbm_clean_nm: row.gust.as_ref().map(|g| g.rbm_clean_nm),
+        gust_rbm_bound_nm: row.gust.as_ref().and_then(|g| g.rbm_bound_nm),
+        gust_reduction_pct: row.gust.as_ref().and_then(|g| g.reduction_pct),
+        gust_hinge_nm: row.gust.as_ref().and_then(|g| g.hinge_nm),
+        gust_status: row
+            .gust
+            .as_ref()
+            .map_or_else(String::new, |g| g.status.clone()),
+        gust_objective: row.gust.as_ref().and_then(|g| g.objective),
+        combined_objective: row
+            .objective
+            .zip(row.gust.as_ref().and_then(|g| g.objective))
+            .map(|(mla, gla)| mla + gla),
     }
 }
 
@@ -434,6 +457,17 @@ fn write_outputs(folder: &Path, rows: &[Row]) -> anyhow::Result<usize> {
     let pareto = execute::pareto(rows);
     let front: Vec<CsvRow> = pareto.iter().copied().map(csv_row).collect();
     write_csv(&folder.join("pareto.csv"), &front, "pareto.csv")?;
+    if rows.iter().any(|r| r.gust.is_some()) {
+        let gust_front: Vec<CsvRow> = execute::pareto_gust(rows)
+            .into_iter()
+            .map(csv_row)
+            .collect();
+        write_csv(
+            &folder.join("pareto_gust.csv"),
+            &gust_front,
+            "pareto_gust.csv",
+        )?;
+    }
     let fronts = crate::report::sweep::fronts(&pareto).map_err(super::not_written("figures"))?;
     if let Some(svg) = fronts {
         let figures = folder.join("figures");
@@ -537,7 +571,19 @@ fn report(
                     1
                 ),
                 fixed(r.hinge_all_nm, 0)
-            )?,
+            )
+            .and_then(|()| match &r.gust {
+                Some(g) => writeln!(
+                    text,
+                    "    gusts: design RBM {} N m clean, {} N m bound (increment reduced {} %), hinge {} N m, {}",
+                    fixed(Some(g.rbm_clean_nm), 0),
+                    fixed(g.rbm_bound_nm, 0),
+                    fixed(g.reduction_pct, 1),
+                    fixed(g.hinge_nm, 0),
+                    g.status
+                ),
+                None => Ok(()),
+            })?,
             None => writeln!(text, "  fp {n} w {w:?}: no feasible exact layout")?,
         }
     }

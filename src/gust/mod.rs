@@ -36,6 +36,75 @@ pub struct FlightPointGusts {
     pub reduced_frequencies: Vec<f64>,
 }
 
+/// What a flight point's gust response needs whatever the controls: the coordinates and the
+/// DLM tables (the costly part, [`gaf::AeroTables`]). A sweep factors them once per flight
+/// point and then builds the transfer functions of each candidate region's controls from
+/// them ([`Self::transfer`]), which takes a small fraction of the tables' time.
+pub struct FlightPointTables<'a> {
+    flexible: &'a FlexibleAircraft,
+    c_ref: f64,
+    speed_m_s: f64,
+    q_pa: f64,
+    pub modal: ModalModel,
+    pub tables: gaf::AeroTables,
+}
+
+impl<'a> FlightPointTables<'a> {
+    /// The coordinates of `freedom` (elastic modes up to [`modal::MAX_MODE_FREQUENCY_HZ`]) of the
+    /// half model `flexible` (reference chord `c_ref`) at `point`, and its tables on
+    /// `reduced_frequencies`.
+    pub fn new(
+        flexible: &'a FlexibleAircraft,
+        mass: &Mass,
+        c_ref: f64,
+        point: &FlightPoint,
+        freedom: Freedom,
+        reduced_frequencies: &[f64],
+    ) -> Result<Self, ResponseError> {
+        let speed_m_s = point.speed_m_s();
+        if speed_m_s <= 0.0 {
+            return Err(ResponseError::ZeroSpeed);
+        }
+        let modal = ModalModel::new(flexible, mass, freedom, modal::MAX_MODE_FREQUENCY_HZ)?;
+        let rows = response::output_rows(flexible, &modal);
+        let tables = gaf::AeroTables::compute(
+            &flexible.lattice,
+            point.mach,
+            c_ref,
+            reduced_frequencies,
+            &rows,
+            &modal,
+        )?;
+        Ok(Self {
+            flexible,
+            c_ref,
+            speed_m_s,
+            q_pa: point.q_pa,
+            modal,
+            tables,
+        })
+    }
+
+    /// The lattice's panels: the rows a control's downwash column has.
+    pub fn n_panels(&self) -> usize {
+        self.flexible.lattice.len()
+    }
+
+    /// The transfer functions of the gust and of `controls` (`n_panels x n_controls`, each
+    /// column a downwash distribution, [`TransferFunctions::with_controls`]).
+    pub fn transfer(&self, controls: faer::MatRef<'_, f64>) -> TransferFunctions {
+        TransferFunctions::with_controls(
+            self.flexible,
+            &self.modal,
+            &self.tables,
+            self.c_ref,
+            self.speed_m_s,
+            self.q_pa,
+            controls,
+        )
+    }
+}
+
 impl FlightPointGusts {
     /// The response of the half model `flexible` (reference chord `c_ref`) at `point` with the
     /// coordinates of `freedom`, elastic modes up to [`modal::MAX_MODE_FREQUENCY_HZ`], on the
@@ -71,25 +140,11 @@ impl FlightPointGusts {
         reduced_frequencies: &[f64],
         controls: faer::MatRef<'_, f64>,
     ) -> Result<Self, ResponseError> {
-        let speed = point.speed_m_s();
-        if speed <= 0.0 {
-            return Err(ResponseError::ZeroSpeed);
-        }
-        let modal = ModalModel::new(flexible, mass, freedom, modal::MAX_MODE_FREQUENCY_HZ)?;
-        let rows = response::output_rows(flexible, &modal);
-        let tables = gaf::AeroTables::compute(
-            &flexible.lattice,
-            point.mach,
-            c_ref,
-            reduced_frequencies,
-            &rows,
-            &modal,
-        )?;
-        let transfer = TransferFunctions::with_controls(
-            flexible, &modal, &tables, c_ref, speed, point.q_pa, controls,
-        );
+        let tables =
+            FlightPointTables::new(flexible, mass, c_ref, point, freedom, reduced_frequencies)?;
+        let transfer = tables.transfer(controls);
         Ok(Self {
-            modal,
+            modal: tables.modal,
             transfer,
             reduced_frequencies: reduced_frequencies.to_vec(),
         })

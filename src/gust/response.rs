@@ -317,8 +317,28 @@ impl TransferFunctions {
         amplitude_m_s: f64,
         schedule: Option<&Schedule>,
     ) -> History {
-        let duration = 2.0 * gradient_m / self.speed_m_s;
+        let all: Vec<usize> = (0..self.n_channels()).collect();
         let (samples, dt) = self.grid(gradient_m);
+        History {
+            time_s: (0..samples).map(|t| t as f64 * dt).collect(),
+            channels: self.channels_with(gradient_m, amplitude_m_s, schedule, &all),
+        }
+    }
+
+    /// The histories of `channels` only, as [`Self::history_with`] gives them: each channel
+    /// is one inverse FFT, so a caller that needs few of them need not pay for all.
+    ///
+    /// # Panics
+    /// When the schedule has another number of controls than these transfer functions.
+    pub fn channels_with(
+        &self,
+        gradient_m: f64,
+        amplitude_m_s: f64,
+        schedule: Option<&Schedule>,
+        channels: &[usize],
+    ) -> Vec<Vec<f64>> {
+        let duration = 2.0 * gradient_m / self.speed_m_s;
+        let (samples, _) = self.grid(gradient_m);
         if let Some(s) = schedule {
             assert_eq!(s.values.len(), self.n_controls(), "one history per control");
         }
@@ -334,8 +354,9 @@ impl TransferFunctions {
                 .collect()
         });
         let mut synthesis = Synthesis::new(samples, self.window_s);
-        let channels = (0..self.n_channels())
-            .map(|c| {
+        channels
+            .iter()
+            .map(|&c| {
                 synthesis.run(self.omega.len(), |b| {
                     let mut y = self.transfer[(c, b)] * gust[b];
                     for (k, u) in commands.iter().enumerate() {
@@ -344,11 +365,7 @@ impl TransferFunctions {
                     y
                 })
             })
-            .collect();
-        History {
-            time_s: (0..samples).map(|t| t as f64 * dt).collect(),
-            channels,
-        }
+            .collect()
     }
 
     /// The response of `channel` to a unit hat of control `input` (one knot of a
@@ -435,22 +452,6 @@ impl Schedule {
             .map(|(k, u)| c64::new((step * k as f64).cos(), (step * k as f64).sin()) * *u)
             .sum();
         sum * hat_spectrum(omega, self.spacing_s)
-    }
-
-    /// The value of `control` at time `t` [s].
-    pub fn at(&self, control: usize, t: f64) -> f64 {
-        let x = t / self.spacing_s;
-        let k = x.floor();
-        let values = &self.values[control];
-        let value = |i: f64| {
-            if i < 0.0 {
-                0.0
-            } else {
-                values.get(i as usize).copied().unwrap_or(0.0)
-            }
-        };
-        let f = x - k;
-        (1.0 - f) * value(k) + f * value(k + 1.0)
     }
 }
 

@@ -27,7 +27,7 @@
 //! attachment, the ones a trailing-edge schedule can make bind). Only the rows that bind are
 //! needed, so they are added lazily: the program starts with the RBM rows at the knots and,
 //! after each solve, takes in the rows of every local maximum of the violation over all the
-//! window's samples, until no sample breaks a row. The program solved last is the whole
+//! window's samples (and of those nearly binding), until no sample breaks a row. The program solved last is the whole
 //! program's optimum; it is what `--dump-problems` writes.
 //!
 //! **Hinge moment.** Quasi-steady: each strip's hinge moment at a knot is the flexible
@@ -64,6 +64,13 @@ const ROWS_PER_ROUND: usize = 400;
 
 /// Rounds of adding rows before giving up (the rows found are then reported as broken).
 const MAX_ROUNDS: usize = 40;
+
+/// Once a channel has a broken row, its rows within this fraction of the epigraph `r` of
+/// binding come in with it: the next solve would otherwise push them over one round at a time.
+const NEAR: f64 = 0.1;
+
+/// The same margin for C_loads, as a fraction of the envelope's bound.
+const NEAR_LOADS: f64 = 1e-2;
 
 /// A violation below this fraction of a row's scale is not one.
 const VIOLATION: f64 = 1e-9;
@@ -263,6 +270,10 @@ pub struct GlaOutcome {
     /// `MLA_WINGS sum_j max_k |M_j(t_k)|` of the schedule [N m].
     pub hinge_peak_nm: Option<f64>,
     pub schedule: Option<Schedule>,
+    /// `dRBM` over the 1 g trim at every sample of the window: clean, and with the schedule
+    /// (from the forward response, empty without an optimum) [N m].
+    pub clean_increments: Vec<f64>,
+    pub bound_increments: Vec<f64>,
     /// The knots' sample step and the sample step [s].
     pub spacing_s: f64,
     pub dt_s: f64,
@@ -307,11 +318,10 @@ impl Responses {
     fn new(point: &GlaPoint, gust: &Gust, m: usize, h: f64) -> Self {
         let mut channels = vec![point.rbm_channel];
         channels.extend(point.monitors.iter().map(|mo| mo.channel));
-        let history = point.transfer.history(gust.gradient_m, gust.amplitude_m_s);
-        let clean: Vec<Vec<f64>> = channels
-            .iter()
-            .map(|&c| history.channels[c].clone())
-            .collect();
+        let clean =
+            point
+                .transfer
+                .channels_with(gust.gradient_m, gust.amplitude_m_s, None, &channels);
         let hats = (0..point.stations.count)
             .map(|g| {
                 channels
@@ -321,7 +331,7 @@ impl Responses {
             })
             .collect();
         Self {
-            samples: history.time_s.len(),
+            samples: clean[0].len(),
             channels,
             clean,
             hats,
@@ -485,7 +495,9 @@ fn sample_rows(
 }
 
 /// The samples of each channel whose rows `x` breaks: the largest local maxima of the
-/// violation, at most [`ROWS_PER_ROUND`] per channel and side.
+/// violation, at most [`ROWS_PER_ROUND`] per channel and side; with them, in a channel that has
+/// any, the local maxima within [`NEAR`] of binding (on the reference aircraft's 50 m gust at
+/// flight point 8 this took 7 rounds instead of 9). Nothing when no row is broken.
 fn broken(
     point: &GlaPoint,
     responses: &Responses,
@@ -511,16 +523,24 @@ fn broken(
                 .collect()
         };
         let n = violation.len();
+        let near = if c == 0 {
+            -NEAR * x[index.rbm]
+        } else {
+            -NEAR_LOADS
+        };
         let mut peaks: Vec<(f64, usize)> = (0..n)
             .filter(|&s| {
                 let v = violation[s];
-                v > VIOLATION
+                v > near.min(VIOLATION)
                     && v >= violation[(s + n - 1) % n]
                     && v >= violation[(s + 1) % n]
                     && !active.contains(&(c, s))
             })
             .map(|s| (violation[s], s))
             .collect();
+        if !peaks.iter().any(|(v, _)| *v > VIOLATION) {
+            continue;
+        }
         peaks.sort_by(|a, b| b.0.total_cmp(&a.0));
         out.extend(peaks.into_iter().take(ROWS_PER_ROUND).map(|(_, s)| (c, s)));
     }
@@ -584,6 +604,8 @@ pub fn solve(
         rbm_resimulated_peak_nm: None,
         hinge_peak_nm: None,
         schedule: None,
+        clean_increments: responses.clean[0].clone(),
+        bound_increments: Vec::new(),
         spacing_s: h,
         dt_s: dt,
         rounds,
@@ -596,15 +618,20 @@ pub fn solve(
     if outcome.solution.is_optimal() {
         let x = &outcome.solution.x;
         let schedule = index.schedule(x, h);
-        let forward =
-            point
-                .transfer
-                .history_with(gust.gradient_m, gust.amplitude_m_s, Some(&schedule));
+        let forward = point
+            .transfer
+            .channels_with(
+                gust.gradient_m,
+                gust.amplitude_m_s,
+                Some(&schedule),
+                &[point.rbm_channel],
+            )
+            .remove(0);
         let direction = gust.amplitude_m_s.signum();
         outcome.rbm_bound_peak_nm = Some(point.rbm_one_g + direction * x[index.rbm] * rbm_scale);
-        outcome.rbm_resimulated_peak_nm = Some(
-            point.rbm_one_g + direction * largest_magnitude(&forward.channels[point.rbm_channel]),
-        );
+        outcome.rbm_resimulated_peak_nm =
+            Some(point.rbm_one_g + direction * largest_magnitude(&forward));
+        outcome.bound_increments = forward;
         outcome.hinge_peak_nm = Some(hinge_peak_nm(&point.hinge, &schedule));
         outcome.schedule = Some(schedule);
     }

@@ -14,12 +14,13 @@ use super::gla::{self, GlaOutcome, GlaPoint, Gust, Stations};
 use super::lp::{LpSolver, Solution};
 use super::problem::{Chordwise, Weights};
 use super::spec::GlaSpec;
-use crate::gust::FlightPointGusts;
+use crate::gust::FlightPointTables;
 use crate::gust::controller::{Law, Tuning};
 use crate::gust::cs25::DiscreteGust;
 use crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES;
 use crate::gust::modal::Freedom;
 use crate::gust::response::SECTIONS;
+use crate::gust::response::TransferFunctions;
 use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, trim};
 use rayon::prelude::*;
 
@@ -102,96 +103,186 @@ pub fn default_load_stations(setup: &TrimSetup) -> Vec<f64> {
     etas
 }
 
+/// What GLA needs at a flight point whatever the region: the gust response's coordinates and
+/// DLM tables (factored once: a sweep reuses them for every region), the 1 g section loads,
+/// the monitored stations and the gusts of the `[gla]` table.
+pub struct GlaFlightPoint<'a> {
+    tables: FlightPointTables<'a>,
+    /// `[Fz, Mx, My]` of every envelope station at 1 g.
+    sections: Vec<f64>,
+    monitored: Vec<usize>,
+    pub gusts: Vec<Gust>,
+    /// Seconds to factor the tables.
+    pub tables_s: f64,
+}
+
+/// One region's bounds at a flight point: its stations, their budgets, the transfer functions
+/// with its controls and one outcome per gust.
+pub struct RegionBounds {
+    pub stations: Stations,
+    pub budgets: Vec<[f64; 2]>,
+    pub transfer: TransferFunctions,
+    pub outcomes: Vec<GlaOutcome>,
+    /// Seconds to build the controls' transfer functions and to solve every gust.
+    pub transfer_s: f64,
+    pub bounds_s: f64,
+}
+
+impl<'a> GlaFlightPoint<'a> {
+    pub fn new(
+        setup: &'a TrimSetup,
+        point: &FlightPointSetup,
+        envelope: &[EnvelopeStation],
+        spec: &GlaSpec,
+    ) -> Result<Self, OptimiseError> {
+        let n = point.index + 1;
+        let clock = std::time::Instant::now();
+        let tables = FlightPointTables::new(
+            &setup.flexible,
+            &setup.mass,
+            setup.aircraft.reference.chord,
+            &point.flight,
+            Freedom::Flexible,
+            &DEFAULT_REDUCED_FREQUENCIES,
+        )
+        .map_err(|e| OptimiseError::GustResponse(n, e))?;
+        let tables_s = clock.elapsed().as_secs_f64();
+        let one_g = trim(setup, point, Manoeuvre::LevelFlight)
+            .map_err(|e| OptimiseError::FlightPoint(n, e))?;
+        let sections: Vec<f64> = one_g
+            .section_loads
+            .iter()
+            .take(envelope.len())
+            .flat_map(|l| [l.fz, l.mx, l.my])
+            .collect();
+        let etas = spec
+            .load_stations
+            .clone()
+            .unwrap_or_else(|| default_load_stations(setup));
+        let mut gusts = Vec::new();
+        for &h in &spec.gradients_m {
+            let design = DiscreteGust::at(&setup.aircraft, &point.flight, h, 1.0)
+                .map_err(|e| OptimiseError::Gust(n, e))?;
+            for sign in spec.signs() {
+                gusts.push(Gust {
+                    gradient_m: h,
+                    amplitude_m_s: sign * design.design_tas_m_s,
+                });
+            }
+        }
+        Ok(Self {
+            tables,
+            sections,
+            monitored: nearest(envelope, &etas),
+            gusts,
+            tables_s,
+        })
+    }
+
+    /// The 1 g root bending moment [N m].
+    pub fn rbm_one_g_nm(&self) -> f64 {
+        self.sections[1]
+    }
+
+    /// The bound of every gust for the region of `model` within the control points' budgets
+    /// `budgets` (the HQ budgets, Eq. 16); `record` sees every program solved last.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bounds(
+        &self,
+        model: &AffineModel,
+        chordwise: Chordwise,
+        budgets: &[[f64; 2]],
+        envelope: &[EnvelopeStation],
+        hinge_scale_nm: f64,
+        spec: &GlaSpec,
+        record: &(dyn Fn(&str, &LpSolver, &Solution) + Sync),
+    ) -> Result<RegionBounds, OptimiseError> {
+        let clock = std::time::Instant::now();
+        let stations = Stations::new(model, chordwise);
+        let downwash = stations.downwash(model, self.tables.n_panels());
+        let transfer = self.tables.transfer(downwash.as_ref());
+        let transfer_s = clock.elapsed().as_secs_f64();
+        let budgets = stations.budgets(budgets);
+        let glapoint = GlaPoint {
+            transfer: &transfer,
+            hinge: stations.hinge(model),
+            budgets: budgets.clone(),
+            rbm_channel: RBM_CHANNEL,
+            rbm_one_g: self.rbm_one_g_nm(),
+            monitors: gla::monitors(&self.monitored, envelope, &self.sections),
+            hinge_scale_nm,
+            rate_per_s: spec.downwash_rate_per_s,
+            knot_spacing_s: spec.knot_spacing_s,
+            settle_s: spec.settle_s,
+            weights: Weights {
+                hinge: spec.weights[0],
+                rbm: spec.weights[1],
+            },
+            stations: stations.clone(),
+        };
+        let clock = std::time::Instant::now();
+        let outcomes: Vec<GlaOutcome> = self
+            .gusts
+            .par_iter()
+            .map(|&gust| {
+                let label = format!(
+                    "GLA H{} {}",
+                    gust.gradient_m,
+                    if gust.amplitude_m_s > 0.0 {
+                        "up"
+                    } else {
+                        "down"
+                    }
+                );
+                gla::solve(&glapoint, gust, |solver, solution| {
+                    record(&label, solver, solution)
+                })
+                .map_err(OptimiseError::Solver)
+            })
+            .collect::<Result<_, _>>()?;
+        let bounds_s = clock.elapsed().as_secs_f64();
+        Ok(RegionBounds {
+            stations,
+            budgets,
+            transfer,
+            outcomes,
+            transfer_s,
+            bounds_s,
+        })
+    }
+}
+
+/// The root bending moment's channel (the first station's `Mx`).
+const RBM_CHANNEL: usize = SECTIONS + 1;
+
 /// GLA at one flight point; `record` sees every program solved last (one per gust).
 pub fn run_point(
     inputs: &GlaInputs,
     spec: &GlaSpec,
     record: &(dyn Fn(&str, &LpSolver, &Solution) + Sync),
 ) -> Result<GlaPointOutcome, OptimiseError> {
-    let GlaInputs {
-        setup,
-        point,
+    let GlaInputs { setup, model, .. } = *inputs;
+    let at = GlaFlightPoint::new(setup, inputs.point, inputs.envelope, spec)?;
+    let RegionBounds {
+        stations,
+        budgets,
+        transfer,
+        outcomes: bounds,
+        transfer_s,
+        bounds_s,
+    } = at.bounds(
         model,
-        ..
-    } = *inputs;
-    let n = point.index + 1;
-    let clock = std::time::Instant::now();
-    let stations = Stations::new(model, inputs.chordwise);
-    let downwash = stations.downwash(model, setup.lattice().len());
-    let gusts = FlightPointGusts::with_controls(
-        &setup.flexible,
-        &setup.mass,
-        setup.aircraft.reference.chord,
-        &point.flight,
-        Freedom::Flexible,
-        &DEFAULT_REDUCED_FREQUENCIES,
-        downwash.as_ref(),
-    )
-    .map_err(|e| OptimiseError::GustResponse(n, e))?;
-    let factor_s = clock.elapsed().as_secs_f64();
-    let one_g =
-        trim(setup, point, Manoeuvre::LevelFlight).map_err(|e| OptimiseError::FlightPoint(n, e))?;
-    let sections: Vec<f64> = one_g
-        .section_loads
-        .iter()
-        .take(inputs.envelope.len())
-        .flat_map(|l| [l.fz, l.mx, l.my])
-        .collect();
-    let etas = spec
-        .load_stations
-        .clone()
-        .unwrap_or_else(|| default_load_stations(setup));
-    let monitored = nearest(inputs.envelope, &etas);
-    let budgets = stations.budgets(inputs.budgets);
-    let rbm_channel = SECTIONS + 1;
-    let glapoint = GlaPoint {
-        transfer: &gusts.transfer,
-        hinge: stations.hinge(model),
-        budgets: budgets.clone(),
-        rbm_channel,
-        rbm_one_g: sections[1],
-        monitors: gla::monitors(&monitored, inputs.envelope, &sections),
-        hinge_scale_nm: inputs.hinge_scale_nm,
-        rate_per_s: spec.downwash_rate_per_s,
-        knot_spacing_s: spec.knot_spacing_s,
-        settle_s: spec.settle_s,
-        weights: Weights {
-            hinge: spec.weights[0],
-            rbm: spec.weights[1],
-        },
-        stations: stations.clone(),
-    };
-    let mut list = Vec::new();
-    for &h in &spec.gradients_m {
-        let design = DiscreteGust::at(&setup.aircraft, &point.flight, h, 1.0)
-            .map_err(|e| OptimiseError::Gust(n, e))?;
-        for sign in spec.signs() {
-            list.push(Gust {
-                gradient_m: h,
-                amplitude_m_s: sign * design.design_tas_m_s,
-            });
-        }
-    }
-    let clock = std::time::Instant::now();
-    let bounds: Vec<GlaOutcome> = list
-        .par_iter()
-        .map(|&gust| {
-            let label = format!(
-                "GLA H{} {}",
-                gust.gradient_m,
-                if gust.amplitude_m_s > 0.0 {
-                    "up"
-                } else {
-                    "down"
-                }
-            );
-            gla::solve(&glapoint, gust, |solver, solution| {
-                record(&label, solver, solution)
-            })
-            .map_err(OptimiseError::Solver)
-        })
-        .collect::<Result<_, _>>()?;
-    let bounds_s = clock.elapsed().as_secs_f64();
+        inputs.chordwise,
+        inputs.budgets,
+        inputs.envelope,
+        inputs.hinge_scale_nm,
+        spec,
+        record,
+    )?;
+    let factor_s = at.tables_s + transfer_s;
+    let rbm_channel = RBM_CHANNEL;
+    let rbm_one_g = at.rbm_one_g_nm();
+    let list = at.gusts.clone();
     let clock = std::time::Instant::now();
     // The law's spanwise shape: each station's steady RBM per unit downwash, largest 1
     // (crate::gust::controller).
@@ -212,7 +303,7 @@ pub fn run_point(
         .collect();
     let largest = effect.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let tuning = Tuning {
-        transfer: &gusts.transfer,
+        transfer: &transfer,
         shape: effect
             .iter()
             .map(|v| if largest > 0.0 { v / largest } else { 0.0 })
@@ -220,7 +311,7 @@ pub fn run_point(
         budgets: budgets.clone(),
         rate_per_s: spec.downwash_rate_per_s,
         rbm_channel,
-        rbm_one_g: sections[1],
+        rbm_one_g,
         gusts: list
             .iter()
             .map(|g| (g.gradient_m, g.amplitude_m_s))
@@ -232,25 +323,17 @@ pub fn run_point(
         .map(|bound| {
             let gust = bound.gust;
             let controlled = law.map(|l| tuning.respond(l, gust.gradient_m, gust.amplitude_m_s));
-            let written = ((gusts.transfer.extent_m + 2.0 * gust.gradient_m)
-                / gusts.transfer.speed_m_s
+            let written = ((transfer.extent_m + 2.0 * gust.gradient_m) / transfer.speed_m_s
                 + spec.settle_s
                 + 2.0)
                 / bound.dt_s;
             let written = written.ceil() as usize;
-            let clean = gusts.transfer.history(gust.gradient_m, gust.amplitude_m_s);
-            let with = bound.schedule.as_ref().map(|s| {
-                gusts
-                    .transfer
-                    .history_with(gust.gradient_m, gust.amplitude_m_s, Some(s))
-            });
-            let keep = |v: &[f64]| -> Vec<f64> {
-                v.iter().take(written).map(|x| x + sections[1]).collect()
-            };
+            let keep =
+                |v: &[f64]| -> Vec<f64> { v.iter().take(written).map(|x| x + rbm_one_g).collect() };
             let traces = Traces {
                 dt_s: bound.dt_s,
-                clean: keep(&clean.channels[rbm_channel]),
-                bound: with.map_or_else(Vec::new, |h| keep(&h.channels[rbm_channel])),
+                clean: keep(&bound.clean_increments),
+                bound: keep(&bound.bound_increments),
                 controller: controlled.as_ref().map_or_else(Vec::new, |r| {
                     r.rbm_nm.iter().take(written).copied().collect()
                 }),

@@ -51,4 +51,28 @@ pub struct Row {
     pub n_ctrl_u: usize,
     /// Index of the weighting in the spec's `mla.weights`.
     pub weighting: usize,
+    /// The region's GLA bounds over the `[gla]` gusts (exact rows of a sweep with `[gla]`).
+    pub gust: Option<GustRow>,
+}
+
+/// A region's GLA bounds at a flight point, over the gusts of the `[gla]` table
+/// ([`crate::optimise::gla`]): the design gust's loads, clean and with the best schedule of
+/// each gust, within the budgets the region's HQ roll leaves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GustRow {
+    /// The largest `|peak RBM|` over the gusts (1 g included), clean [N m].
+    pub rbm_clean_nm: f64,
+    /// The same with each gust's bound, at an optimum of every gust [N m].
+    pub rbm_bound_nm: Option<f64>,
+    /// The reduction of the largest RBM increment over the gusts,
+    /// `100 (1 - max |dRBM_bound| / max |dRBM_clean|)` [%].
+    pub reduction_pct: Option<f64>,
+    /// The largest hinge moment of the bounds' schedules over the gusts [N m].
+    pub hinge_nm: Option<f64>,
+    /// The largest GLA objective over the gusts (Eqs. 13-14 with the gust's peak RBM and
+    /// the `[gla]` weights, on the flight point's one hinge scale). GLA and MLA share only the
+    /// HQ budgets, so a combined objective of both is their sum.
+    pub objective: Option<f64>,
+    /// `optimal`, or the first gust whose program was not solved, with its status.
+    pub status: String,
 }

@@ -15,7 +15,8 @@ use crate::model::InputError;
 use crate::model::parse::from_toml;
 use crate::optimise::problem::Chordwise;
 use crate::optimise::spec::{
-    FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_hinge_scale, check_settings, positive,
+    FlightPoints, HqSpec, LimitsSpec, MlaSpec, check_gla, check_hinge_scale, check_settings,
+    positive,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -63,6 +64,10 @@ pub struct SweepSpec {
     /// `"manoeuvre+gust"` ([`crate::optimise::spec::LoadsEnvelope`]).
     #[serde(default)]
     pub envelope: crate::optimise::spec::LoadsEnvelope,
+    /// Gust load alleviation on the exact stage: each exactly solved region's bound in every
+    /// gust of the table ([`crate::optimise::gla`]), within the budgets its HQ roll leaves.
+    #[serde(default)]
+    pub gla: Option<crate::optimise::spec::GlaSpec>,
 }
 
 fn rigid() -> String {
@@ -204,6 +209,9 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
     };
     check_settings(&source, &spec.hq, &spec.limits, &spec.mla)?;
     check_hinge_scale(&source, spec.hinge_scale_nm)?;
+    if let Some(gla) = &spec.gla {
+        check_gla(&source, gla)?;
+    }
     match (spec.screening.top_k, spec.screening.top_fraction) {
         (Some(_), Some(_)) => {
             return Err(InputError::new(

@@ -11,7 +11,7 @@
 //! refuses a folder started from other inputs. Its `rows` table can be queried with SQL.
 //! [`MemoryJournal`] keeps them in memory (tests, library use).
 
-use super::row::{Row, Stage};
+use super::row::{GustRow, Row, Stage};
 use crate::movables::Region;
 use rusqlite::{Connection, OptionalExtension, params};
 use std::collections::HashMap;
@@ -119,6 +119,8 @@ CREATE TABLE IF NOT EXISTS rows (
     objective REAL, rbm_reduction_pct REAL, hinge_roll_nm REAL, hinge_mla_nm REAL,
     hinge_all_nm REAL, feasible INTEGER NOT NULL, status TEXT NOT NULL,
     net TEXT, n_ctrl_u INTEGER NOT NULL,
+    gust_rbm_clean_nm REAL, gust_rbm_bound_nm REAL, gust_reduction_pct REAL,
+    gust_hinge_nm REAL, gust_status TEXT, gust_objective REAL,
     PRIMARY KEY (flight_point, stage, batch, position));
 ";
 
@@ -151,6 +153,16 @@ impl Store {
             .pragma_update(None, "synchronous", "NORMAL")
             .map_err(&at)?;
         connection.execute_batch(SCHEMA).map_err(&at)?;
+        // A store of a version without the GLA columns cannot hold this version's rows.
+        if connection
+            .prepare("SELECT gust_objective FROM rows LIMIT 0")
+            .is_err()
+        {
+            return Err(StoreError::Refused(format!(
+                "{}: written by an older downwash (its rows have no gust columns): start a new sweep in another --out",
+                path.display()
+            )));
+        }
         Ok(Self {
             connection,
             path: path.to_path_buf(),
@@ -294,6 +306,19 @@ fn row_from(r: &rusqlite::Row, stage: Stage) -> rusqlite::Result<Row> {
         net: net.and_then(|text| serde_json::from_str(&text).ok()),
         n_ctrl_u: r.get::<_, i64>(18)? as usize,
         weighting: r.get::<_, i64>(2)? as usize,
+        gust: r
+            .get::<_, Option<f64>>(19)?
+            .map(|rbm_clean_nm| -> rusqlite::Result<GustRow> {
+                Ok(GustRow {
+                    rbm_clean_nm,
+                    rbm_bound_nm: r.get(20)?,
+                    reduction_pct: r.get(21)?,
+                    hinge_nm: r.get(22)?,
+                    status: r.get::<_, Option<String>>(23)?.unwrap_or_default(),
+                    objective: r.get(24)?,
+                })
+            })
+            .transpose()?,
     })
 }
 
@@ -322,7 +347,8 @@ impl Journal for Store {
             .prepare_cached(
                 "SELECT flight_point, region_index, weighting, y1, y2, c_mov, dy_cp, w_hinge, w_rbm, q_pa,
                         objective, rbm_reduction_pct, hinge_roll_nm, hinge_mla_nm, hinge_all_nm,
-                        feasible, status, net, n_ctrl_u
+                        feasible, status, net, n_ctrl_u, gust_rbm_clean_nm, gust_rbm_bound_nm,
+                        gust_reduction_pct, gust_hinge_nm, gust_status, gust_objective
                  FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3 ORDER BY position",
             )
             .map_err(|e| self.sqlite(e))?;
@@ -348,7 +374,7 @@ impl Journal for Store {
             let mut insert = transaction
                 .prepare_cached(
                     "INSERT OR REPLACE INTO rows VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,
-                     ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22)",
+                     ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28)",
                 )
                 .map_err(&at)?;
             for (position, row) in rows.iter().enumerate() {
@@ -356,6 +382,7 @@ impl Journal for Store {
                     .net
                     .as_ref()
                     .map(|n| serde_json::to_string(n).unwrap_or_default());
+                let gust = row.gust.as_ref();
                 insert
                     .execute(params![
                         flight_point as i64,
@@ -380,6 +407,12 @@ impl Journal for Store {
                         row.status,
                         net,
                         row.n_ctrl_u as i64,
+                        gust.map(|g| g.rbm_clean_nm),
+                        gust.and_then(|g| g.rbm_bound_nm),
+                        gust.and_then(|g| g.reduction_pct),
+                        gust.and_then(|g| g.hinge_nm),
+                        gust.map(|g| g.status.clone()),
+                        gust.and_then(|g| g.objective),
                     ])
                     .map_err(&at)?;
             }

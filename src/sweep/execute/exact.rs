@@ -3,8 +3,10 @@
 //! `downwash optimise` solves them; and the exact programs of a region, which the refinement
 //! re-solves as the layout moves.
 
-use super::{Context, EXACT_BATCH, MlaParts, Progress, Row, Stage};
+use super::{Context, EXACT_BATCH, GustRow, MlaParts, Progress, Row, Stage};
 use crate::movables::{Region, SplineSurface, SurfaceSpec};
+use crate::optimise::gla::GlaOutcome;
+use crate::optimise::gla_study::GlaFlightPoint;
 use crate::optimise::lp::{Lp, LpSolver, Solution};
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::{HqState, hq_state, mla_state};
@@ -44,13 +46,32 @@ impl Context<'_> {
         let mut count = 0;
         progress.start(&format!("exact fp {}", point.index + 1), picked.len());
         let fp = point.index + 1;
+        // The gust response's tables, factored when a batch first needs them (not on a resume
+        // whose exact batches are all done).
+        let mut gust_tables: Option<GlaFlightPoint> = None;
         for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
             let exact_rows = match journal.done(fp, Stage::Exact, b)? {
                 Some(done) => done,
                 None => {
+                    if let (Some(spec), None) = (&self.sweep.spec.gla, &gust_tables) {
+                        gust_tables = Some(GlaFlightPoint::new(
+                            &self.setup,
+                            point,
+                            &self.envelope,
+                            spec,
+                        )?);
+                    }
                     let solved: Vec<Vec<Option<Row>>> = chunk
                         .par_iter()
-                        .map(|&k| self.exact(point, operator, regions[k], &chosen[k]))
+                        .map(|&k| {
+                            self.exact(
+                                point,
+                                operator,
+                                regions[k],
+                                &chosen[k],
+                                gust_tables.as_ref(),
+                            )
+                        })
                         .collect::<Result<_, _>>()?;
                     let fresh: Vec<Row> = solved.into_iter().flatten().flatten().collect();
                     journal.record(fp, Stage::Exact, b, &fresh)?;
@@ -169,13 +190,40 @@ impl Context<'_> {
         row
     }
 
-    /// The exact HQ and MLA solutions of one region for the weightings in `which`.
+    /// The region's GLA bounds over the `[gla]` gusts within the budgets of its roll
+    /// ([`GlaFlightPoint::bounds`]), with the flight point's one hinge scale.
+    fn gust_row(
+        &self,
+        gust_tables: &GlaFlightPoint,
+        programs: &Programs,
+    ) -> Result<GustRow, OptimiseError> {
+        let spec = self
+            .sweep
+            .spec
+            .gla
+            .as_ref()
+            .expect("gust tables exist only with a [gla] table");
+        let bounds = gust_tables.bounds(
+            &programs.model,
+            self.sweep.chordwise,
+            &programs.parts.budgets,
+            &self.envelope,
+            programs.parts.hinge_max_nm,
+            spec,
+            &|_, _, _| {},
+        )?;
+        Ok(summarise_gusts(&bounds.outcomes))
+    }
+
+    /// The exact HQ and MLA solutions of one region for the weightings in `which`, with its
+    /// GLA bounds when `gust_tables` are given.
     fn exact(
         &self,
         point: &FlightPointSetup,
         operator: &SurfaceOperator,
         (index, region): (usize, Region),
         which: &[bool],
+        gust_tables: Option<&GlaFlightPoint>,
     ) -> Result<Vec<Option<Row>>, OptimiseError> {
         let blank = |w: [f64; 2]| Row {
             stage: Stage::Exact,
@@ -198,6 +246,9 @@ impl Context<'_> {
                     .collect());
             }
         };
+        let gust = gust_tables
+            .map(|tables| self.gust_row(tables, &programs))
+            .transpose()?;
         let mut solver = LpSolver::new(programs.lp.clone()).map_err(OptimiseError::Solver)?;
         let mut out = Vec::with_capacity(self.weights.len());
         for (&w, &on) in self.weights.iter().zip(which) {
@@ -210,7 +261,11 @@ impl Context<'_> {
                 .set_objective(&objective)
                 .map_err(OptimiseError::Solver)?;
             let solution = solver.solve();
-            out.push(Some(self.exact_row(blank(w), &programs, &solution)));
+            let row = Row {
+                gust: gust.clone(),
+                ..self.exact_row(blank(w), &programs, &solution)
+            };
+            out.push(Some(row));
         }
         Ok(out)
     }
@@ -226,6 +281,58 @@ pub fn exact_order(a: &Row, b: &Row) -> std::cmp::Ordering {
     fa.cmp(&fb)
         .then(oa.total_cmp(&ob))
         .then(a.region_index.cmp(&b.region_index))
+}
+
+/// A region's [`GustRow`] from its bounds, one per gust: the design gust's loads are the
+/// largest over the gusts, clean and bounded (each gust's own best schedule).
+pub fn summarise_gusts(outcomes: &[GlaOutcome]) -> GustRow {
+    let largest = |values: &mut dyn Iterator<Item = f64>| values.fold(0.0_f64, |m, v| m.max(v));
+    let rbm_clean_nm = largest(&mut outcomes.iter().map(|o| o.rbm_clean_peak_nm.abs()));
+    let failed = outcomes.iter().find(|o| !o.solution.is_optimal());
+    let status = failed.map_or_else(
+        || "optimal".to_string(),
+        |o| {
+            format!(
+                "GLA H{} {}: {}",
+                o.gust.gradient_m,
+                if o.gust.amplitude_m_s > 0.0 {
+                    "up"
+                } else {
+                    "down"
+                },
+                o.solution.status
+            )
+        },
+    );
+    if failed.is_some() || outcomes.is_empty() {
+        return GustRow {
+            rbm_clean_nm,
+            rbm_bound_nm: None,
+            reduction_pct: None,
+            hinge_nm: None,
+            objective: None,
+            status,
+        };
+    }
+    let bound = |o: &GlaOutcome| o.rbm_bound_peak_nm.unwrap_or(o.rbm_clean_peak_nm);
+    let clean_increment = largest(
+        &mut outcomes
+            .iter()
+            .map(|o| (o.rbm_clean_peak_nm - o.rbm_one_g_nm).abs()),
+    );
+    let bound_increment = largest(&mut outcomes.iter().map(|o| (bound(o) - o.rbm_one_g_nm).abs()));
+    GustRow {
+        rbm_clean_nm,
+        rbm_bound_nm: Some(largest(&mut outcomes.iter().map(|o| bound(o).abs()))),
+        reduction_pct: Some(
+            100.0 * (1.0 - bound_increment / clean_increment.max(f64::MIN_POSITIVE)),
+        ),
+        hinge_nm: Some(largest(
+            &mut outcomes.iter().filter_map(|o| o.hinge_peak_nm),
+        )),
+        objective: Some(largest(&mut outcomes.iter().map(|o| o.solution.objective))),
+        status,
+    }
 }
 
 /// The exact programs of a region at a flight point ([`Context::programs`]).

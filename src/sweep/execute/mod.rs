@@ -32,10 +32,10 @@ mod refine;
 mod report;
 mod screen;
 
-pub use super::row::{Row, Stage};
+pub use super::row::{GustRow, Row, Stage};
 pub use exact::exact_order;
 pub use refine::LayoutProbe;
-pub use report::{best_exact, pareto};
+pub use report::{best_exact, pareto, pareto_gust};
 
 use super::SweepError;
 use super::candidates::Shard;
@@ -385,6 +385,7 @@ impl Context<'_> {
             net: None,
             n_ctrl_u: 0,
             weighting: self.weights.iter().position(|x| *x == w).unwrap_or(0),
+            gust: None,
         }
     }
 }

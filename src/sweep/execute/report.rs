@@ -20,26 +20,34 @@ pub fn best_exact(rows: &[Row], fp: usize, w_i: usize) -> Option<&Row> {
 /// The rows no other feasible exact or refined row of the same flight point beats in both RBM reduction
 /// (higher) and total hinge moment (lower); in row order.
 pub fn pareto(rows: &[Row]) -> Vec<&Row> {
-    let candidates: Vec<&Row> = rows
+    front(rows, |r| Some((r.rbm_reduction_pct?, r.hinge_all_nm?)))
+}
+
+/// The exact rows with GLA bounds that no other of the same flight point beats in gust RBM
+/// reduction (higher) and the bounds' hinge moment (lower); in row order. A region's bounds
+/// do not depend on the MLA weighting, so its rows of every weighting tie and all stay.
+pub fn pareto_gust(rows: &[Row]) -> Vec<&Row> {
+    front(rows, |r| {
+        let gust = r.gust.as_ref()?;
+        Some((gust.reduction_pct?, gust.hinge_nm?))
+    })
+}
+
+/// The feasible exact or refined rows with a `(gain, cost)` that no other row of the same
+/// flight point beats in both.
+fn front(rows: &[Row], key: impl Fn(&Row) -> Option<(f64, f64)>) -> Vec<&Row> {
+    let candidates: Vec<(&Row, (f64, f64))> = rows
         .iter()
         .filter(|r| r.stage != Stage::Screen && r.feasible)
-        .filter(|r| r.rbm_reduction_pct.is_some() && r.hinge_all_nm.is_some())
+        .filter_map(|r| key(r).map(|k| (r, k)))
         .collect();
-    let key = |r: &Row| {
-        (
-            r.rbm_reduction_pct.unwrap_or(0.0),
-            r.hinge_all_nm.unwrap_or(0.0),
-        )
-    };
     candidates
         .iter()
-        .copied()
-        .filter(|r| {
-            let (gain, cost) = key(r);
-            !candidates.iter().any(|o| {
-                let (g, c) = key(o);
+        .filter(|(r, (gain, cost))| {
+            !candidates.iter().any(|(o, (g, c))| {
                 o.flight_point == r.flight_point && g >= gain && c <= cost && (g > gain || c < cost)
             })
         })
+        .map(|(r, _)| *r)
         .collect()
 }
