@@ -737,6 +737,29 @@ fn folders_holding_what_downwash_did_not_write_are_refused() {
         &["export", empty_text],
         &["export = ", empty_text, "holds no results.sqlite"],
     );
+    // A store of a version whose rows have no gust columns is refused by name, not with
+    // SQLite's complaint about a column count.
+    let old = scratch.0.join("old");
+    std::fs::create_dir_all(&old).unwrap();
+    let connection = rusqlite::Connection::open(old.join("results.sqlite")).unwrap();
+    connection
+        .execute_batch(
+            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+             CREATE TABLE rows (flight_point INTEGER NOT NULL, stage TEXT NOT NULL,
+                 batch INTEGER NOT NULL, position INTEGER NOT NULL, net TEXT,
+                 n_ctrl_u INTEGER NOT NULL);",
+        )
+        .unwrap();
+    drop(connection);
+    let old_text = old.to_str().unwrap();
+    common::assert_input_error(
+        &["export", old_text],
+        &[
+            "results.sqlite",
+            "written by an older downwash",
+            "another --out",
+        ],
+    );
     let merged = scratch.0.join("merged");
     common::assert_input_error(
         &[

@@ -483,6 +483,7 @@ fn bench_gla(spec: &std::path::Path, out: &mut dyn std::io::Write) -> anyhow::Re
             "factor the gust response with the region's controls",
             gla.factor_s,
         ),
+        ("  of which the region's controls", gla.controls_s),
         ("the bound (every round of the lazy rows)", bound.seconds),
         ("tune the load-factor law", gla.tuning_s),
         ("the whole study (set-up, envelope, HQ, MLA, GLA)", total_s),

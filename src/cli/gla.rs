@@ -222,7 +222,7 @@ fn case_row(
 ) -> anyhow::Result<GlaRow> {
     let b = &case.bound;
     let n = point.flight_point;
-    let word = sign_word(b.gust.amplitude_m_s);
+    let word = b.gust.direction();
     let mut schedule_file = String::new();
     if let Some(s) = &b.schedule {
         schedule_file = format!("schedules/fp{n}_h{}_{word}.csv", b.gust.gradient_m);
@@ -352,7 +352,7 @@ fn write_figures(
         title: format!(
             "root bending moment, H {} m {} gust, flight point {n} (1 g included)",
             gust.gradient_m,
-            sign_word(gust.amplitude_m_s)
+            gust.direction()
         ),
         x_label: "time [s]".into(),
         y_label: "root bending moment [N m]".into(),
@@ -379,7 +379,7 @@ fn write_figures(
             title: format!(
                 "bound's schedule per spanwise station, H {} m {}, flight point {n}",
                 gust.gradient_m,
-                sign_word(gust.amplitude_m_s)
+                gust.direction()
             ),
             x_label: "time [s]".into(),
             y_label: "downwash [rad]".into(),

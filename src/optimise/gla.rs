@@ -217,6 +217,22 @@ pub struct Gust {
     pub amplitude_m_s: f64,
 }
 
+impl Gust {
+    /// `"up"` or `"down"`.
+    pub fn direction(&self) -> &'static str {
+        if self.amplitude_m_s > 0.0 {
+            "up"
+        } else {
+            "down"
+        }
+    }
+
+    /// `GLA H50 up`: the gust's name in program labels and statuses.
+    pub fn label(&self) -> String {
+        format!("GLA H{} {}", self.gradient_m, self.direction())
+    }
+}
+
 /// The variables of a GLA program.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GlaIndex {

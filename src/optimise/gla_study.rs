@@ -3,8 +3,11 @@
 //! budgets HQ leaves (Eq. 16), and the load-factor law tuned against the same gusts
 //! ([`crate::gust::controller`]).
 //!
-//! The flight point's gust response is factored once (the DLM tables, [`crate::gust`]) with
-//! one control column per station; its gusts are then solved in parallel. The controller's
+//! The flight point's gust response is factored once ([`GlaFlightPoint`]: the coordinates and
+//! the DLM tables, [`crate::gust::FlightPointTables`]), whatever the region; a region's stations
+//! then add one control column each ([`GlaFlightPoint::bounds`]: 0.5 s against the tables' 8.6 s on the
+//! reference aircraft, `downwash bench gla`), and its gusts are solved in parallel. `downwash sweep` reuses one
+//! [`GlaFlightPoint`] for every region of its exact stage. The controller's
 //! peaks are taken over the same samples as the bound's, so that the gap between them, in
 //! percentage points of RBM reduction, compares like with like.
 
@@ -53,8 +56,10 @@ pub struct GlaPointOutcome {
     pub budgets: Vec<[f64; 2]>,
     pub cases: Vec<GlaCase>,
     pub law: Option<Law>,
-    /// Seconds to factor the gust response, to solve every bound, to tune the law.
+    /// Seconds to factor the gust response (its tables, then the region's controls), to solve
+    /// every bound, to tune the law.
     pub factor_s: f64,
+    pub controls_s: f64,
     pub bounds_s: f64,
     pub tuning_s: f64,
 }
@@ -225,15 +230,7 @@ impl<'a> GlaFlightPoint<'a> {
             .gusts
             .par_iter()
             .map(|&gust| {
-                let label = format!(
-                    "GLA H{} {}",
-                    gust.gradient_m,
-                    if gust.amplitude_m_s > 0.0 {
-                        "up"
-                    } else {
-                        "down"
-                    }
-                );
+                let label = gust.label();
                 gla::solve(&glapoint, gust, |solver, solution| {
                     record(&label, solver, solution)
                 })
@@ -351,6 +348,7 @@ pub fn run_point(
         cases,
         law,
         factor_s,
+        controls_s: transfer_s,
         bounds_s,
         tuning_s: clock.elapsed().as_secs_f64(),
     })

@@ -291,18 +291,7 @@ pub fn summarise_gusts(outcomes: &[GlaOutcome]) -> GustRow {
     let failed = outcomes.iter().find(|o| !o.solution.is_optimal());
     let status = failed.map_or_else(
         || "optimal".to_string(),
-        |o| {
-            format!(
-                "GLA H{} {}: {}",
-                o.gust.gradient_m,
-                if o.gust.amplitude_m_s > 0.0 {
-                    "up"
-                } else {
-                    "down"
-                },
-                o.solution.status
-            )
-        },
+        |o| format!("{}: {}", o.gust.label(), o.solution.status),
     );
     if failed.is_some() || outcomes.is_empty() {
         return GustRow {

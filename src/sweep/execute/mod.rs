@@ -20,6 +20,14 @@
 //! does by default); across a trade study that would divide a big region's hinge moment by a
 //! big number, so the same N m would score lower on a bigger movable and the largest region
 //! would win by construction.
+//!
+//! **Gust load alleviation.** With a `[gla]` table, each region of the exact stage also gets
+//! its GLA bound in every gust of the table ([`crate::optimise::gla`]), within the budgets its
+//! exact HQ roll leaves, on the same hinge scale. The screen does not see GLA: a gust program
+//! is an LP over every sample of a 32 s window, too costly per candidate, so the screen ranks
+//! by the 2.5 g problem and the exact stage's regions carry the gust columns ([`GustRow`]).
+//! The gust response's tables are factored once per flight point, when its first exact batch
+//! needs them. Refined layouts carry none (each would need its own gust programs).
 
 //!
 //! One file per stage: [`screen`] (the backend's batches, the HQ and MLA screens), [`exact`]
