@@ -119,6 +119,42 @@ fn at_zero_frequency_the_dlm_is_the_steady_vlm() {
     }
 }
 
+/// A pass over many frequencies (the gust tables' way, `assemble_many`: the kernel's
+/// frequency-independent part shared) gives each frequency's matrix as assembling it alone
+/// does, k = 0 (the steady matrix) among them, in the order asked.
+#[test]
+fn many_frequencies_in_one_pass_are_each_frequency_alone() {
+    let aircraft = aircraft("tests/fixtures/dihedral_tail.toml");
+    let lattice = Lattice::new(&aircraft, false).unwrap();
+    let frequencies: Vec<f64> = [0.5, 0.0, 0.05, 1.5]
+        .iter()
+        .map(|k| 2.0 * k / aircraft.reference.chord)
+        .collect();
+    let fit = Approximation::Desmarais;
+    let many =
+        Oscillatory::assemble_many(&lattice, 0.78, &frequencies, Symmetry::Symmetric, fit).unwrap();
+    assert_eq!(many.len(), frequencies.len());
+    for (a, &frequency) in many.iter().zip(&frequencies) {
+        assert_eq!(a.frequency, frequency);
+        let alone =
+            Oscillatory::assemble(&lattice, 0.78, frequency, Symmetry::Symmetric, fit).unwrap();
+        let n = lattice.len();
+        let scale = (0..n)
+            .flat_map(|r| (0..n).map(move |c| (r, c)))
+            .map(|(r, c)| alone.matrix[(r, c)].norm())
+            .fold(0.0, f64::max);
+        for r in 0..n {
+            for c in 0..n {
+                let difference = (a.matrix[(r, c)] - alone.matrix[(r, c)]).norm();
+                assert!(
+                    difference <= 1e-14 * scale,
+                    "omega/U {frequency}: entry ({r}, {c}) differs by {difference:e}"
+                );
+            }
+        }
+    }
+}
+
 /// The half model with its mirror images equals the explicit full model, for a symmetric and
 /// an antisymmetric downwash (the starboard panels' dcp; the port ones mirror them).
 #[test]
