@@ -11,6 +11,7 @@ use crate::optimise::lp::{Lp, LpSolver, Solution};
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::{HqState, hq_state, mla_state};
 use crate::optimise::problem::{self, MlaIndex, Weights};
+use crate::optimise::spec::GlaSpec;
 use crate::optimise::study::solve_hq;
 use crate::optimise::{AffineModel, OptimiseError};
 use crate::sweep::SweepError;
@@ -195,14 +196,9 @@ impl Context<'_> {
     fn gust_row(
         &self,
         gust_tables: &GlaFlightPoint,
+        spec: &GlaSpec,
         programs: &Programs,
     ) -> Result<GustRow, OptimiseError> {
-        let spec = self
-            .sweep
-            .spec
-            .gla
-            .as_ref()
-            .expect("gust tables exist only with a [gla] table");
         let bounds = gust_tables.bounds(
             &programs.model,
             self.sweep.chordwise,
@@ -247,7 +243,8 @@ impl Context<'_> {
             }
         };
         let gust = gust_tables
-            .map(|tables| self.gust_row(tables, &programs))
+            .zip(self.sweep.spec.gla.as_ref())
+            .map(|(tables, spec)| self.gust_row(tables, spec, &programs))
             .transpose()?;
         let mut solver = LpSolver::new(programs.lp.clone()).map_err(OptimiseError::Solver)?;
         let mut out = Vec::with_capacity(self.weights.len());
@@ -286,8 +283,7 @@ pub fn exact_order(a: &Row, b: &Row) -> std::cmp::Ordering {
 /// A region's [`GustRow`] from its bounds, one per gust: the design gust's loads are the
 /// largest over the gusts, clean and bounded (each gust's own best schedule).
 pub fn summarise_gusts(outcomes: &[GlaOutcome]) -> GustRow {
-    let largest = |values: &mut dyn Iterator<Item = f64>| values.fold(0.0_f64, |m, v| m.max(v));
-    let rbm_clean_nm = largest(&mut outcomes.iter().map(|o| o.rbm_clean_peak_nm.abs()));
+    let rbm_clean_nm = largest(outcomes.iter().map(|o| o.rbm_clean_peak_nm.abs()));
     let failed = outcomes.iter().find(|o| !o.solution.is_optimal());
     let status = failed.map_or_else(
         || "optimal".to_string(),
@@ -305,23 +301,26 @@ pub fn summarise_gusts(outcomes: &[GlaOutcome]) -> GustRow {
     }
     let bound = |o: &GlaOutcome| o.rbm_bound_peak_nm.unwrap_or(o.rbm_clean_peak_nm);
     let clean_increment = largest(
-        &mut outcomes
+        outcomes
             .iter()
             .map(|o| (o.rbm_clean_peak_nm - o.rbm_one_g_nm).abs()),
     );
-    let bound_increment = largest(&mut outcomes.iter().map(|o| (bound(o) - o.rbm_one_g_nm).abs()));
+    let bound_increment = largest(outcomes.iter().map(|o| (bound(o) - o.rbm_one_g_nm).abs()));
     GustRow {
         rbm_clean_nm,
-        rbm_bound_nm: Some(largest(&mut outcomes.iter().map(|o| bound(o).abs()))),
+        rbm_bound_nm: Some(largest(outcomes.iter().map(|o| bound(o).abs()))),
         reduction_pct: Some(
             100.0 * (1.0 - bound_increment / clean_increment.max(f64::MIN_POSITIVE)),
         ),
-        hinge_nm: Some(largest(
-            &mut outcomes.iter().filter_map(|o| o.hinge_peak_nm),
-        )),
-        objective: Some(largest(&mut outcomes.iter().map(|o| o.solution.objective))),
+        hinge_nm: Some(largest(outcomes.iter().filter_map(|o| o.hinge_peak_nm))),
+        objective: Some(largest(outcomes.iter().map(|o| o.solution.objective))),
         status,
     }
+}
+
+/// The largest of non-negative `values` (0 for none).
+fn largest(values: impl Iterator<Item = f64>) -> f64 {
+    values.fold(0.0, f64::max)
 }
 
 /// The exact programs of a region at a flight point ([`Context::programs`]).
