@@ -34,35 +34,43 @@ fn number(row: &HashMap<String, String>, key: &str) -> f64 {
         .unwrap_or_else(|_| panic!("{key} = {:?} is not a number", row[key]))
 }
 
-/// The paper's region at flight point 8, H = 50 m up and down, knots every 0.1 s (the spec's).
+/// `downwash gla` on the paper's region at flight point 8, H = 50 m up and down, with the
+/// spec's knots and `edits` made to its `[gla]` table.
+fn run(name: &str, edits: &[(&str, &str)]) -> Study {
+    let scratch = Scratch::new(name);
+    let mut spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_gla.toml"))
+        .unwrap()
+        .replace(
+            "aircraft = \"aircraft/uharw.toml\"",
+            &format!("aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\""),
+        )
+        .replace("flight_points = \"all\"", "flight_points = [8]")
+        .replace(
+            "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
+            "gradients_m = [50.0]",
+        );
+    assert!(spec.contains("gradients_m = [50.0]") && spec.contains("knot_spacing_s = 0.1 "));
+    for (from, to) in edits {
+        assert!(spec.contains(from), "the spec has {from}");
+        spec = spec.replace(from, to);
+    }
+    let path = scratch.file("gla.toml", &spec);
+    common::downwash_ok(&[
+        "gla",
+        &path,
+        "--out",
+        scratch.0.join("out").to_str().unwrap(),
+        "--dump-problems",
+        scratch.0.join("problems").to_str().unwrap(),
+    ]);
+    let rows = read_csv(&scratch.0.join("out/results.csv"));
+    Study { scratch, rows }
+}
+
+/// The paper's region at flight point 8, H = 50 m up and down, the spec's knots.
 fn study() -> &'static Study {
     static STUDY: OnceLock<Study> = OnceLock::new();
-    STUDY.get_or_init(|| {
-        let scratch = Scratch::new("gla");
-        let spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_gla.toml"))
-            .unwrap()
-            .replace(
-                "aircraft = \"aircraft/uharw.toml\"",
-                &format!("aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\""),
-            )
-            .replace("flight_points = \"all\"", "flight_points = [8]")
-            .replace(
-                "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
-                "gradients_m = [50.0]",
-            );
-        assert!(spec.contains("gradients_m = [50.0]") && spec.contains("knot_spacing_s = 0.1 "));
-        let path = scratch.file("gla.toml", &spec);
-        common::downwash_ok(&[
-            "gla",
-            &path,
-            "--out",
-            scratch.0.join("out").to_str().unwrap(),
-            "--dump-problems",
-            scratch.0.join("problems").to_str().unwrap(),
-        ]);
-        let rows = read_csv(&scratch.0.join("out/results.csv"));
-        Study { scratch, rows }
-    })
+    STUDY.get_or_init(|| run("gla", &[]))
 }
 
 /// The up gust's peak RBM from `downwash gust` at flight point 8, H = 50 m, with the region
@@ -111,18 +119,25 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
         // budgets lie inside) and the actuator's 1.047 /s.
         let schedule = study.scratch.0.join("out").join(&row["schedule"]);
         let knots = read_csv(&schedule);
-        let spacing = number(row, "knot_spacing_s");
+        let spacings = [
+            number(row, "knot_spacing_s"),
+            number(row, "settle_knot_spacing_s"),
+        ];
         let mut last: HashMap<(String, String), (f64, f64)> = HashMap::new();
         for k in &knots {
             let (t, v) = (number(k, "time_s"), number(k, "value"));
             assert!((-0.4 - 1e-9..=0.55 + 1e-9).contains(&v), "{k:?}");
             let key = (k["i"].clone(), k["l"].clone());
             if let Some((t0, v0)) = last.insert(key, (t, v)) {
-                common::assert_close(t - t0, spacing, 1e-9, "knot spacing");
+                let step = t - t0;
                 assert!(
-                    (v - v0).abs() <= 1.047 * spacing * (1.0 + 1e-7) + 1e-12,
+                    spacings.iter().any(|h| (step - h).abs() <= 1e-9 * h),
+                    "knots {step} s apart, not {spacings:?}"
+                );
+                assert!(
+                    (v - v0).abs() <= 1.047 * step * (1.0 + 1e-7) + 1e-12,
                     "rate {} > 1.047 /s at {k:?}",
-                    (v - v0) / spacing
+                    (v - v0) / step
                 );
             }
         }
@@ -219,6 +234,119 @@ fn every_gla_program_agrees_with_a_simplex() {
             row["file"]
         );
     }
+}
+
+/// Without a hinge term the `worst` mode's program is separable: the least envelope over the
+/// two gusts is the larger of their bounds solved alone (the `each` mode's two programs, other
+/// programs than the envelope's). Each gust's schedule re-simulates to its own peak, and the
+/// simplex finds the envelope program's optimum.
+#[test]
+fn the_worst_mode_without_a_hinge_term_is_the_larger_of_the_gusts_alone() {
+    let rbm_only = (
+        "weights = [1.0, 1.0]         # [w_hinge",
+        "weights = [0.0, 1.0]         # [w_hinge",
+    );
+    let each = run("gla_each_rbm", &[rbm_only]);
+    let worst = run(
+        "gla_worst_rbm",
+        &[rbm_only, ("mode = \"each\"", "mode = \"worst\"")],
+    );
+    // The down gust's clean history is the up gust's negated, so 1 g is their mean.
+    let one_g = each
+        .rows
+        .iter()
+        .map(|r| number(r, "rbm_clean_peak_nm"))
+        .sum::<f64>()
+        / 2.0;
+    let envelope = |rows: &[HashMap<String, String>]| {
+        rows.iter()
+            .map(|r| {
+                assert_eq!(r["status"], "optimal", "{r:?}");
+                (number(r, "rbm_bound_peak_nm") - one_g).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    common::assert_close(
+        envelope(&worst.rows),
+        envelope(&each.rows),
+        1e-6,
+        "the worst mode's envelope against the larger bound of the gusts alone",
+    );
+    for row in &worst.rows {
+        common::assert_close(
+            number(row, "rbm_resimulated_peak_nm"),
+            number(row, "rbm_bound_peak_nm"),
+            1e-6,
+            "a gust's schedule in the envelope program against its own peak",
+        );
+    }
+}
+
+/// The `worst` mode with the spec's hinge term, on coarse knots that keep the simplex quick
+/// (0.2 s, acting 0.5 s after the gust): the envelope program, re-solved by the simplex, has
+/// clarabel's optimum, which lies between the larger optimum of the gusts alone (each
+/// restricted to its gust is feasible there; both gusts share one clean increment, so one
+/// normalisation) and the envelope's objective at the gusts' own optima (feasible for the
+/// envelope; its hinge term at most the sum of the two gusts').
+#[test]
+fn the_worst_mode_lies_between_the_gusts_alone_and_their_sum() {
+    let coarse = [
+        ("knot_spacing_s = 0.1 ", "knot_spacing_s = 0.2 "),
+        ("settle_s = 1.5", "settle_s = 0.5"),
+    ];
+    let alone = run("gla_each_coarse", &coarse);
+    let worst = run(
+        "gla_worst_coarse",
+        &[
+            coarse[0],
+            coarse[1],
+            ("mode = \"each\"", "mode = \"worst\""),
+        ],
+    );
+    let simplex_agrees = |study: &Study| -> Vec<f64> {
+        let dump = study.scratch.0.join("problems");
+        let index = read_csv(&dump.join("index.csv"));
+        let programs: Vec<_> = index.iter().filter(|r| r["problem"] == "GLA").collect();
+        programs
+            .iter()
+            .map(|row| {
+                let text = std::fs::read_to_string(dump.join(&row["file"])).unwrap();
+                let Simplex::Optimal(simplex) = simplex::solve_json(&text, &row["file"]) else {
+                    panic!("{}: the simplex finds no optimum", row["file"]);
+                };
+                let clarabel: f64 = row["objective"].parse().unwrap();
+                assert!(
+                    (simplex - clarabel).abs() <= 1e-7 * clarabel.abs().max(1.0),
+                    "{}: simplex {simplex:.12e} against clarabel {clarabel:.12e}",
+                    row["file"]
+                );
+                clarabel
+            })
+            .collect()
+    };
+    assert_eq!(simplex_agrees(&alone).len(), 2, "one program per gust");
+    let envelope = simplex_agrees(&worst);
+    assert_eq!(envelope.len(), 1, "one program for the envelope");
+    let envelope = envelope[0];
+    let objectives: Vec<f64> = alone.rows.iter().map(|r| number(r, "objective")).collect();
+    let larger = objectives.iter().copied().fold(f64::MIN, f64::max);
+    assert!(
+        envelope >= larger * (1.0 - 1e-7),
+        "{envelope} below {larger}"
+    );
+    // w_rbm max_g r_g + w_hinge (hinge_up + hinge_down) / M_beta,max at the gusts' optima.
+    let rbm_terms = alone.rows.iter().map(|r| number(r, "objective_rbm"));
+    let hinge_terms: f64 = alone
+        .rows
+        .iter()
+        .map(|r| number(r, "objective_hinge"))
+        .sum();
+    let upper = rbm_terms.fold(f64::MIN, f64::max) + hinge_terms;
+    assert!(envelope <= upper * (1.0 + 1e-7), "{envelope} above {upper}");
+    assert!(
+        envelope < upper * (1.0 - 1e-3),
+        "the gusts share the hinge peaks: {envelope}"
+    );
 }
 
 /// `downwash sweep` with a `[gla]` table: its exact rows carry the region's gust bounds, and

@@ -470,11 +470,12 @@ fn bench_gla(spec: &std::path::Path, out: &mut dyn std::io::Write) -> anyhow::Re
     let bound = &gla.cases[0].bound;
     writeln!(
         out,
-        "bench gla: {}, flight point 8, H = 50 m up, {} stations x {} knots every {:.4} s, {} rayon threads",
+        "bench gla: {}, flight point 8, H = 50 m up, {} stations x {} knots every {:.4} s on the gust and {:.4} s after it, {} rayon threads",
         loaded.path.display(),
         gla.stations.count,
         bound.schedule.as_ref().map_or(0, |s| s.values[0].len()),
-        bound.spacing_s,
+        bound.spacings_s[0],
+        bound.spacings_s[1],
         rayon::current_num_threads()
     )?;
     writeln!(out, "{:<52} {:>10}", "stage", "seconds")?;

@@ -61,8 +61,15 @@ pub struct GlaRow {
     /// `reduction_bound_pct - reduction_controller_pct`.
     pub gap_points: Option<f64>,
     pub binding: String,
+    /// The program's objective (Eqs. 13-14) and its RBM and hinge terms.
+    pub objective: Option<f64>,
+    pub objective_rbm: Option<f64>,
+    pub objective_hinge: Option<f64>,
     pub knots: usize,
+    /// The knots' spacing while the gust is on the aircraft [s].
     pub knot_spacing_s: f64,
+    /// The knots' spacing after the gust has left the aircraft [s].
+    pub settle_knot_spacing_s: f64,
     pub lp_variables: usize,
     pub lp_rows: usize,
     pub lp_nonzeros: usize,
@@ -203,8 +210,12 @@ fn unsolved_row(n: usize, h: f64, region: &str, point: &PointOutcome) -> GlaRow 
         rbm_resimulated_peak_nm: None,
         gap_points: None,
         binding: String::new(),
+        objective: None,
+        objective_rbm: None,
+        objective_hinge: None,
         knots: 0,
         knot_spacing_s: 0.0,
+        settle_knot_spacing_s: 0.0,
         lp_variables: 0,
         lp_rows: 0,
         lp_nonzeros: 0,
@@ -257,8 +268,12 @@ fn case_row(
         rbm_resimulated_peak_nm: b.rbm_resimulated_peak_nm,
         gap_points: bound.zip(controller).map(|(a, c)| a - c),
         binding: families.join(";"),
+        objective: b.objective_rbm.map(|_| b.solution.objective),
+        objective_rbm: b.objective_rbm,
+        objective_hinge: b.objective_rbm.map(|r| b.solution.objective - r),
         knots: b.schedule.as_ref().map_or(0, |s| s.values[0].len()),
-        knot_spacing_s: b.spacing_s,
+        knot_spacing_s: b.spacings_s[0],
+        settle_knot_spacing_s: b.spacings_s[1],
         lp_variables: b.variables,
         lp_rows: b.rows,
         lp_nonzeros: b.nonzeros,
@@ -276,7 +291,7 @@ pub fn write_schedule(
     let mut text = String::from("time_s,i,l,value\n");
     let knots = schedule.values.first().map_or(0, Vec::len);
     for k in 0..knots {
-        let t = k as f64 * schedule.spacing_s;
+        let t = schedule.times_s[k];
         for (c, values) in schedule.values.iter().enumerate() {
             text += &format!("{t},{},{},{}\n", c % n_u, c / n_u, values[k]);
         }
@@ -368,7 +383,7 @@ fn write_figures(
                 points: schedule.values[g]
                     .iter()
                     .enumerate()
-                    .map(|(k, v)| [k as f64 * schedule.spacing_s, *v])
+                    .map(|(k, v)| [schedule.times_s[k], *v])
                     .collect(),
                 dashed: g % 2 == 1,
                 markers: false,
@@ -452,8 +467,7 @@ fn write_map(
     let svg = super::movables::region_map(
         &format!(
             "bound's downwash at t {:.3} s (its largest), flight point {}",
-            k as f64 * schedule.spacing_s,
-            point.flight_point
+            schedule.times_s[k], point.flight_point
         ),
         lattice,
         model.panels.surface,

@@ -119,7 +119,8 @@ fn scheduled_movable(
     Ok(Some((columns, schedule)))
 }
 
-/// Reads `time_s,i,l,value`: knots at `0, h, 2h, ...`, every control point at each.
+/// Reads `time_s,i,l,value`: knots from `t = 0` in increasing time (not necessarily evenly
+/// spaced), every control point at each.
 pub fn read_schedule(path: &Path, n_u: usize, n_v: usize) -> Result<Schedule, InputError> {
     let source = path.display().to_string();
     let bad = |line: usize, value: String, reason: &str| {
@@ -193,29 +194,13 @@ pub fn read_schedule(path: &Path, n_u: usize, n_v: usize) -> Result<Schedule, In
         }
         values[c].push(v);
     }
-    let spacing_s = match times.as_slice() {
-        [first, second, ..] if first.abs() <= 1e-12 => second - first,
-        _ => {
-            return Err(InputError::new(
-                &source,
-                "time_s",
-                times.first().copied().unwrap_or(f64::NAN),
-                "a schedule starts at t = 0 and has at least two knots",
-            ));
-        }
-    };
-    for (k, t) in times.iter().enumerate() {
-        if (t - k as f64 * spacing_s).abs() > 1e-9 * spacing_s.max(t.abs()) {
-            return Err(InputError::new(
-                &source,
-                "time_s",
-                t,
-                format!(
-                    "knots must be evenly spaced: expected {}",
-                    k as f64 * spacing_s
-                ),
-            ));
-        }
+    if times.len() < 2 || times[0].abs() > 1e-12 {
+        return Err(InputError::new(
+            &source,
+            "time_s",
+            times.first().copied().unwrap_or(f64::NAN),
+            "a schedule starts at t = 0 and has at least two knots",
+        ));
     }
     if let Some(c) = values.iter().position(|v| v.len() != times.len()) {
         return Err(InputError::new(
@@ -225,7 +210,10 @@ pub fn read_schedule(path: &Path, n_u: usize, n_v: usize) -> Result<Schedule, In
             "missing at some knots: every control point needs a value at every knot",
         ));
     }
-    Ok(Schedule { spacing_s, values })
+    Ok(Schedule {
+        times_s: times,
+        values,
+    })
 }
 
 #[derive(Serialize)]

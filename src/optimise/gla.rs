@@ -10,18 +10,19 @@
 //!
 //! **Parameterisation: a degree-1 B-spline in time.** The paper describes the movables by a
 //! B-spline over the span; here each spanwise control-point station (each control point with
-//! free chordwise points) also follows a B-spline in time, of degree 1: hats of half-width `h`
-//! at knots `t_k = k h` ([`Schedule`]). Degree 1 because every limit of a piecewise-linear
+//! free chordwise points) also follows a B-spline in time, of degree 1: a hat at each knot
+//! ([`Schedule`]), the knots close while the gust is on the aircraft and further apart after it
+//! ([`Knots`]). Degree 1 because every limit of a piecewise-linear
 //! history holds everywhere exactly when it holds at the knots: C_defl (the HQ budgets of
 //! Eq. 16, as for MLA), the rate limit `|u_{k+1} - u_k| <= r h` (C_rate) and the quasi-steady
 //! hinge moment. A degree-2 spline would need conservative convex-hull rows for all three.
 //! The first and last knots are 0: the schedule starts from the trim when the gust front
 //! reaches the aircraft's foremost panel (`t = 0`) and returns to it after the gust.
 //!
-//! **Rows.** The window is periodic and the knots lie on its samples (`h` is a whole number
-//! `m` of samples `dt`), so the response to knot `k` is the response to knot 0 shifted by
-//! `k m` samples: one inverse FFT per station and channel gives every column
-//! ([`TransferFunctions::hat_response`]). The peak is taken over the samples of the whole
+//! **Rows.** The window is periodic and the knots lie on its samples, so the response to a
+//! knot is that of a hat with the same distances to its neighbours at `t = 0`, shifted by the
+//! knot's samples: one inverse FFT per station, channel and hat shape (close, the change, far)
+//! gives every column ([`TransferFunctions::hat_response`]). The peak is taken over the samples of the whole
 //! window: `|RBM(t_s)| <= r |RBM_clean|` and C_loads (`Fz`, `Mx`, `My` within the clean
 //! limit-load envelope) at the monitoring stations (by default the root and the strut
 //! attachment, the ones a trailing-edge schedule can make bind). Only the rows that bind are
@@ -37,9 +38,17 @@
 //! unsteady part of a flap's hinge moment at these reduced frequencies (k < 0.3 for the gust's
 //! main content) is left out; the loads and the RBM are unsteady (DLM).
 //!
-//! **Convergence.** The knot spacing sets N (knots per gust); the default
-//! [`DEFAULT_KNOT_SPACING_S`] was chosen where halving it moves the bound's peak RBM by under
-//! 0.5 % on the reference aircraft (README, "Gust load alleviation").
+//! **Convergence.** The knots set N. A schedule that cancels a gust must change as fast as the
+//! gust does, so while the gust is on the aircraft the knots follow its length `2 H / V`
+//! ([`DEFAULT_KNOTS_PER_GUST`] over it, never further apart than the spacing after it,
+//! [`DEFAULT_KNOT_SPACING_S`]): one spacing for every gradient left the short gusts'
+//! bounds unconverged (at 0.1 s, halving it moved the 9 m gust's peak RBM by 2 %). The defaults
+//! are where doubling the knots over the gust, or halving the spacing after it, moves the
+//! bound's peak RBM by under 0.5 % on the reference aircraft (README, "Convergence in N").
+//!
+//! **The envelope** ([`solve_worst`], `mode = "worst"`): the gusts' programs in one, each
+//! with its own schedule, sharing the RBM epigraph (scaled by the largest clean increment of
+//! them all) and the strips' hinge epigraphs; its lazy rows are taken in per gust.
 
 use super::affine::AffineModel;
 use super::lp::{Factorisation, Family, Lp, LpSolver, Sense, Solution};
@@ -50,6 +59,10 @@ use faer::Mat;
 
 /// The default knot spacing of the schedules [s] (module docs).
 pub const DEFAULT_KNOT_SPACING_S: f64 = 0.1;
+
+/// The default number of knots over a gust's length `2 H / V` while it is on the aircraft
+/// (module docs, "Convergence").
+pub const DEFAULT_KNOTS_PER_GUST: f64 = 4.0;
 
 /// The default actuator rate [downwash per second]: 60 deg/s of a plain flap, whose downwash
 /// follows its deflection one for one.
@@ -143,7 +156,7 @@ impl Stations {
     /// A schedule per control point from one per station (the control net's form).
     pub fn per_point(&self, schedule: &Schedule) -> Schedule {
         Schedule {
-            spacing_s: schedule.spacing_s,
+            times_s: schedule.times_s.clone(),
             values: self
                 .of_point
                 .iter()
@@ -206,6 +219,8 @@ pub struct GlaPoint<'a> {
     pub hinge_scale_nm: f64,
     pub rate_per_s: f64,
     pub knot_spacing_s: f64,
+    /// Knots over the gust's length `2 H / V` while it is on the aircraft ([`Knots`]).
+    pub knots_per_gust: f64,
     pub settle_s: f64,
     pub weights: Weights,
 }
@@ -249,10 +264,11 @@ impl GlaIndex {
         self.first + g * self.free_knots + (k - 1)
     }
 
-    /// The schedule of a solution: every knot of every station, the fixed ends included.
-    pub fn schedule(&self, x: &[f64], spacing_s: f64) -> Schedule {
+    /// The schedule of a solution on knots `times_s`: every knot of every station, the fixed
+    /// ends included.
+    pub fn schedule(&self, x: &[f64], times_s: Vec<f64>) -> Schedule {
         Schedule {
-            spacing_s,
+            times_s,
             values: (0..self.n_schedules)
                 .map(|g| {
                     let mut v = vec![0.0];
@@ -285,13 +301,17 @@ pub struct GlaOutcome {
     pub rbm_resimulated_peak_nm: Option<f64>,
     /// `MLA_WINGS sum_j max_k |M_j(t_k)|` of the schedule [N m].
     pub hinge_peak_nm: Option<f64>,
+    /// The objective's RBM term `w_rbm r` at an optimum (the rest is the hinge term's); the
+    /// program's, shared by every gust in the `worst` mode.
+    pub objective_rbm: Option<f64>,
     pub schedule: Option<Schedule>,
     /// `dRBM` over the 1 g trim at every sample of the window: clean, and with the schedule
     /// (from the forward response, empty without an optimum) [N m].
     pub clean_increments: Vec<f64>,
     pub bound_increments: Vec<f64>,
-    /// The knots' sample step and the sample step [s].
-    pub spacing_s: f64,
+    /// The knots' spacings while the gust is on the aircraft and after it, and the sample
+    /// step [s].
+    pub spacings_s: [f64; 2],
     pub dt_s: f64,
     pub rounds: usize,
     /// The size of the program solved last.
@@ -311,38 +331,102 @@ impl GlaOutcome {
     }
 }
 
-/// The number of samples a knot spans and the schedule's knots for a gust.
-fn knots(point: &GlaPoint, gust: &Gust) -> (usize, f64, usize, f64) {
-    let (_, dt) = point.transfer.grid(gust.gradient_m);
-    let m = ((point.knot_spacing_s / dt).round() as usize).max(1);
-    let h = m as f64 * dt;
-    let passage = (point.transfer.extent_m + 2.0 * gust.gradient_m) / point.transfer.speed_m_s;
-    let n = ((passage + point.settle_s) / h).ceil() as usize + 1;
-    (m, h, n.max(2), dt)
+/// The knots of one gust's schedules, on its grid's samples: every `fine` samples while the
+/// gust is on the aircraft (its front from the nose to the tail, plus its length), every
+/// `coarse` samples after it, until `settle_s` past it. The fine spacing follows the gust: a
+/// short gust is over in a few hundredths of a second, and a schedule that cancels it must
+/// change as fast (README, "Convergence in N").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Knots {
+    /// Knot `k` at sample `at[k]`; the first and the last are fixed at the trim.
+    pub at: Vec<usize>,
+    pub dt_s: f64,
+    /// The spacings while the gust is on the aircraft and after it [s].
+    pub spacings_s: [f64; 2],
 }
 
-/// The responses of the program's channels: the clean history and the hats' (`[g][c][s]`).
+impl Knots {
+    pub fn new(point: &GlaPoint, gust: &Gust) -> Self {
+        let (_, dt) = point.transfer.grid(gust.gradient_m);
+        let samples = |seconds: f64| ((seconds / dt).round() as usize).max(1);
+        let coarse = samples(point.knot_spacing_s);
+        let length_s = 2.0 * gust.gradient_m / point.transfer.speed_m_s;
+        let fine = samples(length_s / point.knots_per_gust).min(coarse);
+        let passage_s =
+            (point.transfer.extent_m + 2.0 * gust.gradient_m) / point.transfer.speed_m_s;
+        let on = (passage_s / (fine as f64 * dt)).ceil() as usize * fine;
+        let end = ((passage_s + point.settle_s) / dt).ceil() as usize;
+        let mut at: Vec<usize> = (0..=on).step_by(fine).collect();
+        while at.len() < 3 || *at.last().unwrap_or(&0) < end {
+            let last = *at.last().unwrap_or(&0);
+            at.push(last + coarse);
+        }
+        Self {
+            at,
+            dt_s: dt,
+            spacings_s: [fine as f64 * dt, coarse as f64 * dt],
+        }
+    }
+
+    pub fn times_s(&self) -> Vec<f64> {
+        self.at.iter().map(|&a| a as f64 * self.dt_s).collect()
+    }
+
+    /// Knot `k`'s distances to its neighbours in samples (`0 < k < last`).
+    fn widths(&self, k: usize) -> [usize; 2] {
+        [self.at[k] - self.at[k - 1], self.at[k + 1] - self.at[k]]
+    }
+
+    fn free(&self) -> usize {
+        self.at.len() - 2
+    }
+}
+
+/// The responses of the program's channels: the clean history and, per hat shape (a knot's
+/// distances to its neighbours), the hat's at `t = 0` (`[g][c][shape][s]`).
 struct Responses {
     channels: Vec<usize>,
     clean: Vec<Vec<f64>>,
-    hats: Vec<Vec<Vec<f64>>>,
+    hats: Vec<Vec<Vec<Vec<f64>>>>,
+    /// Per free knot `k = 1..`, its shape and its sample (`[k - 1]`).
+    shape: Vec<(usize, usize)>,
     samples: usize,
-    m: usize,
 }
 
 impl Responses {
-    fn new(point: &GlaPoint, gust: &Gust, m: usize, h: f64) -> Self {
+    fn new(point: &GlaPoint, gust: &Gust, knots: &Knots) -> Self {
         let mut channels = vec![point.rbm_channel];
         channels.extend(point.monitors.iter().map(|mo| mo.channel));
         let clean =
             point
                 .transfer
                 .channels_with(gust.gradient_m, gust.amplitude_m_s, None, &channels);
+        let mut shapes: Vec<[usize; 2]> = Vec::new();
+        let shape = (1..=knots.free())
+            .map(|k| {
+                let w = knots.widths(k);
+                let id = shapes.iter().position(|&s| s == w).unwrap_or_else(|| {
+                    shapes.push(w);
+                    shapes.len() - 1
+                });
+                (id, knots.at[k])
+            })
+            .collect();
+        let seconds = |w: [usize; 2]| w.map(|a| a as f64 * knots.dt_s);
         let hats = (0..point.stations.count)
             .map(|g| {
                 channels
                     .iter()
-                    .map(|&c| point.transfer.hat_response(gust.gradient_m, g, c, h))
+                    .map(|&c| {
+                        shapes
+                            .iter()
+                            .map(|&w| {
+                                point
+                                    .transfer
+                                    .hat_response(gust.gradient_m, g, c, seconds(w))
+                            })
+                            .collect()
+                    })
                     .collect()
             })
             .collect();
@@ -351,7 +435,7 @@ impl Responses {
             channels,
             clean,
             hats,
-            m,
+            shape,
         }
     }
 
@@ -360,10 +444,10 @@ impl Responses {
         let n = self.samples;
         let mut terms = Vec::with_capacity(index.n_schedules * index.free_knots);
         for g in 0..index.n_schedules {
-            let y = &self.hats[g][c];
             for k in 1..=index.free_knots {
-                let shift = (s + n - (k * self.m) % n) % n;
-                terms.push((index.u(g, k), y[shift] * scale));
+                let (shape, at) = self.shape[k - 1];
+                let y = &self.hats[g][c][shape];
+                terms.push((index.u(g, k), y[(s + n - at % n) % n] * scale));
             }
         }
         let largest = terms.iter().fold(0.0_f64, |a, (_, v)| a.max(v.abs()));
@@ -377,13 +461,14 @@ impl Responses {
         let n = self.samples;
         let mut y = self.clean[c].clone();
         for g in 0..index.n_schedules {
-            let hat = &self.hats[g][c];
             for k in 1..=index.free_knots {
                 let u = x[index.u(g, k)];
                 if u == 0.0 {
                     continue;
                 }
-                let shift = (k * self.m) % n;
+                let (shape, at) = self.shape[k - 1];
+                let hat = &self.hats[g][c][shape];
+                let shift = at % n;
                 for (s, v) in y.iter_mut().enumerate() {
                     *v += u * hat[(s + n - shift) % n];
                 }
@@ -393,15 +478,44 @@ impl Responses {
     }
 }
 
-/// The static part of a gust's program: variables, C_defl, C_rate.
-fn base_program(point: &GlaPoint, free_knots: usize, h: f64) -> (Lp, GlaIndex) {
+/// One gust's part of a program: its knots, its channels' responses, its variables and the
+/// samples whose rows are in.
+struct Block {
+    gust: Gust,
+    knots: Knots,
+    responses: Responses,
+    index: GlaIndex,
+    /// The largest `|dRBM|` of the clean aircraft in this gust [N m].
+    clean_increment: f64,
+    /// Prefixes its rows' labels in a program of several gusts.
+    tag: String,
+    active: std::collections::HashSet<(usize, usize)>,
+}
+
+/// The program of `gusts` sharing the RBM epigraph and the strips' hinge epigraphs (one gust:
+/// its own program; several: the envelope's, [`solve_worst`]), with C_defl, C_rate and the hinge
+/// rows of each gust and its first RBM rows: at every knot, half-way between knots and at the
+/// clean peak. The RBM rows are scaled by the largest clean increment of all the gusts.
+fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
     let mut lp = Lp::default();
     let n_g = point.stations.count;
-    let first = lp.variables.len();
-    for g in 0..n_g {
-        for k in 1..=free_knots {
-            lp.variable(format!("u[{g}][{k}]"), 0.0);
+    let several = gusts.len() > 1;
+    let mut parts = Vec::with_capacity(gusts.len());
+    for (b, &gust) in gusts.iter().enumerate() {
+        let knots = Knots::new(point, &gust);
+        let responses = Responses::new(point, &gust, &knots);
+        let first = lp.variables.len();
+        let tag = if several {
+            format!("[{b}]")
+        } else {
+            String::new()
+        };
+        for g in 0..n_g {
+            for k in 1..=knots.free() {
+                lp.variable(format!("u{tag}[{g}][{k}]"), 0.0);
+            }
         }
+        parts.push((gust, knots, responses, first));
     }
     let rbm = lp.variable("rbm_ratio", point.weights.rbm);
     let n_strips = point.hinge.nrows();
@@ -410,52 +524,113 @@ fn base_program(point: &GlaPoint, free_knots: usize, h: f64) -> (Lp, GlaIndex) {
     for j in 0..n_strips {
         lp.variable(format!("t[{j}]"), hinge_cost);
     }
-    let index = GlaIndex {
-        first,
-        free_knots,
-        n_schedules: n_g,
-        rbm,
-        hinge: hinge_start..hinge_start + n_strips,
-    };
-    let step = point.rate_per_s * h;
-    for g in 0..n_g {
-        let [lo, hi] = point.budgets[g];
-        for k in 1..=free_knots {
-            lp.push_range(
-                vec![(index.u(g, k), 1.0)],
-                [lo, hi],
-                Family::Deflection,
-                &format!("budget station {g} knot {k}"),
-            );
+    let scale = parts
+        .iter()
+        .map(|p| largest_magnitude(&p.2.clean[0]))
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let blocks = parts
+        .into_iter()
+        .map(|(gust, knots, responses, first)| {
+            let index = GlaIndex {
+                first,
+                free_knots: knots.free(),
+                n_schedules: n_g,
+                rbm,
+                hinge: hinge_start..hinge_start + n_strips,
+            };
+            let mut block = Block {
+                gust,
+                clean_increment: largest_magnitude(&responses.clean[0]),
+                tag: if several {
+                    format!("{}: ", &gust.label()[4..])
+                } else {
+                    String::new()
+                },
+                knots,
+                responses,
+                index,
+                active: std::collections::HashSet::new(),
+            };
+            block.static_rows(&mut lp, point);
+            let clean = &block.responses.clean[0];
+            let clean_peak = (0..clean.len())
+                .max_by(|&a, &b| clean[a].abs().total_cmp(&clean[b].abs()))
+                .unwrap_or(0);
+            let mut start: Vec<usize> = block
+                .knots
+                .at
+                .windows(2)
+                .flat_map(|w| [w[0], (w[0] + w[1]) / 2])
+                .map(|s| s % block.responses.samples)
+                .collect();
+            start.push(clean_peak);
+            for s in start {
+                block.take_in(&mut lp, point, (0, s), scale);
+            }
+            block
+        })
+        .collect();
+    (lp, blocks, scale)
+}
+
+impl Block {
+    /// C_defl, C_rate and the hinge epigraph rows.
+    fn static_rows(&self, lp: &mut Lp, point: &GlaPoint) {
+        let (index, knots, tag) = (&self.index, &self.knots, &self.tag);
+        for g in 0..index.n_schedules {
+            let [lo, hi] = point.budgets[g];
+            for k in 1..=index.free_knots {
+                lp.push_range(
+                    vec![(index.u(g, k), 1.0)],
+                    [lo, hi],
+                    Family::Deflection,
+                    &format!("{tag}budget station {g} knot {k}"),
+                );
+            }
+            for k in 0..=index.free_knots {
+                let step = point.rate_per_s * (knots.at[k + 1] - knots.at[k]) as f64 * knots.dt_s;
+                let mut terms = Vec::with_capacity(2);
+                if k < index.free_knots {
+                    terms.push((index.u(g, k + 1), 1.0));
+                }
+                if k >= 1 {
+                    terms.push((index.u(g, k), -1.0));
+                }
+                lp.push_range(
+                    terms,
+                    [-step, step],
+                    Family::Rate,
+                    &format!("{tag}rate station {g} knots {k}-{}", k + 1),
+                );
+            }
         }
-        for k in 0..=free_knots {
-            let mut terms = Vec::with_capacity(2);
-            if k < free_knots {
-                terms.push((index.u(g, k + 1), 1.0));
+        for j in 0..point.hinge.nrows() {
+            for k in 1..=index.free_knots {
+                for sign in [1, -1] {
+                    hinge_row(lp, point, index, (j, k, sign), tag);
+                }
             }
-            if k >= 1 {
-                terms.push((index.u(g, k), -1.0));
-            }
-            lp.push_range(
-                terms,
-                [-step, step],
-                Family::Rate,
-                &format!("rate station {g} knots {k}-{}", k + 1),
-            );
         }
     }
-    for j in 0..n_strips {
-        for k in 1..=free_knots {
-            for sign in [1, -1] {
-                hinge_row(&mut lp, point, &index, (j, k, sign));
-            }
+
+    /// The rows of channel `c` at sample `s`, once.
+    fn take_in(&mut self, lp: &mut Lp, point: &GlaPoint, key: (usize, usize), rbm_scale: f64) {
+        if self.active.insert(key) {
+            let dt = self.knots.dt_s;
+            sample_rows(lp, point, self, key, rbm_scale, dt);
         }
     }
-    (lp, index)
 }
 
 /// The hinge epigraph row `sign M_j(t_k) <= t_j` of strip `j` at free knot `k`.
-fn hinge_row(lp: &mut Lp, point: &GlaPoint, index: &GlaIndex, (j, k, sign): (usize, usize, i8)) {
+fn hinge_row(
+    lp: &mut Lp,
+    point: &GlaPoint,
+    index: &GlaIndex,
+    (j, k, sign): (usize, usize, i8),
+    tag: &str,
+) {
     let sign = f64::from(sign);
     let mut row: Vec<(usize, f64)> = (0..index.n_schedules)
         .filter(|&g| point.hinge[(j, g)] != 0.0)
@@ -467,7 +642,7 @@ fn hinge_row(lp: &mut Lp, point: &GlaPoint, index: &GlaIndex, (j, k, sign): (usi
         row,
         0.0,
         Family::Epigraph,
-        format!("|M_strip {j}| at knot {k}"),
+        format!("{tag}|M_strip {j}| at knot {k}"),
     );
 }
 
@@ -475,12 +650,12 @@ fn hinge_row(lp: &mut Lp, point: &GlaPoint, index: &GlaIndex, (j, k, sign): (usi
 fn sample_rows(
     lp: &mut Lp,
     point: &GlaPoint,
-    responses: &Responses,
-    index: &GlaIndex,
+    block: &Block,
     (c, s): (usize, usize),
     rbm_scale: f64,
     dt: f64,
 ) {
+    let (responses, index, tag) = (&block.responses, &block.index, &block.tag);
     let clean = responses.clean[c][s];
     let time = s as f64 * dt;
     if c == 0 {
@@ -494,7 +669,7 @@ fn sample_rows(
                 row,
                 -sign * base,
                 Family::Epigraph,
-                format!("|RBM| / |RBM_clean| at t {time:.4} s"),
+                format!("{tag}|RBM| / |RBM_clean| at t {time:.4} s"),
             );
         }
     } else {
@@ -505,7 +680,7 @@ fn sample_rows(
             responses.terms(index, c, s, 1.0),
             [lo - base, hi - base],
             Family::Loads,
-            &format!("{} - clean part at t {time:.4} s", monitor.name),
+            &format!("{tag}{} - clean part at t {time:.4} s", monitor.name),
         );
     }
 }
@@ -567,32 +742,35 @@ fn broken(
 pub fn solve(
     point: &GlaPoint,
     gust: Gust,
-    mut record: impl FnMut(&LpSolver, &Solution),
+    record: impl FnMut(&LpSolver, &Solution),
 ) -> Result<GlaOutcome, String> {
-    let clock = std::time::Instant::now();
-    let (m, h, n_knots, dt) = knots(point, &gust);
-    let free_knots = n_knots - 2;
-    let responses = Responses::new(point, &gust, m, h);
-    let clean_increment = largest_magnitude(&responses.clean[0]);
-    let rbm_scale = clean_increment.max(f64::MIN_POSITIVE);
-    let (mut lp, index) = base_program(point, free_knots, h);
-    let mut active = std::collections::HashSet::new();
-    // The RBM at every knot, and at the clean peak.
-    let clean_peak = (0..responses.samples)
-        .max_by(|&a, &b| {
-            let v = |s: usize| responses.clean[0][s].abs();
-            v(a).total_cmp(&v(b))
-        })
-        .unwrap_or(0);
-    let mut start: Vec<usize> = (0..2 * n_knots)
-        .map(|k| (k * m / 2) % responses.samples)
-        .collect();
-    start.push(clean_peak);
-    for s in start {
-        if active.insert((0, s)) {
-            sample_rows(&mut lp, point, &responses, &index, (0, s), rbm_scale, dt);
-        }
+    let mut outcomes = solve_gusts(point, &[gust], record)?;
+    Ok(outcomes.remove(0))
+}
+
+/// The `worst` mode: one schedule per gust, all in one program whose objective is the
+/// envelope's, `w_rbm max_gusts |dRBM| / max_gusts |dRBM_clean| + w_hinge sum_j max_gusts
+/// max_t |M_j| / M_beta,max` (the actuator sized by its worst gust). Each gust's outcome holds
+/// its own peak under its schedule; the envelope's is the largest of them. `record` sees the
+/// program solved last.
+pub fn solve_worst(
+    point: &GlaPoint,
+    gusts: &[Gust],
+    record: impl FnMut(&LpSolver, &Solution),
+) -> Result<Vec<GlaOutcome>, String> {
+    if gusts.is_empty() {
+        return Ok(Vec::new());
     }
+    solve_gusts(point, gusts, record)
+}
+
+fn solve_gusts(
+    point: &GlaPoint,
+    gusts: &[Gust],
+    mut record: impl FnMut(&LpSolver, &Solution),
+) -> Result<Vec<GlaOutcome>, String> {
+    let clock = std::time::Instant::now();
+    let (mut lp, mut blocks, rbm_scale) = program(point, gusts);
     let mut rounds = 0;
     let (solver, solution) = loop {
         rounds += 1;
@@ -601,58 +779,85 @@ pub fn solve(
         if !solution.is_optimal() || rounds >= MAX_ROUNDS {
             break (solver, solution);
         }
-        let more = broken(point, &responses, &index, &solution.x, rbm_scale, &active);
-        if more.is_empty() {
-            break (solver, solution);
+        let mut added = false;
+        for block in &mut blocks {
+            let more = broken(
+                point,
+                &block.responses,
+                &block.index,
+                &solution.x,
+                rbm_scale,
+                &block.active,
+            );
+            for key in more {
+                added = true;
+                block.take_in(&mut lp, point, key, rbm_scale);
+            }
         }
-        for key in more {
-            active.insert(key);
-            sample_rows(&mut lp, point, &responses, &index, key, rbm_scale, dt);
+        if !added {
+            break (solver, solution);
         }
     };
     record(&solver, &solution);
     let nonzeros = lp.rows.iter().map(|r| r.coefficients.len()).sum();
-    let mut outcome = GlaOutcome {
-        gust,
-        rbm_one_g_nm: point.rbm_one_g,
-        rbm_clean_peak_nm: point.rbm_one_g + gust.amplitude_m_s.signum() * clean_increment,
-        rbm_bound_peak_nm: None,
-        rbm_resimulated_peak_nm: None,
-        hinge_peak_nm: None,
-        schedule: None,
-        clean_increments: responses.clean[0].clone(),
-        bound_increments: Vec::new(),
-        spacing_s: h,
-        dt_s: dt,
-        rounds,
-        variables: lp.variables.len(),
-        rows: lp.rows.len(),
-        nonzeros,
-        seconds: 0.0,
-        solution,
-    };
-    if outcome.solution.is_optimal() {
-        let x = &outcome.solution.x;
-        let schedule = index.schedule(x, h);
-        let forward = point
-            .transfer
-            .channels_with(
-                gust.gradient_m,
-                gust.amplitude_m_s,
-                Some(&schedule),
-                &[point.rbm_channel],
-            )
-            .remove(0);
-        let direction = gust.amplitude_m_s.signum();
-        outcome.rbm_bound_peak_nm = Some(point.rbm_one_g + direction * x[index.rbm] * rbm_scale);
-        outcome.rbm_resimulated_peak_nm =
-            Some(point.rbm_one_g + direction * largest_magnitude(&forward));
-        outcome.bound_increments = forward;
-        outcome.hinge_peak_nm = Some(hinge_peak_nm(&point.hinge, &schedule));
-        outcome.schedule = Some(schedule);
-    }
-    outcome.seconds = clock.elapsed().as_secs_f64();
-    Ok(outcome)
+    let seconds = clock.elapsed().as_secs_f64();
+    let several = blocks.len() > 1;
+    Ok(blocks
+        .into_iter()
+        .map(|block| {
+            let gust = block.gust;
+            let direction = gust.amplitude_m_s.signum();
+            let mut outcome = GlaOutcome {
+                gust,
+                rbm_one_g_nm: point.rbm_one_g,
+                rbm_clean_peak_nm: point.rbm_one_g + direction * block.clean_increment,
+                rbm_bound_peak_nm: None,
+                rbm_resimulated_peak_nm: None,
+                hinge_peak_nm: None,
+                objective_rbm: None,
+                schedule: None,
+                clean_increments: block.responses.clean[0].clone(),
+                bound_increments: Vec::new(),
+                spacings_s: block.knots.spacings_s,
+                dt_s: block.knots.dt_s,
+                rounds,
+                variables: lp.variables.len(),
+                rows: lp.rows.len(),
+                nonzeros,
+                seconds,
+                solution: solution.clone(),
+            };
+            if solution.is_optimal() {
+                let x = &solution.x;
+                let schedule = block.index.schedule(x, block.knots.times_s());
+                let forward = point
+                    .transfer
+                    .channels_with(
+                        gust.gradient_m,
+                        gust.amplitude_m_s,
+                        Some(&schedule),
+                        &[point.rbm_channel],
+                    )
+                    .remove(0);
+                // Alone, the gust's peak is the epigraph; among several, only the worst
+                // gust's is, and each gust's own is its largest sample on the program's
+                // columns.
+                let peak = if several {
+                    largest_magnitude(&block.responses.controlled(&block.index, 0, x))
+                } else {
+                    x[block.index.rbm] * rbm_scale
+                };
+                outcome.rbm_bound_peak_nm = Some(point.rbm_one_g + direction * peak);
+                outcome.objective_rbm = Some(point.weights.rbm * x[block.index.rbm]);
+                outcome.rbm_resimulated_peak_nm =
+                    Some(point.rbm_one_g + direction * largest_magnitude(&forward));
+                outcome.bound_increments = forward;
+                outcome.hinge_peak_nm = Some(hinge_peak_nm(&point.hinge, &schedule));
+                outcome.schedule = Some(schedule);
+            }
+            outcome
+        })
+        .collect())
 }
 
 /// `MLA_WINGS sum_j max_k |M_j(t_k)|` of a schedule per station, the strips' quasi-steady hinge

@@ -218,6 +218,7 @@ impl<'a> GlaFlightPoint<'a> {
             hinge_scale_nm,
             rate_per_s: spec.downwash_rate_per_s,
             knot_spacing_s: spec.knot_spacing_s,
+            knots_per_gust: spec.knots_per_gust,
             settle_s: spec.settle_s,
             weights: Weights {
                 hinge: spec.weights[0],
@@ -226,17 +227,23 @@ impl<'a> GlaFlightPoint<'a> {
             stations: stations.clone(),
         };
         let clock = std::time::Instant::now();
-        let outcomes: Vec<GlaOutcome> = self
-            .gusts
-            .par_iter()
-            .map(|&gust| {
-                let label = gust.label();
-                gla::solve(&glapoint, gust, |solver, solution| {
-                    record(&label, solver, solution)
-                })
-                .map_err(OptimiseError::Solver)
+        let outcomes: Vec<GlaOutcome> = if spec.worst() {
+            gla::solve_worst(&glapoint, &self.gusts, |solver, solution| {
+                record("GLA worst", solver, solution)
             })
-            .collect::<Result<_, _>>()?;
+            .map_err(OptimiseError::Solver)?
+        } else {
+            self.gusts
+                .par_iter()
+                .map(|&gust| {
+                    let label = gust.label();
+                    gla::solve(&glapoint, gust, |solver, solution| {
+                        record(&label, solver, solution)
+                    })
+                    .map_err(OptimiseError::Solver)
+                })
+                .collect::<Result<_, _>>()?
+        };
         let bounds_s = clock.elapsed().as_secs_f64();
         Ok(RegionBounds {
             stations,

@@ -73,12 +73,21 @@ pub struct GlaSpec {
     /// The schedules' knot spacing [s]: N knots per gust is its passage plus `settle_s` over it.
     #[serde(default = "default_spacing")]
     pub knot_spacing_s: f64,
+    /// Knots over the gust's length `2 H / V` while it is on the aircraft (the spacing then
+    /// no coarser than `knot_spacing_s`, which holds after the gust).
+    #[serde(default = "default_knots_per_gust")]
+    pub knots_per_gust: f64,
     /// How long the schedule may act after the gust has left the aircraft [s].
     #[serde(default = "default_settle")]
     pub settle_s: f64,
     /// `[w_hinge, w_rbm]` of the GLA objective (Eqs. 13-14 with the gust's peak RBM).
     #[serde(default = "default_gla_weights")]
     pub weights: [f64; 2],
+    /// `"each"`: one program per gust; `"worst"`: one program per flight point whose
+    /// objective is the envelope's over all the gusts, one schedule per gust
+    /// ([`super::gla::solve_worst`]).
+    #[serde(default = "each")]
+    pub mode: String,
     /// Monitoring stations of C_loads (fractions of the semi-span, the nearest station taken;
     /// default the root and the strut attachment).
     #[serde(default)]
@@ -86,6 +95,11 @@ pub struct GlaSpec {
 }
 
 impl GlaSpec {
+    /// Whether the gusts share one program (`mode = "worst"`).
+    pub fn worst(&self) -> bool {
+        self.mode == "worst"
+    }
+
     /// The gust signs asked for: +1 up, -1 down.
     pub fn signs(&self) -> Vec<f64> {
         match self.sign.as_str() {
@@ -104,12 +118,20 @@ fn both() -> String {
     "both".to_string()
 }
 
+fn each() -> String {
+    "each".to_string()
+}
+
 fn default_rate() -> f64 {
     super::gla::DEFAULT_DOWNWASH_RATE_PER_S
 }
 
 fn default_spacing() -> f64 {
     super::gla::DEFAULT_KNOT_SPACING_S
+}
+
+fn default_knots_per_gust() -> f64 {
+    super::gla::DEFAULT_KNOTS_PER_GUST
 }
 
 fn default_settle() -> f64 {
@@ -149,6 +171,14 @@ pub(crate) fn check_gla(source: &str, gla: &GlaSpec) -> Result<(), InputError> {
             "expected \"up\", \"down\" or \"both\"",
         ));
     }
+    if !["each", "worst"].contains(&gla.mode.as_str()) {
+        return Err(InputError::new(
+            source,
+            "gla.mode",
+            &gla.mode,
+            "expected \"each\" (one program per gust) or \"worst\" (the envelope of all)",
+        ));
+    }
     positive(
         source,
         "gla.downwash_rate_per_s",
@@ -156,6 +186,7 @@ pub(crate) fn check_gla(source: &str, gla: &GlaSpec) -> Result<(), InputError> {
         100.0,
     )?;
     positive(source, "gla.knot_spacing_s", gla.knot_spacing_s, 1.0)?;
+    positive(source, "gla.knots_per_gust", gla.knots_per_gust, 200.0)?;
     positive(source, "gla.settle_s", gla.settle_s, 10.0)?;
     check_weights(source, "gla.weights", &[gla.weights])?;
     for (k, eta) in gla.load_stations.iter().flatten().enumerate() {
