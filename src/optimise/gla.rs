@@ -776,7 +776,12 @@ fn solve_gusts(
         rounds += 1;
         let mut solver = LpSolver::with_factorisation(lp.clone(), Factorisation::Supernodal)?;
         let solution = solver.solve();
-        if !solution.is_optimal() || rounds >= MAX_ROUNDS {
+        // A round that stops just short of clarabel's tolerances (`AlmostSolved`, refused by
+        // the checks) is near its optimum: the rows its iterate breaks are the ones the next
+        // round needs anyway, and that round is another program (on the reference aircraft,
+        // 1 of 160 first attempts at flight point 2, 9 m up).
+        let nearly = solution.solver_status == "AlmostSolved";
+        if !(solution.is_optimal() || nearly) || rounds >= MAX_ROUNDS {
             break (solver, solution);
         }
         let mut added = false;
