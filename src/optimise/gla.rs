@@ -557,14 +557,17 @@ fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
             let clean_peak = (0..clean.len())
                 .max_by(|&a, &b| clean[a].abs().total_cmp(&clean[b].abs()))
                 .unwrap_or(0);
-            let mut start: Vec<usize> = block
-                .knots
-                .at
+            // Every knot and every half-way point, the last knot and half a step past it too
+            // (the schedule's end, where the structure is still moving).
+            let at = &block.knots.at;
+            let last = at[at.len() - 1];
+            let past = last + (last - at[at.len() - 2]) / 2;
+            let start: Vec<usize> = at
                 .windows(2)
                 .flat_map(|w| [w[0], (w[0] + w[1]) / 2])
+                .chain([last, past, clean_peak])
                 .map(|s| s % block.responses.samples)
                 .collect();
-            start.push(clean_peak);
             for s in start {
                 block.take_in(&mut lp, point, (0, s), scale);
             }
