@@ -242,9 +242,14 @@ impl Gust {
         }
     }
 
+    /// `H50 up`: the gust's name in the rows of a program of several gusts.
+    pub fn name(&self) -> String {
+        format!("H{} {}", self.gradient_m, self.direction())
+    }
+
     /// `GLA H50 up`: the gust's name in program labels and statuses.
     pub fn label(&self) -> String {
-        format!("GLA H{} {}", self.gradient_m, self.direction())
+        format!("GLA {}", self.name())
     }
 }
 
@@ -543,7 +548,7 @@ fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
                 gust,
                 clean_increment: largest_magnitude(&responses.clean[0]),
                 tag: if several {
-                    format!("{}: ", &gust.label()[4..])
+                    format!("{}: ", gust.name())
                 } else {
                     String::new()
                 },
