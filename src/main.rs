@@ -5,7 +5,7 @@
 
 use clap::Parser;
 use clap::error::ErrorKind;
-use downwash::cli::{Cli, is_input_error, run};
+use downwash::cli::{Cli, is_input_error, run, usage_message};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -39,8 +39,7 @@ fn main() -> ExitCode {
     }
 }
 
-/// Help and version go out as clap writes them; a usage error becomes one line: clap's message
-/// and its tips, without the usage block.
+/// Help and version go out as clap writes them; a usage error becomes one line.
 fn usage_error(error: &clap::Error) -> ExitCode {
     if matches!(
         error.kind(),
@@ -51,22 +50,7 @@ fn usage_error(error: &clap::Error) -> ExitCode {
         let _ = error.print();
         return ExitCode::from(if error.use_stderr() { 2 } else { 0 });
     }
-    let text = error.to_string();
-    let mut message = String::new();
-    for line in text.lines() {
-        let line = line.trim();
-        if line.starts_with("Usage:") || line.starts_with("For more information") {
-            break;
-        }
-        if line.is_empty() {
-            continue;
-        }
-        if !message.is_empty() {
-            message.push_str(if message.ends_with(':') { " " } else { "; " });
-        }
-        message.push_str(line.trim_start_matches("error: "));
-    }
-    eprintln!("downwash: error: command line: {message} (see --help)");
+    eprintln!("downwash: error: {}", usage_message(error));
     ExitCode::from(2)
 }
 

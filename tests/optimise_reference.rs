@@ -86,6 +86,22 @@ fn a_hand_solved_lp_gives_its_optimum_and_duals() {
     );
     assert!(solution.primal_residual <= 1e-9 && solution.gap <= 1e-9);
 
+    // The vertex through the active rows a, b and x3 = 0 is (3, 1, 0) to rounding (the
+    // interior-point x is within its tolerance of it). With b's bound moved to 7 and the same
+    // rows held, by hand x1 + x2 = 4, x1 + 3 x2 = 7: (2.5, 1.5, 0).
+    let active = lp.active_rows(&solution.x, &solution.duals);
+    assert_eq!(active, [0, 1, 4], "a, b and the equality are active");
+    let vertex = lp.through_active(&active, &solution.x).unwrap();
+    for (value, reference) in vertex.iter().zip([3.0, 1.0, 0.0]) {
+        assert!((value - reference).abs() < 1e-14, "{vertex:?}");
+    }
+    let mut moved = lp.clone();
+    moved.rows[1].rhs = 7.0;
+    let vertex = moved.through_active(&active, &solution.x).unwrap();
+    for (value, reference) in vertex.iter().zip([2.5, 1.5, 0.0]) {
+        assert!((value - reference).abs() < 1e-14, "{vertex:?}");
+    }
+
     // x1 + x2 >= 5 contradicts a; dropping either a (C_loads) or the new row makes it feasible.
     lp.push(
         Sense::AtMost,

@@ -3,7 +3,7 @@
 //! region, where the envelope gradient solves the MLA program once).
 
 use downwash::movables::Region;
-use downwash::sweep::execute::LayoutProbe;
+use downwash::sweep::execute::{LayoutOutputs, LayoutProbe};
 use downwash::sweep::spec;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -47,6 +47,46 @@ fn envelope_gradient_matches_finite_differences() {
                 (g - difference).abs() <= 1e-2 * norm,
                 "{at:?} {w:?} parameter {k}: envelope {g} against finite difference {difference}"
             );
+        }
+    }
+}
+
+/// The outputs' derivatives along the optimum (its active set held, no re-solve) against
+/// central differences of fresh HQ and MLA solves, h = 1e-6: within 1e-5 of each output's
+/// largest derivative. The outputs are smooth only between the switches of the HQ
+/// tie-break's vertex (jumps of about 1e-7 of the roll's hinge moment, 1e-5 apart in `y1`
+/// here), so this layout was scanned to have none within 1e-5.
+#[test]
+fn output_jacobian_matches_fresh_solves() {
+    let path = format!("{ROOT}/sweeps/layout.toml");
+    let sweep = spec::load(std::path::Path::new(&path)).unwrap();
+    let probe = LayoutProbe::new(&sweep, 8).unwrap();
+    let at = Region {
+        y1: 0.1234,
+        y2: 0.8123,
+        c_mov: 0.237,
+        dy_cp: 3.0,
+    };
+    let h = 1e-6;
+    for w in [[0.0, 1.0], [0.55, 0.55]] {
+        let jacobian = probe.output_jacobian(at, w, h).unwrap();
+        let centre = probe.outputs(at, w).unwrap();
+        for k in 0..3 {
+            let moved = |step: f64| {
+                let mut r = at;
+                *[&mut r.y1, &mut r.y2, &mut r.c_mov][k] += step;
+                probe.outputs(r, w).unwrap().as_array()
+            };
+            let (plus, minus) = (moved(h), moved(-h));
+            for o in 0..LayoutOutputs::COUNT {
+                let largest = jacobian[o].iter().fold(0.0_f64, |m, g| m.max(g.abs()));
+                let difference = (plus[o] - minus[o]) / (2.0 * h);
+                assert!(
+                    (jacobian[o][k] - difference).abs() <= 1e-5 * largest.max(1e-12),
+                    "{w:?} output {o} parameter {k}: {} against {difference} ({centre:?})",
+                    jacobian[o][k]
+                );
+            }
         }
     }
 }

@@ -134,6 +134,27 @@ pub fn is_input_error(error: &anyhow::Error) -> bool {
     error.chain().any(|cause| cause.is::<InputError>())
 }
 
+/// clap's usage error as one line, `command line: <message and tips> (see --help)`, without
+/// the usage block: what the binary prints and the Python package raises.
+pub fn usage_message(error: &clap::Error) -> String {
+    let text = error.to_string();
+    let mut message = String::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if line.is_empty() {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(if message.ends_with(':') { " " } else { "; " });
+        }
+        message.push_str(line.trim_start_matches("error: "));
+    }
+    format!("command line: {message} (see --help)")
+}
+
 /// Reads a model file and builds the lattice that the command asks for.
 pub(crate) fn load_lattice(path: &Path, full: bool) -> Result<(Aircraft, Lattice), InputError> {
     let aircraft = Aircraft::from_file(path)?;

@@ -71,6 +71,10 @@ pub struct FieldArgs {
     pub plot: Option<PathBuf>,
     #[arg(long)]
     pub json: bool,
+    /// Write the region's basis matrix (paper Eq. 10) as JSON instead: for every covered
+    /// panel its control points and weights. Needs --region only.
+    #[arg(long, conflicts_with_all = ["control_points", "plot"])]
+    pub basis: bool,
 }
 
 #[derive(Debug, Args)]
@@ -154,6 +158,22 @@ pub fn movable_from_args(
             "expected flap, aileron or flaperon",
         )
     })?;
+    let (spline, panels, name) = spline_from_args(aircraft, lattice, args, region_text, file)?;
+    let nets = nets::read_csv(net_path, kind, spline.n_ctrl_u(), spline.n_ctrl_v())?;
+    let movable =
+        Movable::new(spline, panels, nets).map_err(|e| movable_error(args, region_text, e))?;
+    Ok(Some((movable, name)))
+}
+
+/// The B-spline surface of `--region` (its text `region_text`) on its lifting surface, with
+/// that surface's panels and name.
+fn spline_from_args(
+    aircraft: &Aircraft,
+    lattice: &Lattice,
+    args: &MovableArgs,
+    region_text: &str,
+    file: &str,
+) -> Result<(SplineSurface, SurfacePanels, String), InputError> {
     let blame = |e: MovableError| movable_error(args, region_text, e);
     let region = Region::parse(region_text).map_err(blame)?;
     let (surface, name) = lifting_surface(
@@ -164,9 +184,56 @@ pub fn movable_from_args(
     )?;
     let panels = SurfacePanels::new(lattice, surface);
     let spline = SplineSurface::new(region, args.spec()?, panels.span_m).map_err(blame)?;
-    let nets = nets::read_csv(net_path, kind, spline.n_ctrl_u(), spline.n_ctrl_v())?;
-    let movable = Movable::new(spline, panels, nets).map_err(blame)?;
-    Ok(Some((movable, name)))
+    Ok((spline, panels, name))
+}
+
+/// `downwash field --basis`: the basis matrix of the region (paper Eq. 10) as JSON, one entry
+/// per covered panel with its control points (`i + n_ctrl_u l`) and weights.
+fn write_basis(
+    aircraft: &Aircraft,
+    lattice: &Lattice,
+    args: &FieldArgs,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    let file = args.model.display().to_string();
+    let region_text = args
+        .movable
+        .region
+        .as_deref()
+        .ok_or_else(|| InputError::flag("--basis", "", "needs --region"))?;
+    let (spline, panels, name) =
+        spline_from_args(aircraft, lattice, &args.movable, region_text, &file)?;
+    let basis = crate::movables::BasisMatrix::build(&spline, &panels)
+        .map_err(|e| movable_error(&args.movable, region_text, e))?;
+    let rows: Vec<serde_json::Value> = basis
+        .rows
+        .iter()
+        .map(|r| {
+            let range = r.start as usize..r.end as usize;
+            serde_json::json!({
+                "panel": r.panel,
+                "coverage": r.coverage,
+                "u": r.u,
+                "v": r.v,
+                "columns": &basis.columns[range.clone()],
+                "values": &basis.values[range],
+            })
+        })
+        .collect();
+    let value = serde_json::json!({
+        "region": spline.region,
+        "lifting_surface": name,
+        "n_panels": lattice.len(),
+        "degree_u": spline.knots_u.degree,
+        "degree_v": spline.knots_v.degree,
+        "n_ctrl_u": spline.n_ctrl_u(),
+        "n_ctrl_v": spline.n_ctrl_v(),
+        "knots_u": spline.knots_u.knots,
+        "knots_v": spline.knots_v.knots,
+        "rows": rows,
+    });
+    writeln!(out, "{}", super::finite_json(&value, "field --basis")?)?;
+    Ok(())
 }
 
 pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
@@ -175,6 +242,9 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         output_path(plot, "--plot")?;
     }
     let (aircraft, lattice) = super::load_lattice(&args.model, false)?;
+    if args.basis {
+        return write_basis(&aircraft, &lattice, args, out);
+    }
     let (movable, _) =
         movable_from_args(&aircraft, &lattice, &args.movable, &file)?.ok_or_else(|| {
             InputError::flag("--region", "", "field needs --region and --control-points")

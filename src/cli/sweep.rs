@@ -261,6 +261,16 @@ fn sweep_error(folder: &Path, sweep: &spec::LoadedSweep, error: SweepError) -> a
 }
 
 pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    run_reporting(args, None, out)
+}
+
+/// [`run`], with the stages' progress going to `progress` (the Python package's bar, which
+/// may also ask the run to stop) instead of a terminal bar.
+pub fn run_reporting(
+    args: &SweepArgs,
+    progress: Option<&dyn execute::Progress>,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
     let sweep = spec::load(&args.spec)?;
     let shard = match &args.shard {
         Some(text) => Shard::parse(text)?,
@@ -315,8 +325,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 bar: Default::default(),
             })
         };
+    let progress = progress.unwrap_or(bars.as_ref());
     let backend = selected.backend.as_ref();
-    let result = execute::run_with_progress(&sweep, backend, shard, &mut store, bars.as_ref())
+    let result = execute::run_with_progress(&sweep, backend, shard, &mut store, progress)
         .map_err(|e| sweep_error(folder, &sweep, e))?;
     store.set_meta("ran_on", &selected.ran_on())?;
     store.set_meta("complete", "true")?;

@@ -107,6 +107,25 @@ pub struct Row {
     pub label: String,
 }
 
+impl Row {
+    /// The largest magnitude of the row's coefficients (the unit its residuals are read in).
+    fn scale(&self) -> f64 {
+        self.coefficients
+            .iter()
+            .fold(0.0_f64, |m, (_, a)| m.max(a.abs()))
+            .max(f64::MIN_POSITIVE)
+    }
+
+    /// `a'x`.
+    fn times(&self, x: &[f64]) -> f64 {
+        self.coefficients.iter().map(|&(j, a)| a * x[j]).sum()
+    }
+}
+
+/// Singular values below this fraction of the largest count as zero in
+/// [`Lp::through_active`]: far above rounding, far below the conditioning of a vertex.
+const PSEUDO_INVERSE_CUT: f64 = 1e-10;
+
 /// A linear program as built.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Lp {
@@ -192,6 +211,62 @@ impl Lp {
                 .iter()
                 .zip(&other.rows)
                 .all(|(a, b)| a.sense == b.sense && a.family == b.family)
+    }
+
+    /// The rows active at the optimum `x` with multipliers `duals`: the equalities, and the
+    /// inequalities whose multiplier outweighs their slack once both are scaled by the row's
+    /// largest coefficient. An interior-point optimum is strictly complementary, so the two
+    /// sets lie orders of magnitude apart.
+    pub fn active_rows(&self, x: &[f64], duals: &[f64]) -> Vec<usize> {
+        self.rows
+            .iter()
+            .zip(duals)
+            .enumerate()
+            .filter(|(_, (row, y))| {
+                if row.sense == Sense::Equal {
+                    return true;
+                }
+                let scale = row.scale();
+                let slack = (row.rhs - row.times(x)) / scale;
+                **y * scale > slack.abs()
+            })
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// The point nearest `x` at which the rows `active` hold as equalities,
+    /// `x + A^+ (b - A x)` with `A^+` the pseudo-inverse of those rows scaled to unit largest
+    /// coefficient: the vertex of a unique, non-degenerate optimum, to rounding, from an
+    /// interior-point solution near it; and, with the data of a moved program, where that
+    /// vertex has moved to while its active set holds. Directions the rows leave free (a
+    /// degenerate or non-unique optimum) keep `x`'s values. `None` if the SVD fails.
+    pub fn through_active(&self, active: &[usize], x: &[f64]) -> Option<Vec<f64>> {
+        use faer::Mat;
+        let (m, n) = (active.len(), x.len());
+        let mut a = Mat::<f64>::zeros(m, n);
+        let mut residual = vec![0.0; m];
+        for (r, &i) in active.iter().enumerate() {
+            let row = &self.rows[i];
+            let scale = row.scale();
+            for &(j, c) in &row.coefficients {
+                a[(r, j)] += c / scale;
+            }
+            residual[r] = (row.rhs - row.times(x)) / scale;
+        }
+        let svd = a.thin_svd().ok()?;
+        let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
+        let largest = (0..s.nrows()).fold(0.0_f64, |l, k| l.max(s[k]));
+        let mut moved = x.to_vec();
+        for k in 0..s.nrows() {
+            if s[k] <= PSEUDO_INVERSE_CUT * largest {
+                continue;
+            }
+            let along = (0..m).map(|r| u[(r, k)] * residual[r]).sum::<f64>() / s[k];
+            for (j, x) in moved.iter_mut().enumerate() {
+                *x += along * v[(j, k)];
+            }
+        }
+        Some(moved)
     }
 
     /// The same program without the rows of `families`.

@@ -26,4 +26,7 @@ pub enum SweepError {
     Optimise(#[from] crate::optimise::OptimiseError),
     #[error(transparent)]
     Store(#[from] store::StoreError),
+    /// Stopped on request ([`execute::Progress::stop_requested`]) between batches.
+    #[error("interrupted; the finished batches are in the store: run again with --resume to go on")]
+    Interrupted,
 }

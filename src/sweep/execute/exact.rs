@@ -51,6 +51,9 @@ impl Context<'_> {
         // whose exact batches are all done).
         let mut gust_tables: Option<GlaFlightPoint> = None;
         for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
+            if progress.stop_requested() {
+                return Err(SweepError::Interrupted);
+            }
             let exact_rows = match journal.done(fp, Stage::Exact, b)? {
                 Some(done) => done,
                 None => {
@@ -110,24 +113,49 @@ impl Context<'_> {
         operator: &SurfaceOperator,
         region: Region,
     ) -> Result<Result<Programs, String>, OptimiseError> {
+        self.programs_with(point, operator, region, false)
+    }
+
+    /// [`Self::programs`]; with `polish`, the HQ roll from the vertex of its optimum
+    /// ([`crate::optimise::lp::Lp::through_active`]) rather than the interior-point solution
+    /// near it, so that the roll is a smooth function of the region to rounding, not to the
+    /// solver's tolerance (what differences of the outputs need).
+    pub(super) fn programs_with(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        region: Region,
+        polish: bool,
+    ) -> Result<Result<Programs, String>, OptimiseError> {
         let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
         let model =
             AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?
                 .with_hinge_load(self.sweep.spec.hinge_load);
         let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
         let chordwise = self.sweep.chordwise;
+        let mut solved = Vec::new();
         let (hq, hq_index, _) = solve_hq(
             &model,
             &self.limits,
             roll_rate,
             chordwise,
             &self.envelope,
-            |_, _, _| {},
+            |_, solver, solution| {
+                if polish && solution.is_optimal() {
+                    solved.push((solver.lp().clone(), solution.clone()));
+                }
+            },
         )?;
         if !hq.is_optimal() {
             return Ok(Err(format!("HQ {}", hq.status)));
         }
-        let roll = hq_state(&model, &hq_index, &hq.x);
+        // The program whose optimum `solve_hq` returned: the last stage with its `x`.
+        let polished = solved
+            .iter()
+            .rev()
+            .find(|(_, s)| s.x == hq.x)
+            .and_then(|(lp, s)| lp.through_active(&lp.active_rows(&s.x, &s.duals), &s.x));
+        let roll = hq_state(&model, &hq_index, polished.as_deref().unwrap_or(&hq.x));
         let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron) else {
             return Ok(Err("no MLA trim".into()));
         };

@@ -42,7 +42,7 @@ mod screen;
 
 pub use super::row::{GustRow, Row, Stage};
 pub use exact::exact_order;
-pub use refine::LayoutProbe;
+pub use refine::{LayoutOutputs, LayoutProbe};
 pub use report::{best_exact, pareto, pareto_gust};
 
 use super::SweepError;
@@ -181,6 +181,11 @@ pub trait Progress {
     /// `done` more units of the current stage are finished.
     fn advance(&self, done: usize);
     fn finish(&self);
+    /// Whether the run should stop before its next batch (a Ctrl-C in the Python package):
+    /// it then returns [`SweepError::Interrupted`], its finished batches kept in the journal.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// No progress reports.
@@ -240,6 +245,9 @@ pub fn run_with_progress(
         let mut point_rows = Vec::with_capacity(regions.len() * context.weights.len());
         progress.start(&format!("screen fp {}", i + 1), regions.len());
         for (b, batch) in regions.chunks(BATCH).enumerate() {
+            if progress.stop_requested() {
+                return Err(SweepError::Interrupted);
+            }
             let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
                 Some(done) => done,
                 None => {

@@ -1,6 +1,17 @@
 //! The refinement stage: the best exact layout of every flight point and weighting moved by
 //! the SQP of [`crate::sweep::refine`] over `(y1, y2, c_mov)`, its value the exact MLA optimum
 //! of the layout and its gradient the envelope theorem's (the MLA program's duals).
+//!
+//! [`LayoutProbe`] gives one flight point's layouts to library users (the Python package's
+//! OpenMDAO component): the value and gradient the refinement sees, and the outputs of a
+//! sweep row with their derivatives ([`LayoutProbe::output_jacobian`]). Those outputs are not
+//! all optimal values, so their derivatives follow the optimum with its active set held
+//! (the envelope theorem is the objective's special case); and they are taken at the
+//! vertices of the HQ and MLA optima rather than at the interior-point solutions near them,
+//! which makes them smooth to rounding between switches of the active sets. Measured at the
+//! layout of `tests/sweep_refine.rs`: the HQ tie-break's vertex switches about every 1e-5 in
+//! `y1`, each a jump of about 1e-7 of the roll's hinge moment, which is why the refinement's
+//! own one-sided gradient (step 1e-5, unpolished HQ re-solves) can be a few percent off there.
 
 use super::exact::Programs;
 use super::{Context, Progress, Row, Stage, best_exact, context};
@@ -29,6 +40,9 @@ struct Layout<'a> {
     last: Option<([f64; refine::N], Programs, Solution)>,
     /// The best row so far.
     best: Option<Row>,
+    /// Whether the HQ and MLA optima are taken at their vertices (`Lp::through_active`), so
+    /// that the outputs are smooth in the region to rounding; the refinement does not need it.
+    polish: bool,
 }
 
 impl Layout<'_> {
@@ -45,7 +59,7 @@ impl Layout<'_> {
     fn programs(&self, theta: &[f64; refine::N]) -> Option<(Programs, f64)> {
         let mut programs = self
             .context
-            .programs(self.point, self.operator, self.region(theta))
+            .programs_with(self.point, self.operator, self.region(theta), self.polish)
             .ok()?
             .ok()?;
         let (objective, constant) = self.context.objective(&programs, self.start.weights);
@@ -59,7 +73,12 @@ impl Objective for Layout<'_> {
         self.last = None;
         let (programs, _) = self.programs(theta)?;
         let mut solver = LpSolver::new(programs.lp.clone()).ok()?;
-        let solution = solver.solve();
+        let mut solution = solver.solve();
+        if self.polish && solution.is_optimal() {
+            let lp = &programs.lp;
+            solution.x =
+                lp.through_active(&lp.active_rows(&solution.x, &solution.duals), &solution.x)?;
+        }
         let blank = Row {
             stage: Stage::Refined,
             n_ctrl_u: programs.model.spline.n_ctrl_u(),
@@ -132,6 +151,7 @@ impl Context<'_> {
             start,
             last: None,
             best: None,
+            polish: false,
         };
         let theta = [start.region.y1, start.region.y2, start.region.c_mov];
         let constraints = self.constraints(&start.region);
@@ -201,6 +221,9 @@ impl Context<'_> {
                 None => todo.push((w_i, start)),
             }
         }
+        if progress.stop_requested() {
+            return Err(SweepError::Interrupted);
+        }
         // All at once, so that work stealing balances refinements of very different lengths.
         let fresh: Vec<(usize, Row)> = todo
             .par_iter()
@@ -246,7 +269,7 @@ impl<'a> LayoutProbe<'a> {
         })
     }
 
-    fn layout<'b>(&'b self, start: &'b Row) -> Layout<'b> {
+    fn layout<'b>(&'b self, start: &'b Row, polish: bool) -> Layout<'b> {
         Layout {
             context: &self.context,
             point: &self.point,
@@ -254,6 +277,7 @@ impl<'a> LayoutProbe<'a> {
             start,
             last: None,
             best: None,
+            polish,
         }
     }
 
@@ -264,14 +288,125 @@ impl<'a> LayoutProbe<'a> {
     /// The exact objective of `region` for `weights` (the row objective), if it has one.
     pub fn value(&self, region: Region, weights: [f64; 2]) -> Option<f64> {
         let start = self.start(region, weights);
-        self.layout(&start)
+        self.layout(&start, false)
             .value(&[region.y1, region.y2, region.c_mov])
     }
 
     /// The envelope-theorem gradient of [`Self::value`] in `(y1, y2, c_mov)`.
     pub fn gradient(&self, region: Region, weights: [f64; 2]) -> Option<[f64; refine::N]> {
         let start = self.start(region, weights);
-        self.layout(&start)
+        self.layout(&start, false)
             .gradient(&[region.y1, region.y2, region.c_mov])
+    }
+}
+
+/// What a layout gives at its MLA optimum, as the sweep's row of it reports: the weighted
+/// objective, the RBM ratio (`1 - rbm_reduction_pct / 100`), the hinge moment of roll and pull
+/// together and that of the HQ roll alone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LayoutOutputs {
+    pub objective: f64,
+    pub rbm_ratio: f64,
+    pub hinge_all_nm: f64,
+    pub hinge_roll_nm: f64,
+}
+
+impl LayoutOutputs {
+    /// The number of outputs, in the order of [`Self::as_array`].
+    pub const COUNT: usize = 4;
+
+    fn from_row(row: &Row) -> Option<Self> {
+        Some(Self {
+            objective: row.objective?,
+            rbm_ratio: 1.0 - row.rbm_reduction_pct? / 100.0,
+            hinge_all_nm: row.hinge_all_nm?,
+            hinge_roll_nm: row.hinge_roll_nm?,
+        })
+    }
+
+    pub fn as_array(&self) -> [f64; Self::COUNT] {
+        [
+            self.objective,
+            self.rbm_ratio,
+            self.hinge_all_nm,
+            self.hinge_roll_nm,
+        ]
+    }
+}
+
+impl LayoutProbe<'_> {
+    /// The outputs of `region`'s MLA optimum for `weights`, as `downwash sweep` reports them.
+    pub fn outputs(&self, region: Region, weights: [f64; 2]) -> Option<LayoutOutputs> {
+        let start = self.start(region, weights);
+        let mut layout = self.layout(&start, true);
+        layout.value(&[region.y1, region.y2, region.c_mov])?;
+        LayoutOutputs::from_row(layout.best.as_ref()?)
+    }
+
+    /// The derivatives of [`Self::outputs`] in `(y1, y2, c_mov)`: `jacobian[o][k]`.
+    ///
+    /// The objective's row is the envelope theorem's ([`Self::gradient`]). The other outputs
+    /// are not optimal values, so their derivatives follow the optimum itself: where its active
+    /// set holds, the optimum at a moved region is the point of the moved program on which the
+    /// same rows are equalities ([`through_active`]), and each output is evaluated there, by
+    /// central differences of step `step` in the data (the MLA program solved once; each side
+    /// costs the model and the HQ re-solve). A side whose program has another shape falls back
+    /// to the one-sided difference.
+    pub fn output_jacobian(
+        &self,
+        region: Region,
+        weights: [f64; 2],
+        step: f64,
+    ) -> Option<[[f64; refine::N]; LayoutOutputs::COUNT]> {
+        let theta = [region.y1, region.y2, region.c_mov];
+        let start = self.start(region, weights);
+        let mut layout = self.layout(&start, true);
+        layout.value(&theta)?;
+        let (_, base, solution) = layout.last.as_ref()?;
+        let centre = LayoutOutputs::from_row(layout.best.as_ref()?)?.as_array();
+        let active = base.lp.active_rows(&solution.x, &solution.duals);
+        let at = |t: &[f64; refine::N]| -> Option<[f64; LayoutOutputs::COUNT]> {
+            let (moved, _) = layout.programs(t)?;
+            if !base.lp.same_shape(&moved.lp) {
+                return None;
+            }
+            let x = moved.lp.through_active(&active, &solution.x)?;
+            let moved_solution = Solution {
+                x,
+                ..solution.clone()
+            };
+            let blank = Row {
+                stage: Stage::Refined,
+                n_ctrl_u: moved.model.spline.n_ctrl_u(),
+                ..self.start(layout.region(t), weights)
+            };
+            let row = self.context.exact_row(blank, &moved, &moved_solution);
+            LayoutOutputs::from_row(&row).map(|o| o.as_array())
+        };
+        let mut jacobian = [[0.0; refine::N]; LayoutOutputs::COUNT];
+        let sides: Vec<[f64; LayoutOutputs::COUNT]> = (0..refine::N)
+            .into_par_iter()
+            .map(|k| {
+                let moved = |s: f64| {
+                    let mut t = theta;
+                    t[k] += s;
+                    t
+                };
+                match (at(&moved(step)), at(&moved(-step))) {
+                    (Some(p), Some(m)) => {
+                        Some(std::array::from_fn(|o| (p[o] - m[o]) / (2.0 * step)))
+                    }
+                    (Some(p), None) => Some(std::array::from_fn(|o| (p[o] - centre[o]) / step)),
+                    (None, Some(m)) => Some(std::array::from_fn(|o| (centre[o] - m[o]) / step)),
+                    (None, None) => None,
+                }
+            })
+            .collect::<Option<_>>()?;
+        for (k, side) in sides.iter().enumerate() {
+            for o in 0..LayoutOutputs::COUNT {
+                jacobian[o][k] = side[o];
+            }
+        }
+        Some(jacobian)
     }
 }

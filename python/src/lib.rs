@@ -1,0 +1,318 @@
+//! `downwash._core`: the Rust half of the Python package. It adds no physics and no second
+//! implementation: [`run`] parses an argument vector with the CLI's own clap definitions and
+//! runs the CLI's own command in process, returning what the command would print (its JSON
+//! where it has one) and leaving its files where the command writes them; [`Layout`] is the
+//! sweep refinement's probe of one flight point ([`downwash::sweep::execute::LayoutProbe`])
+//! for the OpenMDAO component. The pure-Python package on top (`downwash/`) turns JSON and CSV
+//! into numpy arrays, so the keys and units are the CLI's by construction.
+//!
+//! Errors: bad input raises `downwash.InputError` (a `ValueError`) whose message is the CLI's
+//! one line without the `downwash: error: ` prefix; anything else `downwash.DownwashError` (a
+//! `RuntimeError`). A panic becomes a `DownwashError` naming it as an internal error.
+//!
+//! Long calls run on a worker thread while the calling thread waits without the GIL, waking
+//! every [`POLL`] to run Python's signal handlers and to forward progress to the Python
+//! callback. A Ctrl-C raises `KeyboardInterrupt` at once; a sweep also stops before its next
+//! batch (its finished batches stay in its store, so `resume=True` goes on), while any other
+//! command finishes on its worker and its answer is dropped.
+
+use downwash::cli::{Cli, Command, is_input_error, usage_message};
+use downwash::model::InputError as CliInputError;
+use downwash::movables::Region;
+use downwash::sweep::execute::{LayoutOutputs, LayoutProbe, Progress};
+use downwash::sweep::spec::LoadedSweep;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
+use std::time::Duration;
+
+create_exception!(
+    _core,
+    InputError,
+    PyValueError,
+    "Bad input: a file, key or value the downwash CLI would refuse with exit code 2. The message is the CLI's one-line error, naming the file, the key and the value."
+);
+create_exception!(
+    _core,
+    DownwashError,
+    PyRuntimeError,
+    "A failure that is not bad input: a solver or an output that could not be written (the CLI's exit code 1)."
+);
+
+/// How often a waiting call looks at Python's signals and the progress queue.
+const POLL: Duration = Duration::from_millis(50);
+
+/// What a worker thread tells the waiting caller.
+enum Event {
+    Start(String, usize),
+    Advance(usize),
+    Finish,
+    Done(Result<String, Failure>),
+}
+
+/// A command's failure, as the exception it becomes.
+enum Failure {
+    Input(String),
+    Other(String),
+}
+
+impl From<Failure> for PyErr {
+    fn from(failure: Failure) -> PyErr {
+        match failure {
+            Failure::Input(message) => InputError::new_err(message),
+            Failure::Other(message) => DownwashError::new_err(message),
+        }
+    }
+}
+
+fn failure(error: &anyhow::Error) -> Failure {
+    let message = format!("{error:#}");
+    if is_input_error(error) {
+        Failure::Input(message)
+    } else {
+        Failure::Other(message)
+    }
+}
+
+/// The sweep's progress, forwarded to the waiting caller; and its stop request.
+struct Reporter {
+    events: Sender<Event>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Progress for Reporter {
+    fn start(&self, stage: &str, total: usize) {
+        let _ = self.events.send(Event::Start(stage.to_string(), total));
+    }
+    fn advance(&self, done: usize) {
+        let _ = self.events.send(Event::Advance(done));
+    }
+    fn finish(&self) {
+        let _ = self.events.send(Event::Finish);
+    }
+    fn stop_requested(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic".to_string());
+    format!("internal error: {what}; please report this with the call that caused it")
+}
+
+/// Waits for the worker's answer without the GIL, forwarding progress to `progress` and
+/// raising a pending signal's exception (or the callback's) after asking the worker to stop;
+/// a `stoppable` worker (a sweep) is waited for until it has stopped.
+fn wait(
+    py: Python<'_>,
+    mut events: Receiver<Event>,
+    stop: &AtomicBool,
+    progress: Option<&Bound<'_, PyAny>>,
+    stoppable: bool,
+) -> PyResult<String> {
+    loop {
+        // The receiver travels into the GIL-free closure and back (it is `Send`, not `Sync`).
+        let (event, back) = py.detach(move || (events.recv_timeout(POLL), events));
+        events = back;
+        let forwarded = match event {
+            Ok(Event::Done(result)) => return result.map_err(PyErr::from),
+            Ok(Event::Start(stage, total)) => progress.map(|p| p.call1(("start", stage, total))),
+            Ok(Event::Advance(done)) => progress.map(|p| p.call1(("advance", "", done))),
+            Ok(Event::Finish) => progress.map(|p| p.call1(("finish", "", 0))),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(DownwashError::new_err(
+                    "internal error: the worker thread ended without an answer",
+                ));
+            }
+        };
+        let interrupted = match forwarded {
+            Some(Err(error)) => Some(error),
+            _ => py.check_signals().err(),
+        };
+        if let Some(error) = interrupted {
+            stop.store(true, Ordering::Relaxed);
+            if stoppable {
+                settle(py, events);
+            }
+            return Err(error);
+        }
+    }
+}
+
+/// Waits for a stopping worker to finish its batch and close its store, so that a resumed
+/// run finds it whole; a second Ctrl-C stops waiting.
+fn settle(py: Python<'_>, mut events: Receiver<Event>) {
+    loop {
+        let (event, back) = py.detach(move || (events.recv_timeout(POLL), events));
+        events = back;
+        match event {
+            Ok(Event::Done(_)) | Err(RecvTimeoutError::Disconnected) => return,
+            _ if py.check_signals().is_err() => return,
+            _ => {}
+        }
+    }
+}
+
+/// Runs `downwash ARGV...` in process and returns what it prints on standard output.
+///
+/// `progress`, if given, is called as `progress(event, stage, count)` with `event` one of
+/// `"start"` (a stage of `count` units begins), `"advance"` (`count` more are done) and
+/// `"finish"`; only `sweep` reports progress.
+#[pyfunction]
+#[pyo3(signature = (argv, progress=None))]
+fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<String> {
+    use clap::Parser;
+    let cli = Cli::try_parse_from(std::iter::once("downwash".to_string()).chain(argv))
+        .map_err(|e| InputError::new_err(usage_message(&e)))?;
+    let stoppable = matches!(cli.command, Command::Sweep(_));
+    let (sender, events) = channel();
+    let stop = Arc::new(AtomicBool::new(false));
+    let reporter = Reporter {
+        events: sender.clone(),
+        stop: Arc::clone(&stop),
+    };
+    std::thread::spawn(move || {
+        let mut out = Vec::new();
+        let outcome = catch_unwind(AssertUnwindSafe(|| match cli.command {
+            Command::Sweep(args) => {
+                downwash::cli::sweep::run_reporting(&args, Some(&reporter), &mut out)
+            }
+            command => downwash::cli::run(Cli { command }, &mut out),
+        }));
+        let result = match outcome {
+            Ok(Ok(())) => String::from_utf8(out)
+                .map_err(|e| Failure::Other(format!("the output is not UTF-8: {e}"))),
+            Ok(Err(error)) => Err(failure(&error)),
+            Err(payload) => Err(Failure::Other(panic_message(payload.as_ref()))),
+        };
+        let _ = sender.send(Event::Done(result));
+    });
+    wait(py, events, &stop, progress.as_ref(), stoppable)
+}
+
+/// A JSON object as TOML text (a spec given to Python as a dict); `null` has no TOML form.
+#[pyfunction]
+fn toml_from_json(json: &str) -> PyResult<String> {
+    let value: toml::Value = serde_json::from_str(json).map_err(|e| {
+        InputError::new_err(format!(
+            "spec: {e} (TOML has no null: leave the key out instead)"
+        ))
+    })?;
+    toml::to_string(&value).map_err(|e| InputError::new_err(format!("spec: {e}")))
+}
+
+/// One flight point of a sweep spec, for the OpenMDAO component: the outputs of a layout's
+/// exact MLA optimum (and the HQ roll it needs) and their derivatives in `(y1, y2, c_mov)`.
+#[pyclass(frozen)]
+struct Layout {
+    probe: LayoutProbe<'static>,
+    weights: Vec<[f64; 2]>,
+}
+
+#[pymethods]
+impl Layout {
+    /// The layout probe of flight point `flight_point` (from 1) of the sweep spec at `spec`.
+    #[new]
+    fn new(py: Python<'_>, spec: std::path::PathBuf, flight_point: i64) -> PyResult<Self> {
+        let loaded =
+            downwash::sweep::spec::load(&spec).map_err(|e| InputError::new_err(e.to_string()))?;
+        let count = downwash::model::Aircraft::from_file(&loaded.aircraft_path)
+            .map_err(|e| InputError::new_err(e.to_string()))?
+            .flight_points
+            .len();
+        if !(1..=count as i64).contains(&flight_point) {
+            let error = CliInputError::new(
+                spec.display().to_string(),
+                "flight_point",
+                flight_point,
+                format!("the aircraft has flight points 1 to {count}"),
+            );
+            return Err(InputError::new_err(error.to_string()));
+        }
+        let weights = loaded.spec.mla.weights.clone();
+        // The probe borrows its spec for as long as the component lives, which in a Python
+        // session is as long as the process: one spec per component, never freed.
+        let loaded: &'static LoadedSweep = Box::leak(Box::new(loaded));
+        let probe = py
+            .detach(|| LayoutProbe::new(loaded, flight_point as usize))
+            .map_err(|e| DownwashError::new_err(format!("{:#}", anyhow::Error::from(e))))?;
+        Ok(Self { probe, weights })
+    }
+
+    /// The spec's MLA weightings `(w_hinge, w_rbm)`.
+    #[getter]
+    fn weights(&self) -> Vec<(f64, f64)> {
+        self.weights.iter().map(|w| (w[0], w[1])).collect()
+    }
+
+    /// `(objective, rbm_ratio, hinge_all_nm, hinge_roll_nm)` of the MLA optimum of the region
+    /// `(y1, y2, c_mov, dy_cp)` for `weights`, or `None` where it has none (no roll, no trim).
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        region: (f64, f64, f64, f64),
+        weights: (f64, f64),
+    ) -> PyResult<Option<[f64; LayoutOutputs::COUNT]>> {
+        let region = checked_region(region)?;
+        Ok(py
+            .detach(|| self.probe.outputs(region, [weights.0, weights.1]))
+            .map(|o| o.as_array()))
+    }
+
+    /// The derivatives of [`Self::evaluate`]'s outputs in `(y1, y2, c_mov)`, `[output][input]`,
+    /// by differences of step `step` along the optimum; `None` where there is no optimum.
+    #[pyo3(signature = (region, weights, step=1e-6))]
+    fn jacobian(
+        &self,
+        py: Python<'_>,
+        region: (f64, f64, f64, f64),
+        weights: (f64, f64),
+        step: f64,
+    ) -> PyResult<Option<[[f64; 3]; LayoutOutputs::COUNT]>> {
+        let region = checked_region(region)?;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(InputError::new_err(format!(
+                "step = {step}: must be a positive number"
+            )));
+        }
+        Ok(py.detach(|| {
+            self.probe
+                .output_jacobian(region, [weights.0, weights.1], step)
+        }))
+    }
+}
+
+fn checked_region((y1, y2, c_mov, dy_cp): (f64, f64, f64, f64)) -> PyResult<Region> {
+    let region = Region {
+        y1,
+        y2,
+        c_mov,
+        dy_cp,
+    };
+    region
+        .validate()
+        .map_err(|e| InputError::new_err(format!("region {region}: {e}")))?;
+    Ok(region)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Results must not depend on the thread count, as in the CLI (`aero::FAER_TASKS`).
+    faer::set_global_parallelism(downwash::aero::faer_par());
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(toml_from_json, m)?)?;
+    m.add_class::<Layout>()?;
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("DownwashError", m.py().get_type::<DownwashError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
