@@ -28,9 +28,11 @@ def cli_json(*argv):
 def _argument(value):
     if isinstance(value, bool):
         raise TypeError("flags are passed by name, not as booleans")
-    if isinstance(value, float):
+    if isinstance(value, (float, np.floating)):
         # repr is the shortest text that reads back as the same double, as Rust parses it.
-        return repr(value)
+        return repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
     return str(value)
 
 

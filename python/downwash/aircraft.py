@@ -96,6 +96,7 @@ class Region:
     def __init__(self, y1, y2, c_mov, dy_cp):
         self.y1, self.y2, self.c_mov, self.dy_cp = map(float, (y1, y2, c_mov, dy_cp))
         self._aircraft = None
+        self._lifting_surface = None
 
     @classmethod
     def parse(cls, text):
@@ -107,7 +108,8 @@ class Region:
             raise ValueError(f"region {text!r}: expected y1=..,y2=..,c_mov=..,dy_cp=..") from error
 
     def __str__(self):
-        return f"y1={self.y1!r},y2={self.y2!r},c_mov={self.c_mov!r},dy_cp={self.dy_cp!r}"
+        y1, y2, c_mov, dy_cp = (float(v) for v in (self.y1, self.y2, self.c_mov, self.dy_cp))
+        return f"y1={y1!r},y2={y2!r},c_mov={c_mov!r},dy_cp={dy_cp!r}"
 
     def __repr__(self):
         return f"Region({self.y1!r}, {self.y2!r}, {self.c_mov!r}, {self.dy_cp!r})"
@@ -116,21 +118,25 @@ class Region:
         """The region's basis matrix on ``aircraft``'s half lattice (``downwash field --basis``,
         paper Eq. 10). ``field`` then uses the same aircraft."""
         self._aircraft = _aircraft(aircraft)
+        self._lifting_surface = lifting_surface
         argv = ["field", self._aircraft.path, "--region", str(self), "--basis"]
-        if lifting_surface is not None:
-            argv += ["--lifting-surface", lifting_surface]
-        return Basis(cli_json(*argv))
+        return Basis(cli_json(*argv, *_surface_flag(lifting_surface)))
 
-    def field(self, control_points, aircraft=None, surface="flap"):
+    def field(self, control_points, aircraft=None, surface="flap", lifting_surface=None):
         """The downwash of a control net on the lattice (``downwash field --json``): the
         covered panels as columns (``index``, ``u``, ``v``, ``coverage``, ``w``) and the
-        spline's description. ``aircraft`` defaults to the one of the last :meth:`basis`."""
-        aircraft = self._aircraft if aircraft is None else _aircraft(aircraft)
+        spline's description. ``aircraft`` and ``lifting_surface`` default to those of the
+        last :meth:`basis`."""
+        if aircraft is None:
+            aircraft, lifting_surface = self._aircraft, lifting_surface or self._lifting_surface
+        else:
+            aircraft = _aircraft(aircraft)
         if aircraft is None:
             raise TypeError("field needs an aircraft: pass aircraft= or call basis(aircraft) first")
         with tempfile.TemporaryDirectory(prefix="downwash-") as folder:
             flags = _movable_flags(self, control_points, surface, folder)
-            return cli_json("field", aircraft.path, *flags, "--surface", surface, "--json")
+            flags += ["--surface", surface, *_surface_flag(lifting_surface), "--json"]
+            return cli_json("field", aircraft.path, *flags)
 
 
 class Basis:
@@ -173,6 +179,10 @@ def read_net(path):
         net[i, l] = columns[name]
         nets.append(net)
     return nets[0] if len(nets) == 1 else tuple(nets)
+
+
+def _surface_flag(lifting_surface):
+    return [] if lifting_surface is None else ["--lifting-surface", lifting_surface]
 
 
 def _aircraft(aircraft):

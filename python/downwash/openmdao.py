@@ -6,15 +6,17 @@ Inputs ``y1``, ``y2`` (fractions of the semi-span) and ``c_mov`` (a chord fracti
 (metres) and ``weights`` (``(w_hinge, w_rbm)``, the spec's first weighting by default).
 Outputs: ``objective`` (the sweep's row objective, Eqs. 13-14), ``rbm_ratio`` (the MLA
 optimum's root bending moment over the clean wing's), ``hinge_all_nm`` (roll and pull
-together) and ``hinge_roll_nm`` (the HQ roll), the numbers of ``downwash sweep``'s rows.
+together) and ``hinge_roll_nm`` (the HQ roll): what ``downwash sweep``'s row of the layout
+reports, taken at the vertices of the HQ and MLA optima rather than the interior-point
+solutions near them (up to 1e-6 of themselves apart), so that they are smooth to rounding
+between the switches of the active sets.
 
-The partials are analytic in the sense of the sweep's refinement: the optimum is solved once,
-and its derivatives follow it with its active set held (the envelope theorem for the
-objective, the optimum's own sensitivity for the other outputs), from differences of the
-programs' data only. The outputs are taken at the vertices of the HQ and MLA optima, so they
-are smooth to rounding between the switches of the active sets. The number of spanwise control
-points, ``round((y2 - y1) b / dy_cp) + 1``, changes the program's shape: keep ``y2 - y1``
-within one band (as ``downwash sweep``'s refinement does) when optimising.
+The partials are the optima's sensitivities: each program is solved once, and at a moved region
+the optimum is the point of the program built there on which the same rows are equalities,
+with central differences (option ``step``) of the programs' data only. For the objective this
+is the envelope theorem; the other outputs follow the optimum itself. The number of spanwise
+control points, ``round((y2 - y1) b / dy_cp) + 1``, changes the programs' shape: keep
+``y2 - y1`` within one band (as ``downwash sweep``'s refinement does) when optimising.
 """
 
 import os

@@ -1,14 +1,17 @@
 """The paper's study and the layout sweep: `downwash optimise` and `downwash sweep`, in process.
 
-A spec is a path to its TOML file or a dict of the same keys. A dict's relative ``aircraft``
-path is taken from the current folder (a file's, as on the command line, from the file's
-folder).
+A spec is a path to its TOML file or a dict of the same keys (numpy numbers and arrays
+allowed). A dict's relative ``aircraft`` path is taken from the current folder (a file's, as on
+the command line, from the file's folder). A sweep's dict is written beside its output folder,
+as ``OUT.spec.toml``, since the store refers to it (``downwash merge`` reads it back).
 """
 
 import json
 import os
 import sys
 import tempfile
+
+import numpy as np
 
 from . import _core
 from ._convert import cli, read_csv
@@ -33,23 +36,24 @@ def sweep(spec, out, backend="auto", progress=True, resume=False, force=False, s
     stop), ``resume=True`` goes on from the finished batches. ``backend`` is ``auto``, ``cpu``
     or ``gpu``; ``progress`` shows a bar per stage (tqdm's, in a notebook too, when tqdm is
     installed; a text bar on standard error otherwise); ``shard`` is ``"i/N"``."""
-    with tempfile.TemporaryDirectory(prefix="downwash-") as scratch:
-        path = _spec_file(spec, scratch)
-        argv = ["sweep", path, "--out", os.fspath(out), "--backend", backend]
-        argv += (["--resume"] if resume else []) + (["--force"] if force else [])
-        argv += ["--shard", shard] if shard is not None else []
-        bar = _bar() if progress else None
-        try:
-            cli(*argv, progress=bar)
-        finally:
-            if bar is not None:
-                bar("finish", "", 0)
-    with open(os.path.join(os.fspath(out), "summary.json")) as handle:
+    out = os.fspath(out)
+    path = _spec_file(spec, None, name=os.path.abspath(out).rstrip(os.sep) + ".spec.toml")
+    argv = ["sweep", path, "--out", out, "--backend", backend]
+    argv += (["--resume"] if resume else []) + (["--force"] if force else [])
+    argv += ["--shard", shard] if shard is not None else []
+    bar = _bar() if progress else None
+    try:
+        cli(*argv, progress=bar)
+    finally:
+        if bar is not None:
+            bar("finish", "", 0)
+    with open(os.path.join(out, "summary.json")) as handle:
         return json.load(handle)
 
 
-def _spec_file(spec, folder):
-    """The path of ``spec``: itself, or a dict written as TOML into ``folder``."""
+def _spec_file(spec, folder, name=None):
+    """The path of ``spec``: itself, or a dict written as TOML to ``name`` (into ``folder`` by
+    default)."""
     if isinstance(spec, (str, os.PathLike)):
         return os.fspath(spec)
     if not isinstance(spec, dict):
@@ -57,10 +61,19 @@ def _spec_file(spec, folder):
     spec = dict(spec)
     if isinstance(spec.get("aircraft"), (str, os.PathLike)):
         spec["aircraft"] = os.path.abspath(os.fspath(spec["aircraft"]))
-    path = os.path.join(folder, "spec.toml")
+    path = name or os.path.join(folder, "spec.toml")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    text = _core.toml_from_json(json.dumps(spec, default=_plain))
     with open(path, "w") as handle:
-        handle.write(_core.toml_from_json(json.dumps(spec)))
+        handle.write(text)
     return path
+
+
+def _plain(value):
+    """numpy's numbers and arrays as JSON's."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not a spec value")
 
 
 def _bar():

@@ -8,13 +8,16 @@
 //!
 //! Errors: bad input raises `downwash.InputError` (a `ValueError`) whose message is the CLI's
 //! one line without the `downwash: error: ` prefix; anything else `downwash.DownwashError` (a
-//! `RuntimeError`). A panic becomes a `DownwashError` naming it as an internal error.
+//! `RuntimeError`). A panic in any call becomes a `DownwashError` naming it as an internal
+//! error.
 //!
 //! Long calls run on a worker thread while the calling thread waits without the GIL, waking
 //! every [`POLL`] to run Python's signal handlers and to forward progress to the Python
-//! callback. A Ctrl-C raises `KeyboardInterrupt` at once; a sweep also stops before its next
-//! batch (its finished batches stay in its store, so `resume=True` goes on), while any other
-//! command finishes on its worker and its answer is dropped.
+//! callback. On a Ctrl-C a sweep stops before its next batch (its finished batches stay in
+//! its store, so `resume=True` goes on); any other command (seconds, as Python calls them)
+//! finishes its work, which is dropped; then `KeyboardInterrupt` is raised. Waiting for the
+//! worker keeps it from writing into a folder the caller is already removing; a second Ctrl-C
+//! stops the wait and leaves the worker to finish in the background.
 
 use downwash::cli::{Cli, Command, is_input_error, usage_message};
 use downwash::model::InputError as CliInputError;
@@ -109,14 +112,13 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Waits for the worker's answer without the GIL, forwarding progress to `progress` and
-/// raising a pending signal's exception (or the callback's) after asking the worker to stop;
-/// a `stoppable` worker (a sweep) is waited for until it has stopped.
+/// raising a pending signal's exception (or the callback's) once the worker, asked to stop,
+/// has stopped.
 fn wait(
     py: Python<'_>,
     mut events: Receiver<Event>,
     stop: &AtomicBool,
     progress: Option<&Bound<'_, PyAny>>,
-    stoppable: bool,
 ) -> PyResult<String> {
     loop {
         // The receiver travels into the GIL-free closure and back (it is `Send`, not `Sync`).
@@ -140,16 +142,14 @@ fn wait(
         };
         if let Some(error) = interrupted {
             stop.store(true, Ordering::Relaxed);
-            if stoppable {
-                settle(py, events);
-            }
+            settle(py, events);
             return Err(error);
         }
     }
 }
 
-/// Waits for a stopping worker to finish its batch and close its store, so that a resumed
-/// run finds it whole; a second Ctrl-C stops waiting.
+/// Waits for a stopping worker: a sweep finishes its batch and closes its store (so that a
+/// resumed run finds it whole), another command its work. A second Ctrl-C stops waiting.
 fn settle(py: Python<'_>, mut events: Receiver<Event>) {
     loop {
         let (event, back) = py.detach(move || (events.recv_timeout(POLL), events));
@@ -173,7 +173,6 @@ fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Bound<'_, PyAny>>) ->
     use clap::Parser;
     let cli = Cli::try_parse_from(std::iter::once("downwash".to_string()).chain(argv))
         .map_err(|e| InputError::new_err(usage_message(&e)))?;
-    let stoppable = matches!(cli.command, Command::Sweep(_));
     let (sender, events) = channel();
     let stop = Arc::new(AtomicBool::new(false));
     let reporter = Reporter {
@@ -196,7 +195,7 @@ fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Bound<'_, PyAny>>) ->
         };
         let _ = sender.send(Event::Done(result));
     });
-    wait(py, events, &stop, progress.as_ref(), stoppable)
+    wait(py, events, &stop, progress.as_ref())
 }
 
 /// A JSON object as TOML text (a spec given to Python as a dict); `null` has no TOML form.
@@ -239,11 +238,14 @@ impl Layout {
             return Err(InputError::new_err(error.to_string()));
         }
         let weights = loaded.spec.mla.weights.clone();
-        // The probe borrows its spec for as long as the component lives, which in a Python
-        // session is as long as the process: one spec per component, never freed.
-        let loaded: &'static LoadedSweep = Box::leak(Box::new(loaded));
+        let loaded = kept(&spec, loaded);
         let probe = py
-            .detach(|| LayoutProbe::new(loaded, flight_point as usize))
+            .detach(|| {
+                catch_unwind(AssertUnwindSafe(|| {
+                    LayoutProbe::new(loaded, flight_point as usize)
+                }))
+            })
+            .map_err(|payload| DownwashError::new_err(panic_message(payload.as_ref())))?
             .map_err(|e| DownwashError::new_err(format!("{:#}", anyhow::Error::from(e))))?;
         Ok(Self { probe, weights })
     }
@@ -263,9 +265,8 @@ impl Layout {
         weights: (f64, f64),
     ) -> PyResult<Option<[f64; LayoutOutputs::COUNT]>> {
         let region = checked_region(region)?;
-        Ok(py
-            .detach(|| self.probe.outputs(region, [weights.0, weights.1]))
-            .map(|o| o.as_array()))
+        let outputs = unwinding(py, || self.probe.outputs(region, [weights.0, weights.1]))?;
+        Ok(outputs.map(|o| o.as_array()))
     }
 
     /// The derivatives of [`Self::evaluate`]'s outputs in `(y1, y2, c_mov)`, `[output][input]`,
@@ -284,11 +285,36 @@ impl Layout {
                 "step = {step}: must be a positive number"
             )));
         }
-        Ok(py.detach(|| {
+        unwinding(py, || {
             self.probe
                 .output_jacobian(region, [weights.0, weights.1], step)
-        }))
+        })
     }
+}
+
+/// `work` without the GIL, a panic in it as a `DownwashError` (not pyo3's `PanicException`,
+/// which `except Exception` and OpenMDAO would not catch).
+fn unwinding<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
+        .map_err(|payload| DownwashError::new_err(panic_message(payload.as_ref())))
+}
+
+/// The loaded spec at `path`, kept for the rest of the process: a probe borrows its spec, and
+/// a component lives as long as the Python session. The same spec file with the same text is
+/// kept once, however many components (or `Problem.setup` calls) load it.
+fn kept(path: &std::path::Path, loaded: LoadedSweep) -> &'static LoadedSweep {
+    use std::sync::Mutex;
+    type Kept = Vec<(std::path::PathBuf, String, &'static LoadedSweep)>;
+    static KEPT: Mutex<Kept> = Mutex::new(Vec::new());
+    let place = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut kept = KEPT.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, _, spec)) = kept.iter().find(|(p, t, _)| *p == place && *t == text) {
+        return spec;
+    }
+    let spec: &'static LoadedSweep = Box::leak(Box::new(loaded));
+    kept.push((place, text, spec));
+    spec
 }
 
 fn checked_region((y1, y2, c_mov, dy_cp): (f64, f64, f64, f64)) -> PyResult<Region> {

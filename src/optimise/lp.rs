@@ -269,6 +269,30 @@ impl Lp {
         Some(moved)
     }
 
+    /// The program with the rows of `like`, taken from this one by family and label (the
+    /// k-th row of a label to the k-th): the rows a lazily grown program `like` had, in its
+    /// order, from the whole program built with other data. `None` if a row is missing.
+    pub fn rows_like(&self, like: &Lp) -> Option<Lp> {
+        use std::collections::HashMap;
+        let mut places: HashMap<(Family, &str), Vec<usize>> = HashMap::new();
+        for (i, row) in self.rows.iter().enumerate().rev() {
+            places.entry((row.family, &row.label)).or_default().push(i);
+        }
+        let rows = like
+            .rows
+            .iter()
+            .map(|row| {
+                let i = places.get_mut(&(row.family, row.label.as_str()))?.pop()?;
+                Some(self.rows[i].clone())
+            })
+            .collect::<Option<Vec<Row>>>()?;
+        let moved = Lp {
+            rows,
+            ..self.clone()
+        };
+        like.same_shape(&moved).then_some(moved)
+    }
+
     /// The same program without the rows of `families`.
     pub fn without(&self, families: &[Family]) -> Lp {
         Lp {

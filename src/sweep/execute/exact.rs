@@ -119,7 +119,8 @@ impl Context<'_> {
     /// [`Self::programs`]; with `polish`, the HQ roll from the vertex of its optimum
     /// ([`crate::optimise::lp::Lp::through_active`]) rather than the interior-point solution
     /// near it, so that the roll is a smooth function of the region to rounding, not to the
-    /// solver's tolerance (what differences of the outputs need).
+    /// solver's tolerance (what differences of the outputs need), and that vertex is kept in
+    /// [`Programs::hq`] for [`Self::programs_along`].
     pub(super) fn programs_with(
         &self,
         point: &FlightPointSetup,
@@ -127,18 +128,13 @@ impl Context<'_> {
         region: Region,
         polish: bool,
     ) -> Result<Result<Programs, String>, OptimiseError> {
-        let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
-        let model =
-            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?
-                .with_hinge_load(self.sweep.spec.hinge_load);
-        let roll_rate = self.sweep.spec.hq.roll_rate_deg_s.to_radians();
-        let chordwise = self.sweep.chordwise;
+        let model = self.model(point, operator, region)?;
         let mut solved = Vec::new();
         let (hq, hq_index, _) = solve_hq(
             &model,
             &self.limits,
-            roll_rate,
-            chordwise,
+            self.roll_rate_rad_s(),
+            self.sweep.chordwise,
             &self.envelope,
             |_, solver, solution| {
                 if polish && solution.is_optimal() {
@@ -150,27 +146,88 @@ impl Context<'_> {
             return Ok(Err(format!("HQ {}", hq.status)));
         }
         // The program whose optimum `solve_hq` returned: the last stage with its `x`.
-        let polished = solved
-            .iter()
+        let vertex = solved
+            .into_iter()
             .rev()
             .find(|(_, s)| s.x == hq.x)
-            .and_then(|(lp, s)| lp.through_active(&lp.active_rows(&s.x, &s.duals), &s.x));
-        let roll = hq_state(&model, &hq_index, polished.as_deref().unwrap_or(&hq.x));
+            .and_then(|(lp, s)| {
+                let active = lp.active_rows(&s.x, &s.duals);
+                let x = lp.through_active(&active, &s.x)?;
+                Some(HqVertex { lp, active, x })
+            });
+        let roll = hq_state(&model, &hq_index, vertex.as_ref().map_or(&hq.x, |v| &v.x));
+        Ok(self.finish(model, roll, vertex))
+    }
+
+    /// The programs of `region` with the HQ optimum not solved again but moved from `base`:
+    /// the point of the HQ program built at `region` on which `base`'s active rows hold as
+    /// equalities. `None` where that program has another shape.
+    pub(super) fn programs_along(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        region: Region,
+        base: &HqVertex,
+    ) -> Option<Programs> {
+        let model = self.model(point, operator, region).ok()?;
+        let (full, index) = problem::hq(
+            &model,
+            &self.limits,
+            self.roll_rate_rad_s(),
+            self.sweep.chordwise,
+            &self.envelope,
+        );
+        let lp = full.rows_like(&base.lp)?;
+        let x = lp.through_active(&base.active, &base.x)?;
+        let roll = hq_state(&model, &index, &x);
+        let vertex = HqVertex {
+            lp,
+            active: base.active.clone(),
+            x,
+        };
+        self.finish(model, roll, Some(vertex)).ok()
+    }
+
+    fn model(
+        &self,
+        point: &FlightPointSetup,
+        operator: &SurfaceOperator,
+        region: Region,
+    ) -> Result<AffineModel, OptimiseError> {
+        let spline = SplineSurface::new(region, SurfaceSpec::default(), self.panels.span_m)?;
+        Ok(
+            AffineModel::from_operator(&self.setup, point, operator, spline, self.panels.clone())?
+                .with_hinge_load(self.sweep.spec.hinge_load),
+        )
+    }
+
+    fn roll_rate_rad_s(&self) -> f64 {
+        self.sweep.spec.hq.roll_rate_deg_s.to_radians()
+    }
+
+    /// The MLA inputs from `roll` and the MLA program (weights unset).
+    fn finish(
+        &self,
+        model: AffineModel,
+        roll: HqState,
+        hq: Option<HqVertex>,
+    ) -> Result<Programs, String> {
         let Some(parts) = self.mla_parts(&model, &roll.flap, &roll.aileron) else {
-            return Ok(Err("no MLA trim".into()));
+            return Err("no MLA trim".into());
         };
         let unit = Weights {
             hinge: 1.0,
             rbm: 1.0,
         };
         let (lp, index) = problem::mla(&model, &self.data(&parts, roll.hinge_nm), unit, None);
-        Ok(Ok(Programs {
+        Ok(Programs {
             model,
             roll,
             parts,
             lp,
             index,
-        }))
+            hq,
+        })
     }
 
     /// The MLA objective of weighting `w` on `programs`' variables, and the constant that
@@ -358,4 +415,14 @@ pub(super) struct Programs {
     pub parts: MlaParts,
     pub lp: Lp,
     pub index: MlaIndex,
+    /// The HQ optimum's vertex, when the programs were built to be polished.
+    pub hq: Option<HqVertex>,
+}
+
+/// The HQ program a roll came from (the rows its last solve had), its active rows and the
+/// vertex of its optimum.
+pub(super) struct HqVertex {
+    pub lp: Lp,
+    pub active: Vec<usize>,
+    pub x: Vec<f64>,
 }

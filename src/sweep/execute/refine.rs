@@ -345,13 +345,15 @@ impl LayoutProbe<'_> {
 
     /// The derivatives of [`Self::outputs`] in `(y1, y2, c_mov)`: `jacobian[o][k]`.
     ///
-    /// The objective's row is the envelope theorem's ([`Self::gradient`]). The other outputs
-    /// are not optimal values, so their derivatives follow the optimum itself: where its active
-    /// set holds, the optimum at a moved region is the point of the moved program on which the
-    /// same rows are equalities ([`through_active`]), and each output is evaluated there, by
-    /// central differences of step `step` in the data (the MLA program solved once; each side
-    /// costs the model and the HQ re-solve). A side whose program has another shape falls back
-    /// to the one-sided difference.
+    /// Sensitivity analysis of the two optima, solved once each: where the active sets hold,
+    /// the HQ optimum at a moved region is the point of the HQ program built there on which
+    /// the same rows are equalities, and the MLA optimum likewise in the MLA program built
+    /// from that roll ([`crate::optimise::lp::Lp::through_active`]). Each output is evaluated
+    /// there, by central differences of step `step` in the programs' data, so no program is
+    /// solved at a moved region. For the objective this is the envelope theorem's derivative
+    /// (a stationary Lagrangian); the other outputs are not optimal values and follow the
+    /// optimum itself. A side whose programs have another shape falls back to the one-sided
+    /// difference.
     pub fn output_jacobian(
         &self,
         region: Region,
@@ -365,8 +367,11 @@ impl LayoutProbe<'_> {
         let (_, base, solution) = layout.last.as_ref()?;
         let centre = LayoutOutputs::from_row(layout.best.as_ref()?)?.as_array();
         let active = base.lp.active_rows(&solution.x, &solution.duals);
+        let hq = base.hq.as_ref()?;
         let at = |t: &[f64; refine::N]| -> Option<[f64; LayoutOutputs::COUNT]> {
-            let (moved, _) = layout.programs(t)?;
+            let moved =
+                self.context
+                    .programs_along(&self.point, &self.operator, layout.region(t), hq)?;
             if !base.lp.same_shape(&moved.lp) {
                 return None;
             }
