@@ -22,7 +22,8 @@ def root():
 
 @pytest.fixture(scope="session")
 def cli_binary():
-    """The `downwash` binary of this checkout (`cargo build --release` if it is not built)."""
+    """The `downwash` binary of this checkout (`cargo build --release` if it is not built):
+    the README's test command builds it first, with `cargo test --release`."""
     binary = pathlib.Path(os.environ.get("DOWNWASH_BIN", ROOT / "target" / "release" / "downwash"))
     if not binary.exists():
         subprocess.run(["cargo", "build", "--release", "--locked"], cwd=ROOT, check=True)
