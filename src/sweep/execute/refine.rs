@@ -388,7 +388,6 @@ impl LayoutProbe<'_> {
             let row = self.context.exact_row(blank, &moved, &moved_solution);
             LayoutOutputs::from_row(&row).map(|o| o.as_array())
         };
-        let mut jacobian = [[0.0; refine::N]; LayoutOutputs::COUNT];
         let sides: Vec<[f64; LayoutOutputs::COUNT]> = (0..refine::N)
             .into_par_iter()
             .map(|k| {
@@ -407,11 +406,8 @@ impl LayoutProbe<'_> {
                 }
             })
             .collect::<Option<_>>()?;
-        for (k, side) in sides.iter().enumerate() {
-            for o in 0..LayoutOutputs::COUNT {
-                jacobian[o][k] = side[o];
-            }
-        }
-        Some(jacobian)
+        Some(std::array::from_fn(|o| {
+            std::array::from_fn(|k| sides[k][o])
+        }))
     }
 }
