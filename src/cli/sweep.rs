@@ -95,6 +95,9 @@ struct CsvRow {
     feasible: bool,
     status: String,
     stage: &'static str,
+    /// Refined rows: why the refinement stopped (`converged`, `at a bound`, `at a kink`,
+    /// `out of trials`, `no gradient`).
+    refine_stop: String,
     region: String,
     surface: &'static str,
     manoeuvre: &'static str,
@@ -144,6 +147,7 @@ fn csv_row(row: &Row) -> CsvRow {
         feasible: row.feasible,
         status: row.status.clone(),
         stage: row.stage.name(),
+        refine_stop: row.refine_stop.clone().unwrap_or_default(),
         region: if exact {
             region_text(&row.region)
         } else {

@@ -1,30 +1,31 @@
-//! The refinement of a layout's geometry (issue 10): a trust-region SQP over the region's
-//! `(y1, y2, c_mov)` with `dy_cp` held, on the exact optimal value of the layout's MLA program,
-//! and the gradient of that value from the program's duals (the envelope theorem).
+//! The refinement of a layout's geometry (issue 10, made exact in issue 32): a trust-region
+//! SQP over the region's `(y1, y2, c_mov)` with `dy_cp` held, on the exact optimal value of the
+//! layout's programs, with the slopes of that value taken from the programs' data along the
+//! optimum's active sets ([`crate::sweep::execute`]'s layouts; this module knows only numbers).
 //!
-//! **The gradient.** At region parameters `theta` the MLA program is `min c(theta)'x` subject
-//! to `A(theta) x <= b(theta)` (and equalities), with optimal value `J(theta)` and optimal
-//! primal-dual pair `(x*, y*)`. Where the optimum is unique and its active set does not change,
-//! `dJ/dtheta = d/dtheta [c'x* + y*'(A x* - b)]` at `(x*, y*)` held fixed (the envelope theorem;
-//! e.g. Fiacco, *Introduction to Sensitivity and Stability Analysis in Nonlinear Programming*,
-//! 1983, Thm. 3.4.1). The program's data depend on the region through the B-spline basis on the
-//! panels (the coverage of a panel is continuous in the region's edges, so the data are), the
-//! affine model built from it, and the HQ roll re-solved on that model (its budgets, Eq. 16,
-//! and `M_beta,roll`, `M_beta,max`). [`envelope_gradient`] differentiates that data map by
-//! forward differences and contracts it with `(x*, y*)`: the MLA program is solved once per
-//! gradient, never at the perturbed regions (each perturbed side costs the model and the HQ
-//! re-solve only). A side whose program has another shape (a strip entering the region, a
-//! region off the surface) is replaced by the backward side.
+//! **The model.** Each iteration solves, with clarabel, the QP `min m(d) + d'Bd / 2` over the
+//! constraints and the trust region `|d|_inf <= Delta`, with `B` a damped-BFGS model of the
+//! Hessian (Powell, 1978), and evaluates the exact value at `theta + d`. The linear part `m`
+//! is `g'd` in the parameters whose slope is [`Derivative::Smooth`]. At a
+//! [`Derivative::Kink`] (an active set switches within the differences' step, or a strip
+//! enters the region) it takes each side's own slope: `f d+ - b d-` with `d = d+ - d-`,
+//! `d+, d- >= 0`, where the backward slope `b` is at most the forward one `f` (a convex kink;
+//! a valley where `b <= 0 <= f`, from which neither side descends), and where `b > f` (a ridge,
+//! both sides descending) the step keeps to the steeper side; a side that has no value (off
+//! the surface) is closed. So no step is taken on a slope averaged across a kink.
 //!
-//! **The SQP.** The constraints are linear: the spec's ranges of `y1`, `y2` and `c_mov`, and the
-//! band of spans `y2 - y1` in which the region keeps its number of spanwise control points (so
-//! that the program keeps its shape and `dy_cp` stays the spec's). Each iteration solves, with
-//! clarabel, the QP `min g'd + d'Bd / 2` over the constraints and the trust region
-//! `|d|_inf <= Delta`, with `B` a damped-BFGS model (Powell, 1978) of the Hessian, and evaluates
-//! the exact program at `theta + d`. A step is taken only if it lowers the exact value, so a
-//! refined layout is never worse than the one it started from; the radius follows the ratio of
-//! the actual to the predicted decrease. `J` has kinks where a panel strip enters or leaves the
-//! region; the trust region and the acceptance test keep the iteration safe across them.
+//! **Acceptance.** A step is taken only if the exact value falls by more than the solver's
+//! noise, [`NOISE`] `|J|` (ten times the accepted solves' tolerance: the HQ tie-break's vertex
+//! switches shift the value by about 1e-8), so a refined layout is never worse than the one it
+//! started from and never moves on noise; the radius follows the ratio of the actual to the
+//! predicted decrease.
+//!
+//! **Stopping.** [`Stop`] says why it ended: the model promises no decrease above the noise
+//! (**converged**; **at a bound** where a parameter that would still descend lies on the
+//! sweep's range or the span band that keeps the count of spanwise control points; **at a
+//! kink** where one is a valley kink), the radius fell below [`SMALLEST_RADIUS`] with no step
+//! accepted at it (**converged**: no step down to 1e-5 of the span and chord lowers the value
+//! by more than the noise), or the budget of trial layouts was spent (**out of trials**).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -33,6 +34,10 @@ use clarabel::solver::{
 
 /// The number of refined parameters: `y1, y2, c_mov`.
 pub const N: usize = 3;
+
+/// The relative decrease below which a step is noise: ten times the accepted solves' relative
+/// tolerance ([`crate::optimise::lp::ACCEPT`]).
+pub const NOISE: f64 = 10.0 * crate::optimise::lp::ACCEPT;
 
 /// The linear constraints of the refinement: `lower <= theta <= upper` and
 /// `span[0] <= theta[1] - theta[0] <= span[1]`.
@@ -50,14 +55,88 @@ impl Constraints {
             && span >= self.span[0]
             && span <= self.span[1]
     }
+
+    /// Whether `theta` can move by `length` in parameter `k`'s direction `sign` and stay inside.
+    fn can_move(&self, theta: &[f64; N], k: usize, sign: f64, length: f64) -> bool {
+        let mut moved = *theta;
+        moved[k] += sign * length;
+        self.contains(&moved)
+    }
 }
+
+/// The value's slope in one parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Derivative {
+    Smooth(f64),
+    /// The slope on each side of a kink, `None` for a side without a value.
+    Kink {
+        backward: Option<f64>,
+        forward: Option<f64>,
+    },
+}
+
+impl Derivative {
+    /// The slope a step of sign `sign` meets (the smooth one on either side).
+    fn towards(&self, sign: f64) -> Option<f64> {
+        match *self {
+            Derivative::Smooth(g) => Some(g),
+            Derivative::Kink { backward, forward } => {
+                if sign >= 0.0 {
+                    forward
+                } else {
+                    backward
+                }
+            }
+        }
+    }
+
+    /// The steepest rate of descent from here along either direction, and that direction
+    /// (0 where neither descends).
+    fn descent(&self) -> (f64, f64) {
+        let forward = self.towards(1.0).map_or(0.0, |f| -f);
+        let backward = self.towards(-1.0).unwrap_or(0.0);
+        if forward >= backward && forward > 0.0 {
+            (forward, 1.0)
+        } else if backward > 0.0 {
+            (backward, -1.0)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
+/// The value's slopes in the `N` parameters.
+pub type Gradient = [Derivative; N];
 
 /// What the SQP minimises.
 pub trait Objective {
     /// The exact value at `theta`, or `None` where there is none (no roll, no trim).
     fn value(&mut self, theta: &[f64; N]) -> Option<f64>;
-    /// The gradient at the last point whose value was asked for and accepted.
-    fn gradient(&mut self, theta: &[f64; N]) -> Option<[f64; N]>;
+    /// The slopes at `theta`, the last point whose value was asked for.
+    fn gradient(&mut self, theta: &[f64; N]) -> Option<Gradient>;
+}
+
+/// Why the SQP stopped (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    Converged,
+    AtBound,
+    AtKink,
+    OutOfTrials,
+    /// The start has no slopes (no value at a moved region): not refined.
+    NoGradient,
+}
+
+impl Stop {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stop::Converged => "converged",
+            Stop::AtBound => "at a bound",
+            Stop::AtKink => "at a kink",
+            Stop::OutOfTrials => "out of trials",
+            Stop::NoGradient => "no gradient",
+        }
+    }
 }
 
 /// Where the SQP stopped.
@@ -65,17 +144,62 @@ pub trait Objective {
 pub struct Outcome {
     pub theta: [f64; N],
     pub value: f64,
-    /// Steps taken (each lowered the value).
+    /// Steps taken (each lowered the value by more than the noise).
     pub steps: usize,
     /// Trial points evaluated.
     pub trials: usize,
+    pub stop: Stop,
 }
 
 /// The first trust radius, in the parameters' units (fractions of span and chord).
 const FIRST_RADIUS: f64 = 0.02;
 const LARGEST_RADIUS: f64 = 0.2;
-/// Radii below this end the iteration: a hundredth of a percent of the span.
-const SMALLEST_RADIUS: f64 = 1e-4;
+/// Radii below this end the iteration: 1e-5 of the span, 0.3 mm on the reference aircraft.
+pub const SMALLEST_RADIUS: f64 = 1e-5;
+/// The downshift of a cut per squared distance, relative to the value (see [`Plane::cut`]).
+const DOWNSHIFT: f64 = 1.0;
+
+/// The most cutting planes of rejected trials the model keeps.
+const BUNDLE: usize = 8;
+
+/// A cutting plane from a rejected trial: the value and slopes there.
+#[derive(Debug, Clone, Copy)]
+struct Plane {
+    theta: [f64; N],
+    value: f64,
+    slopes: Gradient,
+}
+
+impl Plane {
+    /// The plane as a cut at `theta` (value `value`): `J(theta + d) >= value + s'd - alpha`
+    /// with each slope taken on the side that faces `theta` and `alpha >= 0` the plane's
+    /// distance below the value there: its linearisation error, made non-negative so that
+    /// the cut never excludes staying put, and at least [`DOWNSHIFT`] `|J| |theta - t|^2`, so
+    /// that a plane from farther away (another piece of a value that is not convex, perhaps
+    /// beyond a jump of the HQ tie-break) constrains the step less (the downshifting of
+    /// non-convex bundle methods; Kiwiel, *Methods of Descent for Nondifferentiable
+    /// Optimization*, 1985, ch. 4). `None` where a slope facing `theta` has no value.
+    fn cut(&self, theta: &[f64; N], value: f64) -> Option<([f64; N], f64)> {
+        let mut slopes = [0.0; N];
+        let mut offset = self.value;
+        for k in 0..N {
+            let towards = theta[k] - self.theta[k];
+            slopes[k] = match self.slopes[k] {
+                // Level with `theta` in this parameter: either side serves.
+                Derivative::Kink { backward, forward } if towards == 0.0 => forward.or(backward)?,
+                slope => slope.towards(towards)?,
+            };
+            offset += slopes[k] * towards;
+        }
+        let distance: f64 = (0..N).map(|k| (theta[k] - self.theta[k]).powi(2)).sum();
+        Some((
+            slopes,
+            (value - offset)
+                .abs()
+                .max(DOWNSHIFT * value.abs() * distance),
+        ))
+    }
+}
 
 /// The SQP from `theta` (inside `constraints`, with value `value`), at most `max_trials`
 /// evaluations of the objective.
@@ -91,40 +215,69 @@ pub fn minimise(
         value,
         steps: 0,
         trials: 0,
+        stop: Stop::NoGradient,
     };
     let Some(mut gradient) = objective.gradient(&theta) else {
         return at;
     };
-    let scale = norm(&gradient).max(1e-12) / FIRST_RADIUS;
+    let scale = gradient
+        .iter()
+        .map(|d| d.descent().0.powi(2))
+        .sum::<f64>()
+        .sqrt()
+        .max(1e-12)
+        / FIRST_RADIUS;
     let mut hessian = [[0.0; N]; N];
     for (k, row) in hessian.iter_mut().enumerate() {
         row[k] = scale;
     }
     let mut radius = FIRST_RADIUS;
-    while at.trials < max_trials && radius >= SMALLEST_RADIUS {
-        let Some(step) = qp_step(&gradient, &hessian, &at.theta, constraints, radius) else {
-            break;
-        };
-        let predicted = -(dot(&gradient, &step) + 0.5 * dot(&step, &apply(&hessian, &step)));
-        let length = step.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
-        if predicted <= 1e-12 * (1.0 + at.value.abs()) || length < 1e-12 {
+    let mut bundle: Vec<Plane> = Vec::new();
+    loop {
+        let noise = NOISE * at.value.abs().max(1e-12);
+        if radius < SMALLEST_RADIUS {
+            at.stop = Stop::Converged;
             break;
         }
+        let cuts: Vec<([f64; N], f64)> = bundle
+            .iter()
+            .filter_map(|p| p.cut(&at.theta, at.value))
+            .collect();
+        let step = qp_step(&gradient, &cuts, &hessian, &at.theta, constraints, radius);
+        let Some((step, predicted)) = step.filter(|(_, predicted)| *predicted > noise) else {
+            at.stop = why_stationary(&gradient, &at.theta, constraints, noise);
+            break;
+        };
+        if at.trials >= max_trials {
+            at.stop = Stop::OutOfTrials;
+            break;
+        }
+        let length = step.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
         let exact: [f64; N] = std::array::from_fn(|k| at.theta[k] + step[k]);
         // On a grid of 1e-7 where that stays inside: layouts a user can type.
         let rounded = exact.map(|t| (t * 1e7).round() / 1e7);
-        let trial = if constraints.contains(&rounded) {
+        let trial = if constraints.contains(&rounded) && rounded != at.theta {
             rounded
         } else {
             exact
         };
         let step: [f64; N] = std::array::from_fn(|k| trial[k] - at.theta[k]);
         at.trials += 1;
-        let actual = objective
-            .value(&trial)
-            .map_or(f64::NEG_INFINITY, |v| at.value - v);
-        if actual <= 1e-12 * (1.0 + at.value.abs()) {
-            radius = length / 4.0;
+        let trial_value = objective.value(&trial);
+        let actual = trial_value.map_or(f64::NEG_INFINITY, |v| at.value - v);
+        if actual <= noise {
+            // A null step: the trial's slopes cut the model where it promised too much.
+            if let Some(slopes) = trial_value.and_then(|_| objective.gradient(&trial)) {
+                if bundle.len() == BUNDLE {
+                    bundle.remove(0);
+                }
+                bundle.push(Plane {
+                    theta: trial,
+                    value: trial_value.unwrap_or_default(),
+                    slopes,
+                });
+            }
+            radius = length / 2.0;
             continue;
         }
         let ratio = actual / predicted;
@@ -132,11 +285,16 @@ pub fn minimise(
         at.value -= actual;
         at.steps += 1;
         let Some(next) = objective.gradient(&trial) else {
+            at.stop = Stop::NoGradient;
             break;
         };
-        let change: [f64; N] = std::array::from_fn(|k| next[k] - gradient[k]);
+        let change: [f64; N] = std::array::from_fn(|k| {
+            let sign = step[k].signum();
+            next[k].towards(sign).unwrap_or(0.0) - gradient[k].towards(sign).unwrap_or(0.0)
+        });
         damped_bfgs(&mut hessian, &step, &change);
         gradient = next;
+        bundle.retain(|p| (0..N).all(|k| (p.theta[k] - at.theta[k]).abs() <= LARGEST_RADIUS));
         if ratio < 0.25 {
             radius = length / 2.0;
         } else if ratio > 0.75 && length >= 0.99 * radius {
@@ -146,16 +304,61 @@ pub fn minimise(
     at
 }
 
+/// Why no step promises a decrease above `noise`: a parameter that would descend is held by
+/// a constraint (at a bound), or one sits in a valley kink (at a kink), or neither.
+fn why_stationary(
+    gradient: &Gradient,
+    theta: &[f64; N],
+    constraints: &Constraints,
+    noise: f64,
+) -> Stop {
+    // A slope matters if a step of the largest radius along it would beat the noise.
+    let matters = |rate: f64| rate * LARGEST_RADIUS > noise;
+    let held = (0..N).any(|k| {
+        let (rate, sign) = gradient[k].descent();
+        let closed = matches!(
+            gradient[k],
+            Derivative::Kink { backward: None, .. } | Derivative::Kink { forward: None, .. }
+        );
+        (matters(rate) && !constraints.can_move(theta, k, sign, SMALLEST_RADIUS))
+            || (closed && sign == 0.0)
+    });
+    // A side without a value is a bound of the layouts (off the surface), not a kink.
+    let valley = gradient.iter().any(|d| match *d {
+        Derivative::Kink {
+            backward: Some(b),
+            forward: Some(f),
+        } => d.descent().1 == 0.0 && (matters(b.abs()) || matters(f.abs())),
+        _ => false,
+    });
+    if held {
+        Stop::AtBound
+    } else if valley {
+        Stop::AtKink
+    } else {
+        Stop::Converged
+    }
+}
+
 fn dot(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
 
-fn norm(a: &[f64; N]) -> f64 {
-    dot(a, a).sqrt()
-}
-
 fn apply(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
     std::array::from_fn(|i| dot(&m[i], v))
+}
+
+/// The model's linear change along `step`: each parameter's slope on the side it moves to.
+fn model_linear(gradient: &Gradient, step: &[f64; N]) -> f64 {
+    (0..N)
+        .map(|k| {
+            if step[k] == 0.0 {
+                0.0
+            } else {
+                gradient[k].towards(step[k]).unwrap_or(f64::INFINITY) * step[k]
+            }
+        })
+        .sum()
 }
 
 /// Powell's damped BFGS update, which keeps `B` positive definite whatever the curvature.
@@ -183,139 +386,234 @@ fn damped_bfgs(hessian: &mut [[f64; N]; N], step: &[f64; N], change: &[f64; N]) 
     }
 }
 
-/// The QP step: `min g'd + d'Bd / 2` with `theta + d` inside `constraints` and `|d| <= radius`.
+/// How the QP treats one parameter's slope.
+enum Linear {
+    /// `g d`, either sign.
+    Both(f64),
+    /// A convex kink: `f d+ - b d-`, with `d = d+ - d-`.
+    Split { backward: f64, forward: f64 },
+    /// One side only: `g d` with `d` of sign `sign` (or `d = 0` for sign 0).
+    OneSide(f64, f64),
+}
+
+fn linear(derivative: &Derivative) -> Linear {
+    match *derivative {
+        Derivative::Smooth(g) => Linear::Both(g),
+        Derivative::Kink {
+            backward: Some(b),
+            forward: Some(f),
+        } if b <= f => Linear::Split {
+            backward: b,
+            forward: f,
+        },
+        Derivative::Kink {
+            backward: Some(b),
+            forward: Some(f),
+        } => {
+            // A ridge: both sides descend; the steeper one.
+            if -f >= b {
+                Linear::OneSide(f, 1.0)
+            } else {
+                Linear::OneSide(b, -1.0)
+            }
+        }
+        Derivative::Kink {
+            backward: None,
+            forward: Some(f),
+        } => Linear::OneSide(f, 1.0),
+        Derivative::Kink {
+            backward: Some(b),
+            forward: None,
+        } => Linear::OneSide(b, -1.0),
+        Derivative::Kink { .. } => Linear::OneSide(0.0, 0.0),
+    }
+}
+
+/// The QP step: `min v + d'Bd / 2` with `v` above the model of the slopes here (each
+/// parameter's as [`linear`] treats it) and above every cut `s'd - alpha`, `theta + d`
+/// inside `constraints` and `|d| <= radius`. Returns the step and the decrease the model
+/// promises, `-(v + d'Bd / 2)`.
 fn qp_step(
-    gradient: &[f64; N],
+    gradient: &Gradient,
+    cuts: &[([f64; N], f64)],
     hessian: &[[f64; N]; N],
     theta: &[f64; N],
     constraints: &Constraints,
     radius: f64,
-) -> Option<[f64; N]> {
-    // Upper triangle of B, by columns.
+) -> Option<([f64; N], f64)> {
+    let linears: Vec<Linear> = gradient.iter().map(linear).collect();
+    // Variables: d (N), then d+ and d- of each split parameter, then v.
+    let splits: Vec<usize> = (0..N)
+        .filter(|&k| matches!(linears[k], Linear::Split { .. }))
+        .collect();
+    let v = N + 2 * splits.len();
+    let n = v + 1;
+    let mut cost = vec![0.0; n];
+    cost[v] = 1.0;
+    // Upper triangle of B, by columns (only on d).
     let mut colptr = vec![0];
     let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for j in 0..N {
-        for (i, row) in hessian.iter().enumerate().take(j + 1) {
-            rowval.push(i);
-            nzval.push(0.5 * (row[j] + hessian[j][i]));
-        }
-        colptr.push(rowval.len());
-    }
-    let p = CscMatrix::new(N, N, colptr, rowval, nzval);
-    // Rows: d_k <= hi_k (N), -d_k <= -lo_k (N), d1 - d0 <= .., d0 - d1 <= ...
-    let mut rows: Vec<([f64; N], f64)> = Vec::with_capacity(2 * N + 2);
-    for k in 0..N {
-        let hi = (constraints.upper[k] - theta[k]).min(radius).max(0.0);
-        let lo = (constraints.lower[k] - theta[k]).max(-radius).min(0.0);
-        let mut e = [0.0; N];
-        e[k] = 1.0;
-        rows.push((e, hi));
-        e[k] = -1.0;
-        rows.push((e, -lo));
-    }
-    let span = theta[1] - theta[0];
-    rows.push(([-1.0, 1.0, 0.0], (constraints.span[1] - span).max(0.0)));
-    rows.push(([1.0, -1.0, 0.0], (span - constraints.span[0]).max(0.0)));
-    let m = rows.len();
-    let mut colptr = vec![0];
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for j in 0..N {
-        for (i, (a, _)) in rows.iter().enumerate() {
-            if a[j] != 0.0 {
+    for j in 0..n {
+        if j < N {
+            for (i, row) in hessian.iter().enumerate().take(j + 1) {
                 rowval.push(i);
-                nzval.push(a[j]);
+                nzval.push(0.5 * (row[j] + hessian[j][i]));
             }
         }
         colptr.push(rowval.len());
     }
-    let a = CscMatrix::new(m, N, colptr, rowval, nzval);
+    let p = CscMatrix::new(n, n, colptr, rowval, nzval);
+    // Equality rows first (d_k - d+ + d- = 0 per split), then inequalities.
+    let mut rows: Vec<(Vec<(usize, f64)>, f64)> = Vec::new();
+    for (s, &k) in splits.iter().enumerate() {
+        rows.push((vec![(k, 1.0), (N + 2 * s, -1.0), (N + 2 * s + 1, 1.0)], 0.0));
+    }
+    let n_equal = rows.len();
+    // The model here: sum of each parameter's linear part <= v.
+    let mut model = vec![(v, -1.0)];
+    for (k, l) in linears.iter().enumerate() {
+        match *l {
+            Linear::Both(g) | Linear::OneSide(g, _) => model.push((k, g)),
+            Linear::Split { .. } => {}
+        }
+    }
+    for (s, &k) in splits.iter().enumerate() {
+        if let Linear::Split { backward, forward } = linears[k] {
+            model.push((N + 2 * s, forward));
+            model.push((N + 2 * s + 1, -backward));
+        }
+    }
+    rows.push((model, 0.0));
+    for (slopes, alpha) in cuts {
+        let mut cut: Vec<(usize, f64)> = (0..N).map(|k| (k, slopes[k])).collect();
+        cut.push((v, -1.0));
+        rows.push((cut, *alpha));
+    }
+    for (s, _) in splits.iter().enumerate() {
+        for side in [N + 2 * s, N + 2 * s + 1] {
+            rows.push((vec![(side, -1.0)], 0.0));
+            rows.push((vec![(side, 1.0)], radius));
+        }
+    }
+    let boxes: Vec<[f64; 2]> = linears
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            let mut hi = (constraints.upper[k] - theta[k]).min(radius).max(0.0);
+            let mut lo = (constraints.lower[k] - theta[k]).max(-radius).min(0.0);
+            if let Linear::OneSide(_, sign) = *l {
+                if sign <= 0.0 {
+                    hi = 0.0;
+                }
+                if sign >= 0.0 {
+                    lo = 0.0;
+                }
+            }
+            [lo, hi]
+        })
+        .collect();
+    for (k, [lo, hi]) in boxes.iter().enumerate() {
+        rows.push((vec![(k, 1.0)], *hi));
+        rows.push((vec![(k, -1.0)], -lo));
+    }
+    let span = theta[1] - theta[0];
+    rows.push((
+        vec![(0, -1.0), (1, 1.0)],
+        (constraints.span[1] - span).max(0.0),
+    ));
+    rows.push((
+        vec![(0, 1.0), (1, -1.0)],
+        (span - constraints.span[0]).max(0.0),
+    ));
+    let m = rows.len();
+    let mut columns: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+    for (i, (a, _)) in rows.iter().enumerate() {
+        for &(j, value) in a {
+            columns[j].push((i, value));
+        }
+    }
+    let mut colptr = vec![0];
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    for column in &columns {
+        for &(i, value) in column {
+            rowval.push(i);
+            nzval.push(value);
+        }
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(m, n, colptr, rowval, nzval);
     let b: Vec<f64> = rows.iter().map(|(_, b)| *b).collect();
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
-        .tol_gap_abs(1e-12)
+        .tol_gap_abs(1e-14)
         .tol_gap_rel(1e-10)
         .build()
         .ok()?;
-    let cones = [SupportedConeT::NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, gradient, &a, &b, &cones, settings).ok()?;
+    let cones = [
+        SupportedConeT::ZeroConeT(n_equal),
+        SupportedConeT::NonnegativeConeT(m - n_equal),
+    ];
+    let mut solver = DefaultSolver::new(&p, &cost, &a, &b, &cones, settings).ok()?;
     solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let d = &solver.solution.x;
-            let mut step: [f64; N] = std::array::from_fn(|k| d[k]);
-            // The interior point may stop a hair outside a bound: shrink towards theta, which
-            // is inside (the set is convex).
-            let mut shrink = 1e-9;
-            while !constraints.contains(&std::array::from_fn(|k| theta[k] + step[k])) {
-                if shrink > 0.5 {
-                    return None;
-                }
-                step = step.map(|d| d * (1.0 - shrink));
-                shrink *= 4.0;
-            }
-            Some(step)
+    if !matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
+        return None;
+    }
+    // The interior point stops a hair inside or outside the box: onto it, then towards theta
+    // (inside, and the set is convex) until the span band holds too.
+    let d = &solver.solution.x;
+    let mut step: [f64; N] = std::array::from_fn(|k| d[k].clamp(boxes[k][0], boxes[k][1]));
+    let mut shrink = 1e-9;
+    while !constraints.contains(&std::array::from_fn(|k| theta[k] + step[k])) {
+        if shrink > 0.5 {
+            return Some(([0.0; N], 0.0));
         }
-        _ => None,
+        step = step.map(|d| d * (1.0 - shrink));
+        shrink *= 4.0;
     }
-}
-
-/// `dJ/dtheta` by the envelope theorem: `lagrangian(theta)` is the Lagrangian of the program
-/// at `theta` evaluated at the base point's optimal primal-dual pair (plus any constant term of
-/// the value), `None` where the program there has no such point or another shape; `base` is
-/// its value at `theta` itself. Forward differences of step `h` (the data map is smooth on that
-/// scale, and each side costs an HQ re-solve), backward where the forward side is missing;
-/// `None` for a parameter with neither side.
-pub fn envelope_gradient(
-    theta: &[f64; N],
-    h: f64,
-    base: f64,
-    lagrangian: impl Fn(&[f64; N]) -> Option<f64> + Sync,
-) -> Option<[f64; N]> {
-    use rayon::prelude::*;
-    let moved = |k: usize, step: f64| {
-        let mut t = *theta;
-        t[k] += step;
-        t
-    };
-    // The perturbed programs are independent: built side by side.
-    let sides: Vec<Option<f64>> = (0..N)
-        .into_par_iter()
-        .map(|k| {
-            lagrangian(&moved(k, h))
-                .map(|p| (p - base) / h)
-                .or_else(|| lagrangian(&moved(k, -h)).map(|m| (base - m) / h))
-        })
-        .collect();
-    let mut gradient = [0.0; N];
-    for (g, side) in gradient.iter_mut().zip(sides) {
-        *g = side?;
-    }
-    Some(gradient)
+    // The decrease the model promises for the step as taken (the cuts included).
+    let curvature = 0.5 * dot(&step, &apply(hessian, &step));
+    let here = model_linear(gradient, &step);
+    let cut = cuts
+        .iter()
+        .map(|(slopes, alpha)| dot(slopes, &step) - alpha)
+        .fold(here, f64::max);
+    Some((step, -(cut + curvature)))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A convex quadratic `sum_k a_k (theta_k - c_k)^2` with an exact gradient.
+    /// `sum_k a_k (theta_k - c_k)^2 + kink |theta_0 - c_0|` with its exact slopes: a kink in
+    /// `theta_0` within `1e-6` of `c_0` (as the layouts' slopes report one within their step).
     struct Bowl {
         weights: [f64; N],
         centre: [f64; N],
-        evaluations: usize,
+        kink: f64,
     }
 
     impl Objective for Bowl {
         fn value(&mut self, theta: &[f64; N]) -> Option<f64> {
-            self.evaluations += 1;
-            Some(
-                (0..N)
-                    .map(|k| self.weights[k] * (theta[k] - self.centre[k]).powi(2))
-                    .sum(),
-            )
+            let quadratic: f64 = (0..N)
+                .map(|k| self.weights[k] * (theta[k] - self.centre[k]).powi(2))
+                .sum();
+            Some(quadratic + self.kink * (theta[0] - self.centre[0]).abs())
         }
-        fn gradient(&mut self, theta: &[f64; N]) -> Option<[f64; N]> {
+        fn gradient(&mut self, theta: &[f64; N]) -> Option<Gradient> {
             Some(std::array::from_fn(|k| {
-                2.0 * self.weights[k] * (theta[k] - self.centre[k])
+                let smooth = 2.0 * self.weights[k] * (theta[k] - self.centre[k]);
+                let offset = theta[k] - self.centre[k];
+                match k {
+                    0 if self.kink > 0.0 && offset.abs() <= 1e-6 => Derivative::Kink {
+                        backward: Some(smooth - self.kink),
+                        forward: Some(smooth + self.kink),
+                    },
+                    0 => Derivative::Smooth(smooth + self.kink * offset.signum()),
+                    _ => Derivative::Smooth(smooth),
+                }
             }))
         }
     }
@@ -328,7 +626,7 @@ mod tests {
         let mut bowl = Bowl {
             weights: [1.0, 1.0, 3.0],
             centre: [0.3, 0.9, 0.5],
-            evaluations: 0,
+            kink: 0.0,
         };
         let constraints = Constraints {
             lower: [0.0, 0.4, 0.1],
@@ -348,24 +646,87 @@ mod tests {
         }
         assert!(constraints.contains(&outcome.theta));
         assert!(outcome.value < value);
+        assert_eq!(outcome.stop, Stop::AtBound, "{outcome:?}");
     }
 
     #[test]
-    fn envelope_gradient_of_a_parametric_lp_matches_its_closed_form() {
-        // min -x s.t. x <= theta0 + 2 theta1 (dual y = 1): J = -(theta0 + 2 theta1), and
-        // theta2 does not enter. The Lagrangian at (x*, y*) = (b, 1) is -x + (x - b(theta)).
-        let theta = [0.3, 0.4, 0.2];
-        let rhs = |t: &[f64; N]| t[0] + 2.0 * t[1];
-        let x = rhs(&theta);
-        let gradient =
-            envelope_gradient(&theta, 1e-5, -x, |t| Some(-x + (x - rhs(t)))).expect("a gradient");
-        for (g, e) in gradient.iter().zip([-1.0, -2.0, 0.0]) {
-            assert!((g - e).abs() < 1e-9, "{gradient:?}");
+    fn sqp_stops_in_a_valley_kink_and_never_steps_on_an_averaged_slope() {
+        // min (t0 - 0.31)^2 + 0.5 |t0 - 0.31| + (t1 - 0.8)^2 + (t2 - 0.2)^2: the minimum is
+        // the kink's point (0.31, 0.8, 0.2) (closed form: the slope's jump, 1, brackets 0).
+        let mut bowl = Bowl {
+            weights: [1.0, 1.0, 1.0],
+            centre: [0.31, 0.8, 0.2],
+            kink: 0.5,
+        };
+        let constraints = Constraints {
+            lower: [0.0, 0.5, 0.1],
+            upper: [0.5, 1.0, 0.35],
+            span: [0.1, 0.9],
+        };
+        let start = [0.36, 0.75, 0.25];
+        let value = bowl.value(&start).expect("a value");
+        let outcome = minimise(&mut bowl, start, value, &constraints, 80);
+        for k in 0..N {
+            assert!(
+                (outcome.theta[k] - bowl.centre[k]).abs() < 1e-5,
+                "{outcome:?}"
+            );
         }
-        // The forward side missing: backward, still exact for data linear in theta.
-        let one_sided =
-            envelope_gradient(&theta, 1e-5, -x, |t| (t[0] <= theta[0]).then(|| -rhs(t)))
-                .expect("a gradient");
-        assert!((one_sided[0] + 1.0).abs() < 1e-9, "{one_sided:?}");
+        assert!(
+            matches!(outcome.stop, Stop::AtKink | Stop::Converged),
+            "{outcome:?}"
+        );
+        // At the kink the model's linear part is each side's slope: a step either way
+        // promises a rise, so there is none.
+        let at_kink = bowl.gradient(&bowl.centre.clone()).expect("slopes");
+        let curvature = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+        let (step, predicted) =
+            qp_step(&at_kink, &[], &curvature, &bowl.centre, &constraints, 0.01).expect("a step");
+        assert!(predicted < 1e-9, "{predicted}");
+        assert!(step[0].abs() < 1e-9, "{step:?}");
+        assert_eq!(
+            why_stationary(&at_kink, &bowl.centre, &constraints, 1e-9),
+            Stop::AtKink
+        );
+    }
+
+    #[test]
+    fn a_one_sided_slope_closes_the_side_without_a_value() {
+        // No forward value (the region's edge at the surface's tip): the step may only go
+        // backward, and only where that descends.
+        let gradient = [
+            Derivative::Kink {
+                backward: Some(-1.0),
+                forward: None,
+            },
+            Derivative::Smooth(0.0),
+            Derivative::Smooth(0.0),
+        ];
+        let constraints = Constraints {
+            lower: [0.0, 0.0, 0.1],
+            upper: [1.0, 1.0, 0.35],
+            span: [0.0, 1.0],
+        };
+        let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let theta = [0.5, 0.9, 0.2];
+        let (step, _) =
+            qp_step(&gradient, &[], &identity, &theta, &constraints, 0.1).expect("a step");
+        assert!(
+            step[0].abs() < 1e-9,
+            "descends only forward, which is closed: {step:?}"
+        );
+        let descending = [
+            Derivative::Kink {
+                backward: Some(1.0),
+                forward: None,
+            },
+            Derivative::Smooth(0.0),
+            Derivative::Smooth(0.0),
+        ];
+        let (step, _) =
+            qp_step(&descending, &[], &identity, &theta, &constraints, 0.1).expect("a step");
+        // min d + d^2/2 over d <= 0 with |d| <= 0.1: d = -0.1 (closed form: the unconstrained
+        // minimum, d = -1, is outside the radius).
+        assert!((step[0] + 0.1).abs() < 1e-6, "{step:?}");
     }
 }

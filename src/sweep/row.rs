@@ -53,6 +53,8 @@ pub struct Row {
     pub weighting: usize,
     /// The region's GLA bounds over the `[gla]` gusts (exact rows of a sweep with `[gla]`).
     pub gust: Option<GustRow>,
+    /// Refined rows: why the refinement stopped ([`super::refine::Stop::name`]).
+    pub refine_stop: Option<String>,
 }
 
 /// A region's GLA bounds at a flight point, over the gusts of the `[gla]` table

@@ -6,7 +6,7 @@
 //! Decisions where the issue is silent: `chordwise` defaults to `"rigid"` (the paper's results
 //! used constant chordwise downwash, and rigid nets screen fastest); `screening.top_k` (per
 //! weighting and flight point) defaults to 10 when neither it nor `top_fraction` is given;
-//! `refinement` defaults to `sqp = true, max_iter = 12`; `outputs` to `discretise_k_max = 3`
+//! `refinement` defaults to `sqp = true, max_iter = 30`; `outputs` to `discretise_k_max = 3`
 //! and `maps = true`.
 
 use super::candidates::{Candidates, RegionSpace};
@@ -115,7 +115,7 @@ fn yes() -> bool {
 }
 
 fn default_max_iter() -> usize {
-    12
+    30
 }
 
 /// `[outputs]`: what is written beside `results.csv` and `pareto.csv`.

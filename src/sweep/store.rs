@@ -120,7 +120,7 @@ CREATE TABLE IF NOT EXISTS rows (
     hinge_all_nm REAL, feasible INTEGER NOT NULL, status TEXT NOT NULL,
     net TEXT, n_ctrl_u INTEGER NOT NULL,
     gust_rbm_clean_nm REAL, gust_rbm_bound_nm REAL, gust_reduction_pct REAL,
-    gust_hinge_nm REAL, gust_status TEXT, gust_objective REAL,
+    gust_hinge_nm REAL, gust_status TEXT, gust_objective REAL, refine_stop TEXT,
     PRIMARY KEY (flight_point, stage, batch, position));
 ";
 
@@ -153,13 +153,13 @@ impl Store {
             .pragma_update(None, "synchronous", "NORMAL")
             .map_err(&at)?;
         connection.execute_batch(SCHEMA).map_err(&at)?;
-        // A store of a version without the GLA columns cannot hold this version's rows.
+        // A store of a version without the newest columns cannot hold this version's rows.
         if connection
-            .prepare("SELECT gust_objective FROM rows LIMIT 0")
+            .prepare("SELECT gust_objective, refine_stop FROM rows LIMIT 0")
             .is_err()
         {
             return Err(StoreError::Refused(format!(
-                "{}: written by an older downwash (its rows have no gust columns): start a new sweep in another --out",
+                "{}: written by an older downwash (its rows have no gust or refine_stop columns): start a new sweep in another --out",
                 path.display()
             )));
         }
@@ -319,6 +319,7 @@ fn row_from(r: &rusqlite::Row, stage: Stage) -> rusqlite::Result<Row> {
                 })
             })
             .transpose()?,
+        refine_stop: r.get(25)?,
     })
 }
 
@@ -348,7 +349,7 @@ impl Journal for Store {
                 "SELECT flight_point, region_index, weighting, y1, y2, c_mov, dy_cp, w_hinge, w_rbm, q_pa,
                         objective, rbm_reduction_pct, hinge_roll_nm, hinge_mla_nm, hinge_all_nm,
                         feasible, status, net, n_ctrl_u, gust_rbm_clean_nm, gust_rbm_bound_nm,
-                        gust_reduction_pct, gust_hinge_nm, gust_status, gust_objective
+                        gust_reduction_pct, gust_hinge_nm, gust_status, gust_objective, refine_stop
                  FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3 ORDER BY position",
             )
             .map_err(|e| self.sqlite(e))?;
@@ -374,7 +375,7 @@ impl Journal for Store {
             let mut insert = transaction
                 .prepare_cached(
                     "INSERT OR REPLACE INTO rows VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,
-                     ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28)",
+                     ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29)",
                 )
                 .map_err(&at)?;
             for (position, row) in rows.iter().enumerate() {
@@ -413,6 +414,7 @@ impl Journal for Store {
                         gust.and_then(|g| g.hinge_nm),
                         gust.map(|g| g.status.clone()),
                         gust.and_then(|g| g.objective),
+                        row.refine_stop,
                     ])
                     .map_err(&at)?;
             }

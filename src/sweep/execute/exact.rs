@@ -7,7 +7,7 @@ use super::{Context, EXACT_BATCH, GustRow, MlaParts, Progress, Row, Stage};
 use crate::movables::{Region, SplineSurface, SurfaceSpec};
 use crate::optimise::gla::GlaOutcome;
 use crate::optimise::gla_study::GlaFlightPoint;
-use crate::optimise::lp::{Lp, LpSolver, Solution};
+use crate::optimise::lp::{FEASIBLE, Family, Lp, LpSolver, Sense, Solution, Vertex};
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::{HqState, hq_state, mla_state};
 use crate::optimise::problem::{self, MlaIndex, Weights};
@@ -151,24 +151,35 @@ impl Context<'_> {
             .rev()
             .find(|(_, s)| s.x == hq.x)
             .and_then(|(lp, s)| {
-                let active = lp.active_rows(&s.x, &s.duals);
-                let x = lp.through_active(&active, &s.x)?;
-                Some(HqVertex { lp, active, x })
+                let (full, _) = problem::hq(
+                    &model,
+                    &self.limits,
+                    self.roll_rate_rad_s(),
+                    self.sweep.chordwise,
+                    &self.envelope,
+                );
+                polished_hq(lp, &full, &s)
             });
-        let roll = hq_state(&model, &hq_index, vertex.as_ref().map_or(&hq.x, |v| &v.x));
+        let roll = hq_state(
+            &model,
+            &hq_index,
+            vertex.as_ref().map_or(&hq.x, |v| &v.vertex.x),
+        );
         Ok(self.finish(model, roll, vertex))
     }
 
     /// The programs of `region` with the HQ optimum not solved again but moved from `base`:
     /// the point of the HQ program built at `region` on which `base`'s active rows hold as
-    /// equalities. `None` where that program has another shape.
+    /// equalities; and whether that point is still the HQ optimum there ([`still_optimal`],
+    /// against every row of the whole HQ program, the lazily left-out load rows included).
+    /// `None` where that program has another shape.
     pub(super) fn programs_along(
         &self,
         point: &FlightPointSetup,
         operator: &SurfaceOperator,
         region: Region,
         base: &HqVertex,
-    ) -> Option<Programs> {
+    ) -> Option<(Programs, bool)> {
         let model = self.model(point, operator, region).ok()?;
         let (full, index) = problem::hq(
             &model,
@@ -177,15 +188,21 @@ impl Context<'_> {
             self.sweep.chordwise,
             &self.envelope,
         );
-        let lp = full.rows_like(&base.lp)?;
-        let x = lp.through_active(&base.active, &base.x)?;
-        let roll = hq_state(&model, &index, &x);
-        let vertex = HqVertex {
+        let mut lp = full.rows_like(&base.lp)?;
+        // The objective of the stage whose vertex this is (the tie-break's); its costs do not
+        // depend on the region.
+        lp.objective.clone_from(&base.lp.objective);
+        let vertex = lp.vertex_from(&base.active, &base.vertex)?;
+        let holds = still_optimal(&lp, &base.active, &base.vertex, &vertex, HQ_TOLERANCE)
+            && full.largest_violation(&vertex.x) <= HQ_TOLERANCE;
+        let roll = hq_state(&model, &index, &vertex.x);
+        let moved = HqVertex {
             lp,
             active: base.active.clone(),
-            x,
+            vertex,
         };
-        self.finish(model, roll, Some(vertex)).ok()
+        let programs = self.finish(model, roll, Some(moved)).ok()?;
+        Some((programs, holds))
     }
 
     fn model(
@@ -419,10 +436,77 @@ pub(super) struct Programs {
     pub hq: Option<HqVertex>,
 }
 
-/// The HQ program a roll came from (the rows its last solve had), its active rows and the
-/// vertex of its optimum.
+/// The HQ program a roll came from (the rows its last solve had, with the objective of the
+/// stage that gave it), its active rows and the vertex of its optimum.
 pub(super) struct HqVertex {
     pub lp: Lp,
     pub active: Vec<usize>,
-    pub x: Vec<f64>,
+    pub vertex: Vertex,
+}
+
+/// The vertex of the HQ optimum `solution` of `lp`, a lazily grown part of the whole program
+/// `full` ([`Lp::polish`]): the load rows `lp` left out (each met by the solve to its
+/// tolerance) that the vertex would break by more than [`FEASIBLE`] are taken into `lp`, and
+/// into the vertex's active set, for a few rounds, so that the vertex is an optimum of `full`
+/// to rounding (or, where its rows cannot all hold, as accurate as the solve).
+fn polished_hq(mut lp: Lp, full: &Lp, solution: &Solution) -> Option<HqVertex> {
+    use std::collections::HashMap;
+    let mut duals = solution.duals.clone();
+    for round in 0..3 {
+        let (active, vertex) = lp.polish(&solution.x, &duals)?;
+        let mut held: HashMap<(Family, &str), usize> = HashMap::new();
+        for row in &lp.rows {
+            *held.entry((row.family, row.label.as_str())).or_default() += 1;
+        }
+        let mut broken = Vec::new();
+        for (i, row) in full.rows.iter().enumerate() {
+            match held.get_mut(&(row.family, row.label.as_str())) {
+                Some(count) if *count > 0 => *count -= 1,
+                _ if full.violation(i, &vertex.x) > FEASIBLE => broken.push(row.clone()),
+                _ => {}
+            }
+        }
+        if broken.is_empty() || round == 2 {
+            return Some(HqVertex { lp, active, vertex });
+        }
+        duals.resize(duals.len() + broken.len(), 0.0);
+        lp.rows.extend(broken);
+    }
+    unreachable!("the last round returns")
+}
+
+/// How far a moved HQ roll may be from an HQ optimum and still count as one: an accepted HQ
+/// solve's tolerance ([`crate::optimise::lp::ACCEPT`]), in the rows' violations and in the
+/// multipliers' signs. The HQ program is degenerate (its least hinge moment is reached on a
+/// face, and the tie-break picks a vertex of it whose rows split as the data move), so its
+/// vertex switches about every 1e-5 of the span with jumps of about 1e-7; a roll within the
+/// tolerance of the optimum is what any solve of it returns, so a switch that moves the roll
+/// by less than that is not a kink of the layout's value.
+pub(super) const HQ_TOLERANCE: f64 = crate::optimise::lp::ACCEPT;
+
+/// Whether `moved`, the vertex of `lp`'s rows `active` after the program's data moved, is still
+/// an optimum by its multipliers: stationary on those rows as the vertex `centre` was (to ten
+/// times its residual, or to 1e-9), and no inequality's multiplier that was positive at the
+/// centre turned negative beyond `tolerance` times the largest (the row would leave the active
+/// set). Rows without a clear sign at the centre (a degenerate vertex's, within `tolerance` of
+/// the largest multiplier) are not judged. The caller checks the rows' feasibility
+/// ([`Lp::largest_violation`]) against the program the vertex must satisfy.
+pub(super) fn still_optimal(
+    lp: &Lp,
+    active: &[usize],
+    centre: &Vertex,
+    moved: &Vertex,
+    tolerance: f64,
+) -> bool {
+    let largest = centre
+        .multipliers
+        .iter()
+        .fold(f64::MIN_POSITIVE, |m, y| m.max(y.abs()));
+    let clear = tolerance * largest;
+    let signs_hold = active
+        .iter()
+        .zip(centre.multipliers.iter().zip(&moved.multipliers))
+        .filter(|(i, _)| lp.rows[**i].sense == Sense::AtMost)
+        .all(|(_, (&before, &after))| before <= clear || after >= -clear);
+    signs_hold && moved.stationarity <= (10.0 * centre.stationarity).max(1e-9)
 }

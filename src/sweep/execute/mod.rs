@@ -36,13 +36,14 @@
 //! what they share and the driver that runs them in turn.
 
 mod exact;
+mod layout;
 mod refine;
 mod report;
 mod screen;
 
 pub use super::row::{GustRow, Row, Stage};
 pub use exact::exact_order;
-pub use refine::{LayoutOutputs, LayoutProbe};
+pub use layout::{ActiveSets, DATA_STEP, LayoutOutputs, LayoutProbe, Outputs, Sensitivity, Slope};
 pub use report::{best_exact, pareto, pareto_gust};
 
 use super::SweepError;
@@ -106,6 +107,8 @@ struct Context<'a> {
     /// The hinge-moment scale of Eq. 13 at each flight point (by index, counted from 0): one
     /// for every region ([`hinge_scale_nm`]).
     hinge_scales: Vec<Option<f64>>,
+    /// Where the programs' data have kinks in the region's parameters (the panels' edges).
+    kinks: layout::DataKinks,
 }
 
 /// What a sweep's aircraft gives every stage: the trim set-up, the movable limits, the lifting
@@ -151,8 +154,10 @@ fn context(sweep: &LoadedSweep) -> Result<(Context<'_>, Vec<FlightPointSetup>), 
         elevator_rad: sweep.spec.limits.elevator_deg.to_radians(),
         movable,
     };
+    let panels = SurfacePanels::new(setup.lattice(), surface);
     let mut context = Context {
-        panels: SurfacePanels::new(setup.lattice(), surface),
+        kinks: layout::DataKinks::new(&panels),
+        panels,
         sweep,
         setup,
         envelope,
@@ -203,7 +208,7 @@ pub fn run(
     sweep: &LoadedSweep,
     backend: &dyn Backend,
     shard: Shard,
-    journal: &mut dyn Journal,
+    journal: &mut (dyn Journal + Send),
 ) -> Result<SweepResult, SweepError> {
     run_with_progress(sweep, backend, shard, journal, &Silent)
 }
@@ -213,7 +218,7 @@ pub fn run_with_progress(
     sweep: &LoadedSweep,
     backend: &dyn Backend,
     shard: Shard,
-    journal: &mut dyn Journal,
+    journal: &mut (dyn Journal + Send),
     progress: &dyn Progress,
 ) -> Result<SweepResult, SweepError> {
     let start = Instant::now();
@@ -281,7 +286,8 @@ pub fn run_with_progress(
         )?;
         times.exact_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let refined_rows = context.refine_best(point, &operator, &point_rows, journal, progress)?;
+        let starts = context.refinement_starts(&point_rows, i + 1);
+        let refined_rows = context.refine_best(point, &operator, &starts, journal, progress)?;
         refined += refined_rows.len();
         times.refine_s += clock.elapsed().as_secs_f64();
         rows.extend(point_rows);
@@ -402,6 +408,7 @@ impl Context<'_> {
             n_ctrl_u: 0,
             weighting: self.weights.iter().position(|x| *x == w).unwrap_or(0),
             gust: None,
+            refine_stop: None,
         }
     }
 }
