@@ -91,7 +91,8 @@ fn the_screen_recalls_the_exact_top_ten() {
 
 /// Shards pool other problems than the whole run does (the HQ screens go 16 problems to a
 /// register, and a shard's batches hold other regions), yet every row the shards store equals
-/// the whole run's to the bit, on 300 regions, and the merged rows are the whole run's rows.
+/// the whole run's to the bit, on 300 regions, and the journal the merge assembles from the
+/// shards' journals is the whole run's, batch for batch.
 #[test]
 fn shards_screen_every_region_as_the_whole_run_does() {
     let scratch = Scratch::new("sweep-shards-300");
@@ -106,33 +107,42 @@ fn shards_screen_every_region_as_the_whole_run_does() {
     sweep.spec.refinement.sqp = false;
     let run = |shard: Shard| {
         let mut journal = MemoryJournal::default();
-        let result = execute::run(&sweep, &CpuBackend::default(), shard, &mut journal).unwrap();
-        (result.rows, journal.rows())
+        execute::run(&sweep, &CpuBackend::default(), shard, &mut journal).unwrap();
+        journal
     };
-    let (whole, whole_stored) = run(Shard::WHOLE);
+    let whole = run(Shard::WHOLE);
+    let shards = [
+        run(Shard::parse("0/2").unwrap()),
+        run(Shard::parse("1/2").unwrap()),
+    ];
     let key = |r: &execute::Row| (r.stage, r.region_index, r.weighting);
-    let mut stored: Vec<execute::Row> = ["0/2", "1/2"]
-        .iter()
-        .flat_map(|s| run(Shard::parse(s).unwrap()).1)
-        .collect();
-    let merged = downwash::sweep::merge::merge(stored.clone(), &[8], 4);
-    stored.sort_by_key(key);
-    let mut expected = whole_stored;
-    expected.sort_by_key(key);
-    // The shards solve exactly their own top 4, the whole run only the overall top 4.
-    let screens = |rows: &[execute::Row]| -> Vec<execute::Row> {
-        rows.iter()
-            .filter(|r| r.stage == Stage::Screen)
-            .cloned()
-            .collect()
+    let sorted = |mut rows: Vec<execute::Row>| {
+        rows.sort_by_key(key);
+        rows
     };
-    assert_eq!(screens(&stored).len(), 300 * 2);
-    for (a, b) in screens(&stored).iter().zip(&screens(&expected)) {
-        assert_eq!(a, b, "a shard's screened row differs from the whole run's");
-    }
+    // The shards solve exactly their own top 4, the whole run only the overall top 4.
+    let screens = |rows: Vec<execute::Row>| -> Vec<execute::Row> {
+        sorted(
+            rows.into_iter()
+                .filter(|r| r.stage == Stage::Screen)
+                .collect(),
+        )
+    };
+    let stored = screens(shards.iter().flat_map(|j| j.rows()).collect());
+    assert_eq!(stored.len(), 300 * 2);
     assert!(
-        merged == whole,
-        "the merged rows differ from the whole run's"
+        stored == screens(whole.rows()),
+        "a shard's screened row differs from the whole run's"
+    );
+    let mut merged = MemoryJournal::default();
+    let journals: Vec<&dyn downwash::sweep::store::Journal> = shards
+        .iter()
+        .map(|j| j as &dyn downwash::sweep::store::Journal)
+        .collect();
+    downwash::sweep::merge::merge_into(&journals, &sweep, &mut merged).unwrap();
+    assert!(
+        merged.batches() == whole.batches(),
+        "the merged journal differs from the whole run's"
     );
 }
 
@@ -331,15 +341,15 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         out.join("figures/pareto_fronts.svg").exists() && figures >= 2,
         "the fronts and the best layouts' maps: {figures} figures"
     );
-    assert_eq!(summary["backend"], "cpu");
-    assert!(summary["candidates_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(summary["run"]["backend"], "cpu");
+    assert!(summary["run"]["candidates_per_s"].as_f64().unwrap() > 0.0);
     // 8 regions x 2 flight points: an HQ screen each, and an MLA screen (both weightings at
     // once) for each that rolls; all on the CPU, at the level `DOWNWASH_SIMD` asks or the best.
-    let by = &summary["screened_by"];
+    let by = &summary["run"]["screened_by"];
     assert_eq!(by["gpu"], 0, "{by}");
     let cpu = by["cpu"].as_u64().unwrap();
     assert!((16..=32).contains(&cpu), "{by}");
-    let simd = summary["simd"].as_str().unwrap();
+    let simd = summary["run"]["simd"].as_str().unwrap();
     assert_eq!(
         simd,
         downwash::backend::cpu::SimdLevel::from_env()
@@ -598,7 +608,7 @@ fn merged_shards_equal_one_run() {
         &std::fs::read_to_string(std::path::Path::new(&merged).join("summary.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(summary["screened_now"], 0, "{summary}");
+    assert_eq!(summary["run"]["screened_now"], 0, "{summary}");
     for file in ["results.csv", "pareto.csv"] {
         let read = |dir: &str| std::fs::read(std::path::Path::new(dir).join(file)).unwrap();
         assert!(
@@ -693,8 +703,8 @@ fn a_sweep_at_two_simd_levels_solves_the_same_regions_exactly() {
 }
 
 /// An output folder holding a user's file is refused by name (with or without `--resume`)
-/// unless `--force`; `--resume` needs a store; `merge` and `export` blame the folder they were
-/// given, not `--out`.
+/// unless `--force`; `--resume` without a store starts one; `merge` and `export` blame the
+/// folder they were given, not `--out`.
 #[test]
 fn folders_holding_what_downwash_did_not_write_are_refused() {
     let scratch = Scratch::new("sweep-folders");
@@ -721,18 +731,10 @@ fn folders_holding_what_downwash_did_not_write_are_refused() {
     let empty = scratch.0.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     let empty_text = empty.to_str().unwrap();
-    common::assert_input_error(
-        &[
-            "sweep",
-            &spec,
-            "--out",
-            empty_text,
-            "--backend",
-            "cpu",
-            "--resume",
-        ],
-        &["nothing to resume in", empty_text],
-    );
+    // `--resume` with nothing to resume starts the sweep (a job script always asks for it).
+    let fresh = scratch.0.join("fresh");
+    succeeds(sweep_command(&spec, &fresh).arg("--resume"));
+    assert!(fresh.join("results.csv").exists());
     common::assert_input_error(
         &["export", empty_text],
         &["export = ", empty_text, "holds no results.sqlite"],

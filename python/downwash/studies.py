@@ -30,15 +30,17 @@ def optimise(spec, out=None):
         return read_csv(os.path.join(folder, "results.csv"))
 
 
-def sweep(spec, out, backend="auto", progress=True, resume=False, force=False, shard=None):
+def sweep(spec, out, backend=None, progress=True, resume=False, force=False, shard=None):
     """Runs a layout sweep (``downwash sweep SPEC --out OUT``) and returns its
     ``summary.json``. Results are written to ``out`` as the sweep goes: after a Ctrl-C (or any
     stop), ``resume=True`` goes on from the finished batches. ``backend`` is ``auto``, ``cpu``
-    or ``gpu``; ``progress`` shows a bar per stage (tqdm's, in a notebook too, when tqdm is
-    installed; a text bar on standard error otherwise); ``shard`` is ``"i/N"``."""
+    or ``gpu`` over the spec's ``backend`` (the spec's when not given); ``progress`` shows a bar
+    per stage (tqdm's, in a notebook too, when tqdm is installed; a text bar on standard error
+    otherwise); ``shard`` is ``"i/N"``."""
     out = os.fspath(out)
     path = _spec_file(spec, None, name=os.path.abspath(out).rstrip(os.sep) + ".spec.toml")
-    argv = ["sweep", path, "--out", out, "--backend", backend]
+    argv = ["sweep", path, "--out", out]
+    argv += ["--backend", backend] if backend is not None else []
     argv += (["--resume"] if resume else []) + (["--force"] if force else [])
     argv += ["--shard", shard] if shard is not None else []
     bar = _bar() if progress else None

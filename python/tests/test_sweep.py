@@ -101,7 +101,7 @@ def test_an_interrupted_sweep_resumes_to_the_uninterrupted_results(in_root, cli_
     # (Rows: a region for each of the two weightings.)
     batch_rows = 2 * 256
     assert summary["screened"] == 2 * 320
-    assert summary["screened_now"] <= summary["screened"] - batch_rows, "the first batch was kept"
+    assert summary["run"]["screened_now"] <= summary["screened"] - batch_rows, "the first batch was kept"
     assert rows(out / "results.csv") == rows(cli_run / "results.csv")
 
 
@@ -109,3 +109,17 @@ def test_a_bad_sweep_spec_names_its_key(in_root, tmp_path):
     spec = {**SPEC, "screening": {"top_k": 0}}
     with pytest.raises(downwash.InputError, match="top_k"):
         downwash.sweep(spec, tmp_path / "out", progress=False)
+
+
+def test_the_spec_backend_is_the_default(in_root, tmp_path):
+    # Without `backend=`, the spec's `backend` key decides: "gpu" runs on a GPU adapter (Mesa's
+    # lavapipe in CI) or is refused where there is none; never the CPU that `auto` would pick
+    # on a machine without a hardware GPU.
+    regions = {**SPEC["regions"], "y1": [0.0, 0.2], "y2": [0.8, 1.0], "c_mov": [0.2]}
+    spec = {**SPEC, "backend": "gpu", "regions": regions, "refinement": {"sqp": False}}
+    try:
+        summary = downwash.sweep(spec, tmp_path / "out", progress=False)
+    except downwash.InputError as error:
+        assert "--backend" in str(error) and "gpu" in str(error)
+    else:
+        assert summary["run"]["backend"].startswith(("gpu", "cpu (fallback from gpu")), summary

@@ -43,7 +43,12 @@ pub struct Selected {
 }
 
 /// The processor's name (`model name` of `/proc/cpuinfo`), or its architecture elsewhere.
+/// `DOWNWASH_TEST_CPU_NAME` stands in for it, for the tests only: a run that goes on on
+/// another processor.
 pub fn cpu_name() -> String {
+    if let Ok(name) = std::env::var("DOWNWASH_TEST_CPU_NAME") {
+        return name;
+    }
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|info| {
@@ -88,11 +93,16 @@ impl Selected {
         }
     }
 
-    /// What a store's results depend on beyond the inputs: the backend, its adapter, the CPU's
-    /// screen and, for PDHG, the SIMD level (the results are byte-identical only where these
-    /// are the same).
+    /// What a store's results depend on beyond the inputs, and nothing else: the backend and
+    /// its screen, `cpu, simplex` (f64 scalar code: the same bits on any processor),
+    /// `cpu, pdhg, avx2` (the CPU's PDHG twin rounds by its SIMD level) or `gpu, pdhg`. The
+    /// processor's or adapter's name is not in it, so a run goes on where a cluster requeues
+    /// it (another CPU model of the same kind).
     pub fn identity(&self) -> String {
-        format!("{} on {}, {}", self.kind, self.adapter, self.cpu.describe())
+        match self.kind {
+            "gpu" => "gpu, pdhg".to_string(),
+            kind => format!("{kind}, {}", self.cpu.describe()),
+        }
     }
 }
 

@@ -10,12 +10,14 @@ pub mod bench_backends;
 pub mod check;
 pub mod gla;
 pub mod gust;
+pub mod merge;
 pub mod mesh;
 pub mod modes;
 pub mod movables;
 pub mod optimise;
 pub mod schema;
 pub mod sweep;
+pub mod sweep_output;
 pub mod trim;
 
 use crate::aero::Lattice;
@@ -65,9 +67,9 @@ pub enum Command {
     /// exactly, map the front of RBM reduction against hinge moment.
     Sweep(sweep::SweepArgs),
     /// Write a sweep's results.csv, pareto.csv and nets/ again from its results.sqlite.
-    Export(sweep::ExportArgs),
+    Export(merge::ExportArgs),
     /// Combine the shards of a sharded sweep (`--shard i/N`) into what one run writes.
-    Merge(sweep::MergeArgs),
+    Merge(merge::MergeArgs),
     /// Measure the speed of a stage and print a table.
     Bench(bench::BenchArgs),
     /// Validate a model or a spec and print what a run would do, without running it.
@@ -120,8 +122,8 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             optimise::run(&args, &write_gla, out)
         }
         Command::Sweep(args) => sweep::run(&args, out),
-        Command::Export(args) => sweep::run_export(&args, out),
-        Command::Merge(args) => sweep::run_merge(&args, out),
+        Command::Export(args) => merge::run_export(&args, out),
+        Command::Merge(args) => merge::run_merge(&args, out),
         Command::Bench(args) => bench::run(&args, out),
         Command::Completions(args) => run_completions(&args, out),
         Command::Check(args) => check::run(&args, out),

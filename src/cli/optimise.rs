@@ -99,6 +99,7 @@ pub(crate) fn claim_output(folder: &Path, working: &[&str], force: bool) -> anyh
             format!("{e}: choose another --out, or add --force to write there anyway"),
         )
         .into(),
+        FolderError::Locked(_) => InputError::flag("--out", folder.display(), e.to_string()).into(),
         FolderError::Io(io) => folder_error(folder, io).into(),
     })
 }

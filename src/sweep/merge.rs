@@ -1,124 +1,186 @@
-//! Shards back into one sweep (`downwash merge`): the rows of all shards, with the exact stage
-//! decided again over all of them, so that the result is exactly what one unsharded run gives.
+//! Shards back into one sweep (`downwash merge`): the journal of one unsharded run, assembled
+//! from the shards' journals as they stream by, so that what follows (the refinement, the
+//! outputs) is that run's.
 //!
-//! Every shard screens its own regions and solves its own top `k` of every weighting exactly.
-//! A region in the top `k` of all regions is in the top `k` of its shard (its shard's ranking
-//! is part of the whole ranking), so the shards together hold the exact rows the whole run
-//! would solve; exact rows of regions that are not in the overall top `k` go back to their
-//! screen rows. The Pareto front is then recomputed over all.
+//! Every shard screens its own regions (`k mod N`) and solves its own top `k` of every
+//! weighting exactly. A region in the top `k` of all regions is in the top `k` of its shard
+//! (its shard's ranking is part of the whole ranking), so the shards together hold every exact
+//! row the whole run solves; the rest of their exact rows go back to their screen rows. A shard
+//! refines nothing: the best layouts are known only here, and are refined once.
 //!
-//! A refined row is kept when it started from the best exact row of its flight point and
-//! weighting over all shards. A shard whose own best was another region refined that one
-//! instead; `downwash merge` then resumes the merged store as one run, which refines what is
-//! missing (and nothing else: every other batch is found done).
+//! [`merge_into`] reads each shard's store once, screen batch by screen batch, and writes the
+//! single run's batches as they fill ([`BATCH`] consecutive regions, then the [`EXACT_BATCH`]
+//! chunks of the chosen regions), keeping only a batch's rows and each weighting's best `k`
+//! in memory. A batch the merged journal already holds is not written again, so a merge that
+//! was killed goes on where it stopped, with the same bytes.
 
 use super::execute::{BATCH, EXACT_BATCH, Row, Stage, best_exact, exact_order};
-use std::collections::BTreeMap;
+use super::spec::LoadedSweep;
+use super::store::{Journal, StoreError};
+use std::collections::{BTreeSet, BinaryHeap, VecDeque};
 
-/// Per (flight point, region, weighting), the row a whole run reports, given every stored row
-/// of every shard, the flight points in the spec's order and the spec's `top_k`.
-pub fn merge(rows: Vec<Row>, flight_points: &[usize], top_k: usize) -> Vec<Row> {
-    let order = |fp: usize| {
-        flight_points
-            .iter()
-            .position(|&p| p == fp)
-            .unwrap_or(usize::MAX)
-    };
-    let mut screen: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
-    let mut exact: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
-    let mut refined: BTreeMap<(usize, usize, usize), Row> = BTreeMap::new();
-    for row in rows {
-        let key = (order(row.flight_point), row.region_index, row.weighting);
-        match row.stage {
-            Stage::Screen => screen.insert(key, row),
-            Stage::Exact => exact.insert(key, row),
-            Stage::Refined => refined.insert((key.0, key.2, key.1), row),
+/// The best exact row of every weighting at each flight point (from 1), with the weighting's
+/// index: where the refinement starts.
+pub type Starts = Vec<(usize, Vec<(usize, Row)>)>;
+
+/// Writes into `merged` the journal one unsharded run of `sweep` records (its screen and exact
+/// batches), from the journals of `shards` (shard `i` of `shards.len()` at index `i`); returns
+/// where the refinement starts.
+pub fn merge_into(
+    shards: &[&dyn Journal],
+    sweep: &LoadedSweep,
+    merged: &mut dyn Journal,
+) -> Result<Starts, StoreError> {
+    let count = shards.len();
+    let regions = sweep.candidates.regions.len();
+    let weightings = sweep.spec.mla.weights.len();
+    let top_k = sweep.top_k();
+    let mut starts = Vec::new();
+    for &i in &sweep.flight_points {
+        let fp = i + 1;
+        let mut cursors: Vec<Cursor> = shards.iter().map(|&s| Cursor::new(s, fp)).collect();
+        let mut best: Vec<BinaryHeap<Ranked>> = vec![BinaryHeap::new(); weightings];
+        let mut batch = Vec::with_capacity(BATCH * weightings);
+        for k in 0..regions {
+            for (w, kept) in best.iter_mut().enumerate() {
+                let row = cursors[k % count].next()?.ok_or_else(|| {
+                    StoreError::Refused(format!(
+                        "shard {}/{count} has no screen row of region {k}, weighting {} at flight point {fp}: it did not finish; run it again with --resume",
+                        k % count,
+                        w + 1
+                    ))
+                })?;
+                if row.region_index != k || row.weighting != w {
+                    return Err(StoreError::Refused(format!(
+                        "shard {}/{count} holds region {}, weighting {} where region {k}, weighting {} belongs: it is not a shard of this sweep",
+                        k % count,
+                        row.region_index,
+                        row.weighting + 1,
+                        w + 1
+                    )));
+                }
+                kept.push(Ranked(row.clone()));
+                if kept.len() > top_k {
+                    kept.pop();
+                }
+                batch.push(row);
+            }
+            if (k + 1) % BATCH == 0 || k + 1 == regions {
+                let b = k / BATCH;
+                if !merged.has(fp, Stage::Screen, b)? {
+                    merged.record(fp, Stage::Screen, b, &batch)?;
+                }
+                batch.clear();
+            }
+        }
+        let chosen: BTreeSet<(usize, usize)> = best
+            .into_iter()
+            .enumerate()
+            .flat_map(|(w, heap)| heap.into_iter().map(move |r| (r.0.region_index, w)))
+            .collect();
+        let mut exact: Vec<Row> = Vec::with_capacity(chosen.len());
+        for shard in shards {
+            let mut b = 0;
+            while let Some(rows) = shard.done(fp, Stage::Exact, b)? {
+                exact.extend(
+                    rows.into_iter()
+                        .filter(|r| chosen.contains(&(r.region_index, r.weighting))),
+                );
+                b += 1;
+            }
+        }
+        exact.sort_by_key(|r| (r.region_index, r.weighting));
+        exact.dedup_by_key(|r| (r.region_index, r.weighting));
+        if let Some(&(k, w)) = chosen.iter().find(|&&key| {
+            exact
+                .binary_search_by_key(&key, |r| (r.region_index, r.weighting))
+                .is_err()
+        }) {
+            return Err(StoreError::Refused(format!(
+                "shard {}/{count} has no exact row of region {k}, weighting {} at flight point {fp}: it did not finish its exact stage; run it again with --resume",
+                k % count,
+                w + 1
+            )));
+        }
+        let picked: Vec<usize> = {
+            let mut p: Vec<usize> = chosen.iter().map(|&(k, _)| k).collect();
+            p.dedup();
+            p
         };
-    }
-    // The overall top k of every (flight point, weighting), as the executor ranks them.
-    let mut ranked: BTreeMap<(usize, usize), Vec<&Row>> = BTreeMap::new();
-    for (&(fp, _, w), row) in &screen {
-        ranked.entry((fp, w)).or_default().push(row);
-    }
-    let mut chosen = std::collections::BTreeSet::new();
-    for ((fp, w), mut list) in ranked {
-        list.sort_by(|a, b| exact_order(a, b));
-        for row in list.into_iter().take(top_k) {
-            chosen.insert((fp, row.region_index, w));
-        }
-    }
-    let merged: Vec<Row> = screen
-        .into_iter()
-        .map(|(key, row)| match exact.remove(&key) {
-            Some(solved) if chosen.contains(&key) => solved,
-            _ => row,
-        })
-        .collect();
-    let mut out = Vec::with_capacity(merged.len() + refined.len());
-    for (position, &fp) in flight_points.iter().enumerate() {
-        let at_point: Vec<Row> = merged
-            .iter()
-            .filter(|r| r.flight_point == fp)
-            .cloned()
-            .collect();
-        let weightings = at_point.iter().map(|r| r.weighting + 1).max().unwrap_or(0);
-        let kept: Vec<Row> = (0..weightings)
-            .filter_map(|w| {
-                let start = best_exact(&at_point, fp, w)?;
-                refined.remove(&(position, w, start.region_index))
-            })
-            .collect();
-        out.extend(at_point);
-        out.extend(kept);
-    }
-    out
-}
-
-/// One journal batch: flight point (from 1), stage, batch index and rows.
-pub type Batch = (usize, Stage, usize, Vec<Row>);
-
-/// The batches an unsharded run of all candidates records, from every shard's screen rows and
-/// the merged rows: screen batches of [`BATCH`] consecutive regions, then the exact batches of
-/// [`EXACT_BATCH`] chosen regions, then the refined rows there are, in the executor's order. A
-/// store holding them is the store of that run, less the refinements no shard made (`--resume`
-/// finds every other batch done).
-pub fn single_run_batches(screen: &[Row], merged: &[Row], flight_points: &[usize]) -> Vec<Batch> {
-    let mut batches = Vec::new();
-    for &fp in flight_points {
-        let mut grouped: BTreeMap<usize, Vec<Row>> = BTreeMap::new();
-        let mut rows: Vec<&Row> = screen.iter().filter(|r| r.flight_point == fp).collect();
-        rows.sort_by_key(|r| (r.region_index, r.weighting));
-        for row in rows {
-            grouped
-                .entry(row.region_index / BATCH)
-                .or_default()
-                .push(row.clone());
-        }
-        batches.extend(
-            grouped
-                .into_iter()
-                .map(|(b, rows)| (fp, Stage::Screen, b, rows)),
-        );
-        let exact: Vec<&Row> = merged
-            .iter()
-            .filter(|r| r.flight_point == fp && r.stage == Stage::Exact)
-            .collect();
-        let mut regions: Vec<usize> = exact.iter().map(|r| r.region_index).collect();
-        regions.dedup();
-        for (b, chunk) in regions.chunks(EXACT_BATCH).enumerate() {
-            let rows = exact
+        for (b, chunk) in picked.chunks(EXACT_BATCH).enumerate() {
+            if merged.has(fp, Stage::Exact, b)? {
+                continue;
+            }
+            let rows: Vec<Row> = exact
                 .iter()
                 .filter(|r| chunk.contains(&r.region_index))
-                .map(|r| (*r).clone())
+                .cloned()
                 .collect();
-            batches.push((fp, Stage::Exact, b, rows));
+            merged.record(fp, Stage::Exact, b, &rows)?;
         }
-        batches.extend(
-            merged
-                .iter()
-                .filter(|r| r.flight_point == fp && r.stage == Stage::Refined)
-                .map(|r| (fp, Stage::Refined, r.weighting, vec![r.clone()])),
-        );
+        let at_point = (0..weightings)
+            .filter_map(|w| best_exact(&exact, fp, w).map(|r| (w, r.clone())))
+            .collect();
+        starts.push((fp, at_point));
     }
-    batches
+    Ok(starts)
+}
+
+/// A screened row ranked as the exact stage ranks them ([`exact_order`]): the heap keeps the
+/// `k` best by dropping its greatest.
+#[derive(Clone)]
+struct Ranked(Row);
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+
+impl Eq for Ranked {}
+
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        exact_order(&self.0, &other.0)
+    }
+}
+
+/// A shard's screen rows at one flight point in recording order (its regions in index
+/// order), read a batch at a time.
+struct Cursor<'a> {
+    store: &'a dyn Journal,
+    flight_point: usize,
+    next_batch: usize,
+    buffer: VecDeque<Row>,
+}
+
+impl<'a> Cursor<'a> {
+    fn new(store: &'a dyn Journal, flight_point: usize) -> Self {
+        Self {
+            store,
+            flight_point,
+            next_batch: 0,
+            buffer: VecDeque::new(),
+        }
+    }
+
+    fn next(&mut self) -> Result<Option<Row>, StoreError> {
+        if self.buffer.is_empty() {
+            match self
+                .store
+                .done(self.flight_point, Stage::Screen, self.next_batch)?
+            {
+                Some(rows) => self.buffer.extend(rows),
+                None => return Ok(None),
+            }
+            self.next_batch += 1;
+        }
+        Ok(self.buffer.pop_front())
+    }
 }

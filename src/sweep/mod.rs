@@ -6,9 +6,10 @@
 //! - [`execute`]: the stages, one file each (screen, exact, refine, report), and their driver.
 //! - [`row`]: the record of a sweep, one row per region, weighting and flight point.
 //! - [`store`]: the journal of finished batches (`results.sqlite`), for resuming.
-//! - [`refine`]: the SQP on the geometry of the best layouts, with envelope-theorem gradients.
+//! - [`refine`]: the trust-region SQP on the geometry of the best layouts, on slopes that
+//!   know their kinks.
 //! - [`discretise`]: the Pareto layouts as K rigid movables, re-trimmed.
-//! - [`merge`]: shards back into one sweep.
+//! - [`merge`]: shards back into one sweep, streamed.
 
 pub mod candidates;
 pub mod discretise;

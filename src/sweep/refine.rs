@@ -14,9 +14,9 @@
 //! both sides descending) the step keeps to the steeper side; a side that has no value (off
 //! the surface) is closed. So no step is taken on a slope averaged across a kink.
 //!
-//! **Acceptance.** A step is taken only if the exact value falls by more than the solver's
-//! noise, [`NOISE`] `|J|` (ten times the accepted solves' tolerance: the HQ tie-break's vertex
-//! switches shift the value by about 1e-8), so a refined layout is never worse than the one it
+//! **Acceptance.** A step is taken only if the exact value falls by more than its noise,
+//! [`NOISE`] `|J|` (1e-7: ten times the shifts of about 1e-8 that the HQ tie-break's vertex
+//! switches make in a polished value), so a refined layout is never worse than the one it
 //! started from and never moves on noise; the radius follows the ratio of the actual to the
 //! predicted decrease.
 //!
@@ -35,9 +35,12 @@ use clarabel::solver::{
 /// The number of refined parameters: `y1, y2, c_mov`.
 pub const N: usize = 3;
 
-/// The relative decrease below which a step is noise: ten times the accepted solves' relative
-/// tolerance ([`crate::optimise::lp::ACCEPT`]).
-pub const NOISE: f64 = 10.0 * crate::optimise::lp::ACCEPT;
+/// The relative decrease below which a step is noise. The values are polished optima, smooth
+/// to rounding (1e-12) between switches of their active sets, and the HQ tie-break's vertex
+/// switches move them by about 1e-8; ten times that is the accepted solves' own relative
+/// tolerance ([`crate::optimise::lp::ACCEPT`]). Unpolished interior-point re-solves, accurate
+/// to that tolerance only, would need ten times more.
+pub const NOISE: f64 = crate::optimise::lp::ACCEPT;
 
 /// The linear constraints of the refinement: `lower <= theta <= upper` and
 /// `span[0] <= theta[1] - theta[0] <= span[1]`.

@@ -153,6 +153,11 @@ pub struct LoadedSweep {
     pub path: PathBuf,
     pub spec: SweepSpec,
     pub aircraft_path: PathBuf,
+    /// The spec's and the model's text as read: what a run's rows depend on, and what a store
+    /// keeps so that `downwash merge` needs neither file.
+    pub spec_text: String,
+    pub aircraft_text: String,
+    pub aircraft: crate::model::Aircraft,
     pub candidates: Candidates,
     /// The selected flight points, counted from 0.
     pub flight_points: Vec<usize>,
@@ -178,10 +183,25 @@ impl LoadedSweep {
 
 /// Reads and checks a sweep spec.
 pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
-    let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::file(path, format!("cannot read the sweep spec: {e}")))?;
+    let source = path.display().to_string();
     let spec: SweepSpec = from_toml(&text, &source)?;
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let aircraft_path = folder.join(&spec.aircraft);
+    let aircraft_text = std::fs::read_to_string(&aircraft_path)
+        .map_err(|e| InputError::file(&aircraft_path, format!("cannot read the model: {e}")))?;
+    from_texts((path, &text), (&aircraft_path, &aircraft_text))
+}
+
+/// Checks a sweep spec given as text with its model's text (`downwash merge` takes both from
+/// a store); the paths name them in errors and reports.
+pub fn from_texts(
+    (path, text): (&Path, &str),
+    (aircraft_path, aircraft_text): (&Path, &str),
+) -> Result<LoadedSweep, InputError> {
+    let source = path.display().to_string();
+    let spec: SweepSpec = from_toml(text, &source)?;
     let chordwise = match spec.chordwise.as_str() {
         "rigid" => Chordwise::Rigid,
         "free" => Chordwise::Free,
@@ -249,19 +269,21 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
         ));
     }
     let candidates = spec.regions.candidates(&source)?;
-    let folder = path.parent().unwrap_or(Path::new(""));
-    let aircraft_path = folder.join(&spec.aircraft);
-    let aircraft = crate::model::Aircraft::from_file(&aircraft_path)?;
+    let aircraft =
+        crate::model::Aircraft::from_toml(aircraft_text, &aircraft_path.display().to_string())?;
     let flight_points = spec
         .flight_points
         .resolve(&source, aircraft.flight_points.len())?;
     Ok(LoadedSweep {
-        aircraft_path,
+        aircraft_path: aircraft_path.to_path_buf(),
         flight_points,
         path: path.to_path_buf(),
         candidates,
         backend,
         chordwise,
         spec,
+        spec_text: text.to_string(),
+        aircraft_text: aircraft_text.to_string(),
+        aircraft,
     })
 }

@@ -38,6 +38,11 @@ pub trait Journal {
         batch: usize,
     ) -> Result<Option<Vec<Row>>, StoreError>;
 
+    /// Whether batch `batch` of `stage` at `flight_point` is done.
+    fn has(&self, flight_point: usize, stage: Stage, batch: usize) -> Result<bool, StoreError> {
+        Ok(self.done(flight_point, stage, batch)?.is_some())
+    }
+
     /// Records a finished batch and its rows, all or nothing.
     fn record(
         &mut self,
@@ -48,13 +53,23 @@ pub trait Journal {
     ) -> Result<(), StoreError>;
 }
 
+/// A batch: flight point (from 1), stage and index.
+pub type BatchKey = (usize, Stage, usize);
+
 /// A journal in memory.
 #[derive(Debug, Default)]
 pub struct MemoryJournal {
-    batches: HashMap<(usize, Stage, usize), Vec<Row>>,
+    batches: HashMap<BatchKey, Vec<Row>>,
 }
 
 impl MemoryJournal {
+    /// Every batch recorded, in the order of (flight point, stage, batch), with its rows.
+    pub fn batches(&self) -> Vec<(&BatchKey, &Vec<Row>)> {
+        let mut batches: Vec<_> = self.batches.iter().collect();
+        batches.sort_by_key(|(k, _)| **k);
+        batches
+    }
+
     /// Every row recorded, batch by batch in the order of (flight point, stage, batch).
     pub fn rows(&self) -> Vec<Row> {
         let mut keys: Vec<_> = self.batches.keys().copied().collect();
@@ -87,6 +102,9 @@ impl Journal for MemoryJournal {
         Ok(())
     }
 }
+
+/// How long a statement waits for a lock another connection holds.
+const BUSY_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(60);
 
 /// The file name of the store in an output folder.
 pub const FILE: &str = "results.sqlite";
@@ -124,6 +142,12 @@ CREATE TABLE IF NOT EXISTS rows (
     PRIMARY KEY (flight_point, stage, batch, position));
 ";
 
+/// The columns [`row_from`] reads, in its order.
+const COLUMNS: &str = "flight_point, region_index, weighting, y1, y2, c_mov, dy_cp, w_hinge, w_rbm, q_pa, \
+    objective, rbm_reduction_pct, hinge_roll_nm, hinge_mla_nm, hinge_all_nm, feasible, status, net, \
+    n_ctrl_u, gust_rbm_clean_nm, gust_rbm_bound_nm, gust_reduction_pct, gust_hinge_nm, gust_status, \
+    gust_objective, refine_stop";
+
 /// SQLite errors of the store at `path`.
 fn at(path: &Path) -> impl Fn(rusqlite::Error) -> StoreError + '_ {
     move |error| StoreError::Sqlite {
@@ -146,6 +170,9 @@ impl Store {
             ))
         };
         let connection = Connection::open(path).map_err(at)?;
+        // Another process may hold the store for a moment (a reader of `rows`): wait for it
+        // rather than fail. Two writers are kept apart by the folder's lock.
+        connection.busy_timeout(BUSY_TIMEOUT).map_err(&at)?;
         connection
             .pragma_update(None, "journal_mode", "WAL")
             .map_err(&at)?;
@@ -190,30 +217,133 @@ impl Store {
         Ok(store)
     }
 
-    /// The store of an earlier run in `folder`, which must have the same `fingerprint`.
+    /// The store of an earlier run in `folder`, which must have the same `fingerprint`; a
+    /// new one where the folder holds none (a `--resume` that finds nothing to resume starts,
+    /// so that a job script can always ask for it).
     pub fn resume(folder: &Path, fingerprint: &str) -> Result<Self, StoreError> {
         let path = folder.join(FILE);
         if !path.exists() {
-            return Err(StoreError::Refused(format!(
-                "nothing to resume in {}: it holds no {FILE} (run without --resume to start)",
-                folder.display()
-            )));
+            return Self::create(folder, fingerprint);
         }
         let store = Self::open(&path)?;
         let found = store.fingerprint()?;
-        // A run killed between creating the file and writing its fingerprint recorded nothing.
+        // A run killed between creating the file and writing its fingerprint recorded nothing;
+        // a store without one that holds batches is not such a run's.
         if found.is_none() {
+            if store.batch_count()? > 0 {
+                return Err(StoreError::Refused(format!(
+                    "{} holds recorded batches but no fingerprint: it was not written by this version of downwash; choose another --out",
+                    path.display()
+                )));
+            }
             store.set_meta("fingerprint", fingerprint)?;
             return Ok(store);
         }
         if found.as_deref() != Some(fingerprint) {
             return Err(StoreError::Refused(format!(
-                "{} holds a sweep of another spec, model, shard or backend (fingerprint {} here, {fingerprint} now): resume it with the inputs and backend it was started with, or choose another --out",
+                "{} holds a sweep of another spec, model, shard or screen (fingerprint {} here, {fingerprint} now): resume it with the inputs and backend it was started with, or choose another --out",
                 folder.display(),
                 found.unwrap_or_else(|| "(none)".into())
             )));
         }
         Ok(store)
+    }
+
+    /// Whether batch `batch` of `stage` at `flight_point` is recorded.
+    pub fn has_batch(
+        &self,
+        flight_point: usize,
+        stage: Stage,
+        batch: usize,
+    ) -> Result<bool, StoreError> {
+        self.connection
+            .query_row(
+                "SELECT 1 FROM batches WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3",
+                params![flight_point as i64, stage.name(), batch as i64],
+                |_| Ok(()),
+            )
+            .optional()
+            .map(|found| found.is_some())
+            .map_err(|e| self.sqlite(e))
+    }
+
+    /// How many batches are recorded.
+    pub fn batch_count(&self) -> Result<usize, StoreError> {
+        self.connection
+            .query_row("SELECT COUNT(*) FROM batches", [], |r| r.get::<_, i64>(0))
+            .map(|n| n as usize)
+            .map_err(|e| self.sqlite(e))
+    }
+
+    /// How many rows of `stage` are recorded.
+    pub fn row_count(&self, stage: Stage) -> Result<usize, StoreError> {
+        self.connection
+            .query_row(
+                "SELECT COUNT(*) FROM rows WHERE stage = ?1",
+                params![stage.name()],
+                |r| r.get::<_, i64>(0),
+            )
+            .map(|n| n as usize)
+            .map_err(|e| self.sqlite(e))
+    }
+
+    /// Calls `each` with every recorded row of `stage` at flight point `flight_point`, batch
+    /// by batch and in recording order within each, reading them as it goes (a store may hold
+    /// more rows than memory).
+    pub fn for_each_row(
+        &self,
+        flight_point: usize,
+        stage: Stage,
+        mut each: impl FnMut(Row) -> Result<(), StoreError>,
+    ) -> Result<(), StoreError> {
+        let mut statement = self
+            .connection
+            .prepare(&format!(
+                "SELECT {COLUMNS} FROM rows WHERE flight_point = ?1 AND stage = ?2 ORDER BY batch, position"
+            ))
+            .map_err(|e| self.sqlite(e))?;
+        let mut rows = statement
+            .query(params![flight_point as i64, stage.name()])
+            .map_err(|e| self.sqlite(e))?;
+        while let Some(row) = rows.next().map_err(|e| self.sqlite(e))? {
+            each(row_from(row, stage).map_err(|e| self.sqlite(e))?)?;
+        }
+        Ok(())
+    }
+
+    /// The rows of `stage` at `flight_point` (see [`Self::for_each_row`]), in memory: for the
+    /// exact and refined stages, which hold a few rows per weighting.
+    pub fn rows(&self, flight_point: usize, stage: Stage) -> Result<Vec<Row>, StoreError> {
+        let mut out = Vec::new();
+        self.for_each_row(flight_point, stage, |row| {
+            out.push(row);
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// The rows a run reports at `flight_point`, as it reports them: every screened row in
+    /// order, the exact row in its place where the exact stage solved it, then the refined
+    /// rows by weighting. Streamed to `each`; only the exact rows are held in memory.
+    pub fn for_each_reported_row(
+        &self,
+        flight_point: usize,
+        mut each: impl FnMut(&Row) -> Result<(), StoreError>,
+    ) -> Result<(), StoreError> {
+        let exact: HashMap<(usize, usize), Row> = self
+            .rows(flight_point, Stage::Exact)?
+            .into_iter()
+            .map(|r| ((r.region_index, r.weighting), r))
+            .collect();
+        self.for_each_row(flight_point, Stage::Screen, |row| {
+            match exact.get(&(row.region_index, row.weighting)) {
+                Some(solved) => each(solved),
+                None => each(&row),
+            }
+        })?;
+        let mut refined = self.rows(flight_point, Stage::Refined)?;
+        refined.sort_by_key(|r| r.weighting);
+        refined.iter().try_for_each(each)
     }
 
     /// Opens an existing store as it is (export, merge).
@@ -249,36 +379,6 @@ impl Store {
             )
             .map(|_| ())
             .map_err(|e| self.sqlite(e))
-    }
-
-    /// Every recorded row, batch by batch, in recording order within each batch.
-    pub fn all_rows(&self) -> Result<Vec<Row>, StoreError> {
-        let mut statement = self
-            .connection
-            .prepare("SELECT flight_point, stage, batch FROM batches ORDER BY flight_point, stage, batch")
-            .map_err(|e| self.sqlite(e))?;
-        let keys: Vec<(usize, String, usize)> = statement
-            .query_map([], |r| {
-                Ok((
-                    r.get::<_, i64>(0)? as usize,
-                    r.get(1)?,
-                    r.get::<_, i64>(2)? as usize,
-                ))
-            })
-            .map_err(|e| self.sqlite(e))?
-            .collect::<Result<_, _>>()
-            .map_err(|e| self.sqlite(e))?;
-        let mut out = Vec::new();
-        for (fp, stage, batch) in keys {
-            let Some(stage) = Stage::parse(&stage) else {
-                return Err(StoreError::Refused(format!(
-                    "{}: a batch of unknown stage \"{stage}\": written by another version of downwash?",
-                    self.path.display()
-                )));
-            };
-            out.extend(self.done(fp, stage, batch)?.unwrap_or_default());
-        }
-        Ok(out)
     }
 }
 
@@ -324,33 +424,24 @@ fn row_from(r: &rusqlite::Row, stage: Stage) -> rusqlite::Result<Row> {
 }
 
 impl Journal for Store {
+    fn has(&self, flight_point: usize, stage: Stage, batch: usize) -> Result<bool, StoreError> {
+        self.has_batch(flight_point, stage, batch)
+    }
+
     fn done(
         &self,
         flight_point: usize,
         stage: Stage,
         batch: usize,
     ) -> Result<Option<Vec<Row>>, StoreError> {
-        let key = params![flight_point as i64, stage.name(), batch as i64];
-        let recorded: Option<i64> = self
-            .connection
-            .query_row(
-                "SELECT 1 FROM batches WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3",
-                key,
-                |r| r.get(0),
-            )
-            .optional()
-            .map_err(|e| self.sqlite(e))?;
-        if recorded.is_none() {
+        if !self.has_batch(flight_point, stage, batch)? {
             return Ok(None);
         }
+        let key = params![flight_point as i64, stage.name(), batch as i64];
         let mut statement = self
             .connection
             .prepare_cached(
-                "SELECT flight_point, region_index, weighting, y1, y2, c_mov, dy_cp, w_hinge, w_rbm, q_pa,
-                        objective, rbm_reduction_pct, hinge_roll_nm, hinge_mla_nm, hinge_all_nm,
-                        feasible, status, net, n_ctrl_u, gust_rbm_clean_nm, gust_rbm_bound_nm,
-                        gust_reduction_pct, gust_hinge_nm, gust_status, gust_objective, refine_stop
-                 FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3 ORDER BY position",
+                &format!("SELECT {COLUMNS} FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3 ORDER BY position"),
             )
             .map_err(|e| self.sqlite(e))?;
         let rows = statement

@@ -4,8 +4,10 @@
 //! Eq. 16 from the screened roll, and the MLA screen of every weighting; then the best
 //! `top_k` screened regions of every weighting solved exactly (HQ in two stages, then MLA,
 //! clarabel on the f64 model, as `downwash optimise` solves them); then the best exact layout
-//! of every weighting refined ([`super::refine`]: SQP over `(y1, y2, c_mov)` with
-//! envelope-theorem gradients from the MLA program's duals).
+//! of every weighting refined ([`super::refine`]: SQP over `(y1, y2, c_mov)` on the slopes of
+//! the layouts' polished optima along their active sets, [`layout`]). A shard refines
+//! nothing: `downwash merge` refines the best layouts over all shards once
+//! ([`refine_starts`]).
 //!
 //! A row is one (region, weighting, flight point) at the last stage it reached: `exact` for
 //! the solved ones, `screen` for the rest; and one `refined` row per flight point and
@@ -31,9 +33,9 @@
 
 //!
 //! One file per stage: [`screen`] (the backend's batches, the HQ and MLA screens), [`exact`]
-//! (the best screened regions solved exactly), [`refine`] (the SQP over the best exact layouts)
-//! and [`report`] (the best rows and the Pareto rows of a finished sweep); this module holds
-//! what they share and the driver that runs them in turn.
+//! (the best screened regions solved exactly), [`refine`] (the SQP over the best exact layouts,
+//! on [`layout`]'s values and slopes) and [`report`] (the best rows and the Pareto rows of a
+//! finished sweep); this module holds what they share and the driver that runs them in turn.
 
 mod exact;
 mod layout;
@@ -52,7 +54,7 @@ use super::refine as sqp;
 use super::spec::LoadedSweep;
 use super::store::Journal;
 use crate::backend::{Backend, DenseF32, ScreenedBy};
-use crate::model::{Aircraft, MovableLimits};
+use crate::model::MovableLimits;
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::hq_state;
@@ -122,11 +124,11 @@ pub struct SweepAircraft {
 
 impl SweepAircraft {
     pub fn load(sweep: &LoadedSweep) -> Result<Self, OptimiseError> {
-        let aircraft = Aircraft::from_file(&sweep.aircraft_path)?;
+        let aircraft = &sweep.aircraft;
         let file = sweep.aircraft_path.display().to_string();
-        let (setup, movable) = study_setup(&aircraft, &file)?;
+        let (setup, movable) = study_setup(aircraft, &file)?;
         let (surface, _) = lifting_surface(
-            &aircraft,
+            aircraft,
             sweep.spec.lifting_surface.as_deref(),
             &sweep.source(),
             "lifting_surface",
@@ -254,7 +256,10 @@ pub fn run_with_progress(
                 return Err(SweepError::Interrupted);
             }
             let batch_rows = match journal.done(i + 1, Stage::Screen, b)? {
-                Some(done) => done,
+                Some(done) => {
+                    check_screen_batch(&done, batch, context.weights.len(), i + 1, b)?;
+                    done
+                }
                 None => {
                     let fresh = context.screen_batch(
                         backend,
@@ -286,7 +291,13 @@ pub fn run_with_progress(
         )?;
         times.exact_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let starts = context.refinement_starts(&point_rows, i + 1);
+        // A shard refines nothing: the best layouts are known only over all shards, and
+        // `downwash merge` refines them once.
+        let starts = if shard == Shard::WHOLE {
+            context.refinement_starts(&point_rows, i + 1)
+        } else {
+            Vec::new()
+        };
         let refined_rows = context.refine_best(point, &operator, &starts, journal, progress)?;
         refined += refined_rows.len();
         times.refine_s += clock.elapsed().as_secs_f64();
@@ -411,6 +422,57 @@ impl Context<'_> {
             refine_stop: None,
         }
     }
+}
+
+/// Refuses a screen batch from the journal that does not hold this run's rows of `batch`:
+/// every region of the batch with every weighting, in order.
+fn check_screen_batch(
+    rows: &[Row],
+    batch: &[(usize, Region)],
+    weightings: usize,
+    fp: usize,
+    b: usize,
+) -> Result<(), SweepError> {
+    let expected = batch
+        .iter()
+        .flat_map(|&(k, _)| (0..weightings).map(move |w| (k, w)));
+    let matches = rows.len() == batch.len() * weightings
+        && rows
+            .iter()
+            .zip(expected)
+            .all(|(r, (k, w))| r.region_index == k && r.weighting == w && r.flight_point == fp);
+    if matches {
+        Ok(())
+    } else {
+        Err(super::store::StoreError::Refused(format!(
+            "the journal's screen batch {b} of flight point {fp} does not hold this run's regions: the store is not this run's"
+        ))
+        .into())
+    }
+}
+
+/// The refinements of the best exact layouts: each flight point's `starts` (the best exact
+/// row of each of its weightings, their weighting indices) refined, recorded in `journal` as
+/// they end, and returned; for `downwash merge`, which knows the best layouts only once
+/// every shard is in.
+pub fn refine_starts(
+    sweep: &LoadedSweep,
+    starts: &[(usize, Vec<(usize, Row)>)],
+    journal: &mut (dyn Journal + Send),
+    progress: &dyn Progress,
+) -> Result<Vec<Row>, SweepError> {
+    let (context, points) = context(sweep)?;
+    let mut out = Vec::new();
+    for (fp, at_point) in starts {
+        if at_point.is_empty() || !sweep.spec.refinement.sqp {
+            continue;
+        }
+        let point = &points[fp - 1];
+        let operator = SurfaceOperator::new(&context.setup, point, context.surface);
+        let starts: Vec<(usize, &Row)> = at_point.iter().map(|(w, r)| (*w, r)).collect();
+        out.extend(context.refine_best(point, &operator, &starts, journal, progress)?);
+    }
+    Ok(out)
 }
 
 /// The least and greatest `y1`, `y2` and `c_mov` of `regions`.

@@ -25,7 +25,8 @@ pub fn pareto(rows: &[Row]) -> Vec<&Row> {
 
 /// The exact rows with GLA bounds that no other of the same flight point beats in gust RBM
 /// reduction (higher) and the bounds' hinge moment (lower); in row order. A region's bounds
-/// do not depend on the MLA weighting, so its rows of every weighting tie and all stay.
+/// do not depend on the MLA weighting, so its rows of every weighting tie, and the front lists
+/// the region once (its first weighting's row).
 pub fn pareto_gust(rows: &[Row]) -> Vec<&Row> {
     front(rows, |r| {
         let gust = r.gust.as_ref()?;
@@ -34,13 +35,17 @@ pub fn pareto_gust(rows: &[Row]) -> Vec<&Row> {
 }
 
 /// The feasible exact or refined rows with a `(gain, cost)` that no other row of the same
-/// flight point beats in both.
+/// flight point beats in both, each point once: a refinement that found nothing better keeps
+/// its exact row's layout and numbers, and two weightings can share an optimum, so a point
+/// that ties an earlier one in both is the earlier one's (the exact row before its refined
+/// copy).
 fn front(rows: &[Row], key: impl Fn(&Row) -> Option<(f64, f64)>) -> Vec<&Row> {
     let candidates: Vec<(&Row, (f64, f64))> = rows
         .iter()
         .filter(|r| r.stage != Stage::Screen && r.feasible)
         .filter_map(|r| key(r).map(|k| (r, k)))
         .collect();
+    let mut seen = std::collections::HashSet::new();
     candidates
         .iter()
         .filter(|(r, (gain, cost))| {
@@ -48,6 +53,7 @@ fn front(rows: &[Row], key: impl Fn(&Row) -> Option<(f64, f64)>) -> Vec<&Row> {
                 o.flight_point == r.flight_point && g >= gain && c <= cost && (g > gain || c < cost)
             })
         })
+        .filter(|(r, (gain, cost))| seen.insert((r.flight_point, gain.to_bits(), cost.to_bits())))
         .map(|(r, _)| *r)
         .collect()
 }

@@ -1,0 +1,241 @@
+//! `downwash merge DIR... --out DIR`: shards back into one sweep ([`crate::sweep::merge`]), and
+//! `downwash export DIR`, a folder's tables written again from its store.
+//!
+//! **Merge.** Each shard's store keeps the spec's and the model's text, so the merge needs no
+//! file of theirs and no path: it assembles the journal one unsharded run records, refines the
+//! best layouts once (the shards refine none), and writes the outputs from that journal, as
+//! `downwash sweep` does. It is restartable: killed or failed, `merge --resume` on the same
+//! folder finds every batch it wrote done and finishes with the same bytes. Shards that ran
+//! different screens (with `backend = "auto"`, the GPU nodes' PDHG and the CPU nodes'
+//! simplex) rank scores of different solvers together, so they are refused by name unless
+//! `--mixed-screens` is given; `summary.json` and the store then list every screen that took
+//! part.
+
+use super::optimise::claim_output;
+use super::sweep::{finish, flight_points, lock, record_inputs, store_error, store_fingerprint};
+use super::sweep_output::{self, RunTimes};
+use crate::model::InputError;
+use crate::report::folder::{self, Manifest};
+use crate::sweep::candidates::Shard;
+use crate::sweep::execute;
+use crate::sweep::spec;
+use crate::sweep::store::{Store, StoreError, WORKING_FILES};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shards' output folders (`--shard 0/N` ... `--shard N-1/N` of one spec), all finished.
+    #[arg(required = true)]
+    pub folders: Vec<PathBuf>,
+    /// The merged output folder: results.csv, pareto.csv and nets/ as one unsharded run writes.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue a merge into `--out` that was killed or failed (or start it there).
+    #[arg(long)]
+    pub resume: bool,
+    /// Merge shards that screened with different screens (their rankings mix two solvers'
+    /// scores); the summary lists every screen.
+    #[arg(long)]
+    pub mixed_screens: bool,
+    /// Write into `--out` even if it holds files downwash did not write.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// A sweep's output folder: writes its results.csv, pareto.csv and nets/ again from its
+    /// results.sqlite.
+    pub folder: PathBuf,
+}
+
+/// A refused input folder names the argument that gave it (`merge`'s shards, `export`'s
+/// folder).
+fn input_folder_error(argument: &str, folder: &Path, error: StoreError) -> anyhow::Error {
+    match error {
+        StoreError::Refused(why) => {
+            InputError::new("command line", argument, folder.display(), why).into()
+        }
+        other => other.into(),
+    }
+}
+
+/// `downwash export DIR`.
+pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let folder = &args.folder;
+    let store = Store::existing(folder).map_err(|e| input_folder_error("export", folder, e))?;
+    let points: Vec<usize> = match store.meta("flight_points")? {
+        Some(text) => serde_json::from_str(&text)?,
+        None => {
+            return Err(input_folder_error(
+                "export",
+                folder,
+                StoreError::Refused(
+                    "its store has no flight points: written by an older downwash?".into(),
+                ),
+            ));
+        }
+    };
+    let _lock = lock(folder, &format!("downwash export {}", folder.display()))?;
+    let mut manifest = Manifest::open(folder, &WORKING_FILES)
+        .map_err(|e| super::optimise::folder_error(folder, e))?;
+    let tables = sweep_output::write_tables(&mut manifest, folder, &store, &points)?;
+    folder::record(folder).map_err(|e| super::optimise::folder_error(folder, e))?;
+    writeln!(
+        out,
+        "exported {} rows ({} on the fronts) to {}",
+        tables.screened + tables.refined,
+        tables.pareto,
+        folder.join("results.csv").display()
+    )?;
+    Ok(())
+}
+
+/// What a shard's store says of itself.
+struct ShardStore {
+    folder: PathBuf,
+    store: Store,
+    shard: Shard,
+    screen: String,
+    ran_on: String,
+}
+
+/// `downwash merge DIR... --out DIR`.
+pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let bad = |folder: &Path, why: String| -> anyhow::Error {
+        InputError::new("command line", "merge", folder.display(), why).into()
+    };
+    let read = |store: &Store, key: &str| store.meta(key).ok().flatten().unwrap_or_default();
+    let mut shards = Vec::new();
+    let mut inputs = None;
+    for folder in &args.folders {
+        let store = Store::existing(folder).map_err(|e| input_folder_error("merge", folder, e))?;
+        let own = read(&store, "inputs");
+        match &inputs {
+            None => inputs = Some(own),
+            Some(first) if *first != own => {
+                return Err(bad(
+                    folder,
+                    "is a sweep of another spec or model than the first folder".into(),
+                ));
+            }
+            Some(_) => {}
+        }
+        if read(&store, "complete") != "true" {
+            return Err(bad(
+                folder,
+                "is not finished: run its shard again with --resume".into(),
+            ));
+        }
+        let shard = Shard::parse(&read(&store, "shard"))?;
+        shards.push(ShardStore {
+            folder: folder.clone(),
+            screen: read(&store, "backend"),
+            ran_on: read(&store, "ran_on"),
+            store,
+            shard,
+        });
+    }
+    let inputs = inputs.unwrap_or_default();
+    let count = shards[0].shard.count;
+    let mut seen = vec![false; count];
+    for s in &shards {
+        if s.shard.count != count || std::mem::replace(&mut seen[s.shard.index], true) {
+            return Err(bad(
+                &s.folder,
+                format!(
+                    "shard {}/{} does not complete the others",
+                    s.shard.index, s.shard.count
+                ),
+            ));
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        return Err(bad(
+            &args.out,
+            format!("shard {missing}/{count} is missing"),
+        ));
+    }
+    shards.sort_by_key(|s| s.shard.index);
+    let mut screens: Vec<String> = shards.iter().map(|s| s.screen.clone()).collect();
+    screens.sort();
+    screens.dedup();
+    if screens.len() > 1 && !args.mixed_screens {
+        let which: Vec<String> = shards
+            .iter()
+            .map(|s| format!("{} ({})", s.folder.display(), s.screen))
+            .collect();
+        return Err(InputError::flag(
+            "merge",
+            shards[0].folder.display(),
+            format!(
+                "the shards screened with different screens: {}; their scores rank differently, so merge them with --mixed-screens, or screen every shard with one --backend",
+                which.join(", ")
+            ),
+        )
+        .into());
+    }
+    let first = &shards[0].store;
+    let sweep = spec::from_texts(
+        (Path::new(&read(first, "spec")), &read(first, "spec_text")),
+        (
+            Path::new(&read(first, "aircraft")),
+            &read(first, "aircraft_text"),
+        ),
+    )?;
+    let folder = &args.out;
+    let _lock = lock(folder, "downwash merge")?;
+    claim_output(folder, &WORKING_FILES, args.force)?;
+    let identity = screens.join(" + ");
+    let print = store_fingerprint(&inputs, &identity);
+    let mut merged = if args.resume {
+        Store::resume(folder, &print)
+    } else {
+        Store::create(folder, &print)
+    }
+    .map_err(|e| store_error(folder, e))?;
+    record_inputs(&merged, &sweep, Shard::WHOLE, &identity)?;
+    merged.set_meta("screens", &serde_json::to_string(&screens)?)?;
+    let by_shard: Vec<serde_json::Value> = shards
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "shard": format!("{}/{}", s.shard.index, s.shard.count),
+                "screen": s.screen,
+                "ran_on": s.ran_on,
+            })
+        })
+        .collect();
+    merged.set_meta("merged_from", &serde_json::to_string(&by_shard)?)?;
+    let stores: Vec<Store> = shards.into_iter().map(|s| s.store).collect();
+    let clock = std::time::Instant::now();
+    let journals: Vec<&dyn crate::sweep::store::Journal> = stores
+        .iter()
+        .map(|s| s as &dyn crate::sweep::store::Journal)
+        .collect();
+    let starts = crate::sweep::merge::merge_into(&journals, &sweep, &mut merged)
+        .map_err(|e| input_folder_error("merge", folder, e))?;
+    let assemble_s = clock.elapsed().as_secs_f64();
+    drop(journals);
+    drop(stores);
+    writeln!(
+        out,
+        "merged {count} shards into {} in {assemble_s:.1} s; refining the best layouts",
+        folder.display()
+    )?;
+    let clock = std::time::Instant::now();
+    execute::refine_starts(&sweep, &starts, &mut merged, &execute::Silent)
+        .map_err(|e| super::sweep::sweep_error(folder, &sweep, e))?;
+    let times = RunTimes {
+        refine_s: clock.elapsed().as_secs_f64(),
+        ..RunTimes::default()
+    };
+    merged.set_meta("ran_on", "cpu")?;
+    merged.set_meta("complete", "true")?;
+    let run = serde_json::json!({
+        "merged_from": by_shard,
+        "assemble_s": assemble_s,
+        "flight_points": flight_points(&sweep),
+    });
+    finish(folder, &merged, &sweep, (times, run), out)
+}
