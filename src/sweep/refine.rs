@@ -20,6 +20,12 @@
 //! started from and never moves on noise; the radius follows the ratio of the actual to the
 //! predicted decrease.
 //!
+//! **Pattern steps.** Where the model promises nothing more, one trial extends the way the last
+//! run of steps came (Hooke and Jeeves' pattern move, shortened to stay inside): the value has
+//! a ripple per panel strip and jumps where the HQ tie-break switches, and on a slope that
+//! goes on falling past a ripple this step finds the lower ground the model cannot see. Taken
+//! only on a decrease above the noise, it restarts the SQP there; otherwise the SQP ends.
+//!
 //! **Stopping.** [`Stop`] says why it ended: the model promises no decrease above the noise
 //! (**converged**; **at a bound** where a parameter that would still descend lies on the
 //! sweep's range or the span band that keeps the count of spanwise control points; **at a
@@ -236,11 +242,38 @@ pub fn minimise(
     }
     let mut radius = FIRST_RADIUS;
     let mut bundle: Vec<Plane> = Vec::new();
+    // Where the current run of SQP steps began: the pattern step extends the way from it.
+    let mut anchor = theta;
+    // Why the SQP found no step, once it is stationary.
+    let mut stationary: Option<Stop> = None;
     loop {
         let noise = NOISE * at.value.abs().max(1e-12);
         if radius < SMALLEST_RADIUS {
-            at.stop = Stop::Converged;
-            break;
+            stationary = Some(Stop::Converged);
+        }
+        if let Some(why) = stationary.take() {
+            at.stop = why;
+            // A pattern step, or the end.
+            let Some(trial) =
+                pattern_step(&anchor, &at.theta, constraints).filter(|_| at.trials < max_trials)
+            else {
+                break;
+            };
+            at.trials += 1;
+            match objective.value(&trial) {
+                Some(v) if v < at.value - noise => {
+                    let Some(next) = objective.gradient(&trial) else {
+                        at.stop = Stop::NoGradient;
+                        break;
+                    };
+                    (anchor, at.theta, at.value, gradient) = (at.theta, trial, v, next);
+                    at.steps += 1;
+                    radius = FIRST_RADIUS;
+                    bundle.clear();
+                    continue;
+                }
+                _ => break,
+            }
         }
         let cuts: Vec<([f64; N], f64)> = bundle
             .iter()
@@ -248,8 +281,8 @@ pub fn minimise(
             .collect();
         let step = qp_step(&gradient, &cuts, &hessian, &at.theta, constraints, radius);
         let Some((step, predicted)) = step.filter(|(_, predicted)| *predicted > noise) else {
-            at.stop = why_stationary(&gradient, &at.theta, constraints, noise);
-            break;
+            stationary = Some(why_stationary(&gradient, &at.theta, constraints, noise));
+            continue;
         };
         if at.trials >= max_trials {
             at.stop = Stop::OutOfTrials;
@@ -305,6 +338,34 @@ pub fn minimise(
         }
     }
     at
+}
+
+/// The pattern step of Hooke and Jeeves (1961) from a stationary `theta`: as far again along
+/// the way the SQP came from `anchor`, shortened to stay inside `constraints`; `None` where it
+/// came no way. The value is not convex (a ripple per panel strip, and the HQ tie-break's
+/// jumps): where the SQP stops in a ripple on a slope that goes on falling, this step looks
+/// past it in the direction the descent took.
+fn pattern_step(
+    anchor: &[f64; N],
+    theta: &[f64; N],
+    constraints: &Constraints,
+) -> Option<[f64; N]> {
+    let way: [f64; N] = std::array::from_fn(|k| theta[k] - anchor[k]);
+    if way.iter().all(|d| d.abs() < SMALLEST_RADIUS) {
+        return None;
+    }
+    let mut fraction = 1.0;
+    while fraction >= 1.0 / 64.0 {
+        let trial: [f64; N] = std::array::from_fn(|k| theta[k] + fraction * way[k]);
+        let rounded = trial.map(|t| (t * 1e7).round() / 1e7);
+        for candidate in [rounded, trial] {
+            if constraints.contains(&candidate) && candidate != *theta {
+                return Some(candidate);
+            }
+        }
+        fraction /= 2.0;
+    }
+    None
 }
 
 /// Why no step promises a decrease above `noise`: a parameter that would descend is held by
