@@ -3,7 +3,8 @@
 A spec is a path to its TOML file or a dict of the same keys (numpy numbers and arrays
 allowed). A dict's relative ``aircraft`` path is taken from the current folder (a file's, as on
 the command line, from the file's folder). A sweep's dict is written beside its output folder,
-as ``OUT.spec.toml``, since the store refers to it (``downwash merge`` reads it back).
+as ``OUT.spec.toml``, so that the run can be repeated from the command line (the store keeps
+the spec's and the model's text, which is what ``downwash merge`` reads).
 """
 
 import json

@@ -94,13 +94,14 @@ impl Selected {
     }
 
     /// What a store's results depend on beyond the inputs, and nothing else: the backend and
-    /// its screen, `cpu, simplex` (f64 scalar code: the same bits on any processor),
-    /// `cpu, pdhg, avx2` (the CPU's PDHG twin rounds by its SIMD level) or `gpu, pdhg`. The
-    /// processor's or adapter's name is not in it, so a run goes on where a cluster requeues
-    /// it (another CPU model of the same kind).
+    /// its screen, `cpu, simplex` (f64 scalar code that does not depend on the SIMD level),
+    /// `cpu, pdhg, avx2` (the CPU's PDHG twin rounds by its SIMD level) or
+    /// `gpu, pdhg on ADAPTER` (the GPU's f32 kernels round by the adapter that runs them). The
+    /// processor's name is not in it, so a CPU run goes on where a cluster requeues it on
+    /// another CPU model.
     pub fn identity(&self) -> String {
         match self.kind {
-            "gpu" => "gpu, pdhg".to_string(),
+            "gpu" => format!("gpu, pdhg on {}", self.adapter),
             kind => format!("{kind}, {}", self.cpu.describe()),
         }
     }

@@ -166,12 +166,20 @@ pub(super) fn store_error(folder: &Path, error: StoreError) -> anyhow::Error {
     }
 }
 
-/// Locks `folder` for this run; another run holding it is bad input (exit code 2), named.
+/// Locks `folder` for this run; another run holding it is bad input (exit code 2), named. A
+/// file system without locks gets a warning, and the run goes on.
 pub(super) fn lock(folder: &Path, what: &str) -> anyhow::Result<folder::Lock> {
-    folder::Lock::acquire(folder, what).map_err(|e| match e {
-        folder::FolderError::Io(io) => folder_error(folder, io).into(),
+    let lock = folder::Lock::acquire(folder, what).map_err(|e| match e {
+        folder::FolderError::Io(io) => anyhow::Error::from(folder_error(folder, io)),
         other => InputError::flag("--out", folder.display(), other.to_string()).into(),
-    })
+    })?;
+    if !lock.held {
+        eprintln!(
+            "warning: {}: its file system does not lock files, so nothing keeps a second run out of it",
+            folder.display()
+        );
+    }
+    Ok(lock)
 }
 
 /// Bad input in a sweep's error: the spec's own errors, a refused folder, and a flight point's

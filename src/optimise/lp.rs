@@ -323,13 +323,19 @@ impl Lp {
 
     /// `|a'x - b|` of row `i`, relative as [`Self::violation`] is.
     fn residual(&self, i: usize, x: &[f64]) -> f64 {
+        self.relative_excess(i, x).abs()
+    }
+
+    /// `a'x - b` of row `i` over `1 + |b| + sum_j |a_j x_j|` in units of its largest
+    /// coefficient.
+    fn relative_excess(&self, i: usize, x: &[f64]) -> f64 {
         let row = &self.rows[i];
         let size: f64 = row
             .coefficients
             .iter()
             .map(|&(j, a)| (a * x[j]).abs())
             .sum();
-        (row.times(x) - row.rhs).abs() / (row.scale() + row.rhs.abs() + size)
+        (row.times(x) - row.rhs) / (row.scale() + row.rhs.abs() + size)
     }
 
     /// The SVD of the rows `active`, each at unit largest coefficient, and the columns too (the
@@ -442,19 +448,11 @@ impl Lp {
     /// primal residual is measured): `(a'x - b)+` for an inequality, `|a'x - b|` for an
     /// equality, over `1 + |b| + sum_j |a_j x_j|` in units of the row's largest coefficient.
     pub fn violation(&self, i: usize, x: &[f64]) -> f64 {
-        let row = &self.rows[i];
-        let scale = row.scale();
-        let excess = row.times(x) - row.rhs;
-        let excess = match row.sense {
+        let excess = self.relative_excess(i, x);
+        match self.rows[i].sense {
             Sense::Equal => excess.abs(),
             Sense::AtMost => excess.max(0.0),
-        };
-        let size: f64 = row
-            .coefficients
-            .iter()
-            .map(|&(j, a)| (a * x[j]).abs())
-            .sum();
-        excess / (scale + row.rhs.abs() + size)
+        }
     }
 
     /// The largest [`Self::violation`] of any row at `x`.

@@ -153,6 +153,9 @@ impl Manifest {
 #[derive(Debug)]
 pub struct Lock {
     _file: std::fs::File,
+    /// False where the folder's file system has no locks (a cluster's parallel file system
+    /// mounted without them): the run goes on unguarded, and its caller says so.
+    pub held: bool,
 }
 
 impl Lock {
@@ -169,6 +172,12 @@ impl Lock {
             .open(folder.join(LOCK))?;
         match file.try_lock() {
             Ok(()) => {}
+            Err(std::fs::TryLockError::Error(e)) if e.kind() == std::io::ErrorKind::Unsupported => {
+                return Ok(Self {
+                    _file: file,
+                    held: false,
+                });
+            }
             Err(std::fs::TryLockError::WouldBlock) => {
                 let mut holder = String::new();
                 file.read_to_string(&mut holder)?;
@@ -185,7 +194,10 @@ impl Lock {
         file.rewind()?;
         write!(file, "process {}: {what}", std::process::id())?;
         file.flush()?;
-        Ok(Self { _file: file })
+        Ok(Self {
+            _file: file,
+            held: true,
+        })
     }
 }
 

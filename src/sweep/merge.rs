@@ -32,6 +32,9 @@ pub fn merge_into(
     merged: &mut dyn Journal,
 ) -> Result<Starts, StoreError> {
     let count = shards.len();
+    if count == 0 {
+        return Err(StoreError::Refused("no shard to merge".into()));
+    }
     let regions = sweep.candidates.regions.len();
     let weightings = sweep.spec.mla.weights.len();
     let top_k = sweep.top_k();

@@ -132,7 +132,8 @@ pub enum Stop {
     AtBound,
     AtKink,
     OutOfTrials,
-    /// The start has no slopes (no value at a moved region): not refined.
+    /// The slopes could not be taken (no value near the point): at the start, the layout is
+    /// not refined; after a step, it ends where that step took it.
     NoGradient,
 }
 

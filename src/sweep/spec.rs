@@ -191,7 +191,7 @@ pub fn load(path: &Path) -> Result<LoadedSweep, InputError> {
     let aircraft_path = folder.join(&spec.aircraft);
     let aircraft_text = std::fs::read_to_string(&aircraft_path)
         .map_err(|e| InputError::file(&aircraft_path, format!("cannot read the model: {e}")))?;
-    from_texts((path, &text), (&aircraft_path, &aircraft_text))
+    checked(spec, (path, &text), (&aircraft_path, &aircraft_text))
 }
 
 /// Checks a sweep spec given as text with its model's text (`downwash merge` takes both from
@@ -200,8 +200,17 @@ pub fn from_texts(
     (path, text): (&Path, &str),
     (aircraft_path, aircraft_text): (&Path, &str),
 ) -> Result<LoadedSweep, InputError> {
+    let spec: SweepSpec = from_toml(text, &path.display().to_string())?;
+    checked(spec, (path, text), (aircraft_path, aircraft_text))
+}
+
+/// Checks a parsed sweep spec with its model (see [`from_texts`]).
+fn checked(
+    spec: SweepSpec,
+    (path, text): (&Path, &str),
+    (aircraft_path, aircraft_text): (&Path, &str),
+) -> Result<LoadedSweep, InputError> {
     let source = path.display().to_string();
-    let spec: SweepSpec = from_toml(text, &source)?;
     let chordwise = match spec.chordwise.as_str() {
         "rigid" => Chordwise::Rigid,
         "free" => Chordwise::Free,

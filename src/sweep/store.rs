@@ -462,6 +462,13 @@ impl Journal for Store {
         let path = self.path.clone();
         let at = at(&path);
         let transaction = self.connection.transaction().map_err(&at)?;
+        // A batch recorded again replaces its rows, however many it had.
+        transaction
+            .execute(
+                "DELETE FROM rows WHERE flight_point = ?1 AND stage = ?2 AND batch = ?3",
+                params![flight_point as i64, stage.name(), batch as i64],
+            )
+            .map_err(&at)?;
         {
             let mut insert = transaction
                 .prepare_cached(

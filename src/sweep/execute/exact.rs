@@ -87,10 +87,12 @@ impl Context<'_> {
                     .iter()
                     .copied()
                     .find(|&k| regions[k].0 == row.region_index)
+                    .filter(|_| row.weighting < n_w)
                 else {
                     return Err(crate::sweep::store::StoreError::Refused(format!(
-                        "the journal's exact batch {b} of flight point {fp} holds region {}, which this run did not choose: the store is not this run's",
-                        row.region_index
+                        "the journal's exact batch {b} of flight point {fp} holds region {} weighting {}, which this run did not choose: the store is not this run's",
+                        row.region_index,
+                        row.weighting + 1
                     ))
                     .into());
                 };
@@ -117,7 +119,7 @@ impl Context<'_> {
     }
 
     /// [`Self::programs`]; with `polish`, the HQ roll from the vertex of its optimum
-    /// ([`crate::optimise::lp::Lp::through_active`]) rather than the interior-point solution
+    /// ([`polished_hq`], [`crate::optimise::lp::Lp::polish`]) rather than the interior-point solution
     /// near it, so that the roll is a smooth function of the region to rounding, not to the
     /// solver's tolerance (what differences of the outputs need), and that vertex is kept in
     /// [`Programs::hq`] for [`Self::programs_along`].
@@ -479,9 +481,10 @@ fn polished_hq(mut lp: Lp, full: &Lp, solution: &Solution) -> Option<HqVertex> {
 /// solve's tolerance ([`crate::optimise::lp::ACCEPT`]), in the rows' violations and in the
 /// multipliers' signs. The HQ program is degenerate (its least hinge moment is reached on a
 /// face, and the tie-break picks a vertex of it whose rows split as the data move), so its
-/// vertex switches about every 1e-5 of the span with jumps of about 1e-7; a roll within the
-/// tolerance of the optimum is what any solve of it returns, so a switch that moves the roll
-/// by less than that is not a kink of the layout's value.
+/// vertex switches about every 1e-5 of the span, each a jump of about 1e-7 of the roll's hinge
+/// moment (about 1e-8 of the layout's value); a roll within the tolerance of the optimum is
+/// what any solve of it returns, so a switch that moves the roll by less than that is not a
+/// kink of the layout's value.
 pub(super) const HQ_TOLERANCE: f64 = crate::optimise::lp::ACCEPT;
 
 /// Whether `moved`, the vertex of `lp`'s rows `active` after the program's data moved, is still

@@ -316,10 +316,13 @@ impl Layouts<'_> {
         }
     }
 
+    /// The row of the layout at `theta`, before its optimum fills it: no gust columns (a moved
+    /// layout would need its own gust programs).
     fn blank(&self, theta: &[f64; N]) -> Row {
         Row {
             region: self.region(theta),
             stage: Stage::Refined,
+            gust: None,
             ..self.template.clone()
         }
     }
@@ -468,7 +471,11 @@ impl Layouts<'_> {
     fn slope_at_data_kink(&self, base: &Solved, k: usize, at: f64, step: f64) -> Option<Slope> {
         let mut theta = base.theta;
         theta[k] = at;
-        let centre = self.moved(base, &theta)?;
+        // On the edge itself the programs may have another shape (a strip whose coverage is
+        // zero there): then the edge is no kink of `base`'s own piece, and its slope serves.
+        let Some(centre) = self.moved(base, &theta) else {
+            return self.slope(base, k, step);
+        };
         let [minus, plus] = [-step, step].map(|s| self.moved(base, &shifted(&theta, k, s)));
         let one_sided = |moved: &Option<Moved>, sign: f64| {
             moved

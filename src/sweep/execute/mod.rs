@@ -467,7 +467,11 @@ pub fn refine_starts(
         if at_point.is_empty() || !sweep.spec.refinement.sqp {
             continue;
         }
-        let point = &points[fp - 1];
+        let Some(point) = fp.checked_sub(1).and_then(|i| points.get(i)) else {
+            return Err(
+                OptimiseError::Solver(format!("flight point {fp} of {}", points.len())).into(),
+            );
+        };
         let operator = SurfaceOperator::new(&context.setup, point, context.surface);
         let starts: Vec<(usize, &Row)> = at_point.iter().map(|(w, r)| (*w, r)).collect();
         out.extend(context.refine_best(point, &operator, &starts, journal, progress)?);

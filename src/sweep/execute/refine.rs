@@ -132,6 +132,9 @@ impl Context<'_> {
                 stop.name()
             ),
             refine_stop: Some(stop.name().to_string()),
+            // A refined row carries no gust columns (a moved layout would need its own gust
+            // programs); its exact row has them.
+            gust: None,
             ..better.unwrap_or_else(|| start.clone())
         }
     }
