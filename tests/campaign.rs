@@ -50,8 +50,8 @@ fn finishes(mut command: Command) {
 
 /// Where a run writing `folder` has got to, from its store (read-only: the test never
 /// writes it): no store yet, screening, exact solves, refining, or its outputs (the store
-/// says complete).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// says complete). Ordered as a run reaches them.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 enum Reached {
     Nothing,
     Screening,
@@ -101,8 +101,10 @@ fn kill_at(args: &[&str], folder: &Path, target: Reached, draws: &mut Sequence) 
     (0..3).any(|_| kill_once(args, folder, target, draws))
 }
 
-/// Runs `args` (writing `folder`) and SIGKILLs it a moment (0-15 ms, drawn) after it is seen
-/// to reach `target`; returns whether it was killed (it may end first).
+/// Runs `args` (writing `folder`) and SIGKILLs it a moment (7.5-15 ms, drawn) after it is
+/// seen at `target` or past it (a stage of a few milliseconds can fall between two looks, and
+/// a run left to finish would leave nothing for the kills after it); returns whether it was
+/// killed (it may end first).
 fn kill_once(args: &[&str], folder: &Path, target: Reached, draws: &mut Sequence) -> bool {
     let mut child: Child = command(args).spawn().unwrap();
     let delay = Duration::from_micros((7_500.0 * (1.0 + draws.next())) as u64);
@@ -111,12 +113,16 @@ fn kill_once(args: &[&str], folder: &Path, target: Reached, draws: &mut Sequence
         if child.try_wait().unwrap().is_some() {
             return false;
         }
-        if reached(folder) == target {
+        let seen = reached(folder);
+        if seen >= target {
             std::thread::sleep(delay);
             let running = child.try_wait().unwrap().is_none();
             let _ = child.kill();
             let _ = child.wait();
-            eprintln!("{target:?} in {}: killed {running}", folder.display());
+            eprintln!(
+                "{target:?} (seen {seen:?}) in {}: killed {running}",
+                folder.display()
+            );
             return running;
         }
         if start.elapsed() > Duration::from_secs(120) {

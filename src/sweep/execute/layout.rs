@@ -547,7 +547,13 @@ impl<'a> LayoutProbe<'a> {
         })
     }
 
-    fn solve(&self, region: Region, weights: [f64; 2]) -> Option<(Row, Option<Solved>)> {
+    /// `then` of the layouts of `weights` at this flight point and `region`'s solved optimum.
+    fn with_solved<T>(
+        &self,
+        region: Region,
+        weights: [f64; 2],
+        then: impl FnOnce(&Layouts, Solved) -> Option<T>,
+    ) -> Option<T> {
         let template = self.context.blank(&self.point, (0, region), weights);
         let cache = ProgramCache::default();
         let layouts = Layouts {
@@ -557,37 +563,29 @@ impl<'a> LayoutProbe<'a> {
             template: &template,
             cache: &cache,
         };
-        let solved = layouts.solve(&[region.y1, region.y2, region.c_mov]);
-        Some((template, solved))
+        let solved = layouts.solve(&[region.y1, region.y2, region.c_mov])?;
+        then(&layouts, solved)
     }
 
     /// The outputs of `region`'s MLA optimum for `weights`, as `downwash sweep` reports them
     /// (at the optima's vertices).
     pub fn outputs(&self, region: Region, weights: [f64; 2]) -> Option<LayoutOutputs> {
-        self.solve(region, weights)?.1?.outputs()
+        self.with_solved(region, weights, |_, solved| solved.outputs())
     }
 
     /// The active sets of `region`'s optima for `weights`.
     pub fn active_sets(&self, region: Region, weights: [f64; 2]) -> Option<ActiveSets> {
-        self.solve(region, weights)?.1?.active_sets()
+        self.with_solved(region, weights, |_, solved| solved.active_sets())
     }
 
     /// The outputs and their slopes in `(y1, y2, c_mov)`, by differences of step `step` of the
     /// programs' data ([`DATA_STEP`] is the refinement's).
     pub fn sensitivity(&self, region: Region, weights: [f64; 2], step: f64) -> Option<Sensitivity> {
-        let (template, solved) = self.solve(region, weights)?;
-        let solved = solved?;
-        let cache = ProgramCache::default();
-        let layouts = Layouts {
-            context: &self.context,
-            point: &self.point,
-            operator: &self.operator,
-            template: &template,
-            cache: &cache,
-        };
-        Some(Sensitivity {
-            outputs: solved.outputs()?,
-            slopes: layouts.slopes(&solved, step)?,
+        self.with_solved(region, weights, |layouts, solved| {
+            Some(Sensitivity {
+                outputs: solved.outputs()?,
+                slopes: layouts.slopes(&solved, step)?,
+            })
         })
     }
 
