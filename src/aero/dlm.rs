@@ -38,9 +38,16 @@
 //! r1^2 + int P2 / r1^4)`, with the sign that makes `A(k)` continuous with the VLM's `A`;
 //! `tests/dlm_reference.rs` checks it against PanelAero to 1e-6 (measured 1e-10).
 //!
+//! **Evaluation.** [`Oscillatory::assemble_many`] evaluates the kernel a SIMD vector of
+//! receivers at a time ([`lanes`], issue 33: the same equations, about 10x faster on one table
+//! and 6x on passes of ten), and [`increments`] one receiver at a time: the reference the
+//! vector kernel is tested against, and [`Kernel::Scalar`] for `bench dlm`.
+//!
 //! The sign convention is `e^(+i omega t)`: a quantity `A e^(i omega t)`, so the kernel's
 //! retardation is `e^(-i omega x0 / U)`. Frequencies here are `omega / U` [1/m]; the CLI's
 //! reduced frequency is Nastran's `k = omega c_ref / (2 U)`.
+
+mod lanes;
 
 use super::lattice::{Lattice, LatticeModel, Panel};
 use super::{AeroError, Symmetry};
@@ -561,48 +568,23 @@ pub fn increments(
     out: &mut [c64],
 ) -> Option<()> {
     assert_eq!(out.len(), frequencies.len(), "one increment per frequency");
+    let Pair {
+        y,
+        z,
+        cos_rel,
+        sin_rel,
+        g1,
+        g2,
+    } = Pair::new(receiver, line)?;
     let e = line.half_width;
-    let d = receiver.point - line.mid;
-    let (cs, ss) = (line.cos_dihedral, line.sin_dihedral);
-    let y = d.y * cs + d.z * ss;
-    let mut z = d.z * cs - d.y * ss;
-    // The dihedral of the receiver relative to the sender.
-    let cos_rel = receiver.cos_dihedral * cs + receiver.sin_dihedral * ss;
-    let sin_rel = receiver.sin_dihedral * cs - receiver.cos_dihedral * ss;
-    let planar = z.abs() <= PLANAR * e;
-    if planar {
-        z = 0.0;
-        // In the plane, a receiving point on the extension of the line's end (coplanar
-        // surfaces with staggered strips) makes the finite part diverge.
-        if (y.abs() - e).abs() < EDGE_CORE * e {
-            return None;
-        }
-    }
-    // int P1 / r1^2 = sum_k g1_k P1(eta_k), and likewise P2 with 1 / r1^4.
-    let far = y * y + z * z > (FAR_FIELD * e).powi(2);
-    let (f_moments, h_moments) = if far {
-        (far_moments(y, z, e, 1), far_moments(y, z, e, 2))
-    } else {
-        line_integrals(y, z, e)
-    };
     let scale = line.chord / (8.0 * std::f64::consts::PI);
-    let g1 = quartic_weights(f_moments, e).map(|g| g * scale * cos_rel);
-    let g2 = if planar {
-        [0.0; 5]
-    } else {
-        quartic_weights(h_moments, e)
-    };
     for (k, fraction) in QUARTIC_POINTS.iter().enumerate() {
         let eta = fraction * e;
         let at = line.point_at(eta);
         let x0 = receiver.point.x - at.x;
         let r1 = ((y - eta) * (y - eta) + z * z).sqrt();
         let geometry = KernelGeometry::new(x0, r1, mach, fit);
-        let w2 = if planar {
-            0.0
-        } else {
-            g2[k] * scale * z * (z * cos_rel - (y - eta) * sin_rel)
-        };
+        let w2 = g2[k] * scale * z * (z * cos_rel - (y - eta) * sin_rel);
         for (value, &frequency) in out.iter_mut().zip(frequencies) {
             let (k1, k2) = geometry.at(frequency);
             *value += (k1 - geometry.k10) * g1[k];
@@ -612,6 +594,74 @@ pub fn increments(
         }
     }
     Some(())
+}
+
+/// What one receiver and one doublet line share at every frequency: the receiver in the
+/// line's frame (`y` along it, `z` normal to its plane, 0 within [`PLANAR`]), the relative
+/// dihedral, and the quartic's integration weights: `g1` (with `chord / (8 pi)` and the
+/// planar factor `cos_rel`) against `1 / r1^2`, `g2` against `1 / r1^4` (0 in the plane).
+struct Pair {
+    y: f64,
+    z: f64,
+    cos_rel: f64,
+    sin_rel: f64,
+    g1: [f64; 5],
+    g2: [f64; 5],
+}
+
+impl Pair {
+    /// `None` where the receiver lies in the box's plane on the extension of the line's end
+    /// ([`increment`]).
+    fn new(receiver: &Receiver, line: &DoubletLine) -> Option<Self> {
+        let e = line.half_width;
+        let d = receiver.point - line.mid;
+        let (cs, ss) = (line.cos_dihedral, line.sin_dihedral);
+        let y = d.y * cs + d.z * ss;
+        let mut z = d.z * cs - d.y * ss;
+        // The dihedral of the receiver relative to the sender.
+        let cos_rel = receiver.cos_dihedral * cs + receiver.sin_dihedral * ss;
+        let sin_rel = receiver.sin_dihedral * cs - receiver.cos_dihedral * ss;
+        let planar = z.abs() <= PLANAR * e;
+        if planar {
+            z = 0.0;
+            // In the plane, a receiving point on the extension of the line's end (coplanar
+            // surfaces with staggered strips) makes the finite part diverge.
+            if (y.abs() - e).abs() < EDGE_CORE * e {
+                return None;
+            }
+        }
+        // int P1 / r1^2 = sum_k g1_k P1(eta_k), and likewise P2 with 1 / r1^4.
+        let far = y * y + z * z > (FAR_FIELD * e).powi(2);
+        let (f_moments, h_moments) = if far {
+            (far_moments(y, z, e, 1), far_moments(y, z, e, 2))
+        } else {
+            line_integrals(y, z, e)
+        };
+        let scale = line.chord / (8.0 * std::f64::consts::PI);
+        Some(Self {
+            y,
+            z,
+            cos_rel,
+            sin_rel,
+            g1: quartic_weights(f_moments, e).map(|g| g * scale * cos_rel),
+            g2: if planar {
+                [0.0; 5]
+            } else {
+                quartic_weights(h_moments, e)
+            },
+        })
+    }
+}
+
+/// How the kernel's increments are evaluated: both give the same matrix to round-off
+/// (`lanes::tests`), and `bench dlm` times them side by side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// A SIMD vector of receivers at a time ([`lanes`]): the default.
+    Lanes,
+    /// One receiver at a time through [`increments`]: the reference, and the code before
+    /// issue 33.
+    Scalar,
 }
 
 /// The oscillatory influence matrix at one reduced frequency: `A(k) = A_VLM + A_inc(k)`
@@ -640,7 +690,8 @@ impl Oscillatory {
 
     /// [`Self::assemble`] at every frequency of `frequencies`, in one pass over the pairs of
     /// panels: what does not depend on the frequency (the geometry, the kernel's exponentials,
-    /// the steady matrix) is computed once for all of them ([`increments`]).
+    /// the steady matrix) is computed once for all of them, a SIMD vector of receivers at a
+    /// time ([`Kernel::Lanes`]).
     pub fn assemble_many(
         lattice: &Lattice,
         mach: f64,
@@ -648,10 +699,23 @@ impl Oscillatory {
         symmetry: Symmetry,
         fit: Approximation,
     ) -> Result<Vec<Self>, AeroError> {
+        Self::assemble_many_with(lattice, mach, frequencies, symmetry, fit, Kernel::Lanes)
+    }
+
+    /// [`Self::assemble_many`] with the kernel evaluated by `kernel`.
+    pub fn assemble_many_with(
+        lattice: &Lattice,
+        mach: f64,
+        frequencies: &[f64],
+        symmetry: Symmetry,
+        fit: Approximation,
+        kernel: Kernel,
+    ) -> Result<Vec<Self>, AeroError> {
         use rayon::prelude::*;
         let steady = super::Influence::assemble(lattice, mach, symmetry)?;
         let n = lattice.len();
         let receivers: Vec<Receiver> = lattice.panels.iter().map(Receiver::of).collect();
+        let receiver_lanes = lanes::ReceiverLanes::new(&receivers);
         let image = match (lattice.model, symmetry) {
             (LatticeModel::Full, _) => None,
             (LatticeModel::Half, Symmetry::Symmetric) => Some(1.0),
@@ -659,6 +723,7 @@ impl Oscillatory {
         };
         let oscillating: Vec<f64> = frequencies.iter().copied().filter(|f| *f != 0.0).collect();
         let m = oscillating.len();
+        let arch = pulp::Arch::new();
         // Per sending panel: its column's increments, frequency-major (`[f * n + receiver]`).
         let columns: Vec<Vec<c64>> = lattice
             .panels
@@ -669,24 +734,34 @@ impl Oscillatory {
                 if m == 0 {
                     return Ok(column);
                 }
-                let line = DoubletLine::of(panel, false);
-                let mirrored = image.map(|sign| (sign, DoubletLine::of(panel, true)));
-                let (mut direct, mut reflected) =
-                    (vec![c64::new(0.0, 0.0); m], vec![c64::new(0.0, 0.0); m]);
-                for (receiver, r) in receivers.iter().enumerate() {
-                    let edge = || AeroError::OnDoubletEdge { receiver, sender };
-                    direct.fill(c64::new(0.0, 0.0));
-                    increments(r, &line, &oscillating, mach, fit, &mut direct).ok_or_else(edge)?;
-                    if let Some((sign, image_line)) = &mirrored {
-                        reflected.fill(c64::new(0.0, 0.0));
-                        increments(r, image_line, &oscillating, mach, fit, &mut reflected)
-                            .ok_or_else(edge)?;
-                        for (d, i) in direct.iter_mut().zip(&reflected) {
-                            *d += *i * *sign;
+                let mut lines = vec![(DoubletLine::of(panel, false), 1.0)];
+                if let Some(sign) = image {
+                    lines.push((DoubletLine::of(panel, true), sign));
+                }
+                let edge = |receiver| AeroError::OnDoubletEdge { receiver, sender };
+                match kernel {
+                    Kernel::Lanes => arch
+                        .dispatch(lanes::Column {
+                            receivers: &receiver_lanes,
+                            lines: &lines,
+                            frequencies: &oscillating,
+                            mach,
+                            fit,
+                            column: &mut column,
+                        })
+                        .map_err(edge)?,
+                    Kernel::Scalar => {
+                        let mut one = vec![c64::new(0.0, 0.0); m];
+                        for (receiver, r) in receivers.iter().enumerate() {
+                            for (line, sign) in &lines {
+                                one.fill(c64::new(0.0, 0.0));
+                                increments(r, line, &oscillating, mach, fit, &mut one)
+                                    .ok_or_else(|| edge(receiver))?;
+                                for (f, value) in one.iter().enumerate() {
+                                    column[f * n + receiver] += *value * *sign;
+                                }
+                            }
                         }
-                    }
-                    for (f, value) in direct.iter().enumerate() {
-                        column[f * n + receiver] = *value;
                     }
                 }
                 Ok(column)

@@ -14,6 +14,7 @@ pub mod aic;
 pub mod analysis;
 pub mod condition;
 pub mod dlm;
+mod lane_math;
 pub mod lattice;
 pub mod loads;
 pub mod steady;

@@ -580,20 +580,32 @@ fn bench_gust(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()
 }
 
 fn bench_dlm(mach: f64, repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    use crate::aero::dlm::{Approximation, Oscillatory};
+    use crate::aero::dlm::{Approximation, Kernel, Oscillatory};
     let aircraft = reference_aircraft()?;
     let k = 0.5;
     let frequency = 2.0 * k / aircraft.reference.chord;
+    let kernels = [(Kernel::Scalar, "scalar"), (Kernel::Lanes, "lanes")];
     writeln!(
         out,
-        "bench dlm: reference aircraft, Mach {mach}, k = {k} (quartic, Desmarais), median of {repeats} runs, {} rayon threads",
-        rayon::current_num_threads()
+        "bench dlm: reference aircraft, Mach {mach}, k = {k} (quartic, Desmarais), median of {repeats} runs, {} rayon threads, SIMD {}",
+        rayon::current_num_threads(),
+        crate::backend::cpu::simd::SimdLevel::best().name()
     )?;
     writeln!(
         out,
-        "{:>7} {:<5} {:>12} {:>16}",
-        "panels", "model", "assemble ms", "LU + solve ms"
+        "{:>7} {:<5} {:<7} {:>12} {:>16}",
+        "panels", "model", "kernel", "assemble ms", "LU + solve ms"
     )?;
+    let assemble = |lattice: &Lattice, frequencies: &[f64], kernel| {
+        Oscillatory::assemble_many_with(
+            lattice,
+            mach,
+            frequencies,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+            kernel,
+        )
+    };
     for full in [false, true] {
         let lattice = Lattice::new(&aircraft, full)?;
         let w: Vec<faer::c64> = lattice
@@ -601,29 +613,29 @@ fn bench_dlm(mach: f64, repeats: usize, out: &mut dyn std::io::Write) -> anyhow:
             .iter()
             .map(|p| faer::c64::new(p.normal.z, 0.0))
             .collect();
-        let (mut assemble, mut solve) = (Vec::new(), Vec::new());
+        // The two kernels alternate, so that a busy machine slows both alike.
+        let mut times = vec![(Vec::new(), Vec::new()); kernels.len()];
         for _ in 0..repeats.max(1) {
-            let start = Instant::now();
-            let a = Oscillatory::assemble(
-                &lattice,
-                mach,
-                frequency,
-                Symmetry::Symmetric,
-                Approximation::Desmarais,
-            )?;
-            assemble.push(start.elapsed().as_secs_f64());
-            let start = Instant::now();
-            std::hint::black_box(a.dcp(&w));
-            solve.push(start.elapsed().as_secs_f64());
+            for ((kernel, _), (assembly, solve)) in kernels.iter().zip(&mut times) {
+                let start = Instant::now();
+                let a = assemble(&lattice, &[frequency], *kernel)?.remove(0);
+                assembly.push(start.elapsed().as_secs_f64());
+                let start = Instant::now();
+                std::hint::black_box(a.dcp(&w));
+                solve.push(start.elapsed().as_secs_f64());
+            }
         }
-        writeln!(
-            out,
-            "{:>7} {:<5} {:>12.1} {:>16.1}",
-            lattice.len() * if full { 1 } else { 2 },
-            if full { "full" } else { "half" },
-            1e3 * median(assemble),
-            1e3 * median(solve)
-        )?;
+        for ((_, name), (assembly, solve)) in kernels.iter().zip(times) {
+            writeln!(
+                out,
+                "{:>7} {:<5} {:<7} {:>12.1} {:>16.1}",
+                lattice.len() * if full { 1 } else { 2 },
+                if full { "full" } else { "half" },
+                name,
+                1e3 * median(assembly),
+                1e3 * median(solve)
+            )?;
+        }
     }
     // The gust tables' way: every default reduced frequency in passes that share the
     // frequency-independent part of the kernel (gust::gaf).
@@ -633,28 +645,27 @@ fn bench_dlm(mach: f64, repeats: usize, out: &mut dyn std::io::Write) -> anyhow:
         .filter(|k| **k > 0.0)
         .map(|k| 2.0 * k / aircraft.reference.chord)
         .collect();
-    let mut many = Vec::new();
+    let mut many = vec![Vec::new(); kernels.len()];
     for _ in 0..repeats.max(1) {
-        let start = Instant::now();
-        for chunk in frequencies.chunks(10) {
-            std::hint::black_box(Oscillatory::assemble_many(
-                &lattice,
-                mach,
-                chunk,
-                Symmetry::Symmetric,
-                Approximation::Desmarais,
-            )?);
+        for ((kernel, _), samples) in kernels.iter().zip(&mut many) {
+            let start = Instant::now();
+            for chunk in frequencies.chunks(10) {
+                std::hint::black_box(assemble(&lattice, chunk, *kernel)?);
+            }
+            samples.push(start.elapsed().as_secs_f64() / frequencies.len() as f64);
         }
-        many.push(start.elapsed().as_secs_f64() / frequencies.len() as f64);
     }
-    writeln!(
-        out,
-        "{:>7} {:<5} {:>12.1}   per k, the gust tables' {} k in passes of 10 (assemble_many)",
-        2 * lattice.len(),
-        "half",
-        1e3 * median(many),
-        frequencies.len()
-    )?;
+    for ((_, name), samples) in kernels.iter().zip(many) {
+        writeln!(
+            out,
+            "{:>7} {:<5} {:<7} {:>12.1}   per k, the gust tables' {} k in passes of 10 (assemble_many)",
+            2 * lattice.len(),
+            "half",
+            name,
+            1e3 * median(samples),
+            frequencies.len()
+        )?;
+    }
     writeln!(
         out,
         "PanelAero 2025.8's calc_Qjj (quartic) on the same 1840-panel full lattice: benches/peers/panelaero_dlm.py"
