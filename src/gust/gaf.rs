@@ -94,16 +94,28 @@ impl AeroTables {
                 Symmetry::Symmetric,
                 Approximation::Desmarais,
             )?;
-            for a in matrices {
-                let lu = a.matrix.partial_piv_lu();
-                // P A = -F, solved as A' P' = -F'.
-                let mut p = Mat::from_fn(rows.nrows(), rows.ncols(), |i, j| {
-                    c64::new(-rows[(i, j)], 0.0)
-                });
-                lu.solve_transpose_in_place_with_conj(faer::Conj::No, p.as_mut().transpose_mut());
-                tables.slope.push(&p * &slope);
-                tables.heave.push(&p * &heave);
-                tables.pressure.push(p);
+            // The tables of a chunk are factored side by side: at 920 unknowns one LU gains
+            // little from a second core (bench aero), ten of them gain nearly 2x.
+            use rayon::prelude::*;
+            let factored: Vec<(Mat<c64>, Mat<c64>, Mat<c64>)> = matrices
+                .into_par_iter()
+                .map(|a| {
+                    let lu = a.matrix.partial_piv_lu();
+                    // P A = -F, solved as A' P' = -F'.
+                    let mut p = Mat::from_fn(rows.nrows(), rows.ncols(), |i, j| {
+                        c64::new(-rows[(i, j)], 0.0)
+                    });
+                    lu.solve_transpose_in_place_with_conj(
+                        faer::Conj::No,
+                        p.as_mut().transpose_mut(),
+                    );
+                    (&p * &slope, &p * &heave, p)
+                })
+                .collect();
+            for (slope, heave, pressure) in factored {
+                tables.slope.push(slope);
+                tables.heave.push(heave);
+                tables.pressure.push(pressure);
             }
         }
         Ok(tables)
