@@ -1,5 +1,5 @@
 //! `exp(-x)` and `sin`, `cos` a SIMD vector at a time, for the DLM kernel's lanes
-//! ([`super::dlm_lanes`]).
+//! ([`super::dlm`]'s `lanes`).
 //!
 //! pulp's [`Simd`] has arithmetic, comparisons and selects but no transcendental functions, and
 //! the DLM kernel needs one exponential per kernel point and two `sincos` per frequency. Both
@@ -19,7 +19,9 @@
 //! - **`sin` and `cos`**, `|x| < 1e6`: `x = n pi/2 + r` with `pi/2` in three parts (two of 33
 //!   bits, so `n` times each is exact for `|n| < 2^20`), `|r| <= pi/4`; Taylor series to the 17th
 //!   and 18th powers (truncation below 1e-19), and the quadrant `n mod 4` choosing and signing
-//!   them.
+//!   them. The quadrant is `n - 4 round(n / 4 - 3/8)`: `n / 4 - 3/8` lies an eighth or more
+//!   from a half-integer for every integer `n`, so the rounding is `floor(n / 4)` without ties,
+//!   negative `n` included.
 //!
 //! `tests` check both against the standard library's functions over their ranges.
 
@@ -70,7 +72,8 @@ const INVERSE_FACTORIALS: [f64; 19] = {
     out
 };
 
-/// `exp(-x)` for `x >= 0` (module docs); 0 beyond 700.
+/// `exp(-x)` for `x >= 0` (module docs); 0 beyond 700. A negative `x` gives a wrong value
+/// (the scaling by `2^-n` covers `n >= 0` only): the callers pass `p |u1|`.
 #[inline(always)]
 pub fn exp_neg<S: Simd>(simd: S, x: S::f64s) -> S::f64s {
     let beyond = simd.greater_than_f64s(x, simd.splat_f64s(EXP_ZERO_BEYOND));

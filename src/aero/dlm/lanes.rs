@@ -5,22 +5,24 @@
 //! For one sending doublet line (and its image) and a vector of receivers:
 //! 1. the receivers in the line's frame, and the quartic's integration weights. Beyond
 //!    [`FAR_FIELD`] half-widths (nearly every pair on an aircraft) the 16-point Gauss-Legendre
-//!    rule of [`far_moments`] is folded into the quartic's weights once per line:
+//!    rule of [`super::far_moments`] is folded into the quartic's weights once per line:
 //!    `g_k = sum_i W_ki / q_i` with `W_ki = w_i e L_k(x_i)` (`L_k` the Lagrange polynomials of
 //!    the quartic's five points, `q_i` the squared distance to the i-th node), one division
 //!    per node instead of the moments and five quartic fits. The few lanes nearer the line
 //!    take the closed forms of [`Pair::new`] (scalar), which also reports the plane's
 //!    divergent edge.
 //! 2. per quartic point, the kernel's frequency-independent part (the geometry, `u1`, and the
-//!    fit's exponentials, which are powers of one: Desmarais' `p_n = 2^n b` are squares of
-//!    each other and Laschka's `p_n = n c` multiples, so one [`exp_neg`] serves all twelve);
+//!    fit's exponentials `exp(-p_n u)`, which are powers of the first: with Desmarais'
+//!    `p_n = 2^n b` each is the square of the one before, with Laschka's `p_n = n c` the
+//!    product of the one before and the first, so one [`exp_neg`] serves all twelve);
 //! 3. per frequency, `K1`, `K2` as [`super::KernelGeometry::at`] gives them: both branches of
 //!    `u1` computed and selected (half the pairs lie behind the sender), two [`sin_cos`].
 //!
 //! Each lane's arithmetic is the same at every width (fused multiply-adds round once anywhere;
 //! no horizontal sums), so the matrix is bit for bit the same on AVX-512, AVX2, NEON and scalar
-//! machines;
-//! against the scalar [`super::increments`] it agrees to round-off (`tests`: 1e-12 relative).
+//! machines (`tests`: the scalar level, AVX2 and the widest this CPU has, bit for bit);
+//! against the scalar [`super::increments`] it agrees to round-off (`tests`: within 1e-12 of
+//! each column's largest entry).
 
 use super::{
     Approximation, DoubletLine, FAR_FIELD, GAUSS_16, MAX_TERMS, PLANAR, Pair, QUARTIC_POINTS,
@@ -164,7 +166,7 @@ impl pulp::WithSimd for Column<'_> {
                     start,
                     count,
                 };
-                chunk.add_line(
+                let added = chunk.add_line(
                     line,
                     &weights,
                     &nodes,
@@ -172,7 +174,18 @@ impl pulp::WithSimd for Column<'_> {
                     &fit,
                     frequencies,
                     &mut line_sums,
-                )?;
+                );
+                if added.is_err() {
+                    // The first receiver on an edge in the scalar kernel's order (receiver by
+                    // receiver, each against every line), so the error names the same one at
+                    // every width.
+                    let on_edge = (start..start + count).find(|&receiver| {
+                        lines.iter().any(|(line, _)| {
+                            Pair::new(&receivers.receivers[receiver], line).is_none()
+                        })
+                    });
+                    return Err(on_edge.expect("a receiver of this vector is on an edge"));
+                }
                 let sign = simd.splat_f64s(*sign);
                 for (total, line) in sums.iter_mut().zip(&line_sums) {
                     total.re = simd.mul_add_f64s(line.re, sign, total.re);
@@ -529,7 +542,7 @@ impl<S: Simd> KernelLanes<'_, S> {
         let (zero, one, two) = (v.splat(0.0), v.splat(1.0), v.splat(2.0));
         let k1 = v.mul(v.splat(frequency), g.r1);
         let k1_2 = v.mul(k1, k1);
-        // d_n = 1 / (p_n^2 + k1^2) for every n with one division (Montgomery's batch
+        // d_n = 1 / (p_n^2 + k1^2) for every n with two divisions (Montgomery's batch
         // inversion: the running products, one reciprocal, then back), each denominator first
         // divided by 1 + k1^2 so that the products stay within 1e-43..1e38 at any k1.
         let normaliser = v.div(one, v.add(one, k1_2));
@@ -670,72 +683,154 @@ impl<S: Simd> KernelLanes<'_, S> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::increments;
+    use super::super::{Kernel, Oscillatory, increments};
     use super::*;
+    use crate::aero::{Lattice, Symmetry};
 
-    /// Columns of the reference aircraft's half model (with images) and of a lattice with
-    /// dihedral and a tail above the wing, at Mach 0 and 0.8, several frequencies at once, at
-    /// pulp's scalar level and at this CPU's widest: equal to each other bit for bit and to the
-    /// scalar [`increments`] within 1e-12 of the column's largest entry.
+    /// The scalar kernel's column of `sender` (its line and, in a half model, its image's with
+    /// `sign`).
+    fn scalar_column(
+        receivers: &[Receiver],
+        lines: &[(DoubletLine, f64)],
+        frequencies: &[f64],
+        mach: f64,
+        fit: Approximation,
+    ) -> Vec<c64> {
+        let n = receivers.len();
+        let mut expected = vec![c64::new(0.0, 0.0); frequencies.len() * n];
+        for (receiver, r) in receivers.iter().enumerate() {
+            for (line, sign) in lines {
+                let mut out = vec![c64::new(0.0, 0.0); frequencies.len()];
+                increments(r, line, frequencies, mach, fit, &mut out).unwrap();
+                for (f, value) in out.iter().enumerate() {
+                    expected[f * n + receiver] += *value * *sign;
+                }
+            }
+        }
+        expected
+    }
+
+    /// Columns of the reference aircraft's half model (its images symmetric) and of
+    /// `tests/fixtures/dihedral_tail.toml` (dihedral, sweep, taper and a tail above the wing;
+    /// 55 panels a side, so vectors with a partial tail; full, and half with antisymmetric
+    /// images; every sender), at Mach 0 to 0.8, several frequencies at once, both fits: at
+    /// pulp's scalar level, at AVX2 where the CPU has it, and at its widest level, equal to
+    /// each other bit for bit, and to the scalar [`increments`] within 1e-12 of the column's
+    /// largest entry.
     #[test]
     fn vector_columns_are_the_scalar_increments() {
-        let aircraft = crate::model::reference_aircraft().unwrap();
-        let lattice = crate::aero::Lattice::half(&aircraft).unwrap();
-        let receivers: Vec<Receiver> = lattice.panels.iter().map(Receiver::of).collect();
-        let lanes = ReceiverLanes::new(&receivers);
-        let n = receivers.len();
+        let reference = crate::model::reference_aircraft().unwrap();
+        let fixture = crate::model::Aircraft::from_file(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/dihedral_tail.toml"
+        )))
+        .unwrap();
+        let half = Lattice::half(&reference).unwrap();
+        let n_half = half.len();
+        let reference_senders = [0, 37, n_half / 2, n_half - 1];
+        let cases = [
+            (
+                Lattice::half(&reference).unwrap(),
+                Some(1.0),
+                reference_senders.to_vec(),
+            ),
+            (
+                Lattice::new(&fixture, true).unwrap(),
+                None,
+                (0..110).collect(),
+            ),
+            (
+                Lattice::half(&fixture).unwrap(),
+                Some(-1.0),
+                (0..55).collect(),
+            ),
+        ];
         let frequencies = [0.004, 0.3, 1.7];
-        for (sender, mach, fit) in [
-            (0, 0.0, Approximation::Desmarais),
-            (37, 0.8, Approximation::Desmarais),
-            (n / 2, 0.78, Approximation::Laschka),
-            (n - 1, 0.5, Approximation::Desmarais),
-        ] {
-            let panel = &lattice.panels[sender];
-            let lines = [
-                (DoubletLine::of(panel, false), 1.0),
-                (DoubletLine::of(panel, true), 1.0),
-            ];
-            let mut expected = vec![c64::new(0.0, 0.0); frequencies.len() * n];
-            for (receiver, r) in receivers.iter().enumerate() {
-                for (line, _) in &lines {
-                    let mut out = [c64::new(0.0, 0.0); 3];
-                    increments(r, line, &frequencies, mach, fit, &mut out).unwrap();
-                    for f in 0..3 {
-                        expected[f * n + receiver] += out[f];
+        let settings = [
+            (0.0, Approximation::Desmarais),
+            (0.8, Approximation::Desmarais),
+            (0.78, Approximation::Laschka),
+            (0.5, Approximation::Desmarais),
+        ];
+        for (lattice, image, senders) in &cases {
+            let receivers: Vec<Receiver> = lattice.panels.iter().map(Receiver::of).collect();
+            let lanes = ReceiverLanes::new(&receivers);
+            let n = receivers.len();
+            for (i, &sender) in senders.iter().enumerate() {
+                let (mach, fit) = settings[i % settings.len()];
+                let panel = &lattice.panels[sender];
+                let mut lines = vec![(DoubletLine::of(panel, false), 1.0)];
+                if let Some(sign) = image {
+                    lines.push((DoubletLine::of(panel, true), *sign));
+                }
+                let expected = scalar_column(&receivers, &lines, &frequencies, mach, fit);
+                let mut by_level = Vec::new();
+                for level in ["scalar", "avx2", "widest"] {
+                    let mut column = vec![c64::new(0.0, 0.0); frequencies.len() * n];
+                    let job = Column {
+                        receivers: &lanes,
+                        lines: &lines,
+                        frequencies: &frequencies,
+                        mach,
+                        fit,
+                        column: &mut column,
+                    };
+                    let filled = match level {
+                        "scalar" => Some(pulp::WithSimd::with_simd(job, pulp::Scalar::new())),
+                        #[cfg(target_arch = "x86_64")]
+                        "avx2" => pulp::x86::V3::try_new().map(|v3| pulp::Simd::vectorize(v3, job)),
+                        "widest" => Some(pulp::Arch::new().dispatch(job)),
+                        _ => None,
+                    };
+                    if let Some(result) = filled {
+                        result.unwrap();
+                        by_level.push((level, column));
                     }
                 }
-            }
-            let fill = |at_scalar: bool| {
-                let mut column = vec![c64::new(0.0, 0.0); frequencies.len() * n];
-                let job = Column {
-                    receivers: &lanes,
-                    lines: &lines,
-                    frequencies: &frequencies,
-                    mach,
-                    fit,
-                    column: &mut column,
-                };
-                if at_scalar {
-                    pulp::WithSimd::with_simd(job, pulp::Scalar::new()).unwrap();
-                } else {
-                    pulp::Arch::new().dispatch(job).unwrap();
+                let largest = expected.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let (_, first) = &by_level[0];
+                for (level, column) in &by_level {
+                    for (e, (value, scalar)) in column.iter().zip(first).enumerate() {
+                        assert_eq!(
+                            (value.re.to_bits(), value.im.to_bits()),
+                            (scalar.re.to_bits(), scalar.im.to_bits()),
+                            "sender {sender}, entry {e}: {level} {value} against scalar {scalar}"
+                        );
+                    }
                 }
-                column
-            };
-            let (scalar, wide) = (fill(true), fill(false));
-            let largest = expected.iter().map(|v| v.norm()).fold(0.0, f64::max);
-            for (i, ((s, w), x)) in scalar.iter().zip(&wide).zip(&expected).enumerate() {
-                assert_eq!(
-                    (s.re.to_bits(), s.im.to_bits()),
-                    (w.re.to_bits(), w.im.to_bits()),
-                    "sender {sender}, entry {i}: {s} against {w}"
-                );
-                assert!(
-                    (s - x).norm() <= 1e-12 * largest,
-                    "sender {sender}, entry {i}: {s} against the scalar kernel's {x}"
-                );
+                for (e, (value, x)) in first.iter().zip(&expected).enumerate() {
+                    assert!(
+                        (value - x).norm() <= 1e-12 * largest,
+                        "{n} panels, sender {sender}, entry {e}: {value} against the scalar \
+                         kernel's {x}"
+                    );
+                }
             }
+        }
+        // The matrices through the public path, both kernels.
+        let lattice = &cases[1].0;
+        let frequency = [0.7];
+        let assemble = |kernel| {
+            Oscillatory::assemble_many_with(
+                lattice,
+                0.6,
+                &frequency,
+                Symmetry::Symmetric,
+                Approximation::Desmarais,
+                kernel,
+            )
+            .unwrap()
+            .remove(0)
+            .matrix
+        };
+        let (lanes, scalar) = (assemble(Kernel::Lanes), assemble(Kernel::Scalar));
+        let n = lattice.len();
+        let largest = (0..n * n)
+            .map(|i| scalar[(i % n, i / n)].norm())
+            .fold(0.0, f64::max);
+        for i in 0..n * n {
+            let (r, c) = (i % n, i / n);
+            assert!((lanes[(r, c)] - scalar[(r, c)]).norm() <= 1e-12 * largest);
         }
     }
 }
