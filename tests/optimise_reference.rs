@@ -755,6 +755,7 @@ fn the_least_relaxations_of_an_infeasible_mla_program_are_the_least_that_restore
         roll_rate,
         Chordwise::Rigid,
         &m.envelope,
+        downwash::optimise::lp::Engine::Auto,
         |_, _, _| {},
     )
     .unwrap();

@@ -173,6 +173,9 @@ fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Bound<'_, PyAny>>) ->
     use clap::Parser;
     let cli = Cli::try_parse_from(std::iter::once("downwash".to_string()).chain(argv))
         .map_err(|e| InputError::new_err(usage_message(&e)))?;
+    // `run` sets the engine again for every command but the sweep, which bypasses it.
+    downwash::cli::set_lp_engine(cli.lp_engine, &cli.command)
+        .map_err(|e| InputError::new_err(format!("{e:#}")))?;
     let (sender, events) = channel();
     let stop = Arc::new(AtomicBool::new(false));
     let reporter = Reporter {
@@ -181,11 +184,12 @@ fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Bound<'_, PyAny>>) ->
     };
     std::thread::spawn(move || {
         let mut out = Vec::new();
+        let lp_engine = cli.lp_engine;
         let outcome = catch_unwind(AssertUnwindSafe(|| match cli.command {
             Command::Sweep(args) => {
                 downwash::cli::sweep::run_reporting(&args, Some(&reporter), &mut out)
             }
-            command => downwash::cli::run(Cli { command }, &mut out),
+            command => downwash::cli::run(Cli { command, lp_engine }, &mut out),
         }));
         let result = match outcome {
             Ok(Ok(())) => String::from_utf8(out)

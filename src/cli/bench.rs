@@ -297,16 +297,41 @@ fn bench_basis(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<(
     Ok(())
 }
 
-/// Median time of `solves` solves of one LP [s].
-fn lp_median(lp: crate::optimise::Lp, solves: usize) -> anyhow::Result<(f64, u32)> {
-    let mut solver = crate::optimise::LpSolver::new(lp).map_err(anyhow::Error::msg)?;
+/// The two exact engines `bench optimise` and `bench gla` compare, each run in turn.
+const ENGINES: [crate::optimise::lp::Engine; 2] = [
+    crate::optimise::lp::Engine::Simplex,
+    crate::optimise::lp::Engine::InteriorPoint,
+];
+
+/// Median time of `solves` cold solves of one LP by `engine` (a fresh solver each: the simplex
+/// then starts from clarabel's optimum, crossed over) [s], with the last solve's pivots or
+/// iterations and its engine's word.
+fn lp_median(
+    lp: &crate::optimise::Lp,
+    engine: crate::optimise::lp::Engine,
+    solves: usize,
+) -> anyhow::Result<(f64, u32, String)> {
     let mut iterations = 0;
+    let mut status = String::new();
+    let mut failed = None;
     let time = time_median(solves, || {
-        let solution = solver.solve();
-        iterations = solution.iterations;
-        solution.is_optimal()
+        match crate::optimise::LpSolver::with_engine(lp.clone(), engine) {
+            Ok(mut solver) => {
+                let solution = solver.solve();
+                iterations = solution.iterations;
+                status = solution.solver_status.clone();
+                solution.is_optimal()
+            }
+            Err(e) => {
+                failed = Some(e);
+                false
+            }
+        }
     });
-    Ok((time, iterations))
+    if let Some(e) = failed {
+        anyhow::bail!(e);
+    }
+    Ok((time, iterations, status))
 }
 
 fn bench_optimise(
@@ -316,16 +341,21 @@ fn bench_optimise(
 ) -> anyhow::Result<()> {
     use crate::optimise::{spec as optimise_spec, study};
     let loaded = optimise_spec::load(spec)?;
-    let mut runs = Vec::new();
-    for _ in 0..repeats.clamp(1, 5) {
-        runs.push(study::run(&loaded, None)?);
+    let mut results = Vec::new();
+    for engine in ENGINES {
+        crate::optimise::lp::set_default_engine(engine);
+        let mut runs = Vec::new();
+        for _ in 0..repeats.clamp(1, 5) {
+            runs.push(study::run(&loaded, None)?);
+        }
+        runs.sort_by(|a, b| a.total_s.total_cmp(&b.total_s));
+        results.push(runs.swap_remove(runs.len() / 2));
     }
-    runs.sort_by(|a, b| a.total_s.total_cmp(&b.total_s));
-    let result = runs.swap_remove(runs.len() / 2);
-    let sum = |f: &dyn Fn(&study::PointOutcome) -> f64| result.points.iter().map(f).sum::<f64>();
+    crate::optimise::lp::set_default_engine(crate::optimise::lp::Engine::Auto);
+    let result = &results[0];
     writeln!(
         out,
-        "bench optimise: {} ({} flight points, {} control points, chordwise {}), median of {} runs, {} rayon threads",
+        "bench optimise: {} ({} flight points, {} control points, chordwise {}), median of {} runs, {} rayon threads; each engine in turn",
         loaded.path.display(),
         result.points.len(),
         result.points.first().map_or(0, |p| p.model.n_ctrl()),
@@ -333,32 +363,38 @@ fn bench_optimise(
         repeats.clamp(1, 5),
         rayon::current_num_threads()
     )?;
-    writeln!(out, "{:<60} {:>12}", "stage", "time")?;
-    let row = |out: &mut dyn std::io::Write, name: &str, seconds: f64| {
-        writeln!(out, "{name:<60} {:>9.3} ms", 1e3 * seconds)
+    writeln!(out, "{:<64} {:>12} {:>12}", "stage", "simplex", "clarabel")?;
+    let both =
+        |out: &mut dyn std::io::Write, name: &str, f: &dyn Fn(&study::StudyResult) -> f64| {
+            writeln!(
+                out,
+                "{name:<64} {:>9.3} ms {:>9.3} ms",
+                1e3 * f(&results[0]),
+                1e3 * f(&results[1])
+            )
+        };
+    let sum = |r: &study::StudyResult, f: &dyn Fn(&study::PointOutcome) -> f64| {
+        r.points.iter().map(f).sum::<f64>()
     };
-    row(
-        out,
-        "whole study, set-ups included (goal <= 1.5 s)",
-        result.total_s,
-    )?;
-    row(
-        out,
-        "  flight-point set-ups (all, in parallel)",
-        result.setup_s,
-    )?;
-    row(out, "  limit-load envelope from them", result.envelope_s)?;
-    row(
-        out,
-        "  affine models (sum over flight points)",
-        sum(&|p| p.seconds.affine_s),
-    )?;
-    row(out, "  HQ, two stages (sum)", sum(&|p| p.seconds.hq_s))?;
-    row(out, "  MLA (sum)", sum(&|p| p.seconds.mla_s))?;
-    bench_lps(&loaded, &result, repeats, out)
+    both(out, "whole study, set-ups included (goal <= 0.5 s)", &|r| {
+        r.total_s
+    })?;
+    both(out, "  flight-point set-ups (all, in parallel)", &|r| {
+        r.setup_s
+    })?;
+    both(out, "  limit-load envelope from them", &|r| r.envelope_s)?;
+    both(out, "  affine models (sum over flight points)", &|r| {
+        sum(r, &|p| p.seconds.affine_s)
+    })?;
+    both(out, "  HQ, two stages (sum)", &|r| {
+        sum(r, &|p| p.seconds.hq_s)
+    })?;
+    both(out, "  MLA (sum)", &|r| sum(r, &|p| p.seconds.mla_s))?;
+    bench_lps(&loaded, result, repeats, out)
 }
 
-/// One MLA LP, one HQ LP and the exact front at the highest-q flight point with an MLA optimum.
+/// One MLA LP, one HQ LP and the exact front at the highest-q flight point with an MLA
+/// optimum, by each engine.
 fn bench_lps(
     loaded: &crate::optimise::spec::LoadedSpec,
     result: &crate::optimise::study::StudyResult,
@@ -367,9 +403,6 @@ fn bench_lps(
 ) -> anyhow::Result<()> {
     use crate::optimise::pareto::{Method, ParetoSolver};
     use crate::optimise::problem;
-    let row = |out: &mut dyn std::io::Write, name: &str, seconds: f64| {
-        writeln!(out, "{name:<60} {:>9.3} ms", 1e3 * seconds)
-    };
     let Some(point) = result
         .points
         .iter()
@@ -400,12 +433,6 @@ fn bench_lps(
         rbm: 1.0,
     };
     let (mla_lp, _) = problem::mla(&point.model, &data, weights, None);
-    let shape = format!(
-        "{} variables x {} rows",
-        mla_lp.variables.len(),
-        mla_lp.rows.len()
-    );
-    let (mla_time, mla_iterations) = lp_median(mla_lp, 5 * repeats)?;
     let roll = loaded.spec.hq.roll_rate_deg_s.to_radians();
     let (hq_lp, _) = problem::hq(
         &point.model,
@@ -414,42 +441,77 @@ fn bench_lps(
         loaded.chordwise(),
         &result.envelope,
     );
-    let hq_shape = format!(
-        "{} variables x {} rows",
-        hq_lp.variables.len(),
-        hq_lp.rows.len()
-    );
-    let (hq_time, hq_iterations) = lp_median(hq_lp, repeats)?;
     let n = point.flight_point;
-    row(
+    writeln!(
         out,
-        &format!("one MLA LP, flight point {n} ({shape}, {mla_iterations} it.; goal <= 2 ms)"),
-        mla_time,
+        "flight point {n}: one LP solved cold (the simplex from clarabel's optimum, crossed over); the exact front warm"
     )?;
-    row(
+    writeln!(
         out,
-        &format!("one HQ LP, flight point {n} ({hq_shape}, {hq_iterations} it.)"),
-        hq_time,
+        "{:<44} {:>9} {:>12} {:>30}",
+        "program", "engine", "time", "pivots or iterations, status"
     )?;
-    let start = Instant::now();
-    let mut pareto = ParetoSolver::new(&point.model, data.clone()).map_err(anyhow::Error::msg)?;
-    let front = pareto
-        .exact_front()
-        .map_err(|e| anyhow::anyhow!("{}: {}", e.what, e.status))?;
-    let front_time = start.elapsed().as_secs_f64();
-    let vertices = front.iter().filter(|p| p.method == Method::Exact).count();
-    row(
-        out,
-        &format!(
-            "exact front, flight point {n} ({vertices} vertices, {} LPs; goal <= 50 ms)",
-            pareto.solves()
-        ),
-        front_time,
-    )?;
+    for engine in ENGINES {
+        for (name, lp, solves) in [
+            (
+                format!(
+                    "MLA LP, {} x {} (goal <= 2 ms)",
+                    mla_lp.variables.len(),
+                    mla_lp.rows.len()
+                ),
+                &mla_lp,
+                5 * repeats,
+            ),
+            (
+                format!("HQ LP, {} x {}", hq_lp.variables.len(), hq_lp.rows.len()),
+                &hq_lp,
+                repeats,
+            ),
+        ] {
+            let (time, iterations, status) = lp_median(lp, engine, solves)?;
+            writeln!(
+                out,
+                "{name:<44} {:>9} {:>9.3} ms {:>30}",
+                engine.name(),
+                1e3 * time,
+                format!("{iterations}, {status}")
+            )?;
+        }
+    }
+    for engine in ENGINES {
+        crate::optimise::lp::set_default_engine(engine);
+        let start = Instant::now();
+        let pivots = std::cell::Cell::new(0u64);
+        let mut pareto =
+            ParetoSolver::new(&point.model, data.clone()).map_err(anyhow::Error::msg)?;
+        pareto.on_solve = Some(Box::new(|_, _, solution| {
+            pivots.set(pivots.get() + u64::from(solution.iterations));
+        }));
+        let front = pareto
+            .exact_front()
+            .map_err(|e| anyhow::anyhow!("{}: {}", e.what, e.status))?;
+        let front_time = start.elapsed().as_secs_f64();
+        let vertices = front.iter().filter(|p| p.method == Method::Exact).count();
+        let solves = pareto.solves();
+        drop(pareto);
+        writeln!(
+            out,
+            "{:<44} {:>9} {:>9.3} ms {:>30}",
+            format!("exact front, {vertices} vertices (goal <= 50 ms)"),
+            engine.name(),
+            1e3 * front_time,
+            format!(
+                "{} LPs, {:.1} per LP",
+                solves,
+                pivots.get() as f64 / solves.max(1) as f64
+            )
+        )?;
+    }
+    crate::optimise::lp::set_default_engine(crate::optimise::lp::Engine::Auto);
     Ok(())
 }
 
-/// `bench gla` (see [`Stage::Gla`]).
+/// `bench gla` (see [`Stage::Gla`]): the study once per engine.
 fn bench_gla(spec: &std::path::Path, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let mut loaded = crate::optimise::spec::load(spec)?;
     if loaded.spec.gla.is_none() {
@@ -460,47 +522,66 @@ fn bench_gla(spec: &std::path::Path, out: &mut dyn std::io::Write) -> anyhow::Re
         gla.gradients_m = vec![50.0];
         gla.sign = "up".to_string();
     }
-    let start = Instant::now();
-    let result = crate::optimise::study::run(&loaded, None)?;
-    let total_s = start.elapsed().as_secs_f64();
-    let point = &result.points[0];
-    let Some(gla) = &point.gla else {
-        anyhow::bail!("flight point 8 has no HQ optimum: no GLA budgets");
-    };
-    let bound = &gla.cases[0].bound;
-    writeln!(
-        out,
-        "bench gla: {}, flight point 8, H = 50 m up, {} stations x {} knots every {:.4} s on the gust and {:.4} s after it, {} rayon threads",
-        loaded.path.display(),
-        gla.stations.count,
-        bound.schedule.as_ref().map_or(0, |s| s.values[0].len()),
-        bound.spacings_s[0],
-        bound.spacings_s[1],
-        rayon::current_num_threads()
-    )?;
-    writeln!(out, "{:<52} {:>10}", "stage", "seconds")?;
-    let rows = [
-        (
-            "factor the gust response with the region's controls",
-            gla.factor_s,
-        ),
-        ("  of which the region's controls", gla.controls_s),
-        ("the bound (every round of the lazy rows)", bound.seconds),
-        ("tune the load-factor law", gla.tuning_s),
-        ("the whole study (set-up, envelope, HQ, MLA, GLA)", total_s),
-    ];
-    for (what, seconds) in rows {
-        writeln!(out, "{what:<52} {seconds:>10.3}")?;
+    let mut runs = Vec::new();
+    for engine in ENGINES {
+        crate::optimise::lp::set_default_engine(engine);
+        let start = Instant::now();
+        let result = crate::optimise::study::run(&loaded, None);
+        runs.push((engine, result, start.elapsed().as_secs_f64()));
     }
-    writeln!(
-        out,
-        "the last program: {} variables, {} rows, {} nonzeros, {} rounds, {}",
-        bound.variables,
-        bound.rows,
-        bound.nonzeros,
-        bound.rounds,
-        crate::optimise::study::PointOutcome::status(Some(&bound.solution))
-    )?;
+    crate::optimise::lp::set_default_engine(crate::optimise::lp::Engine::Auto);
+    let mut first = true;
+    for (engine, result, total_s) in runs {
+        let result = result?;
+        let point = &result.points[0];
+        let Some(gla) = &point.gla else {
+            anyhow::bail!("flight point 8 has no HQ optimum: no GLA budgets");
+        };
+        let bound = &gla.cases[0].bound;
+        if first {
+            writeln!(
+                out,
+                "bench gla: {}, flight point 8, H = 50 m up, {} stations x {} knots every {:.4} s on the gust and {:.4} s after it, {} rayon threads; each engine in turn",
+                loaded.path.display(),
+                gla.stations.count,
+                bound.schedule.as_ref().map_or(0, |s| s.values[0].len()),
+                bound.spacings_s[0],
+                bound.spacings_s[1],
+                rayon::current_num_threads()
+            )?;
+            first = false;
+        }
+        writeln!(out, "engine: {}", engine.name())?;
+        writeln!(out, "  {:<52} {:>10}", "stage", "seconds")?;
+        let rows = [
+            (
+                "factor the gust response with the region's controls",
+                gla.factor_s,
+            ),
+            ("  of which the region's controls", gla.controls_s),
+            ("the bound (every round of the lazy rows)", bound.seconds),
+            (
+                "  per LP (goal <= 2 s)",
+                bound.seconds / bound.rounds.max(1) as f64,
+            ),
+            ("tune the load-factor law", gla.tuning_s),
+            ("the whole study (set-up, envelope, HQ, MLA, GLA)", total_s),
+        ];
+        for (what, seconds) in rows {
+            writeln!(out, "  {what:<52} {seconds:>10.3}")?;
+        }
+        writeln!(
+            out,
+            "  the last program: {} variables, {} rows, {} nonzeros, {} rounds, {} pivots or iterations over them, {}; RBM objective {:.9}",
+            bound.variables,
+            bound.rows,
+            bound.nonzeros,
+            bound.rounds,
+            bound.pivots,
+            crate::optimise::study::PointOutcome::status(Some(&bound.solution)),
+            bound.solution.objective
+        )?;
+    }
     Ok(())
 }
 

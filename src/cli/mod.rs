@@ -34,6 +34,29 @@ use std::path::{Path, PathBuf};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// The exact LP engine: the simplex (warm-started from the last basis), clarabel's
+    /// interior-point method, or auto (the simplex up to 1000 variables; clarabel for larger
+    /// programs and in `sweep` and `merge`, whose results must not depend on the solving order)
+    #[arg(long, global = true, value_enum, default_value_t = LpEngine::Auto)]
+    pub lp_engine: LpEngine,
+}
+
+/// `--lp-engine`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LpEngine {
+    Auto,
+    Simplex,
+    Clarabel,
+}
+
+impl From<LpEngine> for crate::optimise::lp::Engine {
+    fn from(engine: LpEngine) -> Self {
+        match engine {
+            LpEngine::Auto => Self::Auto,
+            LpEngine::Simplex => Self::Simplex,
+            LpEngine::Clarabel => Self::InteriorPoint,
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -99,7 +122,32 @@ fn run_completions(args: &CompletionsArgs, out: &mut dyn std::io::Write) -> anyh
 }
 
 /// Runs one command; output goes to `out`.
+/// Sets the process's exact LP engine from `--lp-engine` for `command`.
+pub fn set_lp_engine(lp_engine: LpEngine, command: &Command) -> anyhow::Result<()> {
+    // A sweep's results must not depend on the order its programs are solved in (a resumed or
+    // merged run solves them in another), and the simplex's warm start depends on that order:
+    // its degenerate programs' vertices, and the last digits of every optimum, follow the
+    // basis it started from. So the sweep and the merge take clarabel, whose optimum is a
+    // function of the program alone.
+    let order_free = matches!(command, Command::Sweep(_) | Command::Merge(_));
+    let engine = match (lp_engine, order_free) {
+        (LpEngine::Simplex, true) => {
+            return Err(InputError::flag(
+                "--lp-engine",
+                "simplex",
+                "a sweep's results must not depend on the order a resumed or merged run solves its programs in; the warm-started simplex's do: use auto or clarabel",
+            )
+            .into());
+        }
+        (LpEngine::Auto, true) => LpEngine::Clarabel,
+        (engine, _) => engine,
+    };
+    crate::optimise::lp::set_default_engine(engine.into());
+    Ok(())
+}
+
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    set_lp_engine(cli.lp_engine, &cli.command)?;
     match cli.command {
         Command::Mesh(args) => mesh::run(&args, out),
         Command::Aero(args) => aero::run(&args, out),

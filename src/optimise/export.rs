@@ -1,9 +1,11 @@
 //! Problem export (`--dump-problems DIR`): every LP solved, in clarabel's JSON problem format
 //! (one file each; `DefaultSolver::load_from_file` reads it back), and `DIR/index.csv` with the
-//! columns `file, flight_point, problem, weight, status, objective`: the status is downwash's
-//! verdict on the solve (`optimal` only when it passed every check of [`super::lp`]), the
-//! objective the value clarabel found for that file's problem as written (`q'x + x'Px/2`),
-//! empty where it found none.
+//! columns `file, flight_point, problem, weight, status, objective, solver`: the status is
+//! downwash's verdict on the solve (`optimal` only when it passed every check of
+//! [`super::lp`]), the objective the value its engine found for that file's problem as written
+//! (`q'x + x'Px/2`), empty where it found none, and the solver the engine's own word on the
+//! solve (`simplex, warm`, clarabel's `Solved`, or clarabel's word with the simplex's reason
+//! where the simplex gave way).
 
 use super::lp::{LpSolver, Solution};
 use std::path::{Path, PathBuf};
@@ -17,6 +19,7 @@ pub struct IndexRow {
     pub weight: String,
     pub status: String,
     pub objective: Option<f64>,
+    pub solver: String,
 }
 
 /// Collects the problems of a run (from several threads).
@@ -66,6 +69,7 @@ impl Exporter {
             weight: weight.to_string(),
             status: solution.status.to_string(),
             objective: solution.objective.is_finite().then_some(solution.objective),
+            solver: solution.solver_status.clone(),
         };
         self.rows
             .lock()

@@ -319,6 +319,8 @@ pub struct GlaOutcome {
     pub spacings_s: [f64; 2],
     pub dt_s: f64,
     pub rounds: usize,
+    /// The engine's pivots (the simplex) or iterations (clarabel) over every round.
+    pub pivots: u64,
     /// The size of the program solved last.
     pub variables: usize,
     pub rows: usize,
@@ -780,17 +782,24 @@ fn solve_gusts(
     let clock = std::time::Instant::now();
     let (mut lp, mut blocks, rbm_scale) = program(point, gusts);
     let mut rounds = 0;
-    let (solver, solution) = loop {
+    let mut pivots = 0u64;
+    // One solver for every round: the simplex takes each round's new rows as cuts from the
+    // last round's basis.
+    let mut solver =
+        LpSolver::with_factorisation(lp.clone(), Factorisation::Supernodal)?.cold_by_simplex();
+    let solution = loop {
         rounds += 1;
-        let mut solver = LpSolver::with_factorisation(lp.clone(), Factorisation::Supernodal)?;
+        let seen = solver.lp().rows.len();
+        solver.add_rows(&lp.rows[seen..]);
         let solution = solver.solve();
+        pivots += u64::from(solution.iterations);
         // A round that stops just short of clarabel's tolerances (`AlmostSolved`, refused by
         // the checks) is near its optimum: the rows its iterate breaks are the ones the next
         // round needs anyway, and that round is another program (on the reference aircraft,
         // 1 of 160 first attempts at flight point 2, 9 m up).
         let nearly = solution.solver_status == "AlmostSolved";
         if !(solution.is_optimal() || nearly) || rounds >= MAX_ROUNDS {
-            break (solver, solution);
+            break solution;
         }
         let mut added = false;
         for block in &mut blocks {
@@ -808,7 +817,7 @@ fn solve_gusts(
             }
         }
         if !added {
-            break (solver, solution);
+            break solution;
         }
     };
     record(&solver, &solution);
@@ -834,6 +843,7 @@ fn solve_gusts(
                 spacings_s: block.knots.spacings_s,
                 dt_s: block.knots.dt_s,
                 rounds,
+                pivots,
                 variables: lp.variables.len(),
                 rows: lp.rows.len(),
                 nonzeros,

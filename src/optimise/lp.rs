@@ -1,7 +1,12 @@
-//! Linear programs with named constraint families, solved by clarabel (an interior-point
-//! solver for convex cone programs), with the discipline the optimiser needs:
+//! Linear programs with named constraint families, solved by one of two exact engines
+//! ([`Engine`]): the simplex of [`super::simplex`], which keeps its basis between solves, or
+//! clarabel (an interior-point solver for convex cone programs), with the discipline the
+//! optimiser needs:
 //!
-//! - every solve reports clarabel's status;
+//! - every solve reports its engine's status (and, for the simplex, whether it started warm);
+//! - a program first seen by the simplex starts from clarabel's optimum, crossed over to a
+//!   basis ([`super::simplex::Simplex::start_from`]), unless [`LpSolver::cold_by_simplex`]; a
+//!   simplex that fails, or whose vertex fails the checks below, gives way to clarabel;
 //! - an optimum is accepted only when its primal residual (each row against
 //!   `1 + |b_i| + sum_j |a_ij x_j|`, its own scale, so that no large bound excuses another row), its dual residual `c + A'z` (relative to
 //!   `1 + max(|c|, |A'z|)`) and its duality gap, computed here from the returned `x`, `z` and
@@ -14,7 +19,8 @@
 //! - the binding constraints of an optimum are reported with their duals (the objective's rate
 //!   of change per unit of the constraint's bound, in the constraint's own units);
 //! - one [`LpSolver`] per problem shape: objective and bounds change in place across weights
-//!   and epsilon levels (clarabel's data updates; presolve is off so that they are allowed).
+//!   and epsilon levels (clarabel's data updates, presolve off so that they are allowed; the
+//!   simplex's warm start), and rows are added in place ([`LpSolver::add_rows`]: GLA's cuts).
 //!
 //! Form: minimise `c'x` subject to equality rows `a'x = b` and inequality rows `a'x <= b`.
 //! clarabel's form is `Ax + s = b`, `s` in the zero cone (equalities) and the non-negative
@@ -22,6 +28,7 @@
 //! magnitude of its coefficients before it reaches clarabel, so that the residuals below are
 //! relative to rows of unit scale.
 
+use super::simplex::{Ending, RowRef, Simplex};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverJSONReadWrite,
@@ -702,14 +709,84 @@ impl Factorisation {
     }
 }
 
-/// clarabel set up for one problem shape.
+/// Which engine solves a program.
+///
+/// The default, [`Engine::Auto`], takes the simplex ([`super::simplex`]) for programs of up to
+/// [`SIMPLEX_MAX_VARIABLES`] variables, where its dense basis inverse is cheap and its warm
+/// starts pay, and clarabel above that (GLA's `worst` mode, one program of every gust),
+/// where an interior-point method's cost grows more slowly. The process-wide default is set
+/// once by the CLI's `--lp-engine` ([`set_default_engine`]); the tests name an engine per
+/// solver ([`LpSolver::with_engine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Engine {
+    #[default]
+    Auto,
+    Simplex,
+    InteriorPoint,
+}
+
+impl Engine {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Simplex => "simplex",
+            Self::InteriorPoint => "clarabel",
+        }
+    }
+
+    /// The engine a program of `n` variables gets.
+    fn resolve(self, n: usize) -> Self {
+        match self {
+            Self::Auto if n <= SIMPLEX_MAX_VARIABLES => Self::Simplex,
+            Self::Auto => Self::InteriorPoint,
+            other => other,
+        }
+    }
+}
+
+/// The largest program [`Engine::Auto`] gives the simplex: its basis inverse is dense
+/// (`n^2` per pivot, `n^3` per refactorisation).
+pub const SIMPLEX_MAX_VARIABLES: usize = 1000;
+
+static DEFAULT_ENGINE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Sets the engine of every [`LpSolver::new`] from now on (the CLI's `--lp-engine`).
+pub fn set_default_engine(engine: Engine) {
+    let code = match engine {
+        Engine::Auto => 0,
+        Engine::Simplex => 1,
+        Engine::InteriorPoint => 2,
+    };
+    DEFAULT_ENGINE.store(code, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The engine [`LpSolver::new`] uses.
+pub fn default_engine() -> Engine {
+    match DEFAULT_ENGINE.load(std::sync::atomic::Ordering::Relaxed) {
+        1 => Engine::Simplex,
+        2 => Engine::InteriorPoint,
+        _ => Engine::Auto,
+    }
+}
+
+/// One program, its engine and the engine's state between solves: the simplex's basis, or
+/// clarabel's set-up (built when first needed, and again after rows are added).
 pub struct LpSolver {
     lp: Lp,
+    engine: Engine,
+    factor: Factorisation,
+    /// Whether the simplex starts cold on its own ([`Self::cold_by_simplex`]) rather than
+    /// from clarabel's optimum.
+    cold_by_simplex: bool,
+    simplex: Option<Simplex>,
+    clarabel: Option<Clarabel>,
+}
+
+/// clarabel set up for one problem shape.
+struct Clarabel {
     /// Row order in clarabel: equalities first, then inequalities.
     order: Vec<usize>,
     scale: Vec<f64>,
-    n_equal: usize,
-    factor: Factorisation,
     solver: DefaultSolver<f64>,
 }
 
@@ -740,17 +817,8 @@ fn settings(retry: bool, factor: Factorisation) -> DefaultSettings<f64> {
     settings.build().expect("valid clarabel settings")
 }
 
-impl LpSolver {
-    pub fn new(lp: Lp) -> Result<Self, String> {
-        Self::with_refinement(lp, false, Factorisation::Simplicial)
-    }
-
-    /// [`Self::new`] with the KKT systems factored by `factor`.
-    pub fn with_factorisation(lp: Lp, factor: Factorisation) -> Result<Self, String> {
-        Self::with_refinement(lp, false, factor)
-    }
-
-    fn with_refinement(lp: Lp, refined: bool, factor: Factorisation) -> Result<Self, String> {
+impl Clarabel {
+    fn new(lp: &Lp, refined: bool, factor: Factorisation) -> Result<Self, String> {
         let mut order: Vec<usize> = (0..lp.rows.len())
             .filter(|&i| lp.rows[i].sense == Sense::Equal)
             .collect();
@@ -804,92 +872,40 @@ impl LpSolver {
             DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined, factor))
                 .map_err(|e| e.to_string())?;
         Ok(Self {
-            lp,
             order,
             scale,
-            n_equal,
-            factor,
             solver,
         })
     }
 
-    pub fn lp(&self) -> &Lp {
-        &self.lp
-    }
-
-    /// Replaces the objective (same length).
-    pub fn set_objective(&mut self, objective: &[f64]) -> Result<(), String> {
-        self.lp.objective.copy_from_slice(objective);
-        self.solver
-            .update_q(&self.lp.objective)
-            .map_err(|e| e.to_string())
-    }
-
-    /// Replaces the bound of row `row` (in the order rows were pushed).
-    pub fn set_rhs(&mut self, row: usize, rhs: f64) -> Result<(), String> {
-        self.lp.rows[row].rhs = rhs;
+    fn update_rhs(&mut self, lp: &Lp) -> Result<(), String> {
         let b: Vec<f64> = self
             .order
             .iter()
             .zip(&self.scale)
-            .map(|(&i, s)| self.lp.rows[i].rhs / s)
+            .map(|(&i, s)| lp.rows[i].rhs / s)
             .collect();
         self.solver.update_b(&b).map_err(|e| e.to_string())
     }
 
-    /// Writes the problem in clarabel's JSON format.
-    pub fn save(&self, file: &mut std::fs::File) -> std::io::Result<()> {
-        self.solver.save_to_file(file)
-    }
-
-    /// Solves, checks and, when infeasible, diagnoses. A solve that fails its checks is
-    /// repeated once by a second solver with iterative refinement; that solver serves this one
-    /// solve only, so later solves (other weights, other bounds) start without it again.
-    pub fn solve(&mut self) -> Solution {
-        let solution = self.solve_once();
-        if matches!(solution.status, Status::Failed(_)) {
-            return match Self::with_refinement(self.lp.clone(), true, self.factor) {
-                Ok(mut refined) => refined.solve_once(),
-                Err(_) => solution,
-            };
-        }
-        solution
-    }
-
-    fn solve_once(&mut self) -> Solution {
+    /// One solve, checked against `lp` and, when infeasible, diagnosed.
+    fn solve(&mut self, lp: &Lp) -> Solution {
         self.solver.solve();
         let raw = &self.solver.solution;
         let solver_status = format!("{:?}", raw.status);
-        let mut solution = Solution {
-            status: Status::Optimal,
-            solver_status,
-            x: raw.x.clone(),
-            objective: raw.obj_val,
-            primal_residual: f64::NAN,
-            dual_residual: f64::NAN,
-            gap: f64::NAN,
-            iterations: raw.iterations,
-            binding: Vec::new(),
-            duals: Vec::new(),
-        };
+        let mut solution = Solution::empty(solver_status, raw.x.clone(), raw.iterations);
+        solution.objective = raw.obj_val;
         match raw.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let z = raw.z.clone();
-                self.check(&mut solution, &z);
+                let mut duals = vec![0.0; lp.rows.len()];
+                for (r, (&i, s)) in self.order.iter().zip(&self.scale).enumerate() {
+                    duals[i] = raw.z[r] / s;
+                }
+                solution.duals = duals;
+                check(lp, &mut solution, "clarabel");
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                let culprits = diagnose(&self.lp);
-                let relaxations = culprits
-                    .iter()
-                    .filter_map(|set| match set.as_slice() {
-                        [family] => least_relaxation(&self.lp, *family),
-                        _ => None,
-                    })
-                    .collect();
-                solution.status = Status::Infeasible {
-                    culprits,
-                    relaxations,
-                };
+                solution.status = infeasible(lp);
             }
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
                 solution.status = Status::Unbounded;
@@ -898,89 +914,322 @@ impl LpSolver {
         }
         solution
     }
+}
 
-    /// Residuals, gap and binding rows from the problem as built.
-    fn check(&self, solution: &mut Solution, z: &[f64]) {
-        let x = &solution.x;
-        let n = x.len();
-        let mut primal = 0.0_f64;
-        let mut dual = self.lp.objective.clone();
-        let mut atz = vec![0.0; n];
-        let mut bz = 0.0;
-        solution.duals = vec![0.0; self.lp.rows.len()];
-        for (r, (&i, s)) in self.order.iter().zip(&self.scale).enumerate() {
-            let row = &self.lp.rows[i];
-            solution.duals[i] = z[r] / s;
-            let ax: f64 = row.coefficients.iter().map(|&(j, a)| a * x[j]).sum::<f64>() / s;
-            let b = row.rhs / s;
-            let violation = if r < self.n_equal {
-                (ax - b).abs()
+impl Solution {
+    fn empty(solver_status: String, x: Vec<f64>, iterations: u32) -> Self {
+        Self {
+            status: Status::Optimal,
+            solver_status,
+            x,
+            objective: f64::NAN,
+            primal_residual: f64::NAN,
+            dual_residual: f64::NAN,
+            gap: f64::NAN,
+            iterations,
+            binding: Vec::new(),
+            duals: Vec::new(),
+        }
+    }
+}
+
+/// The diagnosed status of an infeasible program.
+fn infeasible(lp: &Lp) -> Status {
+    let culprits = diagnose(lp);
+    let relaxations = culprits
+        .iter()
+        .filter_map(|set| match set.as_slice() {
+            [family] => least_relaxation(lp, *family),
+            _ => None,
+        })
+        .collect();
+    Status::Infeasible {
+        culprits,
+        relaxations,
+    }
+}
+
+impl LpSolver {
+    /// A solver of `lp` with the process's default engine ([`default_engine`]).
+    pub fn new(lp: Lp) -> Result<Self, String> {
+        Self::with(lp, default_engine(), Factorisation::Simplicial)
+    }
+
+    /// [`Self::new`] with clarabel's KKT systems factored by `factor`.
+    pub fn with_factorisation(lp: Lp, factor: Factorisation) -> Result<Self, String> {
+        Self::with(lp, default_engine(), factor)
+    }
+
+    /// A solver of `lp` by `engine` ([`Engine::Auto`]: the process's default).
+    pub fn with_engine(lp: Lp, engine: Engine) -> Result<Self, String> {
+        Self::with(lp, engine, Factorisation::Simplicial)
+    }
+
+    /// A solver of `lp` by `engine` ([`Engine::Auto`]: the process's default, [`default_engine`])
+    /// with clarabel's KKT systems factored by `factor`.
+    pub fn with(lp: Lp, engine: Engine, factor: Factorisation) -> Result<Self, String> {
+        let engine = match engine {
+            Engine::Auto => default_engine(),
+            other => other,
+        };
+        let engine = engine.resolve(lp.variables.len());
+        let (simplex, clarabel) = match engine {
+            Engine::Simplex => (Some(Simplex::new(&lp.objective, row_refs(&lp.rows))), None),
+            _ => (None, Some(Clarabel::new(&lp, false, factor)?)),
+        };
+        Ok(Self {
+            lp,
+            engine,
+            factor,
+            cold_by_simplex: false,
+            simplex,
+            clarabel,
+        })
+    }
+
+    /// The simplex's first solve starts from its own dual-feasible basis instead of
+    /// clarabel's optimum: measured faster on GLA's programs, whose dense load rows make
+    /// clarabel's first round cost 5.8 s against the simplex's 3.4 s (flight point 8, 50 m).
+    pub fn cold_by_simplex(mut self) -> Self {
+        self.cold_by_simplex = true;
+        self
+    }
+
+    pub fn lp(&self) -> &Lp {
+        &self.lp
+    }
+
+    /// The engine that solves (never [`Engine::Auto`]).
+    pub fn engine(&self) -> Engine {
+        self.engine
+    }
+
+    /// Replaces the objective (same length).
+    pub fn set_objective(&mut self, objective: &[f64]) -> Result<(), String> {
+        self.lp.objective.copy_from_slice(objective);
+        if let Some(simplex) = &mut self.simplex {
+            simplex.set_objective(objective);
+        }
+        match &mut self.clarabel {
+            Some(clarabel) => clarabel
+                .solver
+                .update_q(&self.lp.objective)
+                .map_err(|e| e.to_string()),
+            None => Ok(()),
+        }
+    }
+
+    /// Replaces the bound of row `row` (in the order rows were pushed).
+    pub fn set_rhs(&mut self, row: usize, rhs: f64) -> Result<(), String> {
+        self.lp.rows[row].rhs = rhs;
+        if let Some(simplex) = &mut self.simplex {
+            simplex.set_rhs(row, rhs);
+        }
+        match &mut self.clarabel {
+            Some(clarabel) => clarabel.update_rhs(&self.lp),
+            None => Ok(()),
+        }
+    }
+
+    /// Appends rows: the simplex goes on from its basis (the rows are cuts it has not seen);
+    /// clarabel is set up again at the next solve.
+    pub fn add_rows(&mut self, rows: &[Row]) {
+        self.lp.rows.extend_from_slice(rows);
+        if let Some(simplex) = &mut self.simplex {
+            simplex.add_rows(row_refs(rows));
+        }
+        self.clarabel = None;
+    }
+
+    /// Writes the problem in clarabel's JSON format.
+    pub fn save(&self, file: &mut std::fs::File) -> std::io::Result<()> {
+        match &self.clarabel {
+            Some(clarabel) => clarabel.solver.save_to_file(file),
+            None => Clarabel::new(&self.lp, false, self.factor)
+                .map_err(std::io::Error::other)?
+                .solver
+                .save_to_file(file),
+        }
+    }
+
+    /// Solves, checks and, when infeasible, diagnoses. The simplex's optimum is checked like
+    /// clarabel's; where the simplex fails or its vertex fails the checks, clarabel solves
+    /// (and says so in `solver_status`). A clarabel solve that fails its checks is repeated
+    /// once by a second solver with iterative refinement; that solver serves this one solve
+    /// only, so later solves (other weights, other bounds) start without it again.
+    pub fn solve(&mut self) -> Solution {
+        if let Some(simplex) = &mut self.simplex {
+            if !simplex.has_basis() && !self.cold_by_simplex {
+                // A cold start: clarabel's optimum, crossed over to a basis the simplex
+                // finishes from (measured on the paper study: the HQ program's 14 ms with
+                // clarabel and one or two pivots, against 35-97 ms and 1000-1700 pivots cold).
+                let interior = self.solve_by_clarabel();
+                if !interior.is_optimal() {
+                    return interior;
+                }
+                let simplex = self.simplex.as_mut().expect("the simplex engine");
+                simplex.start_from(&interior.x, &interior.duals);
+                if !simplex.has_basis() {
+                    return interior;
+                }
+            }
+            let simplex = self.simplex.as_mut().expect("the simplex engine");
+            let outcome = simplex.solve();
+            let status = if outcome.warm {
+                "simplex, warm"
             } else {
-                (ax - b).max(0.0)
+                "simplex"
             };
-            // Each row on its own scale (its bound and the magnitude of its terms, what round-off
-            // in `a'x` is proportional to): one large bound must not excuse another row's error.
-            let terms: f64 = row
-                .coefficients
-                .iter()
-                .map(|&(j, a)| (a * x[j]).abs())
-                .sum::<f64>()
-                / s;
-            primal = primal.max(violation / (1.0 + b.abs() + terms));
-            for &(j, a) in &row.coefficients {
-                dual[j] += a / s * z[r];
-                atz[j] += a / s * z[r];
-            }
-            bz += b * z[r];
-            let slack = b - ax;
-            if r >= self.n_equal
-                && row.family.relaxable()
-                && slack <= BINDING_SLACK * (1.0 + b.abs())
-                && z[r] > BINDING_DUAL
-            {
-                solution.binding.push(Binding {
-                    family: row.family,
-                    label: row.label.clone(),
-                    dual: -z[r] / s,
-                });
+            let pivots = u32::try_from(outcome.pivots).unwrap_or(u32::MAX);
+            let why = match outcome.ending {
+                Ending::Optimal => {
+                    let mut solution = Solution::empty(status.into(), outcome.x, pivots);
+                    solution.objective = (0..self.lp.variables.len())
+                        .map(|j| self.lp.objective[j] * solution.x[j])
+                        .sum();
+                    solution.duals = outcome.duals;
+                    check(&self.lp, &mut solution, "the simplex");
+                    match &solution.status {
+                        Status::Failed(why) => why.clone(),
+                        _ => return solution,
+                    }
+                }
+                Ending::Infeasible => {
+                    let mut solution = Solution::empty(status.into(), outcome.x, pivots);
+                    solution.status = infeasible(&self.lp);
+                    return solution;
+                }
+                Ending::Unbounded => {
+                    let mut solution = Solution::empty(status.into(), outcome.x, pivots);
+                    solution.status = Status::Unbounded;
+                    return solution;
+                }
+                Ending::Failed(why) => why,
+            };
+            let mut solution = self.solve_by_clarabel();
+            solution.solver_status = format!("{} (the simplex: {why})", solution.solver_status);
+            return solution;
+        }
+        self.solve_by_clarabel()
+    }
+
+    fn solve_by_clarabel(&mut self) -> Solution {
+        if self.clarabel.is_none() {
+            match Clarabel::new(&self.lp, false, self.factor) {
+                Ok(clarabel) => self.clarabel = Some(clarabel),
+                Err(why) => {
+                    let mut solution = Solution::empty(why.clone(), Vec::new(), 0);
+                    solution.status = Status::Failed(why);
+                    return solution;
+                }
             }
         }
-        let c_norm = self
-            .lp
-            .objective
+        let clarabel = self.clarabel.as_mut().expect("set up above");
+        let solution = clarabel.solve(&self.lp);
+        if matches!(solution.status, Status::Failed(_)) {
+            return match Clarabel::new(&self.lp, true, self.factor) {
+                Ok(mut refined) => refined.solve(&self.lp),
+                Err(_) => solution,
+            };
+        }
+        solution
+    }
+}
+
+/// The simplex's view of `rows`.
+fn row_refs(rows: &[Row]) -> impl Iterator<Item = RowRef<'_>> {
+    rows.iter().map(|row| RowRef {
+        coefficients: &row.coefficients,
+        rhs: row.rhs,
+        equal: row.sense == Sense::Equal,
+    })
+}
+
+/// Residuals, gap and binding rows of `solution` (its `x` and `duals`, in the rows' order and
+/// units) from the problem as built; `Failed` where one exceeds [`ACCEPT`]. Each row is read
+/// on its own scale (its largest coefficient).
+fn check(lp: &Lp, solution: &mut Solution, engine: &str) {
+    let x = &solution.x;
+    let n = x.len();
+    let mut primal = 0.0_f64;
+    let mut dual = lp.objective.clone();
+    let mut atz = vec![0.0; n];
+    let mut bz = 0.0;
+    for (i, row) in lp.rows.iter().enumerate() {
+        let s = row.scale();
+        let z = solution.duals[i] * s;
+        let ax = row.times(x) / s;
+        let b = row.rhs / s;
+        let violation = match row.sense {
+            Sense::Equal => (ax - b).abs(),
+            Sense::AtMost => (ax - b).max(0.0),
+        };
+        // Each row on its own scale (its bound and the magnitude of its terms, what round-off
+        // in `a'x` is proportional to): one large bound must not excuse another row's error.
+        let terms: f64 = row
+            .coefficients
             .iter()
-            .fold(0.0_f64, |m, c| m.max(c.abs()));
-        let cx: f64 = (0..n).map(|j| self.lp.objective[j] * x[j]).sum();
-        solution.primal_residual = primal;
-        let atz_norm = atz.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
-        solution.dual_residual =
-            dual.iter().fold(0.0_f64, |m, d| m.max(d.abs())) / (1.0 + c_norm.max(atz_norm));
-        solution.gap = (cx + bz).abs() / (1.0 + cx.abs() + bz.abs());
-        solution.binding.sort_by(|a, b| a.dual.total_cmp(&b.dual));
-        let worst = solution
-            .primal_residual
-            .max(solution.dual_residual)
-            .max(solution.gap);
-        if worst.is_nan() || worst > ACCEPT {
-            solution.status = Status::Failed(format!(
-                "clarabel reported {} but the primal residual {:.1e}, the dual residual {:.1e} or the gap {:.1e} exceeds {ACCEPT:.0e}",
-                solution.solver_status,
-                solution.primal_residual,
-                solution.dual_residual,
-                solution.gap
-            ));
+            .map(|&(j, a)| (a * x[j]).abs())
+            .sum::<f64>()
+            / s;
+        primal = primal.max(violation / (1.0 + b.abs() + terms));
+        for &(j, a) in &row.coefficients {
+            dual[j] += a / s * z;
+            atz[j] += a / s * z;
         }
+        bz += b * z;
+        let slack = b - ax;
+        if row.sense == Sense::AtMost
+            && row.family.relaxable()
+            && slack <= BINDING_SLACK * (1.0 + b.abs())
+            && z > BINDING_DUAL
+        {
+            solution.binding.push(Binding {
+                family: row.family,
+                label: row.label.clone(),
+                dual: -z / s,
+            });
+        }
+    }
+    let c_norm = lp.objective.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+    let cx: f64 = (0..n).map(|j| lp.objective[j] * x[j]).sum();
+    solution.primal_residual = primal;
+    let atz_norm = atz.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+    solution.dual_residual =
+        dual.iter().fold(0.0_f64, |m, d| m.max(d.abs())) / (1.0 + c_norm.max(atz_norm));
+    // A negative multiplier of an inequality is a dual infeasibility too (clarabel's cone
+    // keeps its own non-negative; the simplex's is checked here).
+    let negative = lp
+        .rows
+        .iter()
+        .zip(&solution.duals)
+        .filter(|(row, _)| row.sense == Sense::AtMost)
+        .map(|(row, &y)| (-y * row.scale()).max(0.0))
+        .fold(0.0_f64, f64::max)
+        / (1.0 + c_norm.max(atz_norm));
+    solution.dual_residual = solution.dual_residual.max(negative);
+    solution.gap = (cx + bz).abs() / (1.0 + cx.abs() + bz.abs());
+    solution.binding.sort_by(|a, b| a.dual.total_cmp(&b.dual));
+    let worst = solution
+        .primal_residual
+        .max(solution.dual_residual)
+        .max(solution.gap);
+    if worst.is_nan() || worst > ACCEPT {
+        solution.status = Status::Failed(format!(
+            "{engine} reported {} but the primal residual {:.1e}, the dual residual {:.1e} or the gap {:.1e} exceeds {ACCEPT:.0e}",
+            solution.solver_status, solution.primal_residual, solution.dual_residual, solution.gap
+        ));
     }
 }
 
 /// Whether `lp` has an optimum (or is unbounded: feasible all the same).
 fn feasible(lp: &Lp) -> bool {
-    let Ok(mut solver) = LpSolver::new(lp.clone()) else {
+    let Ok(mut clarabel) = Clarabel::new(lp, false, Factorisation::Simplicial) else {
         return false;
     };
-    solver.solver.solve();
+    clarabel.solver.solve();
     matches!(
-        solver.solver.solution.status,
+        clarabel.solver.solution.status,
         SolverStatus::Solved
             | SolverStatus::AlmostSolved
             | SolverStatus::DualInfeasible
@@ -1066,7 +1315,7 @@ fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
         Family::Epigraph,
         "relaxation >= 0",
     );
-    let mut solver = LpSolver::new(phase_one).ok()?;
+    let mut solver = LpSolver::with_engine(phase_one, Engine::InteriorPoint).ok()?;
     let solution = solver.solve();
     if !solution.is_optimal() {
         return None;

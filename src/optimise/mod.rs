@@ -1,13 +1,13 @@
 //! Optimisation (paper §3-5; DESIGN.md §4, Optimisation): the affine model of a movable region
 //! at a flight point ([`affine`]), the HQ and MLA problems as linear programs ([`problem`],
 //! with the epigraph of `|M_strip|`, the budgets of Eq. 16 and `M_beta,max` defined there),
-//! their solution by clarabel with status, checks, infeasibility diagnosis and binding
-//! constraints ([`lp`]), exact Pareto fronts and weighted-sum / epsilon points ([`pareto`]),
+//! their solution by a warm-started simplex ([`simplex`]) or clarabel with status, checks,
+//! infeasibility diagnosis and binding constraints ([`lp`]), exact Pareto fronts and weighted-sum / epsilon points ([`pareto`]),
 //! the spec of a study ([`spec`]), the study itself ([`study`]) and problem export
 //! ([`export`]).
 //!
 //! Where the paper's SLSQP returns a local optimum of a non-smooth problem, these LPs have a
-//! global optimum, which clarabel returns with its duals.
+//! global optimum, which either engine returns with its duals.
 
 pub mod affine;
 pub mod export;
@@ -20,6 +20,7 @@ pub mod pareto;
 pub mod problem;
 pub mod rows;
 pub mod screen;
+pub mod simplex;
 pub mod spec;
 pub mod study;
 

@@ -10,7 +10,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::export::Exporter;
-use super::lp::{ACCEPT, Family, Lp, LpSolver, Row, Solution, Status, lexicographic_cap};
+use super::lp::{ACCEPT, Engine, Family, Lp, LpSolver, Row, Solution, Status, lexicographic_cap};
 use super::outcome::{HqState, MlaState, hq_state, mla_state};
 use super::pareto::{FrontError, FrontPoint, ParetoSolver};
 use super::problem::{self, HINGE_UNIT_NM, Limits, MlaData, Weights};
@@ -337,6 +337,7 @@ impl Context<'_> {
             roll_rate,
             self.spec.chordwise(),
             self.envelope,
+            Engine::Auto,
             |label, solver, solution| {
                 if let Some(export) = self.export {
                     export.record(label, n, solver, solution);
@@ -506,13 +507,15 @@ impl Context<'_> {
 /// optima (`problem::hq_tiebreak`). The binding rows are the first stage's, with
 /// duals in N m of `M_beta,roll`: what holds the hinge moment up. `record` sees every solve.
 /// The third value says why the tie-break stage failed, when it did (the first stage's optimum
-/// is returned then).
+/// is returned then). `engine` solves both stages ([`Engine::Auto`]: the process's default).
+#[allow(clippy::too_many_arguments)]
 pub fn solve_hq(
     model: &AffineModel,
     limits: &Limits,
     roll_rate_rad_s: f64,
     chordwise: problem::Chordwise,
     envelope: &[EnvelopeStation],
+    engine: Engine,
     mut record: impl FnMut(&str, &LpSolver, &Solution),
 ) -> Result<(Solution, problem::HqIndex, Option<String>), OptimiseError> {
     let (full, index) = problem::hq(model, limits, roll_rate_rad_s, chordwise, envelope);
@@ -530,7 +533,7 @@ pub fn solve_hq(
         if round == LAZY_ROUNDS {
             lp = full.clone();
         }
-        let (solution, tiebreak_failed) = hq_stages(lp.clone(), &index, &mut record)?;
+        let (solution, tiebreak_failed) = hq_stages(lp.clone(), &index, engine, &mut record)?;
         let (broken, kept): (Vec<Row>, Vec<Row>) = pending
             .into_iter()
             .partition(|row| solution.is_optimal() && breaks(row, &solution.x));
@@ -566,9 +569,10 @@ fn breaks(row: &Row, x: &[f64]) -> bool {
 fn hq_stages(
     lp: Lp,
     index: &problem::HqIndex,
+    engine: Engine,
     record: &mut impl FnMut(&str, &LpSolver, &Solution),
 ) -> Result<(Solution, Option<String>), OptimiseError> {
-    let mut solver = LpSolver::new(lp).map_err(OptimiseError::Solver)?;
+    let mut solver = LpSolver::with_engine(lp, engine).map_err(OptimiseError::Solver)?;
     let mut solution = solver.solve();
     record("HQ least-hinge", &solver, &solution);
     for b in &mut solution.binding {

@@ -138,6 +138,7 @@ impl Context<'_> {
             self.roll_rate_rad_s(),
             self.sweep.chordwise,
             &self.envelope,
+            super::SWEEP_ENGINE,
             |_, solver, solution| {
                 if polish && solution.is_optimal() {
                     solved.push((solver.lp().clone(), solution.clone()));
@@ -350,7 +351,8 @@ impl Context<'_> {
             .zip(self.sweep.spec.gla.as_ref())
             .map(|(tables, spec)| self.gust_row(tables, spec, &programs))
             .transpose()?;
-        let mut solver = LpSolver::new(programs.lp.clone()).map_err(OptimiseError::Solver)?;
+        let mut solver = LpSolver::with_engine(programs.lp.clone(), super::SWEEP_ENGINE)
+            .map_err(OptimiseError::Solver)?;
         let mut out = Vec::with_capacity(self.weights.len());
         for (&w, &on) in self.weights.iter().zip(which) {
             if !on {

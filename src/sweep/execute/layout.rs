@@ -341,7 +341,9 @@ impl Layouts<'_> {
         })?;
         let mut lp = programs.lp.clone();
         lp.objective = self.context.objective(&programs, self.template.weights).0;
-        let mut solution = LpSolver::new(lp.clone()).ok()?.solve();
+        let mut solution = LpSolver::with_engine(lp.clone(), super::SWEEP_ENGINE)
+            .ok()?
+            .solve();
         if !solution.is_optimal() {
             return None;
         }

@@ -56,10 +56,21 @@ use super::store::Journal;
 use crate::backend::{Backend, DenseF32, ScreenedBy};
 use crate::model::MovableLimits;
 use crate::movables::{Region, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface};
+use crate::optimise::lp::Engine;
 use crate::optimise::operator::SurfaceOperator;
 use crate::optimise::outcome::hq_state;
 use crate::optimise::problem::{self, Chordwise, Limits, MlaData};
 use crate::optimise::study::{flight_point_setups, solve_hq, study_setup};
+
+/// The exact engine of every program the sweep solves: clarabel, whose optimum is a function
+/// of the program alone. A sweep's files must not depend on the order its programs are solved
+/// in (a resumed, sharded or merged run solves them in another), and the warm-started
+/// simplex's vertex on a degenerate program, and the last digits of any optimum, depend on the
+/// basis it started from; the refinement's slopes and the OpenMDAO Jacobian also rest on
+/// `Lp::polish` of clarabel's optimum (measured: with the simplex, `tests/sweep.rs`' merged
+/// journal differed from the whole run's, and `tests/sweep_refine.rs` found the active sets
+/// switching within its finite-difference step).
+pub const SWEEP_ENGINE: Engine = Engine::InteriorPoint;
 use crate::optimise::{AffineModel, OptimiseError};
 use crate::trim::{EnvelopeStation, FlightPointSetup, TrimSetup};
 use rayon::prelude::*;
@@ -370,6 +381,7 @@ impl Context<'_> {
             roll_rate,
             self.sweep.chordwise,
             &self.envelope,
+            SWEEP_ENGINE,
             |_, _, _| {},
         )?;
         let zero = vec![0.0; model.n_ctrl()];
