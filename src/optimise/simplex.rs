@@ -163,8 +163,6 @@ pub struct Outcome {
     /// The multiplier of every program row in its own units (`y_i >= 0` for `AtMost`):
     /// `c + sum_i y_i a_i = 0`.
     pub duals: Vec<f64>,
-    /// The program rows of the basis.
-    pub active: Vec<usize>,
     /// Pivots of this solve (both phases).
     pub pivots: usize,
     /// Whether the solve started from the basis of the last.
@@ -969,14 +967,6 @@ impl Simplex {
             self.cold_start();
         }
         let ending = self.run(&mut pivots, cap);
-        let active = self
-            .slots
-            .iter()
-            .filter_map(|s| match s.constraint {
-                Constraint::Row(i) => Some(i),
-                Constraint::Box(_) => None,
-            })
-            .collect();
         let mut duals = vec![0.0; self.rows.len()];
         for (s, slot) in self.slots.iter().enumerate() {
             if let Constraint::Row(i) = slot.constraint {
@@ -991,7 +981,6 @@ impl Simplex {
             ending,
             x: self.x.clone(),
             duals,
-            active,
             pivots,
             warm,
         }
