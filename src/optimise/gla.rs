@@ -51,7 +51,7 @@
 //! them all) and the strips' hinge epigraphs; its lazy rows are taken in per gust.
 
 use super::affine::AffineModel;
-use super::lp::{Factorisation, Family, Lp, LpSolver, Sense, Solution};
+use super::lp::{Family, Lp, LpSolver, Sense, Solution};
 use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
 use crate::gust::response::{SECTIONS, Schedule, TransferFunctions};
 use crate::trim::EnvelopeStation;
@@ -785,8 +785,7 @@ fn solve_gusts(
     let mut pivots = 0u64;
     // One solver for every round: the simplex takes each round's new rows as cuts from the
     // last round's basis.
-    let mut solver =
-        LpSolver::with_factorisation(lp.clone(), Factorisation::Supernodal)?.cold_by_simplex();
+    let mut solver = LpSolver::new(lp.clone())?.cold_by_simplex();
     let solution = loop {
         rounds += 1;
         let seen = solver.lp().rows.len();

@@ -689,26 +689,6 @@ impl Solution {
     }
 }
 
-/// How clarabel factors its KKT systems.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Factorisation {
-    /// QDLDL, a simplicial LDL': the fastest for the sparse HQ and MLA programs.
-    #[default]
-    Simplicial,
-    /// faer's supernodal LDL': dense blocks by blocked kernels, for programs with dense rows
-    /// (GLA's load rows couple every knot before the sample: measured 10x faster there).
-    Supernodal,
-}
-
-impl Factorisation {
-    fn method(self) -> &'static str {
-        match self {
-            Self::Simplicial => "qdldl",
-            Self::Supernodal => "faer",
-        }
-    }
-}
-
 /// Which engine solves a program.
 ///
 /// The default, [`Engine::Auto`], takes the simplex ([`super::simplex`]) for programs of up to
@@ -774,7 +754,6 @@ pub fn default_engine() -> Engine {
 pub struct LpSolver {
     lp: Lp,
     engine: Engine,
-    factor: Factorisation,
     /// Whether the simplex starts cold on its own ([`Self::cold_by_simplex`]) rather than
     /// from clarabel's optimum.
     cold_by_simplex: bool,
@@ -795,12 +774,12 @@ struct Clarabel {
 /// solve to round-off and asks for residuals of 1e-12 (measured on the free-chordwise HQ
 /// problems, whose hinge rows span eight decades: the first attempt stops at `AlmostSolved`
 /// with a gap of 3e-7, the retry solves to 1e-8 of an independent simplex).
-fn settings(retry: bool, factor: Factorisation) -> DefaultSettings<f64> {
+fn settings(retry: bool) -> DefaultSettings<f64> {
     let tolerance = if retry { 1e-12 } else { 1e-10 };
     let mut settings = DefaultSettingsBuilder::default();
     settings
         .verbose(false)
-        .direct_solve_method(factor.method().to_string())
+        .direct_solve_method("qdldl".to_string())
         .presolve_enable(false)
         .max_iter(400)
         .tol_gap_abs(tolerance)
@@ -818,7 +797,7 @@ fn settings(retry: bool, factor: Factorisation) -> DefaultSettings<f64> {
 }
 
 impl Clarabel {
-    fn new(lp: &Lp, refined: bool, factor: Factorisation) -> Result<Self, String> {
+    fn new(lp: &Lp, refined: bool) -> Result<Self, String> {
         let mut order: Vec<usize> = (0..lp.rows.len())
             .filter(|&i| lp.rows[i].sense == Sense::Equal)
             .collect();
@@ -868,9 +847,8 @@ impl Clarabel {
             SupportedConeT::ZeroConeT(n_equal),
             SupportedConeT::NonnegativeConeT(m - n_equal),
         ];
-        let solver =
-            DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined, factor))
-                .map_err(|e| e.to_string())?;
+        let solver = DefaultSolver::new(&p, &lp.objective, &a, &b, &cones, settings(refined))
+            .map_err(|e| e.to_string())?;
         Ok(Self {
             order,
             scale,
@@ -952,22 +930,11 @@ fn infeasible(lp: &Lp) -> Status {
 impl LpSolver {
     /// A solver of `lp` with the process's default engine ([`default_engine`]).
     pub fn new(lp: Lp) -> Result<Self, String> {
-        Self::with(lp, default_engine(), Factorisation::Simplicial)
+        Self::with_engine(lp, default_engine())
     }
 
-    /// [`Self::new`] with clarabel's KKT systems factored by `factor`.
-    pub fn with_factorisation(lp: Lp, factor: Factorisation) -> Result<Self, String> {
-        Self::with(lp, default_engine(), factor)
-    }
-
-    /// A solver of `lp` by `engine` ([`Engine::Auto`]: the process's default).
+    /// A solver of `lp` by `engine` ([`Engine::Auto`]: the process's default, [`default_engine`]).
     pub fn with_engine(lp: Lp, engine: Engine) -> Result<Self, String> {
-        Self::with(lp, engine, Factorisation::Simplicial)
-    }
-
-    /// A solver of `lp` by `engine` ([`Engine::Auto`]: the process's default, [`default_engine`])
-    /// with clarabel's KKT systems factored by `factor`.
-    pub fn with(lp: Lp, engine: Engine, factor: Factorisation) -> Result<Self, String> {
         let engine = match engine {
             Engine::Auto => default_engine(),
             other => other,
@@ -975,12 +942,11 @@ impl LpSolver {
         let engine = engine.resolve(lp.variables.len());
         let (simplex, clarabel) = match engine {
             Engine::Simplex => (Some(Simplex::new(&lp.objective, row_refs(&lp.rows))), None),
-            _ => (None, Some(Clarabel::new(&lp, false, factor)?)),
+            _ => (None, Some(Clarabel::new(&lp, false)?)),
         };
         Ok(Self {
             lp,
             engine,
-            factor,
             cold_by_simplex: false,
             simplex,
             clarabel,
@@ -1045,7 +1011,7 @@ impl LpSolver {
     pub fn save(&self, file: &mut std::fs::File) -> std::io::Result<()> {
         match &self.clarabel {
             Some(clarabel) => clarabel.solver.save_to_file(file),
-            None => Clarabel::new(&self.lp, false, self.factor)
+            None => Clarabel::new(&self.lp, false)
                 .map_err(std::io::Error::other)?
                 .solver
                 .save_to_file(file),
@@ -1115,7 +1081,7 @@ impl LpSolver {
 
     fn solve_by_clarabel(&mut self) -> Solution {
         if self.clarabel.is_none() {
-            match Clarabel::new(&self.lp, false, self.factor) {
+            match Clarabel::new(&self.lp, false) {
                 Ok(clarabel) => self.clarabel = Some(clarabel),
                 Err(why) => {
                     let mut solution = Solution::empty(why.clone(), Vec::new(), 0);
@@ -1127,7 +1093,7 @@ impl LpSolver {
         let clarabel = self.clarabel.as_mut().expect("set up above");
         let solution = clarabel.solve(&self.lp);
         if matches!(solution.status, Status::Failed(_)) {
-            return match Clarabel::new(&self.lp, true, self.factor) {
+            return match Clarabel::new(&self.lp, true) {
                 Ok(mut refined) => refined.solve(&self.lp),
                 Err(_) => solution,
             };
@@ -1224,7 +1190,7 @@ fn check(lp: &Lp, solution: &mut Solution, engine: &str) {
 
 /// Whether `lp` has an optimum (or is unbounded: feasible all the same).
 fn feasible(lp: &Lp) -> bool {
-    let Ok(mut clarabel) = Clarabel::new(lp, false, Factorisation::Simplicial) else {
+    let Ok(mut clarabel) = Clarabel::new(lp, false) else {
         return false;
     };
     clarabel.solver.solve();
