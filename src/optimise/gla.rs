@@ -48,10 +48,12 @@
 //!
 //! **The envelope** ([`solve_worst`], `mode = "worst"`): the gusts' programs in one, each
 //! with its own schedule, sharing the RBM epigraph (scaled by the largest clean increment of
-//! them all) and the strips' hinge epigraphs; its lazy rows are taken in per gust.
+//! them all) and the strips' hinge epigraphs; its lazy rows are taken in per gust. Clarabel
+//! solves it unless `--lp-engine` names the simplex: a program of several gusts has several
+//! times the rows and variables of one, and the simplex's pivots cost their product.
 
 use super::affine::AffineModel;
-use super::lp::{Family, Lp, LpSolver, Sense, Solution};
+use super::lp::{Engine, Family, Lp, LpSolver, Sense, Solution, default_engine};
 use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
 use crate::gust::response::{SECTIONS, Schedule, TransferFunctions};
 use crate::trim::EnvelopeStation;
@@ -784,8 +786,16 @@ fn solve_gusts(
     let mut rounds = 0;
     let mut pivots = 0u64;
     // One solver for every round: the simplex takes each round's new rows as cuts from the
-    // last round's basis.
-    let mut solver = LpSolver::new(lp.clone())?.cold_by_simplex();
+    // last round's basis. The envelope of several gusts goes to clarabel unless the user
+    // named an engine: at flight point 8, 50 m up and down (513 variables, 10318 rows at the
+    // end), the simplex took 46 s over its rounds against clarabel's 22.6 s, as its pivots
+    // each cost in proportion to rows times variables; one gust's program (293 variables,
+    // 4156 rows) is the other way round, 3.4-3.7 s against 6.1-6.5 s (`bench gla`).
+    let engine = match default_engine() {
+        Engine::Auto if gusts.len() > 1 => Engine::InteriorPoint,
+        named => named,
+    };
+    let mut solver = LpSolver::with_engine(lp.clone(), engine)?.cold_by_simplex();
     let solution = loop {
         rounds += 1;
         let seen = solver.lp().rows.len();
