@@ -38,17 +38,7 @@ fn number(row: &HashMap<String, String>, key: &str) -> f64 {
 /// spec's knots and `edits` made to its `[gla]` table.
 fn run(name: &str, edits: &[(&str, &str)]) -> Study {
     let scratch = Scratch::new(name);
-    let mut spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_gla.toml"))
-        .unwrap()
-        .replace(
-            "aircraft = \"aircraft/uharw.toml\"",
-            &format!("aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\""),
-        )
-        .replace("flight_points = \"all\"", "flight_points = [8]")
-        .replace(
-            "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
-            "gradients_m = [50.0]",
-        );
+    let mut spec = common::paper_gla_spec_at_fp8("[50.0]");
     assert!(spec.contains("gradients_m = [50.0]") && spec.contains("knot_spacing_s = 0.1 "));
     for (from, to) in edits {
         assert!(spec.contains(from), "the spec has {from}");

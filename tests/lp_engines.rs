@@ -165,18 +165,7 @@ fn both_engines_agree_on_every_lp_of_the_exact_fronts() {
 #[test]
 fn both_engines_agree_on_every_lp_of_a_gla_study() {
     let scratch = Scratch::new("engines-gla-spec");
-    let spec = std::fs::read_to_string(format!("{ROOT}/sweeps/paper_gla.toml"))
-        .unwrap()
-        .replace(
-            "aircraft = \"aircraft/uharw.toml\"",
-            &format!("aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\""),
-        )
-        .replace("flight_points = \"all\"", "flight_points = [8]")
-        .replace(
-            "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
-            "gradients_m = [20.0, 50.0]",
-        );
-    assert!(spec.contains("gradients_m = [20.0, 50.0]"));
+    let spec = common::paper_gla_spec_at_fp8("[20.0, 50.0]");
     let path = scratch.file("gla.toml", &spec);
     let (rows, warm, index) = resolve(&scratch, "engines-gla", &["gla", &path]);
     let gla = index.iter().filter(|r| r["problem"] == "GLA").count();

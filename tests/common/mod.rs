@@ -401,3 +401,25 @@ pub fn read_csv(path: &std::path::Path) -> Vec<std::collections::HashMap<String,
         })
         .collect()
 }
+
+/// `sweeps/paper_gla.toml` at flight point 8 with the gradients `gradients_m` (a TOML array,
+/// e.g. `"[50.0]"`), its aircraft path made absolute so the spec can be written anywhere.
+pub fn paper_gla_spec_at_fp8(gradients_m: &str) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let spec = std::fs::read_to_string(format!("{root}/sweeps/paper_gla.toml"))
+        .unwrap()
+        .replace(
+            "aircraft = \"aircraft/uharw.toml\"",
+            &format!("aircraft = \"{root}/sweeps/aircraft/uharw.toml\""),
+        )
+        .replace("flight_points = \"all\"", "flight_points = [8]")
+        .replace(
+            "gradients_m = [9.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 107.0]",
+            &format!("gradients_m = {gradients_m}"),
+        );
+    assert!(
+        spec.contains(&format!("gradients_m = {gradients_m}")) && spec.contains("[8]"),
+        "sweeps/paper_gla.toml no longer has the lines this helper edits"
+    );
+    spec
+}
