@@ -426,3 +426,181 @@ twist_deg = 0.0
         );
     }
 }
+
+/// Theodorsen's flap functions (NACA Report 496, 1935, with `c` the hinge's position aft of
+/// mid-chord in half chords): the ones the lift and the hinge moment of an oscillating flap
+/// need, `[T1, T3, T4, T5, T10, T11, T12]`.
+fn theodorsen_flap_functions(c: f64) -> [f64; 7] {
+    let root = (1.0 - c * c).sqrt();
+    let arc = c.acos();
+    [
+        -root * (2.0 + c * c) / 3.0 + c * arc,
+        -(0.125 + c * c) * arc * arc + 0.25 * c * root * arc * (7.0 + 2.0 * c * c)
+            - 0.125 * (1.0 - c * c) * (5.0 * c * c + 4.0),
+        -arc + c * root,
+        -(1.0 - c * c) - arc * arc + 2.0 * c * root * arc,
+        root + arc,
+        arc * (1.0 - 2.0 * c) + root * (2.0 - c),
+        root * (2.0 + c) - arc * (2.0 * c + 1.0),
+    ]
+}
+
+/// The paper's Eq. 7 with its rate term, against a published closed form: the mid-span strip
+/// of the aspect-ratio-200 wing with a trailing-edge flap of 20 % chord along the whole span,
+/// oscillating as `beta e^(i omega t)` (trailing edge down), at Mach 0. The flap is the
+/// library's movable of that region, its chordwise points alike (a plain flap): its normalwash
+/// is `B beta + R beta' / U` ([`downwash::movables::BasisMatrix::panel_rate_columns`]), and the
+/// DLM gives the strip's pressures. Theodorsen (NACA Report 496, 1935), per unit `beta`, `k =
+/// omega b / U`, lift up and hinge moment in `beta`'s sense:
+///
+/// - `c_l = k^2 T1 - i k T4 + 2 C(k) (T10 + i k T11 / 2)`,
+/// - `M_beta / (rho U^2 b^2) = -(T5 - T4 T10) / pi + i k T4 T11 / (2 pi) - k^2 T3 / pi - T12
+///   C(k) (T10 + i k T11 / 2) / pi`.
+///
+/// Without the rate term (`R = 0`) the lift misses `-i k T4 + i k C T11` and the hinge moment
+/// most of its damping: at k = 0.5 and 1 the test asserts that dropping it moves both by more
+/// than twice their tolerance. The tolerances, 5 % of `|c_l|` and 11 % of `|M_beta|`, are
+/// what 20 boxes along the chord (4 on the flap) reach against the pressure's singularity at
+/// the hinge and the finite span: measured 2.6, 2.5 and 3.8 % for the lift and 5.5, 7.2 and
+/// 8.5 % for the hinge moment at k = 0.1, 0.5 and 1 (with 40 boxes 1.4, 1.9, 3.2 % and 3.0,
+/// 4.4, 5.6 %, converging); without the rate term 3.1, 12 and 24 % and 7.9, 29 and 47 %.
+#[test]
+fn an_oscillating_flap_carries_theodorsens_lift_and_hinge_moment() {
+    use downwash::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+    let text = r#"
+[reference]
+area = 200.0
+chord = 1.0
+span = 200.0
+moment_point = [0.25, 0.0, 0.0]
+
+[[surface]]
+name = "wing"
+mirror = true
+n_chord = 20
+
+[[surface.section]]
+leading_edge = [0.0, 0.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+n_span = 4
+
+[[surface.section]]
+leading_edge = [0.0, 2.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+n_span = 49
+
+[[surface.section]]
+leading_edge = [0.0, 100.0, 0.0]
+chord = 1.0
+twist_deg = 0.0
+"#;
+    let aircraft = downwash::model::Aircraft::from_toml(text, "theodorsen_flap.toml").unwrap();
+    let lattice = Lattice::half(&aircraft).unwrap();
+    let panels = SurfacePanels::new(&lattice, 0);
+    let region = Region::parse("y1=0.0,y2=1.0,c_mov=0.2,dy_cp=20.0").unwrap();
+    let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
+    let basis = BasisMatrix::build(&spline, &panels).unwrap();
+    let n = lattice.len();
+    // Every control point alike: the B-spline's partition of unity makes it a plain flap.
+    let sum = |m: faer::Mat<f64>| -> Vec<f64> {
+        (0..n)
+            .map(|j| (0..m.ncols()).map(|c| m[(j, c)]).sum())
+            .collect()
+    };
+    let downwash = sum(basis.panel_columns(n));
+    let rate_m = sum(basis.panel_rate_columns(&panels, n));
+    let (b, x_hinge) = (0.5, 0.8);
+    let strip: Vec<usize> = (0..n).filter(|&j| lattice.panels[j].k.y < 0.5).collect();
+    assert_eq!(strip.len(), 20);
+    for &j in &strip {
+        let p = &lattice.panels[j];
+        let on_flap = p.k.x > x_hinge;
+        let expected = if on_flap { 1.0 } else { 0.0 };
+        assert!(
+            (downwash[j] - expected).abs() < 1e-12,
+            "B at {}: {}",
+            p.k.x,
+            downwash[j]
+        );
+        let arm = if on_flap { p.j.x - x_hinge } else { 0.0 };
+        assert!(
+            (rate_m[j] - arm).abs() < 1e-12,
+            "R at {}: {} against {arm}",
+            p.j.x,
+            rate_m[j]
+        );
+    }
+    let pi = std::f64::consts::PI;
+    let [t1, t3, t4, t5, t10, t11, t12] = theodorsen_flap_functions((x_hinge - b) / b);
+    let i = c64::new(0.0, 1.0);
+    for (k, lift_tolerance, hinge_tolerance) in
+        [(0.1, 5e-2, 0.11), (0.5, 5e-2, 0.11), (1.0, 5e-2, 0.11)]
+    {
+        let c = theodorsen(k);
+        let circulation = c * (c64::new(t10, 0.0) + i * (k * t11 / 2.0));
+        let c_l_expected = c64::new(k * k * t1, 0.0) - i * (k * t4) + circulation * 2.0;
+        let hinge_expected = c64::new(-(t5 - t4 * t10) / pi - k * k * t3 / pi, 0.0)
+            + i * (k * t4 * t11 / (2.0 * pi))
+            - circulation * (t12 / pi);
+        let frequency = k / b;
+        let a = Oscillatory::assemble(
+            &lattice,
+            0.0,
+            frequency,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        )
+        .unwrap();
+        let solve = |with_rate: bool| -> (c64, c64) {
+            let w: Vec<c64> = (0..n)
+                .map(|j| {
+                    let rate = if with_rate {
+                        rate_m[j] * frequency
+                    } else {
+                        0.0
+                    };
+                    c64::new(downwash[j], rate) * lattice.panels[j].normal.z
+                })
+                .collect();
+            let dcp = a.dcp(&w);
+            // Per unit span: c_l = sum dcp dx / c; the hinge moment in beta's sense (an
+            // upward load aft of the hinge turns the trailing edge up) over rho U^2 b^2 =
+            // 2 q b^2.
+            let dx = |j: usize| lattice.panels[j].area / 0.5;
+            let c_l: c64 = strip.iter().map(|&j| dcp[j] * dx(j)).sum();
+            let hinge: c64 = strip
+                .iter()
+                .filter(|&&j| lattice.panels[j].k.x > x_hinge)
+                .map(|&j| -dcp[j] * dx(j) * (lattice.panels[j].l.x - x_hinge) / (2.0 * b * b))
+                .sum();
+            (c_l, hinge)
+        };
+        let (c_l, hinge) = solve(true);
+        let (c_l_steady_only, hinge_steady_only) = solve(false);
+        let lift_error = (c_l - c_l_expected).norm() / c_l_expected.norm();
+        let hinge_error = (hinge - hinge_expected).norm() / hinge_expected.norm();
+        let lift_error_steady_only = (c_l_steady_only - c_l_expected).norm() / c_l_expected.norm();
+        let hinge_error_steady_only =
+            (hinge_steady_only - hinge_expected).norm() / hinge_expected.norm();
+        eprintln!(
+            "k = {k}: c_l {c_l:.5} against {c_l_expected:.5} ({lift_error:.2e}); M_beta {hinge:.5} against {hinge_expected:.5} ({hinge_error:.2e}); without the rate term {lift_error_steady_only:.2e} and {hinge_error_steady_only:.2e}"
+        );
+        if k >= 0.5 {
+            assert!(
+                lift_error_steady_only > 2.0 * lift_tolerance
+                    && hinge_error_steady_only > 2.0 * hinge_tolerance,
+                "k = {k}: without the rate term, c_l {c_l_steady_only} and M_beta {hinge_steady_only}"
+            );
+        }
+        assert!(
+            lift_error < lift_tolerance,
+            "k = {k}: c_l {c_l} against {c_l_expected}"
+        );
+        assert!(
+            hinge_error < hinge_tolerance,
+            "k = {k}: M_beta {hinge} against {hinge_expected}"
+        );
+    }
+}

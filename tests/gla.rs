@@ -9,7 +9,9 @@
 //! - the zero schedule through the same path gives the clean aircraft's peak;
 //! - each schedule keeps the model's downwash limits and the actuator's rate at every knot;
 //! - each program, re-solved by the independent simplex (`microlp`), has clarabel's optimum;
-//! - the tuned load-factor law never does better than the bound.
+//! - the tuned load-factor law reduces the increment, and the gap column is the difference of
+//!   the reductions (the law is not in the preview ceiling's family of schedules, so no theorem
+//!   orders the two; the causal bound of issue 34 will).
 
 mod common;
 
@@ -97,6 +99,7 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
     assert_eq!(study.rows.len(), 2, "one row per gust sign");
     for row in &study.rows {
         assert_eq!(row["status"], "optimal", "{row:?}");
+        assert_eq!(row["surface"], "flaperon", "the spec's surface");
         let bound = number(row, "rbm_bound_peak_nm");
         // The study's own forward response of the whole schedule.
         common::assert_close(
@@ -147,6 +150,28 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
 }
 
 #[test]
+fn a_program_stopped_by_the_round_limit_is_not_called_optimal() {
+    // One round solves the starting rows only (the RBM at the knots); between the knots the
+    // schedule's RBM and loads still break rows, so it is no optimum of the whole program.
+    let study = run(
+        "gla_one_round",
+        &[("settle_s = 1.5", "settle_s = 1.5\nmax_rounds = 1")],
+    );
+    for row in &study.rows {
+        let status = &row["status"];
+        let detail = status
+            .strip_prefix("not converged (")
+            .and_then(|s| s.strip_suffix(" of its bound)"))
+            .unwrap_or_else(|| panic!("status {status:?}"));
+        let (count, worst) = detail.split_once(" rows broken, worst ").unwrap();
+        assert!(count.parse::<usize>().unwrap() > 0, "{status}");
+        assert!(worst.parse::<f64>().unwrap() > 1e-9, "{status}");
+        assert_eq!(row["lp_rounds"], "1");
+        assert_eq!(row["rbm_bound_peak_nm"], "", "no bound without an optimum");
+    }
+}
+
+#[test]
 fn the_zero_schedule_gives_the_clean_aircraft() {
     let study = study();
     let up = study.rows.iter().find(|r| r["sign"] == "1").unwrap();
@@ -192,14 +217,13 @@ fn the_figures_have_what_a_reader_needs() {
 }
 
 #[test]
-fn the_load_factor_law_never_beats_the_bound() {
+fn the_load_factor_law_reduces_the_increment_and_the_gap_is_the_difference() {
     for row in &study().rows {
         let (bound, law) = (
             number(row, "reduction_bound_pct"),
             number(row, "reduction_controller_pct"),
         );
         assert!(law > 0.0, "the tuned law reduces the increment: {row:?}");
-        assert!(law <= bound + 1e-9, "law {law} % against bound {bound} %");
         common::assert_close(number(row, "gap_points"), bound - law, 1e-9, "the gap");
     }
 }

@@ -311,3 +311,127 @@ fn the_reduced_frequency_table_has_converged() {
         "{default} against {fine}"
     );
 }
+
+/// The DLM tables interpolated between their reduced frequencies (`gust::gaf`'s Lagrange
+/// cubics, the gust's per-panel delay applied exactly) against tables solved directly at those
+/// frequencies, on the reference aircraft with its tail, 30 m behind the wing root, at flight
+/// point 8 (Mach 0.78): the gust's pressure rows `P(k) g(k)` (the modes' generalised forces,
+/// the lift and every station's section loads) and the motion's `P(k) slope` and `P(k)
+/// heave`, at the middle of every interval of the default grid. The error is measured against
+/// each output row's largest value over the mid-points (and over the coordinates for `Q_hh`).
+///
+/// Measured: the wing's section loads 3.7e-3 (gust), 3.5e-3 (slope) and 1.1e-2 (heave), held
+/// to 2e-2. The modal forces and the lift, which hold the tail's pressures, 0.18, 0.27 and
+/// 0.11, held to 0.35: the tail sits in the wing's wake, and the wake's delay from each wing
+/// panel to the tail, `exp(-i omega (x_tail - x_j) / U)`, is inside the tables and turns by
+/// several radians between grid points above k = 0.2, which no interpolation of the tables
+/// follows. With the tail removed every row is within 1.1e-2. (`gust::gaf`'s docs say what
+/// this costs the responses.)
+#[test]
+fn interpolated_tables_equal_direct_solves_between_the_grid() {
+    use downwash::gust::gaf::AeroTables;
+    use downwash::gust::modal::{MAX_MODE_FREQUENCY_HZ, ModalModel};
+    use downwash::gust::response::output_rows;
+    let path = format!("{}/sweeps/aircraft/uharw.toml", env!("CARGO_MANIFEST_DIR"));
+    let aircraft = Aircraft::from_file(std::path::Path::new(&path)).unwrap();
+    let flexible = FlexibleAircraft::new(&aircraft, false).unwrap();
+    let modal = ModalModel::new(
+        &flexible,
+        aircraft.mass.as_ref().unwrap(),
+        Freedom::Flexible,
+        MAX_MODE_FREQUENCY_HZ,
+    )
+    .unwrap();
+    let rows = output_rows(&flexible, &modal);
+    let point = &aircraft.flight_points[7];
+    let c_ref = aircraft.reference.chord;
+    let grid = DEFAULT_REDUCED_FREQUENCIES;
+    let mids: Vec<f64> = grid.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let tables = |ks: &[f64]| {
+        AeroTables::compute(&flexible.lattice, point.mach, c_ref, ks, &rows, &modal).unwrap()
+    };
+    let (tabulated, direct) = (tables(&grid), tables(&mids));
+    let panels = &flexible.lattice.panels;
+    let x0 = panels.iter().map(|p| p.k.x).fold(f64::INFINITY, f64::min);
+    let wing_to_tail = panels
+        .iter()
+        .map(|p| p.k.x)
+        .fold(f64::NEG_INFINITY, f64::max)
+        - x0;
+    assert!(wing_to_tail > 25.0, "the tail's delay is in the check");
+    // Per unit gust velocity: N_z e^(-i omega (x - x0) / U) / U, with omega / U = 2 k / c_ref.
+    let gust = |k: f64| -> Vec<c64> {
+        panels
+            .iter()
+            .map(|p| {
+                let phase = -2.0 * k / c_ref * (p.k.x - x0);
+                c64::new(phase.cos(), phase.sin()) * (p.normal.z / point.speed_m_s())
+            })
+            .collect()
+    };
+    let apply = |p: &faer::Mat<c64>, g: &[c64]| -> Vec<c64> {
+        (0..p.nrows())
+            .map(|r| (0..p.ncols()).map(|j| p[(r, j)] * g[j]).sum())
+            .collect()
+    };
+    // [quantity][row]: the largest direct value over the mid-points, and the largest error.
+    let n_rows = rows.nrows();
+    let n_modes = modal.len();
+    let mut scale = vec![vec![0.0_f64; n_rows]; 3];
+    let mut error = scale.clone();
+    for (m, &k) in mids.iter().enumerate() {
+        let weights = tabulated.weights(k);
+        let g = gust(k);
+        let mut interpolated = vec![c64::new(0.0, 0.0); n_rows];
+        for &(i, w) in &weights {
+            for (v, p) in interpolated
+                .iter_mut()
+                .zip(apply(tabulated.pressure(i), &g))
+            {
+                *v += p * w;
+            }
+        }
+        let exact = apply(direct.pressure(m), &g);
+        let (slope, heave) = tabulated.motion_with(&weights);
+        let (slope_direct, heave_direct) = direct.motion_with(&[(m, 1.0)]);
+        for r in 0..n_rows {
+            scale[0][r] = scale[0][r].max(exact[r].norm());
+            error[0][r] = error[0][r].max((interpolated[r] - exact[r]).norm());
+            // A row of Q_hh over every coordinate: its small entries are measured against its
+            // largest.
+            for c in 0..n_modes {
+                scale[1][r] = scale[1][r].max(slope_direct[(r, c)].norm());
+                error[1][r] = error[1][r].max((slope[(r, c)] - slope_direct[(r, c)]).norm());
+                scale[2][r] = scale[2][r].max(heave_direct[(r, c)].norm());
+                error[2][r] = error[2][r].max((heave[(r, c)] - heave_direct[(r, c)]).norm());
+            }
+        }
+    }
+    // The rows by what they hold: the modes' generalised forces and the lift (wing and tail),
+    // and the wing's section loads.
+    let whole = |r: usize| r <= n_modes;
+    for (q, name) in ["gust P g", "P slope", "P heave"].iter().enumerate() {
+        let worst = |keep: &dyn Fn(usize) -> bool| {
+            (0..n_rows)
+                .filter(|&r| scale[q][r] > 0.0 && keep(r))
+                .map(|r| error[q][r] / scale[q][r])
+                .fold(0.0_f64, f64::max)
+        };
+        let (forces, sections) = (worst(&|r| whole(r)), worst(&|r| !whole(r)));
+        eprintln!(
+            "{name}: largest interpolation error, of the row's largest value: modal forces and lift {forces:.3e}, section loads {sections:.3e}"
+        );
+        assert!(
+            sections < SECTION_TOLERANCE,
+            "{name}: section loads {sections:.3e}"
+        );
+        assert!(
+            forces < WHOLE_AIRCRAFT_TOLERANCE,
+            "{name}: modal forces and lift {forces:.3e}"
+        );
+    }
+}
+
+/// See `interpolated_tables_equal_direct_solves_between_the_grid`.
+const SECTION_TOLERANCE: f64 = 2e-2;
+const WHOLE_AIRCRAFT_TOLERANCE: f64 = 0.35;

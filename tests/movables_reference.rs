@@ -361,3 +361,78 @@ fn a_region_that_covers_no_panel_is_an_error() {
     let error = BasisMatrix::build(&spline, &panels).unwrap_err();
     assert!(error.to_string().contains("covers no panel"), "{error}");
 }
+
+/// The rate term of Eq. 7 (`BasisMatrix::panel_rate_columns`) against closed forms, on a region
+/// whose hinge line and spanwise edges cut panels (partial coverage in both directions):
+///
+/// - a rigid chordwise movable (every control point alike) turns about its hinge, so each
+///   covered row's normalwash from the rate is its coverage times its collocation point's arm
+///   `u c_mov c` (1e-12);
+/// - a chordwise-linear downwash `s = u` (the degree-2 spline reproduces it with control values
+///   at the Greville abscissae) bends the camber line to `z = int_hinge^x s = u^2 c_mov c / 2`;
+///   the panel-wise rule (each covered part ahead at its own collocation value) misses that by
+///   at most `len^2 / 4` per part ahead and `0.3 len^2` for the row's own (the linear
+///   function's offset from the 3/4 point, `len` the covered chord over `c_mov c`), in units
+///   of `c_mov c`.
+#[test]
+fn the_rate_term_is_the_camber_line_s_motion() {
+    let region = Region {
+        y1: 0.13,
+        y2: 0.71,
+        c_mov: 0.23,
+        dy_cp: 3.0,
+    };
+    let (lattice, panels, spline) = reference_surface(region);
+    let basis = BasisMatrix::build(&spline, &panels).unwrap();
+    let n = lattice.len();
+    let (b, r) = (basis.panel_columns(n), basis.panel_rate_columns(&panels, n));
+    let n_u = spline.n_ctrl_u();
+    let u_knots = &spline.knots_u;
+    let greville: Vec<f64> = (0..n_u)
+        .map(|i| {
+            (1..=u_knots.degree)
+                .map(|k| u_knots.knots[i + k])
+                .sum::<f64>()
+                / u_knots.degree as f64
+        })
+        .collect();
+    let linear: Vec<f64> = (0..basis.n_ctrl).map(|c| greville[c % n_u]).collect();
+    let apply = |m: &faer::Mat<f64>, j: usize, net: &[f64]| -> f64 {
+        (0..basis.n_ctrl).map(|c| m[(j, c)] * net[c]).sum()
+    };
+    let ones = vec![1.0; basis.n_ctrl];
+    let mut partial_chord = 0;
+    let mut ahead_in_strip: HashMap<usize, usize> = HashMap::new();
+    // The rows of a strip come from the trailing edge forward.
+    let mut rows = basis.rows.clone();
+    rows.sort_by(|a, b| (a.strip, a.u).partial_cmp(&(b.strip, b.u)).unwrap());
+    for row in &rows {
+        let strip = &panels.strips[row.strip];
+        let scale = region.c_mov * strip.chord;
+        let j = row.panel;
+        let rigid = apply(&r, j, &ones);
+        let arm = row.coverage * row.u * scale;
+        assert!(
+            (rigid - arm).abs() <= 1e-12 * scale,
+            "rigid, panel {j}: {rigid} against {arm}"
+        );
+        assert!(
+            (apply(&b, j, &linear) - row.coverage * row.u).abs() <= 1e-12,
+            "s = u at panel {j}"
+        );
+        let len = (row.chord_fraction[1] - row.chord_fraction[0]) / region.c_mov;
+        if row.chord_fraction[0] > lattice.panels[j].chord_fraction[0] + 1e-12 {
+            partial_chord += 1;
+        }
+        let ahead = ahead_in_strip.entry(row.strip).or_insert(0);
+        let exact = row.coverage * row.u * row.u * scale / 2.0;
+        let bound = row.coverage * scale * len * len * (*ahead as f64 / 4.0 + 0.3);
+        let camber = apply(&r, j, &linear);
+        assert!(
+            (camber - exact).abs() <= bound,
+            "s = u, panel {j}: {camber} against {exact} (bound {bound})"
+        );
+        *ahead += 1;
+    }
+    assert!(partial_chord > 0, "the hinge cuts panels");
+}

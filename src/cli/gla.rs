@@ -54,7 +54,8 @@ pub struct GlaRow {
     pub reduction_controller_pct: Option<f64>,
     pub hinge_peak_nm: Option<f64>,
     pub region: String,
-    pub surface: &'static str,
+    /// The spec's `surface` (GLA deflects it alike on both wings: a flaperon's flap part).
+    pub surface: String,
     pub schedule: String,
     /// The bound's schedule through a fresh forward response [N m].
     pub rbm_resimulated_peak_nm: Option<f64>,
@@ -161,12 +162,19 @@ pub fn write_gla(
                 .as_ref()
                 .map_or(vec![], |g| g.gradients_m.clone())
             {
-                rows.push(unsolved_row(n, h, &region, point));
+                rows.push(unsolved_row(n, h, &region, &loaded.spec.surface, point));
             }
             continue;
         };
         for case in &gla.cases {
-            rows.push(case_row(folder, point, gla, case, &region)?);
+            rows.push(case_row(
+                folder,
+                point,
+                gla,
+                case,
+                &region,
+                &loaded.spec.surface,
+            )?);
         }
         let worst = |f: &dyn Fn(&GlaCase) -> Option<f64>| -> Option<f64> {
             gla.cases
@@ -192,7 +200,7 @@ pub fn write_gla(
     Ok(rows)
 }
 
-fn unsolved_row(n: usize, h: f64, region: &str, point: &PointOutcome) -> GlaRow {
+fn unsolved_row(n: usize, h: f64, region: &str, surface: &str, point: &PointOutcome) -> GlaRow {
     GlaRow {
         flight_point: n,
         gradient_m: h,
@@ -205,7 +213,7 @@ fn unsolved_row(n: usize, h: f64, region: &str, point: &PointOutcome) -> GlaRow 
         reduction_controller_pct: None,
         hinge_peak_nm: None,
         region: region.to_string(),
-        surface: "flap",
+        surface: surface.to_string(),
         schedule: String::new(),
         rbm_resimulated_peak_nm: None,
         gap_points: None,
@@ -230,6 +238,7 @@ fn case_row(
     gla: &GlaPointOutcome,
     case: &GlaCase,
     region: &str,
+    surface: &str,
 ) -> anyhow::Result<GlaRow> {
     let b = &case.bound;
     let n = point.flight_point;
@@ -263,7 +272,7 @@ fn case_row(
         reduction_controller_pct: controller,
         hinge_peak_nm: b.hinge_peak_nm,
         region: region.to_string(),
-        surface: "flap",
+        surface: surface.to_string(),
         schedule: schedule_file,
         rbm_resimulated_peak_nm: b.rbm_resimulated_peak_nm,
         gap_points: bound.zip(controller).map(|(a, c)| a - c),

@@ -19,7 +19,9 @@ use crate::gust::cs25::{DiscreteGust, GRADIENT_MAX_M, GRADIENT_MIN_M, density};
 use crate::gust::envelope::DEFAULT_GRADIENTS_M as GRADIENTS_M;
 use crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES;
 use crate::gust::modal::Freedom;
-use crate::gust::response::{DN_Z, History, LIFT_N, PITCH_DEG, SECTIONS, Schedule, TIP_M};
+use crate::gust::response::{
+    ControlColumns, DN_Z, History, LIFT_N, PITCH_DEG, SECTIONS, Schedule, TIP_M,
+};
 use crate::gust::{FlightPointGusts, ResponseError};
 use crate::model::{Aircraft, InputError};
 use crate::report::plot::{Plot, Series, line_plot};
@@ -57,7 +59,7 @@ pub struct GustArgs {
     #[arg(long, default_value = "flap")]
     pub surface: String,
     /// A control schedule `time_s,i,l,value` (what `downwash gla` writes): every control point
-    /// at knots `0, h, 2h, ...`, linear in between. Needs --region and --gradient-m; its peaks
+    /// at each knot's time (the knots may be unevenly spaced), linear in between. Needs --region and --gradient-m; its peaks
     /// are then the largest samples, as the GLA programs' rows are.
     #[arg(long)]
     pub schedule: Option<PathBuf>,
@@ -66,14 +68,14 @@ pub struct GustArgs {
     pub lifting_surface: Option<String>,
 }
 
-/// The movable of `--region` and its `--schedule`: the control columns (one per control
-/// point, `n_panels x n_ctrl`) and the schedule, checked.
+/// The movable of `--region` and its `--schedule`: the control inputs (one per control point:
+/// its downwash and rate term, `n_panels x n_ctrl`) and the schedule, checked.
 fn scheduled_movable(
     args: &GustArgs,
     aircraft: &Aircraft,
     lattice: &crate::aero::Lattice,
     file: &str,
-) -> anyhow::Result<Option<(faer::Mat<f64>, Schedule)>> {
+) -> anyhow::Result<Option<(ControlColumns, Schedule)>> {
     use crate::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
     let (region_text, path) = match (&args.region, &args.schedule) {
         (None, None) => return Ok(None),
@@ -114,7 +116,7 @@ fn scheduled_movable(
     let spline =
         SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).map_err(bad_region)?;
     let basis = BasisMatrix::build(&spline, &panels).map_err(bad_region)?;
-    let columns = basis.panel_columns(lattice.len());
+    let columns = ControlColumns::of_points(&basis, &panels, lattice.len());
     let schedule = read_schedule(path, spline.n_ctrl_u(), spline.n_ctrl_v())?;
     Ok(Some((columns, schedule)))
 }
@@ -391,10 +393,8 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         )?),
         None => None,
     };
-    let none = faer::Mat::<f64>::zeros(flexible.lattice.len(), 0);
-    let controls = scheduled
-        .as_ref()
-        .map_or(none.as_ref(), |(c, _)| c.as_ref());
+    let none = ControlColumns::none(flexible.lattice.len());
+    let controls = scheduled.as_ref().map_or(&none, |(c, _)| c);
     let gusts = FlightPointGusts::with_controls(
         &flexible,
         &mass,

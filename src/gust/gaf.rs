@@ -15,8 +15,17 @@
 //! per-panel delay `exp(-i omega x_j / U)` is not in the tables: it is applied exactly at each
 //! frequency, because its phase across the aircraft (30 m of wing-to-tail distance, 24 rad at
 //! k = 1) would defeat any interpolation. What the tables keep varies with the retardation
-//! inside the lattice only; `tests/gust_reference.rs` checks the interpolated tables against a
-//! direct solve between the tabulated points.
+//! inside the lattice only. That retardation holds one delay of the same kind: the tail sits
+//! in the wing's wake, and a wing panel's pressure reaches it `(x_tail - x_j) / U` later, so
+//! the tail's entries turn by several radians between grid points above k = 0.2.
+//! `tests/gust_response.rs` checks the interpolated tables against tables solved directly at
+//! the middle of every interval, on the reference aircraft: the wing's section loads within
+//! 1.1e-2 of each row's largest value, but the modal forces and the lift, which hold the
+//! tail's pressures, only within 0.27 (1.1e-2 with the tail removed). The gust responses
+//! feel little of it, as the gusts' spectra are small where it is large: halving every
+//! interval of the grid above k = 0.1 moved the reference aircraft's peak load factor and
+//! root bending moment by under 7e-4 ([`DEFAULT_REDUCED_FREQUENCIES`]). Interpolating the
+//! tail's rows with the wake's delay taken out, as the gust's is, would remove it.
 
 use super::modal::ModalModel;
 use crate::aero::dlm::{Approximation, Oscillatory};

@@ -17,7 +17,7 @@ use crate::aero::AeroError;
 use crate::aeroelastic::FlexibleAircraft;
 use crate::model::{FlightPoint, Mass};
 use modal::{Freedom, ModalError, ModalModel};
-use response::TransferFunctions;
+use response::{ControlColumns, TransferFunctions};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ResponseError {
@@ -90,9 +90,9 @@ impl<'a> FlightPointTables<'a> {
         self.flexible.lattice.len()
     }
 
-    /// The transfer functions of the gust and of `controls` (`n_panels x n_controls`, each
-    /// column a downwash distribution, [`TransferFunctions::with_controls`]).
-    pub fn transfer(&self, controls: faer::MatRef<'_, f64>) -> TransferFunctions {
+    /// The transfer functions of the gust and of `controls` (each input's downwash and rate
+    /// term on the panels, [`TransferFunctions::with_controls`]).
+    pub fn transfer(&self, controls: &ControlColumns) -> TransferFunctions {
         TransferFunctions::with_controls(
             self.flexible,
             &self.modal,
@@ -117,7 +117,6 @@ impl FlightPointGusts {
         freedom: Freedom,
         reduced_frequencies: &[f64],
     ) -> Result<Self, ResponseError> {
-        let none = faer::Mat::<f64>::zeros(flexible.lattice.len(), 0);
         Self::with_controls(
             flexible,
             mass,
@@ -125,12 +124,12 @@ impl FlightPointGusts {
             point,
             freedom,
             reduced_frequencies,
-            none.as_ref(),
+            &ControlColumns::none(flexible.lattice.len()),
         )
     }
 
-    /// [`Self::new`] with control inputs: each column of `controls` a downwash distribution on
-    /// the lattice's panels ([`TransferFunctions::with_controls`]).
+    /// [`Self::new`] with control inputs: each a downwash distribution on the lattice's panels
+    /// and its rate term ([`TransferFunctions::with_controls`]).
     pub fn with_controls(
         flexible: &FlexibleAircraft,
         mass: &Mass,
@@ -138,7 +137,7 @@ impl FlightPointGusts {
         point: &FlightPoint,
         freedom: Freedom,
         reduced_frequencies: &[f64],
-        controls: faer::MatRef<'_, f64>,
+        controls: &ControlColumns,
     ) -> Result<Self, ResponseError> {
         let tables =
             FlightPointTables::new(flexible, mass, c_ref, point, freedom, reduced_frequencies)?;

@@ -8,7 +8,8 @@
 //! - `Flexible`: the free aircraft's symmetric normal modes up to a frequency, unit generalised
 //!   mass. The two rigid modes (plunge and pitch, mixed) get exactly zero stiffness: a
 //!   rounding-sized stiffness would pin the plunge at the lowest frequencies, where the aircraft
-//!   must follow a slow updraft. Elastic modes carry a structural damping ratio.
+//!   must follow a slow updraft. Elastic modes carry the structure's damping `g` (`[structure]
+//!   structural_damping_g`, Nastran's modal g: a viscous `g omega_n m`, `g = 2 zeta`).
 //! - `HeavePitch`: the rigid aircraft, `h` and `theta` with half the aircraft's mass and pitch
 //!   inertia (the half model).
 //! - `Heave`: the rigid aircraft in plunge alone, the classic check.
@@ -57,10 +58,6 @@ impl Freedom {
         }
     }
 }
-
-/// Elastic modes' structural damping ratio (of critical): 2 %, the value gust analyses commonly
-/// assume for a transport wing where no test data exist (an estimate).
-pub const STRUCTURAL_DAMPING_RATIO: f64 = 0.02;
 
 /// The highest elastic mode kept by default [Hz]: above the content of the shortest CS-25
 /// gust (H = 9 m) at every speed the reference aircraft flies (DESIGN.md §4b).
@@ -164,8 +161,10 @@ impl ModalModel {
             |f: &dyn Fn(usize) -> f64| Mat::from_fn(n, n, |i, j| if i == j { f(i) } else { 0.0 });
         let mass_matrix = diagonal(&|i| generalised_mass[i]);
         let stiffness = diagonal(&|i| generalised_mass[i] * omega(&shapes[i]).powi(2));
-        let damping =
-            diagonal(&|i| 2.0 * STRUCTURAL_DAMPING_RATIO * generalised_mass[i] * omega(&shapes[i]));
+        // Nastran's modal damping with the default KDAMP: viscous, b = g omega_n m (g = 2 zeta
+        // at resonance). Rigid coordinates have omega_n = 0 and no damping.
+        let damping_g = flexible.structure().map_or(0.0, |s| s.damping_g);
+        let damping = diagonal(&|i| damping_g * generalised_mass[i] * omega(&shapes[i]));
         let mut model = Self {
             freedom,
             frequencies_hz: shapes.iter().map(|s| s.frequency_hz).collect(),

@@ -48,6 +48,60 @@ pub const SECTIONS: usize = 4;
 /// eight times the time the longest CS-25 gust takes to pass the aircraft, if that is longer.
 pub const WINDOW_S: f64 = 32.0;
 
+/// The control inputs of a gust response (paper Eq. 7): per input, the normalwash `D` per
+/// unit of its history `u` and the rate term's `R` [m] per unit of `(du/dt) / U`, both
+/// `n_panels x n_controls` ([`TransferFunctions::with_controls`]).
+#[derive(Debug, Clone)]
+pub struct ControlColumns {
+    pub downwash: Mat<f64>,
+    pub rate_m: Mat<f64>,
+}
+
+impl ControlColumns {
+    /// No control input.
+    pub fn none(n_panels: usize) -> Self {
+        Self {
+            downwash: Mat::zeros(n_panels, 0),
+            rate_m: Mat::zeros(n_panels, 0),
+        }
+    }
+
+    /// Each control point of a movable's basis `basis` on `panels` as an input (its column of
+    /// `B` and its rate term).
+    pub fn of_points(
+        basis: &crate::movables::BasisMatrix,
+        panels: &crate::movables::SurfacePanels,
+        n_panels: usize,
+    ) -> Self {
+        Self {
+            downwash: basis.panel_columns(n_panels),
+            rate_m: basis.panel_rate_columns(panels, n_panels),
+        }
+    }
+
+    /// The inputs summed into groups: input `g` of the result is the sum of the inputs `c`
+    /// with `group[c] == g` (a station's control points moving as one).
+    pub fn grouped(&self, group: &[usize], count: usize) -> Self {
+        let sum = |m: &Mat<f64>| {
+            let mut out = Mat::<f64>::zeros(m.nrows(), count);
+            for (c, &g) in group.iter().enumerate() {
+                for j in 0..m.nrows() {
+                    out[(j, g)] += m[(j, c)];
+                }
+            }
+            out
+        };
+        Self {
+            downwash: sum(&self.downwash),
+            rate_m: sum(&self.rate_m),
+        }
+    }
+
+    pub fn n_controls(&self) -> usize {
+        self.downwash.ncols()
+    }
+}
+
 /// A flight point's transfer functions from the gust's spectrum to every channel, at the
 /// FFT's frequencies: everything a gust of any gradient needs.
 pub struct TransferFunctions {
@@ -93,7 +147,6 @@ impl TransferFunctions {
         speed_m_s: f64,
         q_pa: f64,
     ) -> Self {
-        let none = Mat::<f64>::zeros(flexible.lattice.len(), 0);
         Self::with_controls(
             flexible,
             modal,
@@ -101,15 +154,17 @@ impl TransferFunctions {
             c_ref,
             speed_m_s,
             q_pa,
-            none.as_ref(),
+            &ControlColumns::none(flexible.lattice.len()),
         )
     }
 
-    /// [`Self::new`] with the transfer functions of control inputs as well: each column of
-    /// `controls` (`n_panels x n_controls`) is a downwash distribution `w / U` (a movable's
-    /// basis column, [`crate::movables::BasisMatrix`]) whose amplitude follows a history
-    /// `u(t)`; [`Self::control_at`] is per unit of `u`'s transform. A control's downwash has no
-    /// delay across the aircraft: it acts where it is, when it is commanded.
+    /// [`Self::new`] with the transfer functions of control inputs as well: each input's
+    /// normalwash follows a history `u(t)` as `w / U = D u + R (du/dt) / U` (paper Eq. 7:
+    /// `D` a movable's basis column, [`crate::movables::BasisMatrix`], and `R` its rate term,
+    /// [`crate::movables::BasisMatrix::panel_rate_columns`]; [`ControlColumns`]), so at
+    /// frequency `omega` it is `(D + i omega / U R) u`; [`Self::control_at`] is per unit of
+    /// `u`'s transform. A control's downwash has no delay across the aircraft: it acts where it
+    /// is, when it is commanded.
     pub fn with_controls(
         flexible: &FlexibleAircraft,
         modal: &ModalModel,
@@ -117,12 +172,12 @@ impl TransferFunctions {
         c_ref: f64,
         speed_m_s: f64,
         q_pa: f64,
-        controls: MatRef<'_, f64>,
+        controls: &ControlColumns,
     ) -> Self {
         let n = modal.len();
         let lattice = &flexible.lattice;
         let n_panels = lattice.len();
-        let n_controls = controls.ncols();
+        let n_controls = controls.n_controls();
         let extent = {
             let xs = lattice.panels.iter().map(|p| p.k.x);
             xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
@@ -176,18 +231,23 @@ impl TransferFunctions {
                 }
             }
         }
-        // The controls' pressure rows at every tabulated k, `P_i D`, interpolated per bin.
-        let control_tables: Vec<Mat<c64>> = (0..tables.reduced_frequencies.len())
-            .map(|i| {
-                let p = tables.pressure(i);
-                Mat::from_fn(n_rows, n_controls, |r, c| {
-                    (0..n_panels)
-                        .filter(|&j| controls[(j, c)] != 0.0)
-                        .map(|j| p[(r, j)] * controls[(j, c)])
-                        .sum()
+        // The controls' pressure rows at every tabulated k, `P_i D` and `P_i R`, interpolated
+        // per bin.
+        let pressure_of = |columns: MatRef<'_, f64>| -> Vec<Mat<c64>> {
+            (0..tables.reduced_frequencies.len())
+                .map(|i| {
+                    let p = tables.pressure(i);
+                    Mat::from_fn(n_rows, n_controls, |r, c| {
+                        (0..n_panels)
+                            .filter(|&j| columns[(j, c)] != 0.0)
+                            .map(|j| p[(r, j)] * columns[(j, c)])
+                            .sum()
+                    })
                 })
-            })
-            .collect();
+                .collect()
+        };
+        let control_tables = pressure_of(controls.downwash.as_ref());
+        let rate_tables = pressure_of(controls.rate_m.as_ref());
         let n_stations = modal.inertia_sections.as_ref().map_or(0, |m| m.nrows() / 3);
         let n_channels = SECTIONS + 3 * n_stations;
         let mut transfer = Mat::<c64>::zeros(n_channels, n_bins);
@@ -205,14 +265,18 @@ impl TransferFunctions {
                     w * modal.damping[(r, c)],
                 ) - motion[(r, c)] * q_pa
             });
-            // Column 0 the gust's pressure rows, then each control's.
+            // Column 0 the gust's pressure rows, then each control's, its rate term at
+            // i omega / U.
+            let rate = i * (w / speed_m_s);
             let inputs = Mat::from_fn(n_rows, 1 + n_controls, |r, c| {
                 if c == 0 {
                     gust[(r, b)]
                 } else {
                     weights[b]
                         .iter()
-                        .map(|&(k, v)| control_tables[k][(r, c - 1)] * v)
+                        .map(|&(k, v)| {
+                            (control_tables[k][(r, c - 1)] + rate * rate_tables[k][(r, c - 1)]) * v
+                        })
                         .sum()
                 }
             });

@@ -99,10 +99,23 @@ pub struct Structure {
     pub stations: Vec<BeamStation>,
     #[serde(default)]
     pub strut: Option<Strut>,
+    /// The elastic modes' structural damping `g`, as Nastran's modal damping (`TABDMP1` with
+    /// the default `KDAMP`): a viscous `b = g omega_n m` per mode, so `g = 2 zeta` at
+    /// resonance. Default 0.04 (`zeta` = 2 % of critical).
+    #[serde(default = "default_structural_damping_g")]
+    pub structural_damping_g: f64,
 }
 
 fn default_structural_surface() -> String {
     "wing".to_string()
+}
+
+/// The default `structural_damping_g`: `zeta` = 2 % of critical, the value gust analyses
+/// commonly assume for a transport wing where no test data exist (an estimate).
+pub const DEFAULT_STRUCTURAL_DAMPING_G: f64 = 0.04;
+
+fn default_structural_damping_g() -> f64 {
+    DEFAULT_STRUCTURAL_DAMPING_G
 }
 
 /// Beam properties at a spanwise station, interpolated linearly between stations.

@@ -236,6 +236,15 @@ fn structure(
             format!("must lie in 1..={MAX_BEAM_ELEMENTS}"),
         ));
     }
+    if !(structure.structural_damping_g.is_finite()
+        && (0.0..1.0).contains(&structure.structural_damping_g))
+    {
+        return Err(check.bad(
+            "structure.structural_damping_g",
+            structure.structural_damping_g,
+            "must lie in [0, 1) (Nastran's g: 0.04 is 2 % of critical)",
+        ));
+    }
     stations(check, &structure.stations)?;
     if let Some(strut) = &structure.strut {
         self::strut(check, aircraft, surface, structure, strut)?;

@@ -97,6 +97,9 @@ pub struct BasisRow {
     pub v: f64,
     /// Chord fraction of the covered part's load point (1/4 of its chord), for hinge arms.
     pub load_chord_fraction: f64,
+    /// The covered part's chordwise extent, fractions of the chord (from the hinge line or
+    /// the panel's leading edge to the panel's trailing edge).
+    pub chord_fraction: [f64; 2],
     /// Range into [`BasisMatrix::columns`] and [`BasisMatrix::values`].
     pub start: u32,
     pub end: u32,
@@ -164,6 +167,7 @@ impl BasisMatrix {
                     u,
                     v,
                     load_chord_fraction: f0 + 0.25 * (c1 - f0),
+                    chord_fraction: [f0, c1],
                     start,
                     end: self.columns.len() as u32,
                 });
@@ -196,6 +200,54 @@ impl BasisMatrix {
             }
         }
         w
+    }
+
+    /// The rate term of the paper's Eq. 7 on the lattice's panels (`n_panels x n_ctrl`) [m].
+    /// A movable's downwash `w(x, t)` is the slope of its camber line, which turns about the
+    /// hinge line (where the region starts), so the line is `z(x) = int_hinge^x w dx'` and its
+    /// motion adds `(1 / U) dz/dt` to each panel's normalwash: `w_j = B_j u + R_j du/dt / U`.
+    /// Column `c` holds `int_hinge^x N_c dx'` at each covered row's collocation point, weighted
+    /// by the row's coverage as `B` is: over the covered parts ahead of the row, each at its
+    /// own basis value (the lattice's panel-wise rule), and over the row's own part to its
+    /// collocation point. For a rigid chordwise movable (its chordwise points alike) it is
+    /// `(x - x_hinge) w`: a plain flap's `(x - x_hinge) delta_dot / U`.
+    pub fn panel_rate_columns(&self, panels: &SurfacePanels, n_panels: usize) -> faer::Mat<f64> {
+        let mut out = faer::Mat::<f64>::zeros(n_panels, self.n_ctrl);
+        let mut integral = vec![0.0; self.n_ctrl];
+        // The control points acting anywhere ahead of a row in its strip: their integrals
+        // reach the row even where their basis is zero there.
+        let mut touched: Vec<usize> = Vec::new();
+        let mut first = 0;
+        while first < self.rows.len() {
+            let strip = self.rows[first].strip;
+            let end = (first..self.rows.len())
+                .find(|&r| self.rows[r].strip != strip)
+                .unwrap_or(self.rows.len());
+            let chord = panels.strips[strip].chord;
+            for &c in &touched {
+                integral[c] = 0.0;
+            }
+            touched.clear();
+            // A strip's rows run from the trailing edge forward: the hinge's comes last.
+            for row in self.rows[first..end].iter().rev() {
+                let length = (row.chord_fraction[1] - row.chord_fraction[0]) * chord;
+                let range = row.start as usize..row.end as usize;
+                for &c in &touched {
+                    out[(row.panel, c)] += row.coverage * integral[c];
+                }
+                for (&c, &value) in self.columns[range.clone()].iter().zip(&self.values[range]) {
+                    let c = c as usize;
+                    let basis = value / row.coverage;
+                    out[(row.panel, c)] += row.coverage * 0.75 * length * basis;
+                    integral[c] += length * basis;
+                    if !touched.contains(&c) {
+                        touched.push(c);
+                    }
+                }
+            }
+            first = end;
+        }
+        out
     }
 
     /// `B` as a dense `rows x n_ctrl` table (tests and exports).

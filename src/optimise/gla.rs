@@ -5,8 +5,13 @@
 //! **Why it is an LP.** The aircraft is linear ([`crate::gust::response`]): the section loads in
 //! a gust over the 1 g trim are `L(t) = L_1g + L_gust(t) + sum_g (h_g * u_g)(t)`, affine in the
 //! control histories `u_g`. So a peak is an epigraph, and the program is exact: its optimum is
-//! what the best schedule, known in advance, achieves. It bounds every causal controller of the
-//! same region under the same limits ([`crate::gust::controller`] is one).
+//! what the best schedule achieves when the whole gust is known in advance (a preview ceiling,
+//! not a controller: every row holds the clean response to the whole gust, and the outboard
+//! stations, aft of the root's collocation point, act before the gust reaches them). It is
+//! the least objective, hinge term included, over the schedules of this family (piecewise
+//! linear on these knots, zero after `settle_s`) within C_defl, C_rate and C_loads; a causal
+//! controller such as [`crate::gust::controller`]'s law, which C_loads do not constrain, is
+//! not one of them, so no theorem orders the two.
 //!
 //! **Parameterisation: a degree-1 B-spline in time.** The paper describes the movables by a
 //! B-spline over the span; here each spanwise control-point station (each control point with
@@ -24,12 +29,15 @@
 //! knot's samples: one inverse FFT per station, channel and hat shape (close, the change, far)
 //! gives every column ([`TransferFunctions::hat_response`]). The peak is taken over the samples of the whole
 //! window: `|RBM(t_s)| <= r |RBM_clean|` and C_loads (`Fz`, `Mx`, `My` within the clean
-//! limit-load envelope) at the monitoring stations (by default the root and the strut
-//! attachment, the ones a trailing-edge schedule can make bind). Only the rows that bind are
-//! needed, so they are added lazily: the program starts with the RBM rows at the knots and,
+//! limit-load envelope) at the monitoring stations (by default every station of the envelope:
+//! a schedule that unloads the root may load the span outboard; a station's columns are built
+//! only once one of its rows is taken in, and until then its histories come from one forward
+//! response per round). Only the rows that bind are needed, so they are added lazily: the program starts with the RBM rows at the knots and,
 //! after each solve, takes in the rows of every local maximum of the violation over all the
 //! window's samples (and of those nearly binding), until no sample breaks a row. The program solved last is the whole
-//! program's optimum; it is what `--dump-problems` writes.
+//! program's optimum; it is what `--dump-problems` writes. After `[gla] max_rounds` rounds
+//! (default [`DEFAULT_MAX_ROUNDS`]) a program whose optimum still breaks rows is reported
+//! [`Status::NotConverged`] with how many and the worst, and carries no bound.
 //!
 //! **Hinge moment.** Quasi-steady: each strip's hinge moment at a knot is the flexible
 //! aircraft's steady hinge moment of the knot's downwash (the affine model's own-load rows,
@@ -53,9 +61,9 @@
 //! times the rows and variables of one, and the simplex's pivots cost their product.
 
 use super::affine::AffineModel;
-use super::lp::{Engine, Family, Lp, LpSolver, Sense, Solution, default_engine};
+use super::lp::{Engine, Family, Lp, LpSolver, Sense, Solution, Status, default_engine};
 use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
-use crate::gust::response::{SECTIONS, Schedule, TransferFunctions};
+use crate::gust::response::{ControlColumns, SECTIONS, Schedule, TransferFunctions};
 use crate::trim::EnvelopeStation;
 use faer::Mat;
 
@@ -77,8 +85,9 @@ pub const DEFAULT_SETTLE_S: f64 = 1.5;
 /// Rows added per round and channel, at most: the largest local maxima of the violation.
 const ROWS_PER_ROUND: usize = 400;
 
-/// Rounds of adding rows before giving up (the rows found are then reported as broken).
-const MAX_ROUNDS: usize = 40;
+/// Rounds of adding rows before giving up (`[gla] max_rounds`): the last round's optimum then
+/// has the status [`Status::NotConverged`], with the rows it still breaks.
+pub const DEFAULT_MAX_ROUNDS: usize = 40;
 
 /// Once a channel has a broken row, its rows within this fraction of the epigraph `r` of
 /// binding come in with it: the next solve would otherwise push them over one round at a time.
@@ -118,17 +127,11 @@ impl Stations {
         }
     }
 
-    /// Each schedule's downwash on the lattice's panels (`n_panels x count`): the sum of its
-    /// control points' basis columns.
-    pub fn downwash(&self, model: &AffineModel, n_panels: usize) -> Mat<f64> {
-        let points = model.basis.panel_columns(n_panels);
-        let mut w = Mat::<f64>::zeros(n_panels, self.count);
-        for (c, &g) in self.of_point.iter().enumerate() {
-            for j in 0..n_panels {
-                w[(j, g)] += points[(j, c)];
-            }
-        }
-        w
+    /// Each schedule's control input on the lattice's panels (`n_panels x count`): the sum
+    /// of its control points' basis columns and rate terms (Eq. 7).
+    pub fn controls(&self, model: &AffineModel, n_panels: usize) -> ControlColumns {
+        ControlColumns::of_points(&model.basis, &model.panels, n_panels)
+            .grouped(&self.of_point, self.count)
     }
 
     /// The tightest of each schedule's control points' budgets.
@@ -225,6 +228,8 @@ pub struct GlaPoint<'a> {
     pub knots_per_gust: f64,
     pub settle_s: f64,
     pub weights: Weights,
+    /// Rounds of lazy rows before the program is reported not converged.
+    pub max_rounds: usize,
 }
 
 /// One gust: its gradient and its signed design velocity (negative: a down gust).
@@ -391,12 +396,17 @@ impl Knots {
     }
 }
 
-/// The responses of the program's channels: the clean history and, per hat shape (a knot's
-/// distances to its neighbours), the hat's at `t = 0` (`[g][c][shape][s]`).
+/// The responses of the program's channels: the clean history and, once a channel has rows,
+/// per schedule and hat shape (a knot's distances to its neighbours) the hat's at `t = 0`
+/// (`hats[c][g][shape][s]`). A channel without rows needs no hats: its history under a
+/// schedule is one forward response ([`Block::increments`]), so C_loads can watch every
+/// station of the envelope and pay for the columns of the few that bind.
 struct Responses {
     channels: Vec<usize>,
     clean: Vec<Vec<f64>>,
-    hats: Vec<Vec<Vec<Vec<f64>>>>,
+    hats: Vec<Option<Vec<Vec<Vec<f64>>>>>,
+    /// The hat shapes' widths in samples.
+    shapes: Vec<[usize; 2]>,
     /// Per free knot `k = 1..`, its shape and its sample (`[k - 1]`).
     shape: Vec<(usize, usize)>,
     samples: usize,
@@ -421,41 +431,57 @@ impl Responses {
                 (id, knots.at[k])
             })
             .collect();
-        let seconds = |w: [usize; 2]| w.map(|a| a as f64 * knots.dt_s);
-        let hats = (0..point.stations.count)
-            .map(|g| {
-                channels
-                    .iter()
-                    .map(|&c| {
-                        shapes
-                            .iter()
-                            .map(|&w| {
-                                point
-                                    .transfer
-                                    .hat_response(gust.gradient_m, g, c, seconds(w))
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
-        Self {
+        let mut responses = Self {
             samples: clean[0].len(),
+            hats: vec![None; channels.len()],
             channels,
             clean,
-            hats,
+            shapes,
             shape,
+        };
+        responses.ensure(point, gust, knots.dt_s, 0);
+        responses
+    }
+
+    /// Channel `c`'s hats, built the first time it takes rows.
+    fn ensure(&mut self, point: &GlaPoint, gust: &Gust, dt_s: f64, c: usize) {
+        if self.hats[c].is_some() {
+            return;
         }
+        let channel = self.channels[c];
+        let seconds = |w: [usize; 2]| w.map(|a| a as f64 * dt_s);
+        self.hats[c] = Some(
+            (0..point.stations.count)
+                .map(|g| {
+                    self.shapes
+                        .iter()
+                        .map(|&w| {
+                            point
+                                .transfer
+                                .hat_response(gust.gradient_m, g, channel, seconds(w))
+                        })
+                        .collect()
+                })
+                .collect(),
+        );
+    }
+
+    /// Channel `c`'s hats (it has rows).
+    fn hats(&self, c: usize) -> &[Vec<Vec<f64>>] {
+        self.hats[c]
+            .as_deref()
+            .expect("a channel's hats are built before its first row")
     }
 
     /// The coefficients of channel `c` (index into `channels`) at sample `s` on the free knots.
     fn terms(&self, index: &GlaIndex, c: usize, s: usize, scale: f64) -> Vec<(usize, f64)> {
         let n = self.samples;
+        let hats = self.hats(c);
         let mut terms = Vec::with_capacity(index.n_schedules * index.free_knots);
-        for g in 0..index.n_schedules {
+        for (g, hats) in hats.iter().enumerate().take(index.n_schedules) {
             for k in 1..=index.free_knots {
                 let (shape, at) = self.shape[k - 1];
-                let y = &self.hats[g][c][shape];
+                let y = &hats[shape];
                 terms.push((index.u(g, k), y[(s + n - at % n) % n] * scale));
             }
         }
@@ -465,18 +491,19 @@ impl Responses {
     }
 
     /// Channel `c`'s increment over the clean history at every sample, for the knot values
-    /// `x`.
+    /// `x`, from its hats: the program's own columns.
     fn controlled(&self, index: &GlaIndex, c: usize, x: &[f64]) -> Vec<f64> {
         let n = self.samples;
+        let hats = self.hats(c);
         let mut y = self.clean[c].clone();
-        for g in 0..index.n_schedules {
+        for (g, hats) in hats.iter().enumerate().take(index.n_schedules) {
             for k in 1..=index.free_knots {
                 let u = x[index.u(g, k)];
                 if u == 0.0 {
                     continue;
                 }
                 let (shape, at) = self.shape[k - 1];
-                let hat = &self.hats[g][c][shape];
+                let hat = &hats[shape];
                 let shift = at % n;
                 for (s, v) in y.iter_mut().enumerate() {
                     *v += u * hat[(s + n - shift) % n];
@@ -630,8 +657,41 @@ impl Block {
     fn take_in(&mut self, lp: &mut Lp, point: &GlaPoint, key: (usize, usize), rbm_scale: f64) {
         if self.active.insert(key) {
             let dt = self.knots.dt_s;
+            self.responses.ensure(point, &self.gust, dt, key.0);
             sample_rows(lp, point, self, key, rbm_scale, dt);
         }
+    }
+
+    /// Every channel's increment over the 1 g trim at every sample for the knot values `x`:
+    /// from the hats where a channel has rows (what the program sees), and from one forward
+    /// response of the schedule for the channels without (the same history to round-off).
+    fn increments(&self, point: &GlaPoint, x: &[f64]) -> Vec<Vec<f64>> {
+        let responses = &self.responses;
+        let unwatched: Vec<usize> = (0..responses.channels.len())
+            .filter(|&c| responses.hats[c].is_none())
+            .collect();
+        let mut forward = if unwatched.is_empty() {
+            Vec::new()
+        } else {
+            let schedule = self.index.schedule(x, self.knots.times_s());
+            let channels: Vec<usize> = unwatched.iter().map(|&c| responses.channels[c]).collect();
+            point.transfer.channels_with(
+                self.gust.gradient_m,
+                self.gust.amplitude_m_s,
+                Some(&schedule),
+                &channels,
+            )
+        }
+        .into_iter();
+        (0..responses.channels.len())
+            .map(|c| {
+                if responses.hats[c].is_some() {
+                    responses.controlled(&self.index, c, x)
+                } else {
+                    forward.next().unwrap_or_default()
+                }
+            })
+            .collect()
     }
 }
 
@@ -697,34 +757,41 @@ fn sample_rows(
     }
 }
 
+/// Channel `c`'s violation of its rows at every sample of the window, for its increments `y`
+/// under the knot values `x`, as a fraction of the row's scale (the RBM epigraph's
+/// `|dRBM_clean|`, or the envelope's larger bound): positive where `x` breaks the row.
+fn violation(
+    point: &GlaPoint,
+    index: &GlaIndex,
+    c: usize,
+    y: &[f64],
+    x: &[f64],
+    rbm_scale: f64,
+) -> Vec<f64> {
+    if c == 0 {
+        let r = x[index.rbm];
+        y.iter().map(|v| v.abs() / rbm_scale - r).collect()
+    } else {
+        let m = &point.monitors[c - 1];
+        let scale = m.bounds[0].abs().max(m.bounds[1].abs()).max(1.0);
+        y.iter()
+            .map(|v| {
+                let total = m.one_g + v;
+                (total - m.bounds[1]).max(m.bounds[0] - total) / scale
+            })
+            .collect()
+    }
+}
+
 /// The samples of each channel whose rows `x` breaks: the largest local maxima of the
 /// violation, at most [`ROWS_PER_ROUND`] per channel and side; with them, in a channel that has
 /// any, the local maxima within [`NEAR`] of binding (on the reference aircraft's 50 m gust at
 /// flight point 8 this took 7 rounds instead of 9). Nothing when no row is broken.
-fn broken(
-    point: &GlaPoint,
-    responses: &Responses,
-    index: &GlaIndex,
-    x: &[f64],
-    rbm_scale: f64,
-    active: &std::collections::HashSet<(usize, usize)>,
-) -> Vec<(usize, usize)> {
+fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(usize, usize)> {
+    let (index, active) = (&block.index, &block.active);
     let mut out = Vec::new();
-    for c in 0..responses.channels.len() {
-        let y = responses.controlled(index, c, x);
-        let violation: Vec<f64> = if c == 0 {
-            let r = x[index.rbm];
-            y.iter().map(|v| v.abs() / rbm_scale - r).collect()
-        } else {
-            let m = &point.monitors[c - 1];
-            let scale = m.bounds[0].abs().max(m.bounds[1].abs()).max(1.0);
-            y.iter()
-                .map(|v| {
-                    let total = m.one_g + v;
-                    (total - m.bounds[1]).max(m.bounds[0] - total) / scale
-                })
-                .collect()
-        };
+    for (c, y) in block.increments(point, x).iter().enumerate() {
+        let violation = violation(point, index, c, y, x, rbm_scale);
         let n = violation.len();
         let near = if c == 0 {
             -NEAR * x[index.rbm]
@@ -748,6 +815,23 @@ fn broken(
         out.extend(peaks.into_iter().take(ROWS_PER_ROUND).map(|(_, s)| (c, s)));
     }
     out
+}
+
+/// Every row of every channel that `x` breaks, over all the window's samples (not only the
+/// local maxima [`broken`] takes in): how many, and the worst violation as a fraction of its
+/// row's scale.
+fn breaches(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> (usize, f64) {
+    let mut count = 0;
+    let mut worst = 0.0_f64;
+    for (c, y) in block.increments(point, x).iter().enumerate() {
+        for v in violation(point, &block.index, c, y, x, rbm_scale) {
+            if v > VIOLATION {
+                count += 1;
+                worst = worst.max(v);
+            }
+        }
+    }
+    (count, worst)
 }
 
 /// The least peak RBM of one gust (module docs); `record` sees the program solved last.
@@ -807,19 +891,25 @@ fn solve_gusts(
         // round needs anyway, and that round is another program (on the reference aircraft,
         // 1 of 160 first attempts at flight point 2, 9 m up).
         let nearly = solution.solver_status == "AlmostSolved";
-        if !(solution.is_optimal() || nearly) || rounds >= MAX_ROUNDS {
+        if !(solution.is_optimal() || nearly) {
+            break solution;
+        }
+        if rounds >= point.max_rounds {
+            let mut solution = solution;
+            let (mut broken, mut worst) = (0, 0.0_f64);
+            for block in &blocks {
+                let (n, w) = breaches(point, block, &solution.x, rbm_scale);
+                broken += n;
+                worst = worst.max(w);
+            }
+            if broken > 0 {
+                solution.status = Status::NotConverged { broken, worst };
+            }
             break solution;
         }
         let mut added = false;
         for block in &mut blocks {
-            let more = broken(
-                point,
-                &block.responses,
-                &block.index,
-                &solution.x,
-                rbm_scale,
-                &block.active,
-            );
+            let more = broken(point, block, &solution.x, rbm_scale);
             for key in more {
                 added = true;
                 block.take_in(&mut lp, point, key, rbm_scale);

@@ -94,20 +94,6 @@ fn nearest(envelope: &[EnvelopeStation], etas: &[f64]) -> Vec<usize> {
     out
 }
 
-/// The default monitoring stations: the root and the strut attachment.
-pub fn default_load_stations(setup: &TrimSetup) -> Vec<f64> {
-    let mut etas = vec![0.0];
-    if let Some(strut) = setup
-        .aircraft
-        .structure
-        .as_ref()
-        .and_then(|s| s.strut.as_ref())
-    {
-        etas.push(strut.wing_eta);
-    }
-    etas
-}
-
 /// What GLA needs at a flight point whatever the region: the gust response's coordinates and
 /// DLM tables (factored once: a sweep reuses them for every region), the 1 g section loads,
 /// the monitored stations and the gusts of the `[gla]` table.
@@ -160,10 +146,6 @@ impl<'a> GlaFlightPoint<'a> {
             .take(envelope.len())
             .flat_map(|l| [l.fz, l.mx, l.my])
             .collect();
-        let etas = spec
-            .load_stations
-            .clone()
-            .unwrap_or_else(|| default_load_stations(setup));
         let mut gusts = Vec::new();
         for &h in &spec.gradients_m {
             let design = DiscreteGust::at(&setup.aircraft, &point.flight, h, 1.0)
@@ -178,7 +160,13 @@ impl<'a> GlaFlightPoint<'a> {
         Ok(Self {
             tables,
             sections,
-            monitored: nearest(envelope, &etas),
+            // C_loads at every station of the envelope unless the spec names some: a
+            // schedule that unloads the root may load the span outboard, and a channel costs
+            // its columns only once it binds (`gla::Responses`).
+            monitored: match &spec.load_stations {
+                Some(etas) => nearest(envelope, etas),
+                None => (0..envelope.len()).collect(),
+            },
             gusts,
             tables_s,
         })
@@ -204,8 +192,8 @@ impl<'a> GlaFlightPoint<'a> {
     ) -> Result<RegionBounds, OptimiseError> {
         let clock = std::time::Instant::now();
         let stations = Stations::new(model, chordwise);
-        let downwash = stations.downwash(model, self.tables.n_panels());
-        let transfer = self.tables.transfer(downwash.as_ref());
+        let controls = stations.controls(model, self.tables.n_panels());
+        let transfer = self.tables.transfer(&controls);
         let transfer_s = clock.elapsed().as_secs_f64();
         let budgets = stations.budgets(budgets);
         let glapoint = GlaPoint {
@@ -220,6 +208,7 @@ impl<'a> GlaFlightPoint<'a> {
             knot_spacing_s: spec.knot_spacing_s,
             knots_per_gust: spec.knots_per_gust,
             settle_s: spec.settle_s,
+            max_rounds: spec.max_rounds,
             weights: Weights {
                 hinge: spec.weights[0],
                 rbm: spec.weights[1],

@@ -596,6 +596,13 @@ pub enum Status {
     Unbounded,
     /// clarabel stopped without an accepted solution (its status), or the checks failed.
     Failed(String),
+    /// A program of lazily added rows whose last round's optimum still breaks rows of the
+    /// whole program after the round limit (GLA): how many samples break one, and the worst
+    /// violation as a fraction of its row's scale. Not an optimum of the whole program.
+    NotConverged {
+        broken: usize,
+        worst: f64,
+    },
 }
 
 impl fmt::Display for Status {
@@ -622,6 +629,12 @@ impl fmt::Display for Status {
             }
             Self::Unbounded => f.write_str("unbounded"),
             Self::Failed(why) => write!(f, "failed ({why})"),
+            Self::NotConverged { broken, worst } => {
+                write!(
+                    f,
+                    "not converged ({broken} rows broken, worst {worst:.2e} of its bound)"
+                )
+            }
         }
     }
 }

@@ -89,9 +89,13 @@ pub struct GlaSpec {
     #[serde(default = "each")]
     pub mode: String,
     /// Monitoring stations of C_loads (fractions of the semi-span, the nearest station taken;
-    /// default the root and the strut attachment).
+    /// default every station of the limit-load envelope).
     #[serde(default)]
     pub load_stations: Option<Vec<f64>>,
+    /// Rounds of lazily added rows before a program is reported `not converged` with the rows
+    /// it still breaks.
+    #[serde(default = "default_max_rounds")]
+    pub max_rounds: usize,
 }
 
 impl GlaSpec {
@@ -136,6 +140,10 @@ fn default_knots_per_gust() -> f64 {
 
 fn default_settle() -> f64 {
     super::gla::DEFAULT_SETTLE_S
+}
+
+fn default_max_rounds() -> usize {
+    super::gla::DEFAULT_MAX_ROUNDS
 }
 
 fn default_gla_weights() -> [f64; 2] {
@@ -189,6 +197,14 @@ pub(crate) fn check_gla(source: &str, gla: &GlaSpec) -> Result<(), InputError> {
     positive(source, "gla.knots_per_gust", gla.knots_per_gust, 200.0)?;
     positive(source, "gla.settle_s", gla.settle_s, 10.0)?;
     check_weights(source, "gla.weights", &[gla.weights])?;
+    if gla.max_rounds == 0 {
+        return Err(InputError::new(
+            source,
+            "gla.max_rounds",
+            gla.max_rounds,
+            "must be at least 1 (the first round solves the program's starting rows)",
+        ));
+    }
     for (k, eta) in gla.load_stations.iter().flatten().enumerate() {
         if !(eta.is_finite() && (0.0..=1.0).contains(eta)) {
             return Err(InputError::new(

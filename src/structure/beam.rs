@@ -70,6 +70,8 @@ pub struct Structure {
     pub n_dof: usize,
     /// Assembled stiffness of the free DOFs, symmetric positive definite.
     pub stiffness: Mat<f64>,
+    /// The elastic modes' structural damping `g` (the model's `structural_damping_g`).
+    pub damping_g: f64,
 }
 
 /// DOFs per node.
@@ -257,6 +259,7 @@ impl Structure {
             beams,
             n_dof,
             stiffness,
+            damping_g: spec.structural_damping_g,
         })
     }
 
