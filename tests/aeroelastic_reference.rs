@@ -199,6 +199,7 @@ fn control_effectiveness_follows_the_typical_section_reversal_closed_form() {
             mach,
             altitude_m: 0.0,
             q_pa,
+            design_speed: Default::default(),
         };
         let e = flexible.effectiveness(&flight, chord_fraction).unwrap();
         assert_eq!(e.epsilon.len(), strips.len());

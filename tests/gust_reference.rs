@@ -122,6 +122,41 @@ fn the_reference_aircraft_s_longest_gust_at_12_8_kpa() {
     );
 }
 
+/// CS-25.341(a)(1) and (a)(5)(ii): at V_D the reference gust velocity is half V_C's, so the
+/// same flight point flown at V_D (`design_speed = "dive"` in the model) meets U_ds =
+/// 10.728 / 2 = 5.364 m/s EAS in its longest gust (the hand computation above).
+#[test]
+fn a_flight_point_at_v_d_meets_half_the_gust() {
+    let path = format!("{}/sweeps/aircraft/uharw.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let marked = text.replacen(
+        "q_pa = 12800.0",
+        "q_pa = 12800.0\ndesign_speed = \"dive\"",
+        1,
+    );
+    assert_ne!(marked, text, "the model has a flight point at 12.8 kPa");
+    let aircraft = downwash::model::Aircraft::from_toml(&marked, "dive.toml").unwrap();
+    let dive = aircraft
+        .flight_points
+        .iter()
+        .position(|p| p.design_speed == DesignSpeed::Dive)
+        .unwrap();
+    let gust = DiscreteGust::at(&aircraft, &aircraft.flight_points[dive], 107.0, 1.0).unwrap();
+    assert!(
+        (gust.design_eas_m_s - 10.728 / 2.0).abs() < 1e-3,
+        "{}",
+        gust.design_eas_m_s
+    );
+    let bad = text.replacen("q_pa = 12800.0", "q_pa = 12800.0\ndesign_speed = \"VD\"", 1);
+    let error = downwash::model::Aircraft::from_toml(&bad, "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("bad.toml") && error.contains("design_speed") && error.contains("VD"),
+        "{error}"
+    );
+}
+
 /// The ISA density the gusts use where a flight point's speed is 0, against the ICAO table
 /// (Doc 7488): 0.7361 kg/m^3 at 5000 m, 0.3639 at 11000 m, 0.08803 at 20000 m (4 digits).
 #[test]

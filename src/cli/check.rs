@@ -94,7 +94,7 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
     if let Some(g) = &aircraft.gust {
         writeln!(
             text,
-            "  gusts (CS-25.341(a)): MLW {} kg, MZFW {} kg, Z_mo {} m; U_ds at H = {} m and V_C below",
+            "  gusts (CS-25.341(a)): MLW {} kg, MZFW {} kg, Z_mo {} m; U_ds at H = {} m and each point's design speed below",
             g.max_landing_mass,
             g.max_zero_fuel_mass,
             g.max_operating_altitude_m,
@@ -114,8 +114,13 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
         match cs25::DiscreteGust::at(&aircraft, p, cs25::GRADIENT_MAX_M, 1.0) {
             Ok(gust) => writeln!(
                 text,
-                ", gust U_ds {:.2} m/s EAS ({:.2} m/s TAS)",
-                gust.design_eas_m_s, gust.design_tas_m_s
+                ", gust U_ds {:.2} m/s EAS ({:.2} m/s TAS) at {}",
+                gust.design_eas_m_s,
+                gust.design_tas_m_s,
+                match p.design_speed {
+                    cs25::DesignSpeed::Cruise => "V_C",
+                    cs25::DesignSpeed::Dive => "V_D",
+                }
             )?,
             Err(_) => writeln!(text)?,
         }

@@ -75,8 +75,10 @@ pub enum Command {
     Loads(trim::LoadsArgs),
     /// The CS-25 discrete gusts at a flight point: time histories, peaks, the critical gust.
     Gust(gust::GustArgs),
-    /// Gust load alleviation: per flight point and CS-25 gust, the least peak root bending
-    /// moment any schedule of the region reaches (an exact LP) and a tuned load-factor law.
+    /// Gust load alleviation: per flight point and CS-25 gust, the preview ceiling (the least
+    /// peak root bending moment of the region's piecewise-linear schedules when the whole gust
+    /// is known in advance, an exact LP: no causal controller is bound by it) and a tuned
+    /// load-factor law.
     Gla(gla::GlaArgs),
     /// The normal modes of the wing's beam (clamped at the root): frequencies and shapes.
     Modes(modes::ModesArgs),

@@ -31,14 +31,7 @@ const F_GZ_ALTITUDE_M: f64 = 76_200.0;
 /// The reference gust velocity's published points: altitude [m], `U_ref` at `V_C` [m/s EAS].
 const REFERENCE_VELOCITY: [(f64, f64); 3] = [(0.0, 17.07), (4_572.0, 13.41), (18_288.0, 6.36)];
 
-/// Which design speed a gust is met at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DesignSpeed {
-    /// `V_C`, the design cruising speed.
-    Cruise,
-    /// `V_D`, the design dive speed: half the reference gust velocity.
-    Dive,
-}
+pub use crate::model::DesignSpeed;
 
 /// `U_ref` [m/s EAS] at `altitude_m` (CS-25.341(a)(5)); below sea level, the sea-level value.
 pub fn reference_velocity_eas(altitude_m: f64, speed: DesignSpeed) -> f64 {
@@ -101,7 +94,7 @@ pub struct DiscreteGust {
 
 impl DiscreteGust {
     /// The gust of gradient `gradient_m` and `sign` at flight point `point` of `aircraft`, met
-    /// at `V_C`.
+    /// at the point's design speed (`V_C` unless the model says `V_D`).
     pub fn at(
         aircraft: &Aircraft,
         point: &FlightPoint,
@@ -113,7 +106,7 @@ impl DiscreteGust {
         }
         let data = aircraft.gust.as_ref().ok_or(GustError::NoGustData)?;
         let mass = aircraft.mass.as_ref().ok_or(GustError::NoMass)?;
-        let reference = reference_velocity_eas(point.altitude_m, DesignSpeed::Cruise);
+        let reference = reference_velocity_eas(point.altitude_m, point.design_speed);
         let alleviation = alleviation_factor(data, mass.total, point.altitude_m);
         let design_eas_m_s = design_velocity_eas(reference, alleviation, gradient_m);
         Ok(Self {

@@ -179,6 +179,30 @@ pub struct FlightPoint {
     pub altitude_m: f64,
     /// Dynamic pressure [Pa], used as given.
     pub q_pa: f64,
+    /// Which of CS-25.341(a)(1)'s design speeds the point is flown at, for its gusts:
+    /// `"cruise"` (V_C, the default) or `"dive"` (V_D, where the reference gust velocity is
+    /// halved, CS-25.341(a)(5)(ii)).
+    #[serde(default, skip_serializing_if = "DesignSpeed::is_cruise")]
+    pub design_speed: DesignSpeed,
+}
+
+/// Which design speed a flight point's gusts are met at (CS-25.341(a)(1)).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum DesignSpeed {
+    /// `V_C`, the design cruising speed.
+    #[default]
+    Cruise,
+    /// `V_D`, the design dive speed: half the reference gust velocity.
+    Dive,
+}
+
+impl DesignSpeed {
+    pub fn is_cruise(&self) -> bool {
+        *self == Self::Cruise
+    }
 }
 
 /// A rigid control surface: the part of `surface` aft of its hinge line between two spanwise
