@@ -339,18 +339,24 @@ fn theodorsen(k: f64) -> c64 {
     h1 / (h1 + c64::new(0.0, 1.0) * h0)
 }
 
-/// The two-dimensional limit, against a published closed form: the mid-span strip of a
-/// plunging rectangular wing of aspect ratio 200 at Mach 0 carries Theodorsen's lift
-/// (NACA Report 496, 1935): per unit plunge `h / b`, `c_l = pi k^2 - 2 pi i k C(k)` (the
-/// apparent mass and the circulatory lift of `alpha = -h' / U`), `e^(i omega t)`, lift and
-/// plunge up. The Bessel functions are computed here from their integral representations, and
-/// `C(k)` is checked first against Theodorsen's tabulated values (Bisplinghoff, Ashley and
-/// Halfman 1955, Table 5-1: F + iG = 0.8319 - 0.1723i, 0.5979 - 0.1507i, 0.5394 - 0.1003i at
-/// k = 0.1, 0.5, 1.0). The DLM, 12 boxes along the chord, is held to 2 % of |c_l| for the
-/// finite span and the chordwise boxes (measured: 0.56 %, 0.87 % and 0.28 %).
-#[test]
-fn a_plunging_wing_of_very_high_aspect_ratio_carries_theodorsens_lift() {
-    let text = r#"
+/// The symmetric half model's DLM at Mach 0 and `frequency = omega / U`.
+fn at_mach_zero(lattice: &Lattice, frequency: f64) -> Oscillatory {
+    Oscillatory::assemble(
+        lattice,
+        0.0,
+        frequency,
+        Symmetry::Symmetric,
+        Approximation::Desmarais,
+    )
+    .unwrap()
+}
+
+/// The half lattice of a rectangular wing of aspect ratio 200 (chord 1 m, span 200 m), with
+/// `n_chord` boxes along the chord and a 0.5 m strip next to the plane of symmetry (the
+/// two-dimensional checks' strip).
+fn very_high_aspect_ratio_wing(n_chord: usize) -> Lattice {
+    let text = format!(
+        r#"
 [reference]
 area = 200.0
 chord = 1.0
@@ -360,7 +366,7 @@ moment_point = [0.25, 0.0, 0.0]
 [[surface]]
 name = "wing"
 mirror = true
-n_chord = 12
+n_chord = {n_chord}
 
 [[surface.section]]
 leading_edge = [0.0, 0.0, 0.0]
@@ -378,9 +384,24 @@ n_span = 49
 leading_edge = [0.0, 100.0, 0.0]
 chord = 1.0
 twist_deg = 0.0
-"#;
-    let aircraft = downwash::model::Aircraft::from_toml(text, "theodorsen.toml").unwrap();
-    let lattice = Lattice::half(&aircraft).unwrap();
+"#
+    );
+    let aircraft = downwash::model::Aircraft::from_toml(&text, "aspect_ratio_200.toml").unwrap();
+    Lattice::half(&aircraft).unwrap()
+}
+
+/// The two-dimensional limit, against a published closed form: the mid-span strip of a
+/// plunging rectangular wing of aspect ratio 200 at Mach 0 carries Theodorsen's lift
+/// (NACA Report 496, 1935): per unit plunge `h / b`, `c_l = pi k^2 - 2 pi i k C(k)` (the
+/// apparent mass and the circulatory lift of `alpha = -h' / U`), `e^(i omega t)`, lift and
+/// plunge up. The Bessel functions are computed here from their integral representations, and
+/// `C(k)` is checked first against Theodorsen's tabulated values (Bisplinghoff, Ashley and
+/// Halfman 1955, Table 5-1: F + iG = 0.8319 - 0.1723i, 0.5979 - 0.1507i, 0.5394 - 0.1003i at
+/// k = 0.1, 0.5, 1.0). The DLM, 12 boxes along the chord, is held to 2 % of |c_l| for the
+/// finite span and the chordwise boxes (measured: 0.56 %, 0.87 % and 0.28 %).
+#[test]
+fn a_plunging_wing_of_very_high_aspect_ratio_carries_theodorsens_lift() {
+    let lattice = very_high_aspect_ratio_wing(12);
     let b = 0.5;
     for (k, table) in [
         (0.1, c64::new(0.8319, -0.1723)),
@@ -394,14 +415,7 @@ twist_deg = 0.0
         );
         // w / U = -i (omega / U) h N_z per unit h; omega / U = k / b.
         let frequency = k / b;
-        let a = Oscillatory::assemble(
-            &lattice,
-            0.0,
-            frequency,
-            Symmetry::Symmetric,
-            Approximation::Desmarais,
-        )
-        .unwrap();
+        let a = at_mach_zero(&lattice, frequency);
         let w: Vec<c64> = lattice
             .panels
             .iter()
@@ -467,37 +481,7 @@ fn theodorsen_flap_functions(c: f64) -> [f64; 7] {
 #[test]
 fn an_oscillating_flap_carries_theodorsens_lift_and_hinge_moment() {
     use downwash::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
-    let text = r#"
-[reference]
-area = 200.0
-chord = 1.0
-span = 200.0
-moment_point = [0.25, 0.0, 0.0]
-
-[[surface]]
-name = "wing"
-mirror = true
-n_chord = 20
-
-[[surface.section]]
-leading_edge = [0.0, 0.0, 0.0]
-chord = 1.0
-twist_deg = 0.0
-n_span = 4
-
-[[surface.section]]
-leading_edge = [0.0, 2.0, 0.0]
-chord = 1.0
-twist_deg = 0.0
-n_span = 49
-
-[[surface.section]]
-leading_edge = [0.0, 100.0, 0.0]
-chord = 1.0
-twist_deg = 0.0
-"#;
-    let aircraft = downwash::model::Aircraft::from_toml(text, "theodorsen_flap.toml").unwrap();
-    let lattice = Lattice::half(&aircraft).unwrap();
+    let lattice = very_high_aspect_ratio_wing(20);
     let panels = SurfacePanels::new(&lattice, 0);
     let region = Region::parse("y1=0.0,y2=1.0,c_mov=0.2,dy_cp=20.0").unwrap();
     let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
@@ -545,14 +529,7 @@ twist_deg = 0.0
             + i * (k * t4 * t11 / (2.0 * pi))
             - circulation * (t12 / pi);
         let frequency = k / b;
-        let a = Oscillatory::assemble(
-            &lattice,
-            0.0,
-            frequency,
-            Symmetry::Symmetric,
-            Approximation::Desmarais,
-        )
-        .unwrap();
+        let a = at_mach_zero(&lattice, frequency);
         let solve = |with_rate: bool| -> (c64, c64) {
             let w: Vec<c64> = (0..n)
                 .map(|j| {
