@@ -27,14 +27,15 @@
 //! **Rows.** The window is periodic and the knots lie on its samples, so the response to a
 //! knot is that of a hat with the same distances to its neighbours at `t = 0`, shifted by the
 //! knot's samples: one inverse FFT per station, channel and hat shape (close, the change, far)
-//! gives every column ([`TransferFunctions::hat_response`]). The peak is taken over the samples of the whole
-//! window: `|RBM(t_s)| <= r |RBM_clean|` and C_loads (`Fz`, `Mx`, `My` within the clean
-//! limit-load envelope) at the monitoring stations (by default every station of the envelope:
-//! a schedule that unloads the root may load the span outboard; a station's columns are built
-//! only once one of its rows is taken in, and until then its histories come from one forward
-//! response per round). Only the rows that bind are needed, so they are added lazily: the program starts with the RBM rows at the knots and,
-//! after each solve, takes in the rows of every local maximum of the violation over all the
-//! window's samples (and of those nearly binding), until no sample breaks a row. The program solved last is the whole
+//! gives every column ([`TransferFunctions::hat_response`]). The peak is taken over the
+//! samples of the whole window: `|RBM(t_s)| <= r |RBM_clean|` and C_loads (`Fz`, `Mx`, `My`
+//! within the clean limit-load envelope) at the monitoring stations (by default every station
+//! of the envelope: a schedule that unloads the root may load the span outboard; a station's
+//! columns are built only once one of its rows is taken in, and until then its histories come
+//! from one forward response per round). Only the rows that bind are needed, so they are added
+//! lazily: the program starts with the RBM rows at the knots and, after each solve, takes in
+//! the rows of every local maximum of the violation over all the window's samples (and of
+//! those nearly binding), until no sample breaks a row. The program solved last is the whole
 //! program's optimum; it is what `--dump-problems` writes. After `[gla] max_rounds` rounds
 //! (default [`DEFAULT_MAX_ROUNDS`]) a program whose optimum still breaks rows is reported
 //! [`Status::NotConverged`] with how many and the worst, and carries no bound.
