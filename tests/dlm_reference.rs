@@ -471,8 +471,8 @@ fn theodorsen_flap_functions(c: f64) -> [f64; 7] {
 /// - `M_beta / (rho U^2 b^2) = -(T5 - T4 T10) / pi + i k T4 T11 / (2 pi) - k^2 T3 / pi - T12
 ///   C(k) (T10 + i k T11 / 2) / pi`.
 ///
-/// Without the rate term (`R = 0`) the lift misses `-i k T4 + i k C T11` and the hinge moment
-/// most of its damping: at k = 0.5 and 1 the test asserts that dropping it moves both by more
+/// Without the rate term (`R = 0`) the lift misses the rate's share, `k^2 T1` (its apparent
+/// mass) and `i k C T11` (its circulation), and the hinge moment most of its damping: at k = 0.5 and 1 the test asserts that dropping it moves both by more
 /// than twice their tolerance. The tolerances, 5 % of `|c_l|` and 11 % of `|M_beta|`, are
 /// what 20 boxes along the chord (4 on the flap) reach against the pressure's singularity at
 /// the hinge and the finite span: measured 2.6, 2.5 and 3.8 % for the lift and 5.5, 7.2 and

@@ -157,6 +157,7 @@ fn a_program_stopped_by_the_round_limit_is_not_called_optimal() {
         "gla_one_round",
         &[("settle_s = 1.5", "settle_s = 1.5\nmax_rounds = 1")],
     );
+    assert_eq!(study.rows.len(), 2, "one row per gust sign");
     for row in &study.rows {
         let status = &row["status"];
         let detail = status

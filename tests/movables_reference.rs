@@ -371,9 +371,9 @@ fn a_region_that_covers_no_panel_is_an_error() {
 /// - a chordwise-linear downwash `s = u` (the degree-2 spline reproduces it with control values
 ///   at the Greville abscissae) bends the camber line to `z = int_hinge^x s = u^2 c_mov c / 2`;
 ///   the panel-wise rule (each covered part ahead at its own collocation value) misses that by
-///   at most `len^2 / 4` per part ahead and `0.3 len^2` for the row's own (the linear
-///   function's offset from the 3/4 point, `len` the covered chord over `c_mov c`), in units
-///   of `c_mov c`.
+///   at most `len_i^2 / 4` for each part `i` ahead and `0.3 len^2` for the row's own (the
+///   linear function's offset from the 3/4 point, `len` a covered chord over `c_mov c`), in
+///   units of `c_mov c`.
 #[test]
 fn the_rate_term_is_the_camber_line_s_motion() {
     let region = Region {
@@ -402,7 +402,8 @@ fn the_rate_term_is_the_camber_line_s_motion() {
     };
     let ones = vec![1.0; basis.n_ctrl];
     let mut partial_chord = 0;
-    let mut ahead_in_strip: HashMap<usize, usize> = HashMap::new();
+    // Per strip, the sum of len_i^2 over the covered parts ahead of the row.
+    let mut ahead_in_strip: HashMap<usize, f64> = HashMap::new();
     // The rows of a strip come from the trailing edge forward.
     let mut rows = basis.rows.clone();
     rows.sort_by(|a, b| (a.strip, a.u).partial_cmp(&(b.strip, b.u)).unwrap());
@@ -424,15 +425,15 @@ fn the_rate_term_is_the_camber_line_s_motion() {
         if row.chord_fraction[0] > lattice.panels[j].chord_fraction[0] + 1e-12 {
             partial_chord += 1;
         }
-        let ahead = ahead_in_strip.entry(row.strip).or_insert(0);
+        let ahead = ahead_in_strip.entry(row.strip).or_insert(0.0);
         let exact = row.coverage * row.u * row.u * scale / 2.0;
-        let bound = row.coverage * scale * len * len * (*ahead as f64 / 4.0 + 0.3);
+        let bound = row.coverage * scale * (*ahead / 4.0 + 0.3 * len * len);
         let camber = apply(&r, j, &linear);
         assert!(
             (camber - exact).abs() <= bound,
             "s = u, panel {j}: {camber} against {exact} (bound {bound})"
         );
-        *ahead += 1;
+        *ahead += len * len;
     }
     assert!(partial_chord > 0, "the hinge cuts panels");
 }

@@ -209,7 +209,7 @@ pub fn monitors(
 
 /// Everything the GLA programs of one flight point share.
 pub struct GlaPoint<'a> {
-    /// Built with one control per schedule ([`Stations::downwash`]).
+    /// Built with one control per schedule ([`Stations::controls`]).
     pub transfer: &'a TransferFunctions,
     pub stations: Stations,
     /// Per schedule, the C_defl interval (the HQ budgets of Eq. 16).
@@ -818,15 +818,17 @@ fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(us
     out
 }
 
-/// Every row of every channel that `x` breaks, over all the window's samples (not only the
-/// local maxima [`broken`] takes in): how many, and the worst violation as a fraction of its
-/// row's scale.
+/// Every row outside the program that `x` breaks, over all the window's samples of every
+/// channel (not only the local maxima [`broken`] takes in): how many, and the worst violation
+/// as a fraction of its row's scale.
 fn breaches(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> (usize, f64) {
     let mut count = 0;
     let mut worst = 0.0_f64;
     for (c, y) in block.increments(point, x).iter().enumerate() {
-        for v in violation(point, &block.index, c, y, x, rbm_scale) {
-            if v > VIOLATION {
+        let violations = violation(point, &block.index, c, y, x, rbm_scale);
+        for (s, v) in violations.into_iter().enumerate() {
+            // A row in the program holds to the solver's tolerance, not to VIOLATION.
+            if v > VIOLATION && !block.active.contains(&(c, s)) {
                 count += 1;
                 worst = worst.max(v);
             }
@@ -896,15 +898,24 @@ fn solve_gusts(
             break solution;
         }
         if rounds >= point.max_rounds {
+            // The same test as a round's (`broken`), so a program whose last allowed round
+            // converges is optimal; a round that stopped short of the solver's tolerances
+            // keeps its own status.
             let mut solution = solution;
-            let (mut broken, mut worst) = (0, 0.0_f64);
-            for block in &blocks {
-                let (n, w) = breaches(point, block, &solution.x, rbm_scale);
-                broken += n;
-                worst = worst.max(w);
-            }
-            if broken > 0 {
-                solution.status = Status::NotConverged { broken, worst };
+            let open = blocks
+                .iter()
+                .any(|block| !broken(point, block, &solution.x, rbm_scale).is_empty());
+            if solution.is_optimal() && open {
+                let (mut count, mut worst) = (0, 0.0_f64);
+                for block in &blocks {
+                    let (n, w) = breaches(point, block, &solution.x, rbm_scale);
+                    count += n;
+                    worst = worst.max(w);
+                }
+                solution.status = Status::NotConverged {
+                    broken: count,
+                    worst,
+                };
             }
             break solution;
         }
