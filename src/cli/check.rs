@@ -117,10 +117,7 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
                 ", gust U_ds {:.2} m/s EAS ({:.2} m/s TAS) at {}",
                 gust.design_eas_m_s,
                 gust.design_tas_m_s,
-                match p.design_speed {
-                    cs25::DesignSpeed::Cruise => "V_C",
-                    cs25::DesignSpeed::Dive => "V_D",
-                }
+                p.design_speed.symbol()
             )?,
             Err(_) => writeln!(text)?,
         }

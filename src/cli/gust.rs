@@ -59,8 +59,9 @@ pub struct GustArgs {
     #[arg(long, default_value = "flap")]
     pub surface: String,
     /// A control schedule `time_s,i,l,value` (what `downwash gla` writes): every control point
-    /// at each knot's time (the knots may be unevenly spaced), linear in between. Needs --region and --gradient-m; its peaks
-    /// are then the largest samples, as the GLA programs' rows are.
+    /// at each knot's time (the knots may be unevenly spaced), linear in between. Needs
+    /// --region and --gradient-m; its peaks are then the largest samples, as the GLA programs'
+    /// rows are.
     #[arg(long)]
     pub schedule: Option<PathBuf>,
     /// The lifting surface that carries the region (default: the structure's).

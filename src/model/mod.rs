@@ -203,6 +203,14 @@ impl DesignSpeed {
     pub fn is_cruise(&self) -> bool {
         *self == Self::Cruise
     }
+
+    /// `V_C` or `V_D`, as CS-25 writes them.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Cruise => "V_C",
+            Self::Dive => "V_D",
+        }
+    }
 }
 
 /// A rigid control surface: the part of `surface` aft of its hinge line between two spanwise
