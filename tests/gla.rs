@@ -11,7 +11,9 @@
 //! - each program, re-solved by the independent simplex (`microlp`), has clarabel's optimum;
 //! - the tuned load-factor law reduces the increment, and the gap column is the difference of
 //!   the reductions (the law is not in the preview ceiling's family of schedules, so no theorem
-//!   orders the two; the causal bound of issue 34 will).
+//!   orders the two);
+//! - the best causal controller, realised as `K` and closed by `u = K y` around the open-loop
+//!   transfer functions, gives its program's peaks to 1e-6.
 
 mod common;
 
@@ -100,7 +102,7 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
     for row in &study.rows {
         assert_eq!(row["status"], "optimal", "{row:?}");
         assert_eq!(row["surface"], "flaperon", "the spec's surface");
-        let bound = number(row, "rbm_bound_peak_nm");
+        let bound = number(row, "rbm_preview_peak_nm");
         // The study's own forward response of the whole schedule.
         common::assert_close(
             number(row, "rbm_resimulated_peak_nm"),
@@ -143,7 +145,7 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
     let up = study.rows.iter().find(|r| r["sign"] == "1").unwrap();
     common::assert_close(
         forward(&study.scratch.0.join("out").join(&up["schedule"])),
-        number(up, "rbm_bound_peak_nm"),
+        number(up, "rbm_preview_peak_nm"),
         1e-6,
         "downwash gust --schedule against the program's peak",
     );
@@ -168,7 +170,10 @@ fn a_program_stopped_by_the_round_limit_is_not_called_optimal() {
         assert!(count.parse::<usize>().unwrap() > 0, "{status}");
         assert!(worst.parse::<f64>().unwrap() > 1e-9, "{status}");
         assert_eq!(row["lp_rounds"], "1");
-        assert_eq!(row["rbm_bound_peak_nm"], "", "no bound without an optimum");
+        assert_eq!(
+            row["rbm_preview_peak_nm"], "",
+            "no bound without an optimum"
+        );
     }
 }
 
@@ -221,7 +226,7 @@ fn the_figures_have_what_a_reader_needs() {
 fn the_load_factor_law_reduces_the_increment_and_the_gap_is_the_difference() {
     for row in &study().rows {
         let (bound, law) = (
-            number(row, "reduction_bound_pct"),
+            number(row, "reduction_preview_pct"),
             number(row, "reduction_controller_pct"),
         );
         assert!(law > 0.0, "the tuned law reduces the increment: {row:?}");
@@ -277,7 +282,7 @@ fn the_worst_mode_without_a_hinge_term_is_the_larger_of_the_gusts_alone() {
         rows.iter()
             .map(|r| {
                 assert_eq!(r["status"], "optimal", "{r:?}");
-                (number(r, "rbm_bound_peak_nm") - one_g).abs()
+                (number(r, "rbm_preview_peak_nm") - one_g).abs()
             })
             .fold(0.0, f64::max)
     };
@@ -290,7 +295,7 @@ fn the_worst_mode_without_a_hinge_term_is_the_larger_of_the_gusts_alone() {
     for row in &worst.rows {
         common::assert_close(
             number(row, "rbm_resimulated_peak_nm"),
-            number(row, "rbm_bound_peak_nm"),
+            number(row, "rbm_preview_peak_nm"),
             1e-6,
             "a gust's schedule in the envelope program against its own peak",
         );
@@ -412,8 +417,8 @@ fn a_sweep_with_gla_gives_gust_fronts_and_gla_s_bound() {
         .expect("the gla study's up gust");
     for (sweep_key, gla_key) in [
         ("gust_rbm_clean_nm", "rbm_clean_peak_nm"),
-        ("gust_rbm_bound_nm", "rbm_bound_peak_nm"),
-        ("gust_reduction_pct", "reduction_bound_pct"),
+        ("gust_rbm_bound_nm", "rbm_preview_peak_nm"),
+        ("gust_reduction_pct", "reduction_preview_pct"),
         ("gust_hinge_nm", "hinge_peak_nm"),
     ] {
         let (ours, theirs) = (number(full, sweep_key), number(gla, gla_key));
@@ -442,4 +447,61 @@ fn a_sweep_with_gla_gives_gust_fronts_and_gla_s_bound() {
     for r in &front {
         assert!(number(r, "gust_reduction_pct") > 0.0, "{r:?}");
     }
+}
+
+/// The best causal controller (issue 34, §1) from the CG's and a mid-span accelerometer, at
+/// flight point 8 in the 50 m gust up and down: one controller for both.
+#[test]
+fn the_causal_controller_closes_its_loop_to_its_programs_peaks() {
+    let study = run(
+        "gla_causal",
+        &[(
+            "settle_s = 1.5",
+            "settle_s = 1.5\nsensors = [\"nz_cg\", \"nz_wing:0.5\"]\nn_taps = 8\ntap_spacing_s = 0.06",
+        )],
+    );
+    for row in &study.rows {
+        assert_eq!(row["causal_status"], "optimal", "{row:?}");
+        // The realised K closed by u = K y around the open-loop transfer functions, a path
+        // that never forms the program's affine map in Q.
+        let (lp, closed) = (
+            number(row, "rbm_causal_peak_nm"),
+            number(row, "rbm_causal_resimulated_peak_nm"),
+        );
+        assert!(
+            (lp - closed).abs() <= 1e-6 * lp.abs(),
+            "the program's peak {lp} against the closed loop's {closed}"
+        );
+        // The law is one causal controller (its FIR truncation a point of the family,
+        // tests/gla_causal.rs); here it is far from the optimum.
+        assert!(
+            number(row, "reduction_causal_pct") > number(row, "reduction_controller_pct"),
+            "{row:?}"
+        );
+    }
+    let summary = read_csv(&study.scratch.0.join("out/causal.csv"));
+    assert_eq!(summary.len(), 1);
+    let row = &summary[0];
+    assert_eq!(row["sensors"], "nz_cg;nz_wing:0.5");
+    assert!(number(row, "disk_margin") > 0.0, "{row:?}");
+    let taps = read_csv(&study.scratch.0.join("out/causal/fp8_taps.csv"));
+    let stations = 11;
+    assert_eq!(
+        taps.len(),
+        stations * 2 * 8,
+        "every station, sensor and tap"
+    );
+    let index = std::fs::read_to_string(study.scratch.0.join("problems/index.csv")).unwrap();
+    assert!(
+        index.contains("fp8_gla_causal.json,8,GLA,causal,optimal"),
+        "the causal program is dumped: {index}"
+    );
+    assert!(
+        study
+            .scratch
+            .0
+            .join("out/figures/fp8_causal_controller.svg")
+            .exists(),
+        "the controller's figure"
+    );
 }

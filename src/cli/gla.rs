@@ -48,10 +48,17 @@ pub struct GlaRow {
     pub sign: i32,
     pub status: String,
     pub rbm_clean_peak_nm: f64,
-    pub rbm_bound_peak_nm: Option<f64>,
+    /// The preview ceiling: the best schedule with the whole gust known in advance.
+    pub rbm_preview_peak_nm: Option<f64>,
     pub rbm_controller_peak_nm: Option<f64>,
-    pub reduction_bound_pct: Option<f64>,
+    pub reduction_preview_pct: Option<f64>,
     pub reduction_controller_pct: Option<f64>,
+    /// The best causal controller from the spec's sensors (one for every gust).
+    pub rbm_causal_peak_nm: Option<f64>,
+    pub reduction_causal_pct: Option<f64>,
+    pub causal_status: String,
+    /// The causal controller closed around the open-loop transfer functions by `u = K y`.
+    pub rbm_causal_resimulated_peak_nm: Option<f64>,
     pub hinge_peak_nm: Option<f64>,
     pub region: String,
     /// The spec's `surface` (GLA deflects it alike on both wings: a flaperon's flap part).
@@ -59,7 +66,7 @@ pub struct GlaRow {
     pub schedule: String,
     /// The bound's schedule through a fresh forward response [N m].
     pub rbm_resimulated_peak_nm: Option<f64>,
-    /// `reduction_bound_pct - reduction_controller_pct`.
+    /// `reduction_preview_pct - reduction_controller_pct`.
     pub gap_points: Option<f64>,
     pub binding: String,
     /// The program's objective (Eqs. 13-14) and its RBM and hinge terms.
@@ -152,6 +159,7 @@ pub fn write_gla(
     let region = region_text(&loaded.spec.region);
     let mut rows = Vec::new();
     let mut controllers = Vec::new();
+    let mut causals = Vec::new();
     for point in points {
         let n = point.flight_point;
         let Some(gla) = &point.gla else {
@@ -166,15 +174,21 @@ pub fn write_gla(
             }
             continue;
         };
-        for case in &gla.cases {
-            rows.push(case_row(
-                folder,
-                point,
-                gla,
-                case,
-                &region,
-                &loaded.spec.surface,
-            )?);
+        for (g, case) in gla.cases.iter().enumerate() {
+            let mut row = case_row(folder, point, gla, case, &region, &loaded.spec.surface)?;
+            if let Some(causal) = &gla.causal {
+                let o = &causal.outcome;
+                row.causal_status = PointOutcome::status(Some(&o.solution));
+                row.rbm_causal_peak_nm = o.rbm_causal_peak_nm[g];
+                row.reduction_causal_pct =
+                    o.rbm_causal_peak_nm[g].map(|p| case.bound.reduction_pct(p));
+                row.rbm_causal_resimulated_peak_nm = causal.resimulated_peak_nm[g];
+            }
+            rows.push(row);
+        }
+        if let Some(causal) = &gla.causal {
+            super::gla_causal::write_causal(folder, n, causal)?;
+            causals.push(super::gla_causal::summary_row(n, gla, causal));
         }
         let worst = |f: &dyn Fn(&GlaCase) -> Option<f64>| -> Option<f64> {
             gla.cases
@@ -197,6 +211,9 @@ pub fn write_gla(
     }
     write_csv(&folder.join("results.csv"), &rows, "results")?;
     write_csv(&folder.join("controller.csv"), &controllers, "controller")?;
+    if !causals.is_empty() {
+        write_csv(&folder.join("causal.csv"), &causals, "causal")?;
+    }
     Ok(rows)
 }
 
@@ -207,10 +224,14 @@ fn unsolved_row(n: usize, h: f64, region: &str, surface: &str, point: &PointOutc
         sign: 0,
         status: format!("not solved (HQ {})", point.hq.status()),
         rbm_clean_peak_nm: 0.0,
-        rbm_bound_peak_nm: None,
+        rbm_preview_peak_nm: None,
         rbm_controller_peak_nm: None,
-        reduction_bound_pct: None,
+        reduction_preview_pct: None,
         reduction_controller_pct: None,
+        rbm_causal_peak_nm: None,
+        reduction_causal_pct: None,
+        causal_status: String::new(),
+        rbm_causal_resimulated_peak_nm: None,
         hinge_peak_nm: None,
         region: region.to_string(),
         surface: surface.to_string(),
@@ -266,10 +287,14 @@ fn case_row(
         sign: if b.gust.amplitude_m_s > 0.0 { 1 } else { -1 },
         status: PointOutcome::status(Some(&b.solution)),
         rbm_clean_peak_nm: b.rbm_clean_peak_nm,
-        rbm_bound_peak_nm: b.rbm_bound_peak_nm,
+        rbm_preview_peak_nm: b.rbm_bound_peak_nm,
         rbm_controller_peak_nm: case.controller_peak_nm,
-        reduction_bound_pct: bound,
+        reduction_preview_pct: bound,
         reduction_controller_pct: controller,
+        rbm_causal_peak_nm: None,
+        reduction_causal_pct: None,
+        causal_status: String::new(),
+        rbm_causal_resimulated_peak_nm: None,
         hinge_peak_nm: b.hinge_peak_nm,
         region: region.to_string(),
         surface: surface.to_string(),
@@ -312,26 +337,30 @@ pub fn write_schedule(
 fn print_table(out: &mut dyn std::io::Write, rows: &[GlaRow]) -> anyhow::Result<()> {
     writeln!(
         out,
-        "  fp   H [m]  sign  clean peak [N m]  bound [N m]  controller [N m]  bound %  controller %  gap [pts]  LP s  status"
+        "  fp   H [m]  sign  clean peak [N m]  preview [N m]  controller [N m]  law %  causal %  preview %  LP s  status"
     )?;
     let show = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.*}", p));
     for r in rows {
         writeln!(
             out,
-            "  {:>2}  {:>6.1}  {:>+4}  {:>16.4e}  {:>11}  {:>16}  {:>7}  {:>12}  {:>9}  {:>4.2}  {}",
+            "  {:>2}  {:>6.1}  {:>+4}  {:>16.4e}  {:>13}  {:>16}  {:>5}  {:>8}  {:>9}  {:>4.2}  {}",
             r.flight_point,
             r.gradient_m,
             r.sign,
             r.rbm_clean_peak_nm,
-            r.rbm_bound_peak_nm
+            r.rbm_preview_peak_nm
                 .map_or("-".into(), |v| format!("{v:.4e}")),
             r.rbm_controller_peak_nm
                 .map_or("-".into(), |v| format!("{v:.4e}")),
-            show(r.reduction_bound_pct, 2),
-            show(r.reduction_controller_pct, 2),
-            show(r.gap_points, 2),
+            show(r.reduction_controller_pct, 1),
+            show(r.reduction_causal_pct, 1),
+            show(r.reduction_preview_pct, 2),
             r.lp_seconds,
-            r.status
+            if r.causal_status.is_empty() || r.causal_status == r.status {
+                r.status.clone()
+            } else {
+                format!("{} (causal {})", r.status, r.causal_status)
+            }
         )?;
     }
     Ok(())

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod bench_backends;
 pub mod check;
 pub mod gla;
+pub mod gla_causal;
 pub mod gust;
 pub mod merge;
 pub mod mesh;

@@ -12,6 +12,7 @@ pub mod envelope;
 pub mod gaf;
 pub mod modal;
 pub mod response;
+pub mod sensors;
 
 use crate::aero::AeroError;
 use crate::aeroelastic::FlexibleAircraft;
@@ -93,15 +94,38 @@ impl<'a> FlightPointTables<'a> {
     /// The transfer functions of the gust and of `controls` (each input's downwash and rate
     /// term on the panels, [`TransferFunctions::with_controls`]).
     pub fn transfer(&self, controls: &ControlColumns) -> TransferFunctions {
-        TransferFunctions::with_controls(
+        self.transfer_of_rows(controls, &[])
+    }
+
+    fn transfer_of_rows(
+        &self,
+        controls: &ControlColumns,
+        rows: &[sensors::SensorRow],
+    ) -> TransferFunctions {
+        TransferFunctions::with_sensors(
             self.flexible,
             &self.modal,
             &self.tables,
-            self.c_ref,
-            self.speed_m_s,
-            self.q_pa,
+            [self.c_ref, self.speed_m_s, self.q_pa],
             controls,
+            rows,
         )
+    }
+
+    /// [`Self::transfer`] with the transfer functions of `sensors` too.
+    ///
+    /// # Errors
+    /// A sensor this model cannot carry ([`sensors::Sensor::row`]).
+    pub fn transfer_with_sensors(
+        &self,
+        controls: &ControlColumns,
+        sensors: &[sensors::Sensor],
+    ) -> Result<TransferFunctions, String> {
+        let rows = sensors
+            .iter()
+            .map(|s| s.row(&self.modal, self.speed_m_s))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(self.transfer_of_rows(controls, &rows))
     }
 }
 

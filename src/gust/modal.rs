@@ -35,6 +35,7 @@
 use crate::aeroelastic::FlexibleAircraft;
 use crate::geometry::{Side, Vec3};
 use crate::model::Mass;
+use crate::structure::NODE_DOFS;
 use crate::structure::dynamics::ModesError;
 use faer::Mat;
 
@@ -84,6 +85,14 @@ pub struct ModalModel {
     pub pitch: Vec<f64>,
     /// Per coordinate: the tip's vertical deflection relative to the fuselage [m].
     pub tip: Vec<f64>,
+    /// The CG's body x [m] (the pitch axis).
+    pub cg_x_m: f64,
+    /// The beam's nodes, root first: their span fractions and, per coordinate, their
+    /// absolute vertical motion (the fuselage's rigid motion plus the deformation) [m],
+    /// `n_nodes x n`; empty without a structure. What a wing accelerometer sees
+    /// ([`super::sensors`]).
+    pub node_eta: Vec<f64>,
+    pub node_heave: Mat<f64>,
     /// `3 n_stations x n`: section loads per unit acceleration of each coordinate (the beam's
     /// inertia), and per unit coordinate (the strut's stretch); `None` without a structure.
     pub inertia_sections: Option<Mat<f64>>,
@@ -177,6 +186,9 @@ impl ModalModel {
             plunge: shapes.iter().map(|s| s.rigid[0]).collect(),
             pitch: shapes.iter().map(|s| s.rigid[1]).collect(),
             tip: vec![0.0; n],
+            cg_x_m: mass.cg[0],
+            node_eta: Vec::new(),
+            node_heave: Mat::zeros(0, n),
             inertia_sections: None,
             strut_sections: None,
         };
@@ -249,6 +261,9 @@ impl ModalModel {
         let mut inertia = Mat::zeros(sections.n_rows(), n);
         let mut strut = Mat::zeros(sections.n_rows(), n);
         let tip = beam.tip();
+        let nodes = beam.nodes.len();
+        self.node_eta = beam.eta.clone();
+        self.node_heave = Mat::zeros(nodes, n);
         for (m, shape) in shapes.iter().enumerate() {
             // Every node's absolute motion: the fuselage's rigid motion plus the deformation.
             let motion: Vec<f64> = (0..all)
@@ -261,6 +276,9 @@ impl ModalModel {
                     rigid[(d, 0)] * shape.rigid[0] + rigid[(d, 1)] * shape.rigid[1] + elastic
                 })
                 .collect();
+            for node in 0..nodes {
+                self.node_heave[(node, m)] = motion[NODE_DOFS * node + 2];
+            }
             // Inertia forces per unit acceleration: -M a.
             let forces: Vec<f64> = (0..all)
                 .map(|r| -(0..all).map(|c| node_mass[(r, c)] * motion[c]).sum::<f64>())

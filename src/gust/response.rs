@@ -31,6 +31,7 @@
 
 use super::gaf::AeroTables;
 use super::modal::ModalModel;
+use super::sensors::SensorRow;
 use crate::aeroelastic::FlexibleAircraft;
 use crate::model::STANDARD_GRAVITY;
 use faer::linalg::solvers::Solve;
@@ -117,6 +118,9 @@ pub struct TransferFunctions {
     transfer: Mat<c64>,
     /// Per control input, `n_channels x n_bins`, per unit of the transform of its `u(t)`.
     control: Vec<Mat<c64>>,
+    /// `n_sensors x n_bins` from the gust, and per control input ([`super::sensors`]).
+    sensor: Mat<c64>,
+    sensor_control: Vec<Mat<c64>>,
     pub n_stations: usize,
 }
 
@@ -173,6 +177,26 @@ impl TransferFunctions {
         speed_m_s: f64,
         q_pa: f64,
         controls: &ControlColumns,
+    ) -> Self {
+        Self::with_sensors(
+            flexible,
+            modal,
+            tables,
+            [c_ref, speed_m_s, q_pa],
+            controls,
+            &[],
+        )
+    }
+
+    /// [`Self::with_controls`] with the transfer functions of `sensors` as well, from the gust
+    /// ([`Self::sensor_at`]) and from each control ([`Self::sensor_control_at`]).
+    pub fn with_sensors(
+        flexible: &FlexibleAircraft,
+        modal: &ModalModel,
+        tables: &AeroTables,
+        [c_ref, speed_m_s, q_pa]: [f64; 3],
+        controls: &ControlColumns,
+        sensors: &[SensorRow],
     ) -> Self {
         let n = modal.len();
         let lattice = &flexible.lattice;
@@ -252,6 +276,8 @@ impl TransferFunctions {
         let n_channels = SECTIONS + 3 * n_stations;
         let mut transfer = Mat::<c64>::zeros(n_channels, n_bins);
         let mut control = vec![Mat::<c64>::zeros(n_channels, n_bins); n_controls];
+        let mut sensor = Mat::<c64>::zeros(sensors.len(), n_bins);
+        let mut sensor_control = vec![Mat::<c64>::zeros(sensors.len(), n_bins); n_controls];
         let i = c64::new(0.0, 1.0);
         for b in 0..n_bins {
             let w = omega[b];
@@ -294,6 +320,21 @@ impl TransferFunctions {
                     &mut control[input - 1]
                 };
                 let dot = |v: &[f64]| (0..n).map(|m| xi[(m, input)] * v[m]).sum::<c64>();
+                let sensed = if input == 0 {
+                    &mut sensor
+                } else {
+                    &mut sensor_control[input - 1]
+                };
+                for (s, row) in sensors.iter().enumerate() {
+                    let mut y = dot(&row.displacement)
+                        + dot(&row.velocity) * (i * w)
+                        + dot(&row.acceleration) * acceleration;
+                    if let (0, Some(x)) = (input, row.gust_at_x_m) {
+                        let phase = -w * (x - x0) / speed_m_s;
+                        y += c64::new(phase.cos(), phase.sin()) / speed_m_s;
+                    }
+                    sensed[(s, b)] = y;
+                }
                 column[(DN_Z, b)] = dot(&modal.plunge) * (acceleration / STANDARD_GRAVITY);
                 column[(PITCH_DEG, b)] = dot(&modal.pitch) * (180.0 / PI);
                 column[(TIP_M, b)] = dot(&modal.tip);
@@ -327,8 +368,25 @@ impl TransferFunctions {
             omega,
             transfer,
             control,
+            sensor,
+            sensor_control,
             n_stations,
         }
+    }
+
+    /// The number of sensors.
+    pub fn n_sensors(&self) -> usize {
+        self.sensor.nrows()
+    }
+
+    /// The transfer function of sensor `s` from the gust at bin `b` (per unit `W(omega)`).
+    pub fn sensor_at(&self, s: usize, b: usize) -> c64 {
+        self.sensor[(s, b)]
+    }
+
+    /// The transfer function of sensor `s` from control `input` at bin `b`.
+    pub fn sensor_control_at(&self, input: usize, s: usize, b: usize) -> c64 {
+        self.sensor_control[input][(s, b)]
     }
 
     /// Number of channels.

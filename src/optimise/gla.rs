@@ -11,7 +11,8 @@
 //! the least objective, hinge term included, over the schedules of this family (piecewise
 //! linear on these knots, zero after `settle_s`) within C_defl, C_rate and C_loads; a causal
 //! controller such as [`crate::gust::controller`]'s law, which C_loads do not constrain, is
-//! not one of them, so no theorem orders the two.
+//! not one of them, so no theorem orders the two; the best causal controller
+//! ([`super::gla_causal`]) is the number between them.
 //!
 //! **Parameterisation: a degree-1 B-spline in time.** The paper describes the movables by a
 //! B-spline over the span; here each spanwise control-point station (each control point with
@@ -793,29 +794,40 @@ fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(us
     let mut out = Vec::new();
     for (c, y) in block.increments(point, x).iter().enumerate() {
         let violation = violation(point, index, c, y, x, rbm_scale);
-        let n = violation.len();
         let near = if c == 0 {
             -NEAR * x[index.rbm]
         } else {
             -NEAR_LOADS
         };
-        let mut peaks: Vec<(f64, usize)> = (0..n)
-            .filter(|&s| {
-                let v = violation[s];
-                v > near.min(VIOLATION)
-                    && v >= violation[(s + n - 1) % n]
-                    && v >= violation[(s + 1) % n]
-                    && !active.contains(&(c, s))
-            })
-            .map(|s| (violation[s], s))
-            .collect();
-        if !peaks.iter().any(|(v, _)| *v > VIOLATION) {
-            continue;
-        }
-        peaks.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let peaks = violation_peaks(&violation, near, |s| active.contains(&(c, s)));
         out.extend(peaks.into_iter().take(ROWS_PER_ROUND).map(|(_, s)| (c, s)));
     }
     out
+}
+
+/// The local maxima of a periodic `violation` above `near` (or [`VIOLATION`]) at samples not
+/// `taken`, the largest first; none when no sample breaks its row by more than [`VIOLATION`].
+pub(crate) fn violation_peaks(
+    violation: &[f64],
+    near: f64,
+    taken: impl Fn(usize) -> bool,
+) -> Vec<(f64, usize)> {
+    let n = violation.len();
+    let mut peaks: Vec<(f64, usize)> = (0..n)
+        .filter(|&s| {
+            let v = violation[s];
+            v > near.min(VIOLATION)
+                && v >= violation[(s + n - 1) % n]
+                && v >= violation[(s + 1) % n]
+                && !taken(s)
+        })
+        .map(|s| (violation[s], s))
+        .collect();
+    if !peaks.iter().any(|(v, _)| *v > VIOLATION) {
+        return Vec::new();
+    }
+    peaks.sort_by(|a, b| b.0.total_cmp(&a.0));
+    peaks
 }
 
 /// Every row outside the program that `x` breaks, over all the window's samples of every

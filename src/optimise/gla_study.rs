@@ -14,6 +14,7 @@
 use super::OptimiseError;
 use super::affine::AffineModel;
 use super::gla::{self, GlaOutcome, GlaPoint, Gust, Stations};
+use super::gla_causal::{self, CausalOutcome, CausalProblem, Design, Plant, Realised};
 use super::lp::{LpSolver, Solution};
 use super::problem::{Chordwise, Weights};
 use super::spec::GlaSpec;
@@ -24,7 +25,9 @@ use crate::gust::gaf::DEFAULT_REDUCED_FREQUENCIES;
 use crate::gust::modal::Freedom;
 use crate::gust::response::SECTIONS;
 use crate::gust::response::TransferFunctions;
+use crate::gust::sensors::Sensor;
 use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, trim};
+use faer::c64;
 use rayon::prelude::*;
 
 /// One gust of a flight point: the bound and the tuned law's response.
@@ -56,12 +59,30 @@ pub struct GlaPointOutcome {
     pub budgets: Vec<[f64; 2]>,
     pub cases: Vec<GlaCase>,
     pub law: Option<Law>,
+    /// The best causal controller from the spec's sensors, when it names any.
+    pub causal: Option<CausalResult>,
     /// Seconds to factor the gust response (its tables, then the region's controls), to solve
     /// every bound, to tune the law.
     pub factor_s: f64,
     pub controls_s: f64,
     pub bounds_s: f64,
     pub tuning_s: f64,
+}
+
+/// The best causal controller at a flight point ([`super::gla_causal`]) and its checks.
+#[derive(Debug, Clone)]
+pub struct CausalResult {
+    pub sensors: Vec<Sensor>,
+    pub design: Design,
+    pub outcome: CausalOutcome,
+    /// Per gust (the order of [`GlaPointOutcome::cases`]): the peak RBM of the realised
+    /// controller closed around the open-loop transfer functions ([`Realised`]) [N m].
+    pub resimulated_peak_nm: Vec<Option<f64>>,
+    /// The loop's disk margin ([`Realised::disk_margin`]).
+    pub disk_margin: Option<f64>,
+    /// The realised controller's frequency response: per bin, `[Hz]` and `K[control][sensor]`.
+    pub frequency_hz: Vec<f64>,
+    pub controller: Vec<Vec<Vec<c64>>>,
 }
 
 /// Everything GLA needs at a flight point besides the spec.
@@ -105,12 +126,19 @@ pub struct GlaFlightPoint<'a> {
     pub gusts: Vec<Gust>,
     /// Seconds to factor the tables.
     pub tables_s: f64,
+    /// The flight point's index.
+    index: usize,
 }
 
 /// One region's bounds at a flight point: its stations, their budgets, the transfer functions
 /// with its controls and one outcome per gust.
 pub struct RegionBounds {
     pub stations: Stations,
+    /// The region's plant for the causal controller (outputs: the RBM, then the monitors),
+    /// when the spec names sensors.
+    pub plant: Option<Plant>,
+    pub monitors: Vec<gla::Monitor>,
+    pub hinge: faer::Mat<f64>,
     pub budgets: Vec<[f64; 2]>,
     pub transfer: TransferFunctions,
     pub outcomes: Vec<GlaOutcome>,
@@ -169,6 +197,7 @@ impl<'a> GlaFlightPoint<'a> {
             },
             gusts,
             tables_s,
+            index: point.index,
         })
     }
 
@@ -193,7 +222,28 @@ impl<'a> GlaFlightPoint<'a> {
         let clock = std::time::Instant::now();
         let stations = Stations::new(model, chordwise);
         let controls = stations.controls(model, self.tables.n_panels());
-        let transfer = self.tables.transfer(&controls);
+        let sensors = spec
+            .sensors
+            .iter()
+            .map(|s| s.parse::<Sensor>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
+        let transfer = self
+            .tables
+            .transfer_with_sensors(&controls, &sensors)
+            .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
+        let monitors = gla::monitors(&self.monitored, envelope, &self.sections);
+        let plant = (!sensors.is_empty()).then(|| {
+            let channels: Vec<usize> = std::iter::once(RBM_CHANNEL)
+                .chain(monitors.iter().map(|m| m.channel))
+                .collect();
+            let shortest = spec
+                .gradients_m
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            Plant::of_transfer(&transfer, &channels, shortest)
+        });
         let transfer_s = clock.elapsed().as_secs_f64();
         let budgets = stations.budgets(budgets);
         let glapoint = GlaPoint {
@@ -202,7 +252,7 @@ impl<'a> GlaFlightPoint<'a> {
             budgets: budgets.clone(),
             rbm_channel: RBM_CHANNEL,
             rbm_one_g: self.rbm_one_g_nm(),
-            monitors: gla::monitors(&self.monitored, envelope, &self.sections),
+            monitors: monitors.clone(),
             hinge_scale_nm,
             rate_per_s: spec.downwash_rate_per_s,
             knot_spacing_s: spec.knot_spacing_s,
@@ -234,8 +284,12 @@ impl<'a> GlaFlightPoint<'a> {
                 .collect::<Result<_, _>>()?
         };
         let bounds_s = clock.elapsed().as_secs_f64();
+        let hinge = glapoint.hinge.clone();
         Ok(RegionBounds {
             stations,
+            plant,
+            monitors,
+            hinge,
             budgets,
             transfer,
             outcomes,
@@ -258,6 +312,9 @@ pub fn run_point(
     let at = GlaFlightPoint::new(setup, inputs.point, inputs.envelope, spec)?;
     let RegionBounds {
         stations,
+        plant,
+        monitors,
+        hinge,
         budgets,
         transfer,
         outcomes: bounds,
@@ -273,6 +330,21 @@ pub fn run_point(
         record,
     )?;
     let factor_s = at.tables_s + transfer_s;
+    let causal = match &plant {
+        Some(plant) => Some(causal_at(
+            plant,
+            &at,
+            CausalParts {
+                monitors,
+                budgets: budgets.clone(),
+                hinge,
+                hinge_scale_nm: inputs.hinge_scale_nm,
+            },
+            spec,
+            record,
+        )?),
+        None => None,
+    };
     let rbm_channel = RBM_CHANNEL;
     let rbm_one_g = at.rbm_one_g_nm();
     let list = at.gusts.clone();
@@ -343,9 +415,92 @@ pub fn run_point(
         budgets,
         cases,
         law,
+        causal,
         factor_s,
         controls_s: transfer_s,
         bounds_s,
         tuning_s: clock.elapsed().as_secs_f64(),
     })
+}
+
+/// What the causal program takes from the region besides the plant.
+struct CausalParts {
+    monitors: Vec<gla::Monitor>,
+    budgets: Vec<[f64; 2]>,
+    hinge: faer::Mat<f64>,
+    hinge_scale_nm: f64,
+}
+
+/// The best causal controller of the region on `plant` at the flight point `at`, with its
+/// checks; `record` sees its program as `GLA causal`.
+fn causal_at(
+    plant: &Plant,
+    at: &GlaFlightPoint,
+    parts: CausalParts,
+    spec: &GlaSpec,
+    record: &(dyn Fn(&str, &LpSolver, &Solution) + Sync),
+) -> Result<CausalResult, OptimiseError> {
+    let design = Design {
+        n_taps: spec.n_taps,
+        tap_spacing_s: spec.tap_spacing_s,
+        actuator_bandwidth_hz: spec.actuator_bandwidth_hz,
+    };
+    let problem = CausalProblem {
+        plant,
+        gusts: at.gusts.clone(),
+        rbm_one_g: at.rbm_one_g_nm(),
+        monitors: parts.monitors,
+        budgets: parts.budgets,
+        rate_per_s: spec.downwash_rate_per_s,
+        hinge: parts.hinge,
+        hinge_scale_nm: parts.hinge_scale_nm,
+        weights: Weights {
+            hinge: spec.weights[0],
+            rbm: spec.weights[1],
+        },
+        design,
+        max_rounds: spec.max_rounds,
+    };
+    let outcome = gla_causal::solve(&problem, |solver, solution| {
+        record("GLA causal", solver, solution)
+    })
+    .map_err(OptimiseError::Solver)?;
+    let sensors = spec
+        .sensors
+        .iter()
+        .filter_map(|s| s.parse::<Sensor>().ok())
+        .collect();
+    let mut result = CausalResult {
+        sensors,
+        design,
+        resimulated_peak_nm: vec![None; at.gusts.len()],
+        disk_margin: None,
+        frequency_hz: Vec::new(),
+        controller: Vec::new(),
+        outcome,
+    };
+    if let Some(taps) = &result.outcome.taps {
+        let realised = Realised::new(plant, &design, taps);
+        for (g, gust) in at.gusts.iter().enumerate() {
+            let peak = realised.closed_loop_peaks(gust)[0];
+            result.resimulated_peak_nm[g] =
+                Some(problem.rbm_one_g + gust.amplitude_m_s.signum() * peak);
+        }
+        result.disk_margin = Some(realised.disk_margin());
+        result.frequency_hz = plant
+            .omega
+            .iter()
+            .map(|w| w / std::f64::consts::TAU)
+            .collect();
+        result.controller = realised
+            .k
+            .iter()
+            .map(|k| {
+                (0..k.nrows())
+                    .map(|g| (0..k.ncols()).map(|s| k[(g, s)]).collect())
+                    .collect()
+            })
+            .collect();
+    }
+    Ok(result)
 }

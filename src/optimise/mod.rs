@@ -12,6 +12,7 @@
 pub mod affine;
 pub mod export;
 pub mod gla;
+pub mod gla_causal;
 pub mod gla_study;
 pub mod lp;
 pub mod operator;
@@ -47,6 +48,8 @@ pub enum OptimiseError {
     Gust(usize, crate::gust::cs25::GustError),
     #[error("clarabel: {0}")]
     Solver(String),
+    #[error("flight point {0}: {1}")]
+    Sensor(usize, String),
     #[error("the optimiser works on the half model with images, not the full model")]
     FullModel,
     #[error("the optimiser needs a [structure]: MLA limits section loads")]

@@ -96,6 +96,19 @@ pub struct GlaSpec {
     /// it still breaks.
     #[serde(default = "default_max_rounds")]
     pub max_rounds: usize,
+    /// The causal controller's sensors (`"nz_cg"`, `"nz_wing:ETA"`, `"vane:X"`,
+    /// [`crate::gust::sensors`]); none: no causal bound.
+    #[serde(default)]
+    pub sensors: Vec<String>,
+    /// The causal controller's FIR taps and their spacing [s] ([`super::gla_causal`]).
+    #[serde(default = "default_taps")]
+    pub n_taps: usize,
+    #[serde(default = "default_tap_spacing")]
+    pub tap_spacing_s: f64,
+    /// A first-order actuator lag's bandwidth [Hz] on the causal controller's command; none:
+    /// an ideal actuator.
+    #[serde(default)]
+    pub actuator_bandwidth_hz: Option<f64>,
 }
 
 impl GlaSpec {
@@ -144,6 +157,14 @@ fn default_settle() -> f64 {
 
 fn default_max_rounds() -> usize {
     super::gla::DEFAULT_MAX_ROUNDS
+}
+
+fn default_taps() -> usize {
+    super::gla_causal::DEFAULT_TAPS
+}
+
+fn default_tap_spacing() -> f64 {
+    super::gla_causal::DEFAULT_TAP_SPACING_S
 }
 
 fn default_gla_weights() -> [f64; 2] {
@@ -204,6 +225,28 @@ pub(crate) fn check_gla(source: &str, gla: &GlaSpec) -> Result<(), InputError> {
             gla.max_rounds,
             "must be at least 1 (the first round solves the program's starting rows)",
         ));
+    }
+    for (k, sensor) in gla.sensors.iter().enumerate() {
+        if let Err(why) = sensor.parse::<crate::gust::sensors::Sensor>() {
+            return Err(InputError::new(
+                source,
+                format!("gla.sensors[{k}]"),
+                sensor,
+                why,
+            ));
+        }
+    }
+    if !(1..=400).contains(&gla.n_taps) {
+        return Err(InputError::new(
+            source,
+            "gla.n_taps",
+            gla.n_taps,
+            "must be from 1 to 400",
+        ));
+    }
+    positive(source, "gla.tap_spacing_s", gla.tap_spacing_s, 1.0)?;
+    if let Some(f) = gla.actuator_bandwidth_hz {
+        positive(source, "gla.actuator_bandwidth_hz", f, 1000.0)?;
     }
     for (k, eta) in gla.load_stations.iter().flatten().enumerate() {
         if !(eta.is_finite() && (0.0..=1.0).contains(eta)) {
