@@ -31,6 +31,8 @@ pub struct CausalRow {
     pub tap_spacing_s: f64,
     pub actuator_bandwidth_hz: Option<f64>,
     pub causal_status: String,
+    /// The engine's own word on the program solved last.
+    pub solver: String,
     pub worst_clean_peak_nm: f64,
     pub worst_controller_peak_nm: Option<f64>,
     pub worst_causal_peak_nm: Option<f64>,
@@ -98,6 +100,7 @@ pub fn summary_row(n: usize, gla: &GlaPointOutcome, causal: &CausalResult) -> Ca
         tap_spacing_s: o.tap_spacing_s,
         actuator_bandwidth_hz: causal.design.actuator_bandwidth_hz,
         causal_status: crate::optimise::study::PointOutcome::status(Some(&o.solution)),
+        solver: o.solution.solver_status.clone(),
         worst_clean_peak_nm: clean.map_or(0.0, |c| one_g + c),
         worst_controller_peak_nm: law.map(|v| one_g + v),
         worst_causal_peak_nm: causal_peak.map(|v| one_g + v),

@@ -698,7 +698,9 @@ pub fn solve(
         let seen = solver.lp().rows.len();
         solver.add_rows(&lp.rows[seen..]);
         let mut solution = solver.solve();
-        let nearly = solution.solver_status == "AlmostSolved";
+        // A round that stops just short of clarabel's tolerances (also after the simplex gave
+        // up on it) is near its optimum: the rows it breaks are the next round's anyway.
+        let nearly = solution.solver_status.starts_with("AlmostSolved");
         if !(solution.is_optimal() || nearly) {
             break solution;
         }
