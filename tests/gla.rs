@@ -472,8 +472,8 @@ fn the_causal_controller_closes_its_loop_to_its_programs_peaks() {
             (lp - closed).abs() <= 1e-6 * lp.abs(),
             "the program's peak {lp} against the closed loop's {closed}"
         );
-        // The law is one causal controller (its FIR truncation a point of the family,
-        // tests/gla_causal.rs); here it is far from the optimum.
+        // Not a theorem (the law has no C_loads, hinge term or lag, and is only nearly of the
+        // family, tests/gla_causal.rs), but with this margin a regression would show.
         assert!(
             number(row, "reduction_causal_pct") > number(row, "reduction_controller_pct"),
             "{row:?}"

@@ -146,9 +146,10 @@ fn clean_scale(plant: &Plant) -> f64 {
 /// the first-order hold's smoothing of the command between samples (its transform is
 /// `sinc^2(omega dt / 2)`, under `(omega dt)^2 / 12` of the gust's content at `omega`: about
 /// 5e-3 of the peak for these gusts, 0.6 s and 1.2 s long, at 15.6 ms). The optimum does a
-/// little better by sharpening around tap `j`, so: its zero-frequency gain is `-a / b`
-/// exactly (the steady gust is cancelled), tap `j` carries almost all of it, and its peak is
-/// no worse than the single tap's.
+/// little better by sharpening around tap `j` (taps of alternating sign beside it, which the
+/// hold's low-pass leaves nearly unseen), so: tap `j` carries almost all of the cancelling
+/// gain, the taps sum to `-a / b` within 2e-3, and the peak is no worse than the single
+/// tap's.
 #[test]
 fn a_vane_with_preview_cancels_the_gust_around_one_tap() {
     let j = 3;
@@ -211,7 +212,47 @@ fn the_realised_controller_reproduces_the_programs_peaks() {
             "gust {g}: closed loop {peak} against the program's {lp}"
         );
     }
-    assert!(realised.disk_margin() > 0.0);
+    // The disk margin by its definition, with the accelerometer's loop alone (the vane's
+    // row of P_yu is zero): 1 / max |1 + P_yu Q_acc| over the bins.
+    let largest = (0..plant.omega.len())
+        .map(|b| {
+            let d = Mat::from_fn(2, 2, |r, c| {
+                let p: c64 = plant.sensor_control[r][0][b] * realised.q[b][(0, c)];
+                if r == c { p + 1.0 } else { p }
+            });
+            d.singular_values().unwrap()[0]
+        })
+        .fold(0.0, f64::max);
+    let margin = realised.disk_margin();
+    assert!(
+        (margin - 1.0 / largest).abs() < 1e-12,
+        "{margin} against {}",
+        1.0 / largest
+    );
+    assert!(
+        margin < 1.0,
+        "the accelerometer's loop takes some of it: {margin}"
+    );
+}
+
+/// A loop with no feedback (a vane sees neither motion nor control) has the whole margin, and
+/// the margins of `alpha = 1/2` are the textbook ones: gains 1/1.5 and 2, phase 2 asin(1/4).
+#[test]
+fn a_loop_without_feedback_has_the_whole_disk_margin() {
+    let plant = plant(&[Sensor::Vane { preview_s: 0.05 }]);
+    let taps = vec![vec![vec![-0.3, 0.1, 0.05]]];
+    let realised = Realised::new(&plant, &design(3, 2), &taps);
+    assert!((realised.disk_margin() - 1.0).abs() < 1e-12);
+    let ([low, high], phase) = gla_causal::margins(0.5);
+    assert!(
+        (low - 20.0 * (1.0_f64 / 1.5).log10()).abs() < 1e-12,
+        "{low}"
+    );
+    assert!((high - 20.0 * 2.0_f64.log10()).abs() < 1e-12, "{high}");
+    assert!(
+        (phase - 2.0 * 0.25_f64.asin().to_degrees()).abs() < 1e-12,
+        "{phase}"
+    );
 }
 
 /// Each program's family holds the other's solutions: a second sensor (its taps 0) and twice

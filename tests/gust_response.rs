@@ -435,3 +435,72 @@ fn interpolated_tables_equal_direct_solves_between_the_grid() {
 /// See `interpolated_tables_equal_direct_solves_between_the_grid`.
 const SECTION_TOLERANCE: f64 = 2e-2;
 const WHOLE_AIRCRAFT_TOLERANCE: f64 = 0.35;
+
+/// The sensors of the causal controller (`downwash::gust::sensors`) against the channels and
+/// the kinematics they stand for, on the rigid wing in heave (no pitch): the CG's accelerometer
+/// is the load-factor channel; the vane reads the gust at its own position and the plunge's
+/// velocity, `alpha = w(X) / U - dh/dt / U` with `h = -n_z g / omega^2`; with nothing free it
+/// reads the gust alone, `exp(-i omega (X - x_0) / U) / U` per unit `W`.
+#[test]
+fn the_sensors_read_what_the_aircraft_does() {
+    use downwash::gust::FlightPointTables;
+    use downwash::gust::response::ControlColumns;
+    use downwash::gust::sensors::Sensor;
+    let aircraft = wing(2000.0);
+    let flexible = FlexibleAircraft::new(&aircraft, false).unwrap();
+    let point = &aircraft.flight_points[0];
+    let speed = point.speed_m_s();
+    let x0 = flexible
+        .lattice
+        .panels
+        .iter()
+        .map(|p| p.k.x)
+        .fold(f64::INFINITY, f64::min);
+    let vane_x = -3.0;
+    let sensors = [Sensor::NzCg, Sensor::Vane { x_m: vane_x }];
+    for freedom in [Freedom::Heave, Freedom::Fixed] {
+        let tables = FlightPointTables::new(
+            &flexible,
+            aircraft.mass.as_ref().unwrap(),
+            aircraft.reference.chord,
+            point,
+            freedom,
+            &DEFAULT_REDUCED_FREQUENCIES,
+        )
+        .unwrap();
+        let transfer = tables
+            .transfer_with_sensors(&ControlColumns::none(flexible.lattice.len()), &sensors)
+            .unwrap();
+        for (b, &w) in transfer.omega.iter().enumerate().skip(1) {
+            let nz = transfer.at(DN_Z, b);
+            assert!((transfer.sensor_at(0, b) - nz).norm() <= 1e-12 * nz.norm().max(1e-30));
+            let phase = -w * (vane_x - x0) / speed;
+            let gust = c64::new(phase.cos(), phase.sin()) / speed;
+            let plunge = c64::new(0.0, STANDARD_GRAVITY / (w * speed)) * nz;
+            let want = gust + plunge;
+            let got = transfer.sensor_at(1, b);
+            assert!(
+                (got - want).norm() <= 1e-9 * want.norm(),
+                "{freedom:?} bin {b}: vane {got} against {want}"
+            );
+        }
+    }
+    assert!(
+        "nz_wing:0.5"
+            .parse::<Sensor>()
+            .unwrap()
+            .row(
+                &downwash::gust::modal::ModalModel::new(
+                    &flexible,
+                    aircraft.mass.as_ref().unwrap(),
+                    Freedom::Heave,
+                    40.0
+                )
+                .unwrap(),
+                speed
+            )
+            .unwrap_err()
+            .contains("[structure]"),
+        "a wing accelerometer needs the beam"
+    );
+}

@@ -12,7 +12,8 @@
 //! linear on these knots, zero after `settle_s`) within C_defl, C_rate and C_loads; a causal
 //! controller such as [`crate::gust::controller`]'s law, which C_loads do not constrain, is
 //! not one of them, so no theorem orders the two; the best causal controller
-//! ([`super::gla_causal`]) is the number between them.
+//! ([`super::gla_causal`]) is the number that usually lies between them (on a common family
+//! of schedules the preview bounds it; these knots are coarser, so it is observed, not owed).
 //!
 //! **Parameterisation: a degree-1 B-spline in time.** The paper describes the movables by a
 //! B-spline over the span; here each spanwise control-point station (each control point with

@@ -270,15 +270,21 @@ impl<'a> Program<'a> {
             .map(|&(i, a)| a.abs() * largest_magnitude(&signals[i].clean[0]))
             .fold(0.0, f64::max)
             .max(f64::MIN_POSITIVE);
-        let sensor_scale = (0..plant.n_sensors())
+        let mut sensor_scale: Vec<f64> = (0..plant.n_sensors())
             .map(|s| {
                 of_gust
                     .iter()
                     .map(|&(i, a)| a.abs() * largest_magnitude(&signals[i].innovation[s]))
                     .fold(0.0, f64::max)
-                    .max(f64::MIN_POSITIVE)
             })
             .collect();
+        // A sensor that reads (next to) nothing in these gusts leaves its taps free of cost and
+        // of effect: scaled by the others' largest, they stay where the solver puts them
+        // instead of being divided by round-off.
+        let floor = 1e-12 * sensor_scale.iter().copied().fold(0.0, f64::max);
+        for v in &mut sensor_scale {
+            *v = v.max(floor).max(f64::MIN_POSITIVE);
+        }
         let index = Index {
             n_sensors: plant.n_sensors(),
             n_taps: problem.design.n_taps,
@@ -610,6 +616,11 @@ impl<'a> Program<'a> {
                 );
             }
         }
+        if out.is_empty() && count > 0 {
+            // Every broken sample sits beside a row already in the program that is broken by
+            // more (held only to the solver's tolerance): take the broken samples themselves.
+            out = self.broken_samples(x);
+        }
         out.sort_by(|a, b| b.0.total_cmp(&a.0));
         let out = out
             .into_iter()
@@ -617,6 +628,21 @@ impl<'a> Program<'a> {
             .map(|(_, gust, key, s)| (gust, key, s))
             .collect();
         (out, count, worst)
+    }
+
+    /// Every broken sample outside the program, with its violation.
+    fn broken_samples(&self, x: &[f64]) -> Vec<(f64, usize, Key, usize)> {
+        let mut out = Vec::new();
+        for gust in 0..self.of_gust.len() {
+            for (key, y) in self.histories(gust, x) {
+                for (s, v) in self.violation(key, &y, x).into_iter().enumerate() {
+                    if v > VIOLATION && !self.active[gust].contains(&(key, s)) {
+                        out.push((v, gust, key, s));
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// The first rows: each gust's RBM at its clean peak, and the commands' budgets every tap
@@ -808,11 +834,11 @@ impl<'a> Realised<'a> {
                     * hold
             });
             let p_yu = Mat::from_fn(n_s, n_c, |s, g| plant.sensor_control[s][g][b]);
-            let return_difference = Mat::<c64>::identity(n_s, n_s) + &p_yu * &qb;
+            let sensitivity_inverse = Mat::<c64>::identity(n_s, n_s) + &p_yu * &qb;
             // K = Q (I + P_yu Q)^-1, as (I + P_yu Q)^-T Q^T transposed.
             let kb = {
                 use faer::linalg::solvers::Solve;
-                let lu = return_difference.transpose().to_owned().partial_piv_lu();
+                let lu = sensitivity_inverse.transpose().to_owned().partial_piv_lu();
                 lu.solve(qb.transpose().to_owned()).transpose().to_owned()
             };
             q.push(qb);
@@ -850,21 +876,31 @@ impl<'a> Realised<'a> {
             .collect()
     }
 
-    /// The least singular value of the return difference `I - P_yu K` over the bins, `alpha`:
-    /// the loop keeps its stability for every simultaneous gain in `[1 / (1 + alpha),
-    /// 1 / (1 - alpha)]` and phase within `2 asin(alpha / 2)` in each loop (a disk margin).
+    /// The disk margin `alpha`: the least singular value over the bins of the return
+    /// difference `I - P_yu K` at the sensors, which is `(I + P_yu Q)^-1`, so `alpha = 1 /
+    /// max_b sigma_max(I + P_yu Q)` without inverting anything. The loop keeps its stability
+    /// for gains in `[1 / (1 + alpha), 1 / (1 - alpha)]` and phases within `2 asin(alpha / 2)`
+    /// applied simultaneously and independently in each sensor channel. Evaluated on the
+    /// window's bins only (1 / window apart, up to the tables' last `k`); a bin whose singular
+    /// values cannot be computed gives 0.
     pub fn disk_margin(&self) -> f64 {
         let plant = self.plant;
         let (n_c, n_s) = (plant.n_controls(), plant.n_sensors());
-        let mut least = f64::INFINITY;
+        let mut largest = 0.0_f64;
         for b in 0..plant.omega.len() {
             let p_yu = Mat::from_fn(n_s, n_c, |s, g| plant.sensor_control[s][g][b]);
-            let d = Mat::<c64>::identity(n_s, n_s) - &p_yu * &self.k[b];
-            if let Ok(values) = d.singular_values() {
-                least = least.min(values.iter().copied().fold(f64::INFINITY, f64::min));
+            let d = Mat::<c64>::identity(n_s, n_s) + &p_yu * &self.q[b];
+            let top = d
+                .singular_values()
+                .ok()
+                .and_then(|v| v.into_iter().reduce(f64::max))
+                .filter(|v| v.is_finite());
+            match top {
+                Some(v) => largest = largest.max(v),
+                None => return 0.0,
             }
         }
-        least
+        if largest > 0.0 { 1.0 / largest } else { 0.0 }
     }
 }
 
