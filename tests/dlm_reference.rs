@@ -351,10 +351,10 @@ fn at_mach_zero(lattice: &Lattice, frequency: f64) -> Oscillatory {
     .unwrap()
 }
 
-/// The half lattice of a rectangular wing of aspect ratio 200 (chord 1 m, span 200 m), with
-/// `n_chord` boxes along the chord and a 0.5 m strip next to the plane of symmetry (the
-/// two-dimensional checks' strip).
-fn very_high_aspect_ratio_wing(n_chord: usize) -> Lattice {
+/// The rectangular wing of aspect ratio 200 (chord 1 m, span 200 m), with `n_chord` boxes
+/// along the chord and a 0.5 m strip next to the plane of symmetry (the two-dimensional
+/// checks' strip), as a model; `more` is appended (mass, flight points).
+fn very_high_aspect_ratio_model(n_chord: usize, more: &str) -> downwash::model::Aircraft {
     let text = format!(
         r#"
 [reference]
@@ -384,10 +384,14 @@ n_span = 49
 leading_edge = [0.0, 100.0, 0.0]
 chord = 1.0
 twist_deg = 0.0
-"#
+{more}"#
     );
-    let aircraft = downwash::model::Aircraft::from_toml(&text, "aspect_ratio_200.toml").unwrap();
-    Lattice::half(&aircraft).unwrap()
+    downwash::model::Aircraft::from_toml(&text, "aspect_ratio_200.toml").unwrap()
+}
+
+/// The half lattice of [`very_high_aspect_ratio_model`].
+fn very_high_aspect_ratio_wing(n_chord: usize) -> Lattice {
+    Lattice::half(&very_high_aspect_ratio_model(n_chord, "")).unwrap()
 }
 
 /// The two-dimensional limit, against a published closed form: the mid-span strip of a
@@ -578,6 +582,130 @@ fn an_oscillating_flap_carries_theodorsens_lift_and_hinge_moment() {
         assert!(
             hinge_error < hinge_tolerance,
             "k = {k}: M_beta {hinge} against {hinge_expected}"
+        );
+    }
+}
+
+/// Issue 34 §3, the hinge moment from the whole unsteady pressure, through the gust
+/// response's own path (the DLM tables' panel rows, their interpolation in `k` and the
+/// transfer functions' hinge channel, `FlightPointTables::transfer_with_sensors`), against
+/// two references it cannot reach: Theodorsen's flap hinge moment (NACA Report 496, as in
+/// [`an_oscillating_flap_carries_theodorsens_lift_and_hinge_moment`]) and the DLM solved
+/// directly at the bin's own frequency, with no tables. The aspect-ratio-200 wing is held
+/// in place (`Freedom::Fixed`) at Mach 0.05 with the same 20 % flap on 20 boxes; the
+/// library's hinge weights of its root strip (`movables::hinge::starboard_strip_weights`)
+/// give its moment, positive trailing edge up for an upward load (Theodorsen's `M_beta /
+/// (rho U^2 b^2)` is per unit span in the flap's sense, so `M = -2 q b^2 width M_beta`). Tolerances: the
+/// Theodorsen one is the direct test's 11 % (the pressure's singularity at the hinge on 4
+/// boxes, the finite span; Mach 0.05 adds 0.1 %; measured 5.9, 7.1 and 8.4 % at k = 0.15,
+/// 0.45 and 0.9); the direct DLM is matched to 2e-3, what the cubic interpolation between
+/// the tabulated k reaches (measured 5.6e-4, 2.9e-5 and 2.1e-5).
+#[test]
+fn the_gust_responses_hinge_channel_is_theodorsens_and_the_direct_dlms() {
+    use downwash::aeroelastic::FlexibleAircraft;
+    use downwash::gust::FlightPointTables;
+    use downwash::gust::modal::Freedom;
+    use downwash::gust::response::ControlColumns;
+    use downwash::movables::hinge::{panels_aft_of, starboard_strip_weights};
+    use downwash::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
+    let mach = 0.05;
+    let speed = mach * 340.294;
+    let q = 0.5 * 1.225 * speed * speed;
+    let aircraft = very_high_aspect_ratio_model(
+        20,
+        &format!(
+            "
+[mass]
+total = 1000.0
+cg = [0.25, 0.0, 0.0]
+
+[[flight_point]]
+mach = {mach}
+altitude_m = 0.0
+q_pa = {q}
+"
+        ),
+    );
+    let flexible = FlexibleAircraft::new(&aircraft, false).unwrap();
+    let lattice = &flexible.lattice;
+    let n = lattice.len();
+    let panels = SurfacePanels::new(lattice, 0);
+    let region = Region::parse("y1=0.0,y2=1.0,c_mov=0.2,dy_cp=20.0").unwrap();
+    let spline = SplineSurface::new(region, SurfaceSpec::default(), panels.span_m).unwrap();
+    let basis = BasisMatrix::build(&spline, &panels).unwrap();
+    // Every control point alike: a plain flap.
+    let flap = ControlColumns::of_points(&basis, &panels, n).grouped(&vec![0; basis.n_ctrl], 1);
+    let area: Vec<f64> = lattice.panels.iter().map(|p| p.area).collect();
+    let strips = starboard_strip_weights(&basis, &panels, 0.8, &area);
+    let root = &strips[0];
+    let width = panels.strips[root.strip].width;
+    assert!(root.y < 0.5 && (width - 0.5).abs() < 1e-9 && root.weights.len() == 4);
+    let weights: Vec<(usize, f64)> = root.weights.iter().map(|&(p, w)| (p, q * w)).collect();
+    let point = &aircraft.flight_points[0];
+    let grid = [
+        0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.65, 0.8, 1.0, 1.25,
+    ];
+    let tables = FlightPointTables::with_hinge_panels(
+        &flexible,
+        aircraft.mass.as_ref().unwrap(),
+        1.0,
+        point,
+        Freedom::Fixed,
+        &grid,
+        &panels_aft_of(&panels, 0.2),
+    )
+    .unwrap();
+    let transfer = tables
+        .transfer_with_sensors(&flap, &[], std::slice::from_ref(&weights))
+        .unwrap();
+    let channel = transfer.hinge_channel(0);
+    let (b, x_hinge) = (0.5, 0.8);
+    let [_, t3, t4, t5, t10, t11, t12] = theodorsen_flap_functions((x_hinge - b) / b);
+    let pi = std::f64::consts::PI;
+    let i = c64::new(0.0, 1.0);
+    let u = point.speed_m_s();
+    // Between the tabulated k, where the interpolation is what is tested.
+    for k_wanted in [0.15, 0.45, 0.9] {
+        let bin = (0..transfer.omega.len())
+            .min_by(|&x, &y| {
+                let off = |w: f64| (w * b / u - k_wanted).abs();
+                off(transfer.omega[x]).total_cmp(&off(transfer.omega[y]))
+            })
+            .unwrap();
+        let omega = transfer.omega[bin];
+        let k = omega * b / u;
+        let moment = transfer.control_at(0, channel, bin);
+        let c = theodorsen(k);
+        let circulation = c * (c64::new(t10, 0.0) + i * (k * t11 / 2.0));
+        let m_beta = c64::new(-(t5 - t4 * t10) / pi - k * k * t3 / pi, 0.0)
+            + i * (k * t4 * t11 / (2.0 * pi))
+            - circulation * (t12 / pi);
+        let theodorsen_moment = -m_beta * (2.0 * q * b * b * width);
+        let a = Oscillatory::assemble(
+            lattice,
+            mach,
+            omega / u,
+            Symmetry::Symmetric,
+            Approximation::Desmarais,
+        )
+        .unwrap();
+        let w: Vec<c64> = (0..n)
+            .map(|j| c64::new(flap.downwash[(j, 0)], flap.rate_m[(j, 0)] * omega / u))
+            .collect();
+        let dcp = a.dcp(&w);
+        let direct: c64 = weights.iter().map(|&(p, wt)| dcp[p] * wt).sum();
+        let against_direct = (moment - direct).norm() / direct.norm();
+        let against_theodorsen = (moment - theodorsen_moment).norm() / theodorsen_moment.norm();
+        eprintln!(
+            "k = {k:.4}: hinge channel {moment:.4}, direct DLM {direct:.4} ({against_direct:.2e}), Theodorsen {theodorsen_moment:.4} ({against_theodorsen:.2e})"
+        );
+        assert!(
+            against_direct < 2e-3,
+            "k = {k}: the hinge channel {moment} against the direct DLM's {direct}"
+        );
+        assert!(
+            against_theodorsen < 0.11,
+            "k = {k}: the hinge channel {moment} against Theodorsen's {theodorsen_moment}"
         );
     }
 }

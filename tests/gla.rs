@@ -27,6 +27,11 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// The region of the spec, as `--region` takes it.
 const REGION: &str = "y1=0.0,y2=1.0,c_mov=0.2,dy_cp=3.0";
 
+/// The region's outboard 30 %: a fifth of the full trailing edge's knots and a third of its
+/// strips, whose programs an independent simplex solves in seconds (each strip's hinge rows
+/// are dense in every station's knots; on the full trailing edge microlp takes minutes).
+const OUTBOARD: (&str, &str) = ("y1 = 0.0", "y1 = 0.7");
+
 struct Study {
     scratch: Scratch,
     rows: Vec<HashMap<String, String>>,
@@ -70,6 +75,12 @@ fn study() -> &'static Study {
 /// The up gust's peak RBM from `downwash gust` at flight point 8, H = 50 m, with the region
 /// following `schedule`.
 fn forward(schedule: &std::path::Path) -> f64 {
+    up_gust(schedule)["peak_rbm_nm"].as_f64().unwrap()
+}
+
+/// The up gust's case of `downwash gust --json` at flight point 8, H = 50 m, with the region
+/// following `schedule`.
+fn up_gust(schedule: &std::path::Path) -> serde_json::Value {
     let value = common::json(&[
         "gust",
         &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
@@ -86,13 +97,13 @@ fn forward(schedule: &std::path::Path) -> f64 {
         "--json",
     ]);
     assert_eq!(value["peaks"], "samples");
-    let up = value["gusts"]
+    value["gusts"]
         .as_array()
         .unwrap()
         .iter()
         .find(|g| g["sign"].as_f64() == Some(1.0))
-        .unwrap();
-    up["peak_rbm_nm"].as_f64().unwrap()
+        .unwrap()
+        .clone()
 }
 
 #[test]
@@ -149,6 +160,72 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
         1e-6,
         "downwash gust --schedule against the program's peak",
     );
+}
+
+/// The hinge term from the whole pressure (issue 34, §3): at an optimum each strip's epigraph
+/// `t_j` is its peak `max_t |M_j(t)|`, so the program's hinge term, `w_hinge MLA_WINGS sum_j
+/// t_j / M_beta,max`, is the strips' peaks from a fresh forward response of the schedule
+/// (`hinge_peak_nm`, which never sees the program's rows) over one scale shared by both gusts:
+/// the two gusts' ratios agree only if the lazy rows found every strip's peak. `hinge.csv`'s
+/// strips add up to `hinge_peak_nm` on both wings, and under `hinge_load = "control"` (the
+/// spec's default) the gust alone moves no movable.
+#[test]
+fn the_hinge_term_is_every_strips_peak_from_a_forward_response() {
+    let study = study();
+    let ratios: Vec<f64> = study
+        .rows
+        .iter()
+        .map(|r| number(r, "hinge_peak_nm") / number(r, "objective_hinge"))
+        .collect();
+    assert!(ratios[0] > 0.0 && ratios[0].is_finite(), "{ratios:?}");
+    common::assert_close(
+        ratios[0],
+        ratios[1],
+        1e-6,
+        "M_beta,max / w_hinge from the up and the down gust",
+    );
+    let strips = read_csv(&study.scratch.0.join("out/hinge.csv"));
+    for row in &study.rows {
+        let direction = if row["sign"] == "1" { "up" } else { "down" };
+        let mine: Vec<&HashMap<String, String>> = strips
+            .iter()
+            .filter(|s| s["direction"] == direction && s["gradient_m"] == "50.0")
+            .collect();
+        assert!(mine.len() > 10, "{} strips", mine.len());
+        let both_wings: f64 = 2.0 * mine.iter().map(|s| number(s, "bound_peak_nm")).sum::<f64>();
+        common::assert_close(
+            both_wings,
+            number(row, "hinge_peak_nm"),
+            1e-9,
+            "hinge.csv's strips against results.csv",
+        );
+        for s in &mine {
+            assert_eq!(s["hinge_load"], "control");
+            assert_eq!(number(s, "clean_peak_nm"), 0.0);
+            assert_eq!(number(s, "one_g_nm"), 0.0);
+        }
+        // The up gust's schedule through `downwash gust --schedule`: its own tables, transfer
+        // functions and forward response give every strip's peak of the schedule's own load.
+        if direction == "up" {
+            let case = up_gust(&study.scratch.0.join("out").join(&row["schedule"]));
+            let peaks: Vec<f64> = case["peak_hinge_control_nm"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            assert_eq!(peaks.len(), mine.len(), "one peak per strip");
+            let largest = peaks.iter().fold(0.0_f64, |m, v| m.max(*v));
+            for (s, peak) in mine.iter().zip(&peaks) {
+                let ours = number(s, "bound_peak_nm");
+                assert!(
+                    (ours - peak).abs() <= 1e-6 * largest,
+                    "strip {}: hinge.csv {ours} against downwash gust {peak}",
+                    s["strip"]
+                );
+            }
+        }
+    }
 }
 
 #[test]
@@ -234,16 +311,19 @@ fn the_load_factor_law_reduces_the_increment_and_the_gap_is_the_difference() {
     }
 }
 
+/// Every program written agrees with microlp's simplex on its dual (strong duality: a program
+/// of many dense rows over fewer knots has a dual whose basis is the knots'), on the outboard
+/// 30 % of the span ([`OUTBOARD`]).
 #[test]
 fn every_gla_program_agrees_with_a_simplex() {
-    let study = study();
+    let study = &run("gla_outboard", &[OUTBOARD]);
     let dump = study.scratch.0.join("problems");
     let index = read_csv(&dump.join("index.csv"));
     let gla: Vec<_> = index.iter().filter(|r| r["problem"] == "GLA").collect();
     assert_eq!(gla.len(), 2, "the last program of each gust is written");
     for row in gla {
         let text = std::fs::read_to_string(dump.join(&row["file"])).unwrap();
-        let Simplex::Optimal(simplex) = simplex::solve_json(&text, &row["file"]) else {
+        let Simplex::Optimal(simplex) = simplex::solve_json_dual(&text, &row["file"]) else {
             panic!("{}: the simplex finds no optimum", row["file"]);
         };
         let clarabel: f64 = row["objective"].parse().unwrap();
@@ -313,6 +393,7 @@ fn the_worst_mode_lies_between_the_gusts_alone_and_their_sum() {
     let coarse = [
         ("knot_spacing_s = 0.1 ", "knot_spacing_s = 0.2 "),
         ("settle_s = 1.5", "settle_s = 0.5"),
+        OUTBOARD,
     ];
     let alone = run("gla_each_coarse", &coarse);
     let worst = run(
@@ -320,6 +401,7 @@ fn the_worst_mode_lies_between_the_gusts_alone_and_their_sum() {
         &[
             coarse[0],
             coarse[1],
+            coarse[2],
             ("mode = \"each\"", "mode = \"worst\""),
         ],
     );
@@ -331,7 +413,8 @@ fn the_worst_mode_lies_between_the_gusts_alone_and_their_sum() {
             .iter()
             .map(|row| {
                 let text = std::fs::read_to_string(dump.join(&row["file"])).unwrap();
-                let Simplex::Optimal(simplex) = simplex::solve_json(&text, &row["file"]) else {
+                let Simplex::Optimal(simplex) = simplex::solve_json_dual(&text, &row["file"])
+                else {
                     panic!("{}: the simplex finds no optimum", row["file"]);
                 };
                 let clarabel: f64 = row["objective"].parse().unwrap();

@@ -97,7 +97,7 @@ fn problem<'a>(plant: &'a Plant, design: Design, budget: f64) -> CausalProblem<'
         monitors: Vec::new(),
         budgets: vec![[-budget, budget]],
         rate_per_s: 1e3,
-        hinge: Mat::zeros(0, 1),
+        hinges: Vec::new(),
         hinge_scale_nm: 1.0,
         weights: Weights {
             hinge: 0.0,

@@ -342,7 +342,7 @@ fn interpolated_tables_equal_direct_solves_between_the_grid() {
         MAX_MODE_FREQUENCY_HZ,
     )
     .unwrap();
-    let rows = output_rows(&flexible, &modal);
+    let rows = output_rows(&flexible, &modal, &[]);
     let point = &aircraft.flight_points[7];
     let c_ref = aircraft.reference.chord;
     let grid = DEFAULT_REDUCED_FREQUENCIES;
@@ -469,7 +469,7 @@ fn the_sensors_read_what_the_aircraft_does() {
         )
         .unwrap();
         let transfer = tables
-            .transfer_with_sensors(&ControlColumns::none(flexible.lattice.len()), &sensors)
+            .transfer_with_sensors(&ControlColumns::none(flexible.lattice.len()), &sensors, &[])
             .unwrap();
         for (b, &w) in transfer.omega.iter().enumerate().skip(1) {
             let nz = transfer.at(DN_Z, b);

@@ -9,6 +9,9 @@
 //! - `schedules/fp{n}_h{H}_{up|down}.csv`: `time_s,i,l,value`, the control net's format with
 //!   the knot's time, every control point of every knot;
 //! - `controller.csv`: the tuned law per flight point;
+//! - `hinge.csv`, one row per flight point, gust and starboard strip: the strip's peak hinge
+//!   moment from the unsteady pressures on its movable panels under the spec's `hinge_load`,
+//!   clean (the gust alone; 0 under `control`) and under the bound's schedule;
 //! - `figures/`: per flight point the RBM against time in its critical gust (clean, bound,
 //!   controller), the schedule's downwash over the region at its largest, and the peak RBM
 //!   against the gradient.
@@ -38,6 +41,22 @@ pub struct GlaArgs {
     /// Write into `--out` even if it holds files downwash did not write.
     #[arg(long)]
     pub force: bool,
+}
+
+/// One row of `hinge.csv`: a strip's peak hinge moment in one gust (module docs).
+#[derive(Debug, Serialize)]
+struct HingeRow {
+    flight_point: usize,
+    gradient_m: f64,
+    direction: &'static str,
+    strip: usize,
+    /// Mid-span of the strip [m].
+    y_m: f64,
+    hinge_load: &'static str,
+    /// The 1 g trim's moment, in every peak (0 under `control`) [N m].
+    one_g_nm: f64,
+    clean_peak_nm: Option<f64>,
+    bound_peak_nm: Option<f64>,
 }
 
 /// One row of `results.csv` (the columns first).
@@ -160,6 +179,7 @@ pub fn write_gla(
     let mut rows = Vec::new();
     let mut controllers = Vec::new();
     let mut causals = Vec::new();
+    let mut hinges = Vec::new();
     for point in points {
         let n = point.flight_point;
         let Some(gla) = &point.gla else {
@@ -174,6 +194,22 @@ pub fn write_gla(
             }
             continue;
         };
+        for case in &gla.cases {
+            let b = &case.bound;
+            for (j, strip) in gla.hinges.iter().enumerate() {
+                hinges.push(HingeRow {
+                    flight_point: n,
+                    gradient_m: b.gust.gradient_m,
+                    direction: b.gust.direction(),
+                    strip: j,
+                    y_m: strip.y_m,
+                    hinge_load: gla.hinge_load.name(),
+                    one_g_nm: strip.one_g,
+                    clean_peak_nm: b.hinge_clean_peaks_nm.get(j).copied(),
+                    bound_peak_nm: b.hinge_bound_peaks_nm.get(j).copied(),
+                });
+            }
+        }
         for (g, case) in gla.cases.iter().enumerate() {
             let mut row = case_row(folder, point, gla, case, &region, &loaded.spec.surface)?;
             if let Some(causal) = &gla.causal {
@@ -211,6 +247,7 @@ pub fn write_gla(
     }
     write_csv(&folder.join("results.csv"), &rows, "results")?;
     write_csv(&folder.join("controller.csv"), &controllers, "controller")?;
+    write_csv(&folder.join("hinge.csv"), &hinges, "hinge")?;
     if !causals.is_empty() {
         write_csv(&folder.join("causal.csv"), &causals, "causal")?;
     }

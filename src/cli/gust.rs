@@ -24,6 +24,8 @@ use crate::gust::response::{
 };
 use crate::gust::{FlightPointGusts, ResponseError};
 use crate::model::{Aircraft, InputError};
+use crate::movables::hinge::{StripWeights, starboard_strip_weights};
+use crate::optimise::gla::largest_magnitude;
 use crate::report::plot::{Plot, Series, line_plot};
 use crate::trim::{Manoeuvre, TrimSetup, trim};
 use clap::Args;
@@ -70,13 +72,14 @@ pub struct GustArgs {
 }
 
 /// The movable of `--region` and its `--schedule`: the control inputs (one per control point:
-/// its downwash and rate term, `n_panels x n_ctrl`) and the schedule, checked.
+/// its downwash and rate term, `n_panels x n_ctrl`), the schedule, checked, and its starboard
+/// strips' hinge weights at dynamic pressure `q_pa` ([`crate::movables::hinge`]).
 fn scheduled_movable(
     args: &GustArgs,
     aircraft: &Aircraft,
     lattice: &crate::aero::Lattice,
-    file: &str,
-) -> anyhow::Result<Option<(ControlColumns, Schedule)>> {
+    (file, q_pa): (&str, f64),
+) -> anyhow::Result<Option<(ControlColumns, Schedule, Vec<StripWeights>)>> {
     use crate::movables::{BasisMatrix, Region, SplineSurface, SurfacePanels, SurfaceSpec};
     let (region_text, path) = match (&args.region, &args.schedule) {
         (None, None) => return Ok(None),
@@ -119,7 +122,12 @@ fn scheduled_movable(
     let basis = BasisMatrix::build(&spline, &panels).map_err(bad_region)?;
     let columns = ControlColumns::of_points(&basis, &panels, lattice.len());
     let schedule = read_schedule(path, spline.n_ctrl_u(), spline.n_ctrl_v())?;
-    Ok(Some((columns, schedule)))
+    let area: Vec<f64> = lattice.panels.iter().map(|p| p.area).collect();
+    let mut strips = starboard_strip_weights(&basis, &panels, 1.0 - region.c_mov, &area);
+    for strip in &mut strips {
+        strip.weights.iter_mut().for_each(|(_, w)| *w *= q_pa);
+    }
+    Ok(Some((columns, schedule, strips)))
 }
 
 /// Reads `time_s,i,l,value`: knots from `t = 0` in increasing time (not necessarily evenly
@@ -238,6 +246,9 @@ struct GustJson {
     schedule: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     one_g: Option<OneG>,
+    /// With a schedule, the mid-span of each starboard strip of its region [m].
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    hinge_strips_y_m: Vec<f64>,
     gusts: Vec<GustCase>,
     critical: Critical,
 }
@@ -271,6 +282,13 @@ struct GustCase {
     tip_deflection_m: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     rbm_nm: Option<Vec<f64>>,
+    /// With a schedule, per starboard strip of its region (`hinge_strips_y_m`), the peak
+    /// `|M_j|` over the samples, increments over 1 g: from the whole unsteady pressure on the
+    /// strip's movable panels, and from the schedule's own (the gust left out) [N m].
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    peak_hinge_nm: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    peak_hinge_control_nm: Vec<f64>,
     #[serde(skip)]
     history: History,
     #[serde(skip)]
@@ -384,7 +402,7 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         )
         .into());
     }
-    let scheduled = scheduled_movable(args, &aircraft, &flexible.lattice, &file)?;
+    let scheduled = scheduled_movable(args, &aircraft, &flexible.lattice, (&file, point.q_pa))?;
     let one_g = match flexible.structure() {
         Some(_) => Some(one_g_state(
             &aircraft,
@@ -395,7 +413,10 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         None => None,
     };
     let none = ControlColumns::none(flexible.lattice.len());
-    let controls = scheduled.as_ref().map_or(&none, |(c, _)| c);
+    let controls = scheduled.as_ref().map_or(&none, |(c, _, _)| c);
+    let hinge_rows: Vec<Vec<(usize, f64)>> = scheduled.as_ref().map_or_else(Vec::new, |s| {
+        s.2.iter().map(|strip| strip.weights.clone()).collect()
+    });
     let gusts = FlightPointGusts::with_controls(
         &flexible,
         &mass,
@@ -404,12 +425,17 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         freedom,
         &DEFAULT_REDUCED_FREQUENCIES,
         controls,
+        &hinge_rows,
     )
     .map_err(|e| super::explain_response(e, &file, &point_key, mass.pitch_inertia))?;
     let speed = point.speed_m_s();
     let has_sections = gusts.transfer.n_stations > 0;
+    let n_stations = gusts.transfer.n_stations;
     let mut cases = Vec::new();
-    let schedule = scheduled.as_ref().map(|(_, s)| s);
+    let schedule = scheduled.as_ref().map(|(_, s, _)| s);
+    let hinge_channels: Vec<usize> = (0..hinge_rows.len())
+        .map(|j| gusts.transfer.hinge_channel(j))
+        .collect();
     for design in &designs {
         let up = gusts
             .transfer
@@ -418,12 +444,25 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         for sign in [1.0, -1.0] {
             if let Some(schedule) = schedule {
                 // The schedule acts as it is in both gusts (it is not mirrored with the gust).
-                let history = gusts.transfer.history_with(
+                let mut history = gusts.transfer.history_with(
                     design.gradient_m,
                     sign * design.design_tas_m_s,
                     Some(schedule),
                 );
-                cases.push(case(design, sign, history, written_s, one_g.as_ref(), true));
+                // The strips' hinge moments (issue 34, section 3): all of the pressure, and
+                // the schedule's own (its history without the gust).
+                let own = gusts.transfer.channels_with(
+                    design.gradient_m,
+                    0.0,
+                    Some(schedule),
+                    &hinge_channels,
+                );
+                let all: Vec<Vec<f64>> = history.channels.split_off(SECTIONS + 3 * n_stations);
+                let mut gust_case = case(design, sign, history, written_s, one_g.as_ref(), true);
+                gust_case.peak_hinge_nm = all.iter().map(|h| largest_magnitude(h)).collect();
+                gust_case.peak_hinge_control_nm =
+                    own.iter().map(|h| largest_magnitude(h)).collect();
+                cases.push(gust_case);
                 continue;
             }
             let history = History {
@@ -473,6 +512,9 @@ pub fn run(args: &GustArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         },
         schedule: args.schedule.as_ref().map(|p| p.display().to_string()),
         one_g,
+        hinge_strips_y_m: scheduled
+            .as_ref()
+            .map_or_else(Vec::new, |s| s.2.iter().map(|strip| strip.y).collect()),
         gusts: cases,
         critical,
     };
@@ -572,6 +614,8 @@ fn case(
         rbm_nm: sections.map(|g| kept.channels[rbm].iter().map(|v| v + g.rbm_nm).collect()),
         history: kept,
         written,
+        peak_hinge_nm: Vec::new(),
+        peak_hinge_control_nm: Vec::new(),
     }
 }
 

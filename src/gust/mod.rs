@@ -48,6 +48,9 @@ pub struct FlightPointTables<'a> {
     q_pa: f64,
     pub modal: ModalModel,
     pub tables: gaf::AeroTables,
+    /// The panels whose `dcp` the tables hold (for hinge moments) and the row of the first.
+    hinge_panels: Vec<usize>,
+    first_panel_row: usize,
 }
 
 impl<'a> FlightPointTables<'a> {
@@ -62,12 +65,36 @@ impl<'a> FlightPointTables<'a> {
         freedom: Freedom,
         reduced_frequencies: &[f64],
     ) -> Result<Self, ResponseError> {
+        Self::with_hinge_panels(
+            flexible,
+            mass,
+            c_ref,
+            point,
+            freedom,
+            reduced_frequencies,
+            &[],
+        )
+    }
+
+    /// [`Self::new`] with rows for the `dcp` of `hinge_panels` as well, so that the hinge
+    /// moments of any region on them are channels ([`Self::transfer_with_sensors`]). Each
+    /// panel costs the factoring about as much as a station's three section loads.
+    pub fn with_hinge_panels(
+        flexible: &'a FlexibleAircraft,
+        mass: &Mass,
+        c_ref: f64,
+        point: &FlightPoint,
+        freedom: Freedom,
+        reduced_frequencies: &[f64],
+        hinge_panels: &[usize],
+    ) -> Result<Self, ResponseError> {
         let speed_m_s = point.speed_m_s();
         if speed_m_s <= 0.0 {
             return Err(ResponseError::ZeroSpeed);
         }
         let modal = ModalModel::new(flexible, mass, freedom, modal::MAX_MODE_FREQUENCY_HZ)?;
-        let rows = response::output_rows(flexible, &modal);
+        let rows = response::output_rows(flexible, &modal, hinge_panels);
+        let first_panel_row = rows.nrows() - hinge_panels.len();
         let tables = gaf::AeroTables::compute(
             &flexible.lattice,
             point.mach,
@@ -83,6 +110,8 @@ impl<'a> FlightPointTables<'a> {
             q_pa: point.q_pa,
             modal,
             tables,
+            hinge_panels: hinge_panels.to_vec(),
+            first_panel_row,
         })
     }
 
@@ -94,38 +123,63 @@ impl<'a> FlightPointTables<'a> {
     /// The transfer functions of the gust and of `controls` (each input's downwash and rate
     /// term on the panels, [`TransferFunctions::with_controls`]).
     pub fn transfer(&self, controls: &ControlColumns) -> TransferFunctions {
-        self.transfer_of_rows(controls, &[])
-    }
-
-    fn transfer_of_rows(
-        &self,
-        controls: &ControlColumns,
-        rows: &[sensors::SensorRow],
-    ) -> TransferFunctions {
         TransferFunctions::with_sensors(
             self.flexible,
             &self.modal,
             &self.tables,
             [self.c_ref, self.speed_m_s, self.q_pa],
             controls,
-            rows,
+            &[],
+            &[],
         )
     }
 
-    /// [`Self::transfer`] with the transfer functions of `sensors` too.
+    /// [`Self::transfer`] with the transfer functions of `sensors` and the hinge moments of
+    /// `hinges` too: per strip, `(panel, w)` with the strip's moment `sum w dcp_panel` (`w` in
+    /// N m per unit `dcp`: `coverage q A r`, as [`crate::movables::hinge`] weighs a panel).
     ///
     /// # Errors
-    /// A sensor this model cannot carry ([`sensors::Sensor::row`]).
+    /// A sensor this model cannot carry ([`sensors::Sensor::row`]), or a hinge panel the
+    /// tables do not hold ([`Self::with_hinge_panels`]).
     pub fn transfer_with_sensors(
         &self,
         controls: &ControlColumns,
         sensors: &[sensors::Sensor],
+        hinges: &[Vec<(usize, f64)>],
     ) -> Result<TransferFunctions, String> {
         let rows = sensors
             .iter()
             .map(|s| s.row(&self.modal, self.speed_m_s))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(self.transfer_of_rows(controls, &rows))
+        let hinge_rows = hinges
+            .iter()
+            .map(|strip| {
+                strip
+                    .iter()
+                    .map(|&(panel, w)| {
+                        self.hinge_panels
+                            .iter()
+                            .position(|&p| p == panel)
+                            .map(|i| (self.first_panel_row + i, w))
+                            .ok_or_else(|| {
+                                format!(
+                                    "panel {panel} carries a hinge moment but the gust tables \
+                                     hold no row for it (a region deeper than the tables' zone)"
+                                )
+                            })
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(TransferFunctions::with_sensors(
+            self.flexible,
+            &self.modal,
+            &self.tables,
+            [self.c_ref, self.speed_m_s, self.q_pa],
+            controls,
+            &rows,
+            &hinge_rows,
+        ))
     }
 }
 
@@ -149,11 +203,15 @@ impl FlightPointGusts {
             freedom,
             reduced_frequencies,
             &ControlColumns::none(flexible.lattice.len()),
+            &[],
         )
     }
 
     /// [`Self::new`] with control inputs: each a downwash distribution on the lattice's panels
-    /// and its rate term ([`TransferFunctions::with_controls`]).
+    /// and its rate term ([`TransferFunctions::with_controls`]), and the strips' hinge
+    /// moments `hinges` as channels (each `(panel, w)` with `M = sum w dcp`,
+    /// [`FlightPointTables::transfer_with_sensors`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn with_controls(
         flexible: &FlexibleAircraft,
         mass: &Mass,
@@ -162,10 +220,23 @@ impl FlightPointGusts {
         freedom: Freedom,
         reduced_frequencies: &[f64],
         controls: &ControlColumns,
+        hinges: &[Vec<(usize, f64)>],
     ) -> Result<Self, ResponseError> {
-        let tables =
-            FlightPointTables::new(flexible, mass, c_ref, point, freedom, reduced_frequencies)?;
-        let transfer = tables.transfer(controls);
+        let mut panels: Vec<usize> = hinges.iter().flatten().map(|&(p, _)| p).collect();
+        panels.sort_unstable();
+        panels.dedup();
+        let tables = FlightPointTables::with_hinge_panels(
+            flexible,
+            mass,
+            c_ref,
+            point,
+            freedom,
+            reduced_frequencies,
+            &panels,
+        )?;
+        let transfer = tables
+            .transfer_with_sensors(controls, &[], hinges)
+            .expect("every hinge panel is in the tables");
         Ok(Self {
             modal: tables.modal,
             transfer,

@@ -24,7 +24,10 @@
 //! **Outputs** (channels): the load-factor increment at the CG `-omega^2 h / g`, the pitch
 //! [deg], the tip's deflection relative to the fuselage, the lift of both halves, and the
 //! section loads at the stations: the pressures' (`q P` on the total downwash), the beam's
-//! inertia (`-omega^2` times the coordinates' inertia loads) and the strut's. Histories come
+//! inertia (`-omega^2` times the coordinates' inertia loads) and the strut's, then the hinge
+//! moments of the strips a caller names ([`Self::with_sensors`]'s `hinges`: each a sum of the
+//! movable panels' unsteady pressures times their arms, gust, motion and control alike, from
+//! the tables' panel rows, [`output_rows`]; the movable's own inertia is left out). Histories come
 //! from an inverse FFT (rustfft); the frequencies above the tables' last `k` are left out (a
 //! low-pass: the CS-25 gusts have under 1 % of their spectrum there). Peaks are refined by a
 //! parabola through the three samples around each extreme.
@@ -122,7 +125,13 @@ pub struct TransferFunctions {
     sensor: Mat<c64>,
     sensor_control: Vec<Mat<c64>>,
     pub n_stations: usize,
+    /// The hinge channels follow the stations' ([`Self::hinge_channel`]).
+    pub n_hinges: usize,
 }
+
+/// One strip's hinge moment in the tables' panel rows: `M = sum w dcp_r` over its `(row, w)`,
+/// `w` in N m per unit `dcp` (`coverage q A r`, as [`crate::movables::hinge`] weighs a panel).
+pub type HingeRow = Vec<(usize, f64)>;
 
 /// The time histories of every channel.
 pub struct History {
@@ -185,11 +194,14 @@ impl TransferFunctions {
             [c_ref, speed_m_s, q_pa],
             controls,
             &[],
+            &[],
         )
     }
 
     /// [`Self::with_controls`] with the transfer functions of `sensors` as well, from the gust
-    /// ([`Self::sensor_at`]) and from each control ([`Self::sensor_control_at`]).
+    /// ([`Self::sensor_at`]) and from each control ([`Self::sensor_control_at`]), and the
+    /// strips' hinge moments `hinges` as channels ([`Self::hinge_channel`]; their rows must be
+    /// the tables' panel rows).
     pub fn with_sensors(
         flexible: &FlexibleAircraft,
         modal: &ModalModel,
@@ -197,6 +209,7 @@ impl TransferFunctions {
         [c_ref, speed_m_s, q_pa]: [f64; 3],
         controls: &ControlColumns,
         sensors: &[SensorRow],
+        hinges: &[HingeRow],
     ) -> Self {
         let n = modal.len();
         let lattice = &flexible.lattice;
@@ -273,7 +286,7 @@ impl TransferFunctions {
         let control_tables = pressure_of(controls.downwash.as_ref());
         let rate_tables = pressure_of(controls.rate_m.as_ref());
         let n_stations = modal.inertia_sections.as_ref().map_or(0, |m| m.nrows() / 3);
-        let n_channels = SECTIONS + 3 * n_stations;
+        let n_channels = SECTIONS + 3 * n_stations + hinges.len();
         let mut transfer = Mat::<c64>::zeros(n_channels, n_bins);
         let mut control = vec![Mat::<c64>::zeros(n_channels, n_bins); n_controls];
         let mut sensor = Mat::<c64>::zeros(sensors.len(), n_bins);
@@ -358,6 +371,14 @@ impl TransferFunctions {
                         column[(SECTIONS + s, b)] = aero(n + 1 + s) + structural;
                     }
                 }
+                // A panel row's value is its dcp per unit dynamic pressure, and the hinge
+                // weights carry q.
+                for (h, row) in hinges.iter().enumerate() {
+                    column[(SECTIONS + 3 * n_stations + h, b)] = row
+                        .iter()
+                        .map(|&(r, weight)| aero(r) * (weight / q_pa))
+                        .sum();
+                }
             }
         }
         Self {
@@ -371,7 +392,13 @@ impl TransferFunctions {
             sensor,
             sensor_control,
             n_stations,
+            n_hinges: hinges.len(),
         }
+    }
+
+    /// The channel of hinge row `h` of [`Self::with_sensors`]'s `hinges`.
+    pub fn hinge_channel(&self, h: usize) -> usize {
+        SECTIONS + 3 * self.n_stations + h
     }
 
     /// The number of sensors.
@@ -507,6 +534,31 @@ impl TransferFunctions {
         synthesis.run(self.omega.len(), |b| {
             self.control[input][(channel, b)] * hat_spectrum(self.omega[b], left_s, right_s)
         })
+    }
+
+    /// One sample of [`Self::hat_response`]: its value `sample` samples after the hat's
+    /// centre, from the spectrum's sum (no FFT), for the rare row that needs one value.
+    pub fn hat_value(
+        &self,
+        gradient_m: f64,
+        input: usize,
+        channel: usize,
+        [left_s, right_s]: [f64; 2],
+        sample: usize,
+    ) -> f64 {
+        let (samples, _) = self.grid(gradient_m);
+        let turn = TAU * (sample % samples) as f64 / samples as f64;
+        let sum: f64 = (0..self.omega.len())
+            .map(|b| {
+                let y = self.control[input][(channel, b)]
+                    * hat_spectrum(self.omega[b], left_s, right_s);
+                let phase = turn * b as f64;
+                // A real history's bins b and samples - b are conjugates (Synthesis::run).
+                let both = if b == 0 { 1.0 } else { 2.0 };
+                both * (y * c64::new(phase.cos(), phase.sin())).re
+            })
+            .sum();
+        sum / self.window_s
     }
 }
 
@@ -663,19 +715,25 @@ impl History {
 
 /// The output rows of the tables for `modal` on `flexible` (`n_rows x n_panels`, per unit
 /// `dcp` at unit dynamic pressure): the coordinates' generalised forces, the half model's lift,
-/// then the section loads at every station (none without a structure).
-pub fn output_rows(flexible: &FlexibleAircraft, modal: &ModalModel) -> Mat<f64> {
+/// the section loads at every station (none without a structure), then the `dcp` of each of
+/// `panels` (for hinge moments, [`HingeRow`]).
+pub fn output_rows(flexible: &FlexibleAircraft, modal: &ModalModel, panels: &[usize]) -> Mat<f64> {
     let lattice = &flexible.lattice;
     let n = modal.len();
     let sections = flexible.pressure_to_sections();
     let n_sections = sections.map_or(0, |s| s.nrows());
-    Mat::from_fn(n + 1 + n_sections, lattice.len(), |r, j| {
+    let first_panel_row = n + 1 + n_sections;
+    Mat::from_fn(first_panel_row + panels.len(), lattice.len(), |r, j| {
         if r < n {
             modal.force[(r, j)]
         } else if r == n {
             lattice.panels[j].area * lattice.panels[j].normal.z
-        } else {
+        } else if r < first_panel_row {
             sections.expect("rows past the lift are sections")[(r - n - 1, j)]
+        } else if panels[r - first_panel_row] == j {
+            1.0
+        } else {
+            0.0
         }
     })
 }

@@ -79,6 +79,61 @@ pub fn strip_moments(
     moments.into_iter().flatten().collect()
 }
 
+/// One starboard strip's hinge moment as a sum over its covered panels: `M = q sum w dcp`
+/// over `(panel, w)`, `w = coverage A r` [m^3] (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StripWeights {
+    /// Index into [`SurfacePanels::strips`].
+    pub strip: usize,
+    /// Mid-span of the strip [m].
+    pub y: f64,
+    pub weights: Vec<(usize, f64)>,
+}
+
+/// The hinge-arm weights of the starboard strips `basis` covers on `panels` (hinge line at
+/// `hinge_chord_fraction`; `area[panel]` the lattice panels' areas), root first.
+pub fn starboard_strip_weights(
+    basis: &BasisMatrix,
+    panels: &SurfacePanels,
+    hinge_chord_fraction: f64,
+    area: &[f64],
+) -> Vec<StripWeights> {
+    let mut strips: Vec<StripWeights> = Vec::new();
+    for row in &basis.rows {
+        let strip = &panels.strips[row.strip];
+        if strip.side != Side::Right {
+            continue;
+        }
+        let arm = (row.load_chord_fraction - hinge_chord_fraction) * strip.chord;
+        let weight = row.coverage * area[row.panel] * arm;
+        match strips.iter_mut().find(|s| s.strip == row.strip) {
+            Some(s) => s.weights.push((row.panel, weight)),
+            None => strips.push(StripWeights {
+                strip: row.strip,
+                y: strip.y,
+                weights: vec![(row.panel, weight)],
+            }),
+        }
+    }
+    strips.sort_by(|a, b| a.y.total_cmp(&b.y));
+    strips
+}
+
+/// The starboard panels of `panels` that a movable of chord fraction up to `c_mov` can cover:
+/// those reaching aft of the hinge line `1 - c_mov` (the panels whose pressures a gust
+/// response tabulates for hinge moments).
+pub fn panels_aft_of(panels: &SurfacePanels, c_mov: f64) -> Vec<usize> {
+    let hinge = 1.0 - c_mov;
+    panels
+        .strips
+        .iter()
+        .filter(|s| s.side == Side::Right)
+        .flat_map(|s| s.panels.iter())
+        .filter(|(_, [_, aft])| *aft > hinge + 1e-12)
+        .map(|&(j, _)| j)
+        .collect()
+}
+
 /// `M_beta = sum |M_strip|`.
 pub fn total(moments: &[StripMoment]) -> f64 {
     moments.iter().map(|m| m.m.abs()).sum()

@@ -21,8 +21,8 @@
 //! ([`Schedule`]), the knots close while the gust is on the aircraft and further apart after it
 //! ([`Knots`]). Degree 1 because every limit of a piecewise-linear
 //! history holds everywhere exactly when it holds at the knots: C_defl (the HQ budgets of
-//! Eq. 16, as for MLA), the rate limit `|u_{k+1} - u_k| <= r h` (C_rate) and the quasi-steady
-//! hinge moment. A degree-2 spline would need conservative convex-hull rows for all three.
+//! Eq. 16, as for MLA) and the rate limit `|u_{k+1} - u_k| <= r h` (C_rate). A degree-2
+//! spline would need conservative convex-hull rows for both.
 //! The first and last knots are 0: the schedule starts from the trim when the gust front
 //! reaches the aircraft's foremost panel (`t = 0`) and returns to it after the gust.
 //!
@@ -42,12 +42,17 @@
 //! (default [`DEFAULT_MAX_ROUNDS`]) a program whose optimum still breaks rows is reported
 //! [`Status::NotConverged`] with how many and the worst, and carries no bound.
 //!
-//! **Hinge moment.** Quasi-steady: each strip's hinge moment at a knot is the flexible
-//! aircraft's steady hinge moment of the knot's downwash (the affine model's own-load rows,
-//! Eq. 6), and the hinge term is `MLA_WINGS * sum_j max_k |M_j(t_k)| / M_beta,max` (the
-//! strip-wise peak, both wings; piecewise linear in time, so the knots hold the peaks). The
-//! unsteady part of a flap's hinge moment at these reduced frequencies (k < 0.3 for the gust's
-//! main content) is left out; the loads and the RBM are unsteady (DLM).
+//! **Hinge moment** (issue 34, §3). Each strip's hinge moment is a channel of the transfer
+//! functions: its covered panels' unsteady pressures times their arms from the hinge line
+//! (`coverage q A r`, as the steady Eqs. 11-12 weigh them), from the DLM tables' panel rows,
+//! under the spec's `hinge_load` as in the steady problems: `total` counts the gust's, the
+//! motion's and the control's pressures over the 1 g trim's; `control` only the control's own,
+//! with its unsteady and elastic response (the control's columns). The hinge term is
+//! `MLA_WINGS * sum_j max_t |M_j(t)| / M_beta,max` (the strip-wise peak over every sample of
+//! the window, both wings), with epigraph rows `|M_j(t_s)| <= t_j` taken in lazily as the RBM's
+//! are (at most [`HINGE_ROWS_PER_ROUND`] per strip and round). A strip's hat columns are many
+//! (every station, every knot) and wanted only for the rows of a round, so they are built for
+//! those rows and dropped: its histories between rounds come from forward responses.
 //!
 //! **Convergence.** The knots set N. A schedule that cancels a gust must change as fast as the
 //! gust does, so while the gust is on the aircraft the knots follow its length `2 H / V`
@@ -67,8 +72,8 @@ use super::affine::AffineModel;
 use super::lp::{Engine, Family, Lp, LpSolver, Sense, Solution, Status, default_engine};
 use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
 use crate::gust::response::{ControlColumns, SECTIONS, Schedule, TransferFunctions};
+use crate::movables::hinge::HingeLoad;
 use crate::trim::EnvelopeStation;
-use faer::Mat;
 
 /// The default knot spacing of the schedules [s] (module docs).
 pub const DEFAULT_KNOT_SPACING_S: f64 = 0.1;
@@ -87,6 +92,10 @@ pub const DEFAULT_SETTLE_S: f64 = 1.5;
 
 /// Rows added per round and channel, at most: the largest local maxima of the violation.
 const ROWS_PER_ROUND: usize = 400;
+
+/// Hinge rows added per round and strip, at most: a strip's history rings with many local
+/// maxima, and its epigraph binds at one or two of them.
+pub const HINGE_ROWS_PER_ROUND: usize = 4;
 
 /// Rounds of adding rows before giving up (`[gla] max_rounds`): the last round's optimum then
 /// has the status [`Status::NotConverged`], with the rows it still breaks.
@@ -148,19 +157,6 @@ impl Stations {
         out
     }
 
-    /// The steady hinge moment of each starboard strip per unit of each schedule
-    /// (`n_strips x count`, the model's own-load strip rows).
-    pub fn hinge(&self, model: &AffineModel) -> Mat<f64> {
-        let mut h = Mat::<f64>::zeros(model.strips.len(), self.count);
-        for j in 0..model.strips.len() {
-            let r = model.strip_row(j);
-            for c in 0..model.n_ctrl() {
-                h[(j, self.of_point[c])] += model.symmetric[(r, 2 + c)];
-            }
-        }
-        h
-    }
-
     /// A schedule per control point from one per station (the control net's form).
     pub fn per_point(&self, schedule: &Schedule) -> Schedule {
         Schedule {
@@ -209,6 +205,17 @@ pub fn monitors(
     out
 }
 
+/// A strip's hinge moment as a channel of the transfer functions (module docs, "Hinge
+/// moment").
+#[derive(Debug, Clone, PartialEq)]
+pub struct HingeChannel {
+    pub channel: usize,
+    /// Mid-span of the strip [m].
+    pub y_m: f64,
+    /// The 1 g trim's moment [N m]; 0 when the hinge load is the control's own.
+    pub one_g: f64,
+}
+
 /// Everything the GLA programs of one flight point share.
 pub struct GlaPoint<'a> {
     /// Built with one control per schedule ([`Stations::controls`]).
@@ -216,8 +223,9 @@ pub struct GlaPoint<'a> {
     pub stations: Stations,
     /// Per schedule, the C_defl interval (the HQ budgets of Eq. 16).
     pub budgets: Vec<[f64; 2]>,
-    /// `n_strips x n_schedules` [N m per unit downwash].
-    pub hinge: Mat<f64>,
+    /// The starboard strips' hinge moments, and what load they count.
+    pub hinges: Vec<HingeChannel>,
+    pub hinge_load: HingeLoad,
     /// The root bending moment's channel and 1 g value.
     pub rbm_channel: usize,
     pub rbm_one_g: f64,
@@ -314,8 +322,12 @@ pub struct GlaOutcome {
     /// ([`TransferFunctions::history_with`]): 1 g plus its largest `|dRBM|` in the gust's
     /// direction [N m].
     pub rbm_resimulated_peak_nm: Option<f64>,
-    /// `MLA_WINGS sum_j max_k |M_j(t_k)|` of the schedule [N m].
+    /// `MLA_WINGS sum_j max_t |M_j(t)|` of the schedule, from a fresh forward response [N m].
     pub hinge_peak_nm: Option<f64>,
+    /// Per strip (the order of [`GlaPoint::hinges`]), `max_t |M_j(t)|`, clean and with the
+    /// schedule (empty without an optimum) [N m].
+    pub hinge_clean_peaks_nm: Vec<f64>,
+    pub hinge_bound_peaks_nm: Vec<f64>,
     /// The objective's RBM term `w_rbm r` at an optimum (the rest is the hinge term's); the
     /// program's, shared by every gust in the `worst` mode.
     pub objective_rbm: Option<f64>,
@@ -401,28 +413,47 @@ impl Knots {
 
 /// The responses of the program's channels: the clean history and, once a channel has rows,
 /// per schedule and hat shape (a knot's distances to its neighbours) the hat's at `t = 0`
-/// (`hats[c][g][shape][s]`). A channel without rows needs no hats: its history under a
+/// (`hats[c][g][shape][m]`). A channel without rows needs no hats: its history under a
 /// schedule is one forward response ([`Block::increments`]), so C_loads can watch every
-/// station of the envelope and pay for the columns of the few that bind.
+/// station of the envelope and pay for the columns of the few that bind. A strip's hinge
+/// channel keeps its hats only over the delays `-L..2 L` (`L` the last knot's sample), where
+/// the rows of the schedule's span need them; a row later than that is evaluated from the
+/// spectrum ([`TransferFunctions::hat_value`]), and its histories always come from forward
+/// responses (module docs, "Hinge moment").
 struct Responses {
     channels: Vec<usize>,
     clean: Vec<Vec<f64>>,
     hats: Vec<Option<Vec<Vec<Vec<f64>>>>>,
+    /// Per channel: the delay of its hats' first entry (`-L` for a span, 0 for the window).
+    first_delay: Vec<isize>,
+    /// The first hinge channel, and the last knot's sample `L`.
+    first_hinge: usize,
+    last_knot: usize,
     /// The hat shapes' widths in samples.
     shapes: Vec<[usize; 2]>,
     /// Per free knot `k = 1..`, its shape and its sample (`[k - 1]`).
     shape: Vec<(usize, usize)>,
     samples: usize,
+    gradient_m: f64,
+    dt_s: f64,
 }
 
 impl Responses {
     fn new(point: &GlaPoint, gust: &Gust, knots: &Knots) -> Self {
         let mut channels = vec![point.rbm_channel];
         channels.extend(point.monitors.iter().map(|mo| mo.channel));
-        let clean =
+        channels.extend(point.hinges.iter().map(|h| h.channel));
+        let mut clean =
             point
                 .transfer
                 .channels_with(gust.gradient_m, gust.amplitude_m_s, None, &channels);
+        let first_hinge = 1 + point.monitors.len();
+        if point.hinge_load == HingeLoad::Control {
+            // The control's own load: the gust's and the motion's pressures do not count.
+            for history in clean.iter_mut().skip(first_hinge) {
+                history.iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
         let mut shapes: Vec<[usize; 2]> = Vec::new();
         let shape = (1..=knots.free())
             .map(|k| {
@@ -437,31 +468,56 @@ impl Responses {
         let mut responses = Self {
             samples: clean[0].len(),
             hats: vec![None; channels.len()],
+            first_delay: vec![0; channels.len()],
+            first_hinge,
+            last_knot: *knots.at.last().unwrap_or(&0),
             channels,
             clean,
             shapes,
             shape,
+            gradient_m: gust.gradient_m,
+            dt_s: knots.dt_s,
         };
-        responses.ensure(point, gust, knots.dt_s, 0);
+        responses.ensure(point, 0);
         responses
     }
 
+    fn is_hinge(&self, c: usize) -> bool {
+        c >= self.first_hinge
+    }
+
     /// Channel `c`'s hats, built the first time it takes rows.
-    fn ensure(&mut self, point: &GlaPoint, gust: &Gust, dt_s: f64, c: usize) {
+    fn ensure(&mut self, point: &GlaPoint, c: usize) {
         if self.hats[c].is_some() {
             return;
         }
         let channel = self.channels[c];
+        let dt_s = self.dt_s;
         let seconds = |w: [usize; 2]| w.map(|a| a as f64 * dt_s);
+        let n = self.samples;
+        let span = self.is_hinge(c).then(|| {
+            let l = self.last_knot as isize;
+            (-l, 3 * l.max(1))
+        });
+        self.first_delay[c] = span.map_or(0, |(first, _)| first);
         self.hats[c] = Some(
             (0..point.stations.count)
                 .map(|g| {
                     self.shapes
                         .iter()
                         .map(|&w| {
-                            point
-                                .transfer
-                                .hat_response(gust.gradient_m, g, channel, seconds(w))
+                            let full = point.transfer.hat_response(
+                                self.gradient_m,
+                                g,
+                                channel,
+                                seconds(w),
+                            );
+                            match span {
+                                None => full,
+                                Some((first, len)) => (0..len)
+                                    .map(|i| full[(first + i).rem_euclid(n as isize) as usize])
+                                    .collect(),
+                            }
                         })
                         .collect()
                 })
@@ -476,16 +532,44 @@ impl Responses {
             .expect("a channel's hats are built before its first row")
     }
 
+    /// Whether channel `c`'s histories come from its hats (the whole window's).
+    fn watched(&self, c: usize) -> bool {
+        self.hats[c].is_some() && !self.is_hinge(c)
+    }
+
     /// The coefficients of channel `c` (index into `channels`) at sample `s` on the free knots.
-    fn terms(&self, index: &GlaIndex, c: usize, s: usize, scale: f64) -> Vec<(usize, f64)> {
+    fn terms(
+        &self,
+        point: &GlaPoint,
+        index: &GlaIndex,
+        (c, s): (usize, usize),
+        scale: f64,
+    ) -> Vec<(usize, f64)> {
         let n = self.samples;
         let hats = self.hats(c);
+        let first = self.first_delay[c];
         let mut terms = Vec::with_capacity(index.n_schedules * index.free_knots);
         for (g, hats) in hats.iter().enumerate().take(index.n_schedules) {
             for k in 1..=index.free_knots {
                 let (shape, at) = self.shape[k - 1];
                 let y = &hats[shape];
-                terms.push((index.u(g, k), y[(s + n - at % n) % n] * scale));
+                let delay = (s as isize - at as isize).rem_euclid(n as isize);
+                let value = if first == 0 {
+                    y[delay as usize]
+                } else {
+                    let signed = s as isize - at as isize;
+                    match usize::try_from(signed - first).ok().and_then(|i| y.get(i)) {
+                        Some(&v) => v,
+                        None => point.transfer.hat_value(
+                            self.gradient_m,
+                            g,
+                            self.channels[c],
+                            self.shapes[shape].map(|a| a as f64 * self.dt_s),
+                            delay as usize,
+                        ),
+                    }
+                };
+                terms.push((index.u(g, k), value * scale));
             }
         }
         let largest = terms.iter().fold(0.0_f64, |a, (_, v)| a.max(v.abs()));
@@ -494,7 +578,7 @@ impl Responses {
     }
 
     /// Channel `c`'s increment over the clean history at every sample, for the knot values
-    /// `x`, from its hats: the program's own columns.
+    /// `x`, from its hats (the whole window's): the program's own columns.
     fn controlled(&self, index: &GlaIndex, c: usize, x: &[f64]) -> Vec<f64> {
         let n = self.samples;
         let hats = self.hats(c);
@@ -557,11 +641,21 @@ fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
         parts.push((gust, knots, responses, first));
     }
     let rbm = lp.variable("rbm_ratio", point.weights.rbm);
-    let n_strips = point.hinge.nrows();
+    let n_strips = point.hinges.len();
     let hinge_cost = point.weights.hinge * MLA_WINGS * HINGE_UNIT_NM / point.hinge_scale_nm;
     let hinge_start = lp.variables.len();
     for j in 0..n_strips {
         lp.variable(format!("t[{j}]"), hinge_cost);
+    }
+    // The strips' rows come in lazily; until one does, its epigraph is only non-negative.
+    for j in 0..n_strips {
+        lp.push(
+            Sense::AtMost,
+            vec![(hinge_start + j, -1.0)],
+            0.0,
+            Family::Epigraph,
+            format!("t[{j}] >= 0"),
+        );
     }
     let scale = parts
         .iter()
@@ -601,15 +695,13 @@ fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
             let at = &block.knots.at;
             let last = at[at.len() - 1];
             let past = last + (last - at[at.len() - 2]) / 2;
-            let start: Vec<usize> = at
+            let start: Vec<(usize, usize)> = at
                 .windows(2)
                 .flat_map(|w| [w[0], (w[0] + w[1]) / 2])
                 .chain([last, past, clean_peak])
-                .map(|s| s % block.responses.samples)
+                .map(|s| (0, s % block.responses.samples))
                 .collect();
-            for s in start {
-                block.take_in(&mut lp, point, (0, s), scale);
-            }
+            block.take_in(&mut lp, point, &start, scale);
             block
         })
         .collect();
@@ -617,7 +709,7 @@ fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64) {
 }
 
 impl Block {
-    /// C_defl, C_rate and the hinge epigraph rows.
+    /// C_defl and C_rate.
     fn static_rows(&self, lp: &mut Lp, point: &GlaPoint) {
         let (index, knots, tag) = (&self.index, &self.knots, &self.tag);
         for g in 0..index.n_schedules {
@@ -647,21 +739,46 @@ impl Block {
                 );
             }
         }
-        for j in 0..point.hinge.nrows() {
-            for k in 1..=index.free_knots {
-                for sign in [1, -1] {
-                    hinge_row(lp, point, index, (j, k, sign), tag);
-                }
-            }
-        }
     }
 
-    /// The rows of channel `c` at sample `s`, once.
-    fn take_in(&mut self, lp: &mut Lp, point: &GlaPoint, key: (usize, usize), rbm_scale: f64) {
-        if self.active.insert(key) {
-            let dt = self.knots.dt_s;
-            self.responses.ensure(point, &self.gust, dt, key.0);
-            sample_rows(lp, point, self, key, rbm_scale, dt);
+    /// The histories of the program's channels `cs` (indices into its channels) under
+    /// `schedule`, from one forward response each, as the program counts them: a hinge
+    /// channel under `hinge_load = "control"` without the gust's part.
+    fn forward(&self, point: &GlaPoint, schedule: &Schedule, cs: &[usize]) -> Vec<Vec<f64>> {
+        let first_hinge = 1 + point.monitors.len();
+        let own_only = |c: usize| c >= first_hinge && point.hinge_load == HingeLoad::Control;
+        let part = |own: bool| -> Vec<usize> {
+            cs.iter().copied().filter(|&c| own_only(c) == own).collect()
+        };
+        let run = |subset: &[usize], amplitude: f64| {
+            let channels: Vec<usize> = subset.iter().map(|&c| self.responses.channels[c]).collect();
+            point
+                .transfer
+                .channels_with(self.gust.gradient_m, amplitude, Some(schedule), &channels)
+        };
+        let (gusty, own) = (part(false), part(true));
+        let mut with_gust = run(&gusty, self.gust.amplitude_m_s).into_iter();
+        let mut without = run(&own, 0.0).into_iter();
+        cs.iter()
+            .map(|&c| {
+                if own_only(c) {
+                    without.next()
+                } else {
+                    with_gust.next()
+                }
+                .unwrap_or_default()
+            })
+            .collect()
+    }
+
+    /// The rows of every `(channel, sample)` of `keys` not yet in.
+    fn take_in(&mut self, lp: &mut Lp, point: &GlaPoint, keys: &[(usize, usize)], rbm_scale: f64) {
+        let dt = self.knots.dt_s;
+        for &key in keys {
+            if self.active.insert(key) {
+                self.responses.ensure(point, key.0);
+                sample_rows(lp, point, self, key, rbm_scale, dt);
+            }
         }
     }
 
@@ -671,24 +788,18 @@ impl Block {
     fn increments(&self, point: &GlaPoint, x: &[f64]) -> Vec<Vec<f64>> {
         let responses = &self.responses;
         let unwatched: Vec<usize> = (0..responses.channels.len())
-            .filter(|&c| responses.hats[c].is_none())
+            .filter(|&c| !responses.watched(c))
             .collect();
         let mut forward = if unwatched.is_empty() {
             Vec::new()
         } else {
             let schedule = self.index.schedule(x, self.knots.times_s());
-            let channels: Vec<usize> = unwatched.iter().map(|&c| responses.channels[c]).collect();
-            point.transfer.channels_with(
-                self.gust.gradient_m,
-                self.gust.amplitude_m_s,
-                Some(&schedule),
-                &channels,
-            )
+            self.forward(point, &schedule, &unwatched)
         }
         .into_iter();
         (0..responses.channels.len())
             .map(|c| {
-                if responses.hats[c].is_some() {
+                if responses.watched(c) {
                     responses.controlled(&self.index, c, x)
                 } else {
                     forward.next().unwrap_or_default()
@@ -696,29 +807,6 @@ impl Block {
             })
             .collect()
     }
-}
-
-/// The hinge epigraph row `sign M_j(t_k) <= t_j` of strip `j` at free knot `k`.
-fn hinge_row(
-    lp: &mut Lp,
-    point: &GlaPoint,
-    index: &GlaIndex,
-    (j, k, sign): (usize, usize, i8),
-    tag: &str,
-) {
-    let sign = f64::from(sign);
-    let mut row: Vec<(usize, f64)> = (0..index.n_schedules)
-        .filter(|&g| point.hinge[(j, g)] != 0.0)
-        .map(|g| (index.u(g, k), sign * point.hinge[(j, g)]))
-        .collect();
-    row.push((index.hinge.start + j, -HINGE_UNIT_NM));
-    lp.push(
-        Sense::AtMost,
-        row,
-        0.0,
-        Family::Epigraph,
-        format!("{tag}|M_strip {j}| at knot {k}"),
-    );
 }
 
 /// The rows one sample of one channel adds: the RBM epigraph (channel 0) or C_loads.
@@ -735,7 +823,7 @@ fn sample_rows(
     let time = s as f64 * dt;
     if c == 0 {
         let base = clean / rbm_scale;
-        let terms = responses.terms(index, 0, s, 1.0 / rbm_scale);
+        let terms = responses.terms(point, index, (0, s), 1.0 / rbm_scale);
         for sign in [1.0, -1.0] {
             let mut row: Vec<(usize, f64)> = terms.iter().map(|&(v, a)| (v, sign * a)).collect();
             row.push((index.rbm, -1.0));
@@ -747,17 +835,37 @@ fn sample_rows(
                 format!("{tag}|RBM| / |RBM_clean| at t {time:.4} s"),
             );
         }
-    } else {
+    } else if c <= point.monitors.len() {
         let monitor = &point.monitors[c - 1];
         let base = monitor.one_g + clean;
         let [lo, hi] = monitor.bounds;
         lp.push_range(
-            responses.terms(index, c, s, 1.0),
+            responses.terms(point, index, (c, s), 1.0),
             [lo - base, hi - base],
             Family::Loads,
             &format!("{tag}{} - clean part at t {time:.4} s", monitor.name),
         );
+    } else {
+        let j = c - 1 - point.monitors.len();
+        let base = point.hinges[j].one_g + clean;
+        let terms = responses.terms(point, index, (c, s), 1.0);
+        for sign in [1.0, -1.0] {
+            let mut row: Vec<(usize, f64)> = terms.iter().map(|&(v, a)| (v, sign * a)).collect();
+            row.push((index.hinge.start + j, -HINGE_UNIT_NM));
+            lp.push(
+                Sense::AtMost,
+                row,
+                -sign * base,
+                Family::Epigraph,
+                format!("{tag}|M_strip {j}| at t {time:.4} s"),
+            );
+        }
     }
+}
+
+/// The scale of a strip's hinge rows: its share of `M_beta,max` [N m].
+fn hinge_row_scale(point: &GlaPoint) -> f64 {
+    (point.hinge_scale_nm / (MLA_WINGS * point.hinges.len().max(1) as f64)).max(1.0)
 }
 
 /// Channel `c`'s violation of its rows at every sample of the window, for its increments `y`
@@ -774,6 +882,14 @@ fn violation(
     if c == 0 {
         let r = x[index.rbm];
         y.iter().map(|v| v.abs() / rbm_scale - r).collect()
+    } else if c > point.monitors.len() {
+        let j = c - 1 - point.monitors.len();
+        let (one_g, t) = (
+            point.hinges[j].one_g,
+            x[index.hinge.start + j] * HINGE_UNIT_NM,
+        );
+        let scale = hinge_row_scale(point);
+        y.iter().map(|v| ((one_g + v).abs() - t) / scale).collect()
     } else {
         let m = &point.monitors[c - 1];
         let scale = m.bounds[0].abs().max(m.bounds[1].abs()).max(1.0);
@@ -794,14 +910,26 @@ fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(us
     let (index, active) = (&block.index, &block.active);
     let mut out = Vec::new();
     for (c, y) in block.increments(point, x).iter().enumerate() {
+        if c > point.monitors.len() && point.weights.hinge == 0.0 {
+            // Without a hinge term a strip's epigraph is free: its rows would bind nothing.
+            continue;
+        }
         let violation = violation(point, index, c, y, x, rbm_scale);
+        // A strip's epigraph binds at its one largest sample: no near rows.
         let near = if c == 0 {
             -NEAR * x[index.rbm]
+        } else if c > point.monitors.len() {
+            0.0
         } else {
             -NEAR_LOADS
         };
         let peaks = violation_peaks(&violation, near, |s| active.contains(&(c, s)));
-        out.extend(peaks.into_iter().take(ROWS_PER_ROUND).map(|(_, s)| (c, s)));
+        let most = if c > point.monitors.len() {
+            HINGE_ROWS_PER_ROUND
+        } else {
+            ROWS_PER_ROUND
+        };
+        out.extend(peaks.into_iter().take(most).map(|(_, s)| (c, s)));
     }
     out
 }
@@ -838,6 +966,9 @@ fn breaches(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> (usiz
     let mut count = 0;
     let mut worst = 0.0_f64;
     for (c, y) in block.increments(point, x).iter().enumerate() {
+        if c > point.monitors.len() && point.weights.hinge == 0.0 {
+            continue;
+        }
         let violations = violation(point, &block.index, c, y, x, rbm_scale);
         for (s, v) in violations.into_iter().enumerate() {
             // A row in the program holds to the solver's tolerance, not to VIOLATION.
@@ -935,10 +1066,8 @@ fn solve_gusts(
         let mut added = false;
         for block in &mut blocks {
             let more = broken(point, block, &solution.x, rbm_scale);
-            for key in more {
-                added = true;
-                block.take_in(&mut lp, point, key, rbm_scale);
-            }
+            added |= !more.is_empty();
+            block.take_in(&mut lp, point, &more, rbm_scale);
         }
         if !added {
             break solution;
@@ -960,6 +1089,8 @@ fn solve_gusts(
                 rbm_bound_peak_nm: None,
                 rbm_resimulated_peak_nm: None,
                 hinge_peak_nm: None,
+                hinge_clean_peaks_nm: Vec::new(),
+                hinge_bound_peaks_nm: Vec::new(),
                 objective_rbm: None,
                 schedule: None,
                 clean_increments: block.responses.clean[0].clone(),
@@ -974,18 +1105,24 @@ fn solve_gusts(
                 seconds,
                 solution: solution.clone(),
             };
+            let first_hinge = 1 + point.monitors.len();
+            let hinge_peaks = |increments: &[Vec<f64>]| -> Vec<f64> {
+                point
+                    .hinges
+                    .iter()
+                    .zip(increments)
+                    .map(|(h, y)| y.iter().fold(0.0_f64, |m, v| m.max((h.one_g + v).abs())))
+                    .collect()
+            };
+            outcome.hinge_clean_peaks_nm = hinge_peaks(&block.responses.clean[first_hinge..]);
             if solution.is_optimal() {
                 let x = &solution.x;
                 let schedule = block.index.schedule(x, block.knots.times_s());
-                let forward = point
-                    .transfer
-                    .channels_with(
-                        gust.gradient_m,
-                        gust.amplitude_m_s,
-                        Some(&schedule),
-                        &[point.rbm_channel],
-                    )
-                    .remove(0);
+                let mut cs: Vec<usize> = vec![0];
+                cs.extend(first_hinge..first_hinge + point.hinges.len());
+                let mut forward = block.forward(point, &schedule, &cs);
+                let hinge_increments = forward.split_off(1);
+                let forward = forward.remove(0);
                 // Alone, the gust's peak is the epigraph; among several, only the worst
                 // gust's is, and each gust's own is its largest sample on the program's
                 // columns.
@@ -999,31 +1136,14 @@ fn solve_gusts(
                 outcome.rbm_resimulated_peak_nm =
                     Some(point.rbm_one_g + direction * largest_magnitude(&forward));
                 outcome.bound_increments = forward;
-                outcome.hinge_peak_nm = Some(hinge_peak_nm(&point.hinge, &schedule));
+                outcome.hinge_bound_peaks_nm = hinge_peaks(&hinge_increments);
+                outcome.hinge_peak_nm =
+                    Some(MLA_WINGS * outcome.hinge_bound_peaks_nm.iter().sum::<f64>());
                 outcome.schedule = Some(schedule);
             }
             outcome
         })
         .collect())
-}
-
-/// `MLA_WINGS sum_j max_k |M_j(t_k)|` of a schedule per station, the strips' quasi-steady hinge
-/// moments (module docs) [N m].
-pub fn hinge_peak_nm(hinge: &Mat<f64>, schedule: &Schedule) -> f64 {
-    let knots = schedule.values.first().map_or(0, Vec::len);
-    let mut total = 0.0;
-    for j in 0..hinge.nrows() {
-        let most = (0..knots)
-            .map(|k| {
-                (0..hinge.ncols())
-                    .map(|g| hinge[(j, g)] * schedule.values[g][k])
-                    .sum::<f64>()
-                    .abs()
-            })
-            .fold(0.0, f64::max);
-        total += most;
-    }
-    MLA_WINGS * total
 }
 
 /// The largest magnitude of `values`.

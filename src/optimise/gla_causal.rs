@@ -30,15 +30,17 @@
 //! then [`Status::NotConverged`]): the RBM epigraph; C_loads at every monitored station;
 //! C_defl and C_rate on the command's samples (a first-order lag's output is a convex
 //! combination of its input's past, so its downwash and rate stay within the command's
-//! bounds); and the strips' quasi-steady hinge moments of the command (likewise bounding the
-//! lagged downwash's).
+//! bounds); and the strips' hinge moments, outputs of the plant like the RBM (the whole
+//! unsteady pressure on each strip's movable panels, [`super::gla`]'s "Hinge moment": under
+//! `hinge_load = "control"` the plant's hinge outputs carry no gust part, so the program
+//! counts the control's own load through `P_zu Q P_yw w` alone).
 //!
 //! **Checks** ([`CausalOutcome`]): the realised controller `K` closed around the open-loop
 //! transfer functions per bin, `y = (I - P_yu K)^-1 P_yw w`, a path that never forms the
 //! affine map in `Q`, re-simulates every gust's peak; the loop's margins come from the least
 //! singular value of the return difference `I - P_yu K` over the bins (a disk margin).
 
-use super::gla::{Gust, Monitor, largest_magnitude, violation_peaks};
+use super::gla::{Gust, HingeChannel, Monitor, largest_magnitude, violation_peaks};
 use super::lp::{Family, Lp, LpSolver, Sense, Solution, Status, default_engine};
 use super::problem::{HINGE_UNIT_NM, MLA_WINGS, Weights};
 use crate::gust::response::{TransferFunctions, gust_spectrum, hat_spectrum, synthesise};
@@ -81,6 +83,17 @@ pub struct Plant {
 }
 
 impl Plant {
+    /// The plant with no gust part in outputs `outputs` (a hinge moment that counts the
+    /// control's own load, `hinge_load = "control"`).
+    pub fn without_gust_part(mut self, outputs: std::ops::Range<usize>) -> Self {
+        for c in outputs {
+            self.output_gust[c]
+                .iter_mut()
+                .for_each(|v| *v = c64::new(0.0, 0.0));
+        }
+        self
+    }
+
     /// The plant of `transfer` (built with sensors) with outputs `channels`, on the sample
     /// grid of its shortest gust `gradient_m`.
     pub fn of_transfer(transfer: &TransferFunctions, channels: &[usize], gradient_m: f64) -> Self {
@@ -155,8 +168,9 @@ pub struct CausalProblem<'a> {
     /// Per control, the C_defl interval.
     pub budgets: Vec<[f64; 2]>,
     pub rate_per_s: f64,
-    /// `n_strips x n_controls` [N m per unit downwash].
-    pub hinge: Mat<f64>,
+    /// The strips' hinge moments: strip `j` is the plant's output `1 + monitors.len() + j`
+    /// (with no gust part under `hinge_load = "control"`, [`Plant::without_gust_part`]).
+    pub hinges: Vec<HingeChannel>,
     pub hinge_scale_nm: f64,
     pub weights: Weights,
     pub design: Design,
@@ -191,7 +205,6 @@ enum Key {
     Output(usize),
     Budget(usize),
     Rate(usize),
-    Hinge(usize),
 }
 
 /// One gradient's signals at unit amplitude on the grid: the sensors' innovation samples, the
@@ -316,7 +329,7 @@ impl<'a> Program<'a> {
         }
         lp.variable("rbm_ratio", p.weights.rbm);
         let hinge_cost = p.weights.hinge * MLA_WINGS * HINGE_UNIT_NM / p.hinge_scale_nm;
-        for j in 0..p.hinge.nrows() {
+        for j in 0..p.hinges.len() {
             lp.variable(format!("t[{j}]"), hinge_cost);
         }
         lp
@@ -415,6 +428,23 @@ impl<'a> Program<'a> {
                     );
                 }
             }
+            Key::Output(c) if c > p.monitors.len() => {
+                let j = c - 1 - p.monitors.len();
+                let (clean, terms) = self.output_terms(gust, c, n);
+                let base = p.hinges[j].one_g + clean;
+                for sign in [1.0, -1.0] {
+                    let mut row: Vec<(usize, f64)> =
+                        terms.iter().map(|&(v, a)| (v, sign * a)).collect();
+                    row.push((self.index.hinge + j, -HINGE_UNIT_NM));
+                    lp.push(
+                        Sense::AtMost,
+                        row,
+                        -sign * base,
+                        Family::Epigraph,
+                        format!("{name}: |M_strip {j}| at t {time:.4} s"),
+                    );
+                }
+            }
             Key::Output(c) => {
                 let (clean, terms) = self.output_terms(gust, c, n);
                 let monitor = &p.monitors[c - 1];
@@ -446,31 +476,6 @@ impl<'a> Program<'a> {
                     Family::Rate,
                     &format!("{name}: rate of command {g} at t {time:.4} s"),
                 );
-            }
-            Key::Hinge(j) => {
-                let mut terms: Vec<(usize, f64)> = Vec::new();
-                for g in 0..p.plant.n_controls() {
-                    let h = p.hinge[(j, g)];
-                    if h != 0.0 {
-                        terms.extend(
-                            self.command_terms(gust, g, n)
-                                .into_iter()
-                                .map(|(v, a)| (v, h * a)),
-                        );
-                    }
-                }
-                for sign in [1.0, -1.0] {
-                    let mut row: Vec<(usize, f64)> =
-                        terms.iter().map(|&(v, a)| (v, sign * a)).collect();
-                    row.push((self.index.hinge + j, -HINGE_UNIT_NM));
-                    lp.push(
-                        Sense::AtMost,
-                        row,
-                        0.0,
-                        Family::Epigraph,
-                        format!("{name}: |M_strip {j}| at t {time:.4} s"),
-                    );
-                }
             }
         }
     }
@@ -539,17 +544,14 @@ impl<'a> Program<'a> {
                 .collect();
             out.push((Key::Rate(g), rate));
         }
-        for j in 0..self.problem.hinge.nrows() {
-            let m = (0..samples)
-                .map(|n| {
-                    (0..knots.len())
-                        .map(|g| self.problem.hinge[(j, g)] * knots[g][n])
-                        .sum()
-                })
-                .collect();
-            out.push((Key::Hinge(j), m));
-        }
         out
+    }
+
+    /// Whether `key` is a strip's hinge moment in a program without a hinge term: its
+    /// epigraph is free, and its rows would bind nothing.
+    fn unweighed(&self, key: Key) -> bool {
+        let p = self.problem;
+        matches!(key, Key::Output(c) if c > p.monitors.len()) && p.weights.hinge == 0.0
     }
 
     /// A family's violation at every sample, as a fraction of its row's scale.
@@ -559,6 +561,12 @@ impl<'a> Program<'a> {
             Key::Output(0) => {
                 let r = x[self.index.rbm];
                 y.iter().map(|v| v.abs() / self.scale - r).collect()
+            }
+            Key::Output(c) if c > p.monitors.len() => {
+                let j = c - 1 - p.monitors.len();
+                let (one_g, t) = (p.hinges[j].one_g, x[self.index.hinge + j] * HINGE_UNIT_NM);
+                let scale = (p.hinge_scale_nm / (MLA_WINGS * p.hinges.len() as f64)).max(1.0);
+                y.iter().map(|v| ((one_g + v).abs() - t) / scale).collect()
             }
             Key::Output(c) => {
                 let m = &p.monitors[c - 1];
@@ -579,11 +587,6 @@ impl<'a> Program<'a> {
                 .iter()
                 .map(|v| (v.abs() - p.rate_per_s) / p.rate_per_s)
                 .collect(),
-            Key::Hinge(j) => {
-                let t = x[self.index.hinge + j] * HINGE_UNIT_NM;
-                let scale = (p.hinge_scale_nm).max(1.0);
-                y.iter().map(|v| (v.abs() - t) / scale).collect()
-            }
         }
     }
 
@@ -596,6 +599,9 @@ impl<'a> Program<'a> {
         for gust in 0..self.of_gust.len() {
             let active = &self.active[gust];
             for (key, y) in self.histories(gust, x) {
+                if self.unweighed(key) {
+                    continue;
+                }
                 let violation = self.violation(key, &y, x);
                 for (s, v) in violation.iter().enumerate() {
                     if *v > VIOLATION && !active.contains(&(key, s)) {
@@ -635,6 +641,9 @@ impl<'a> Program<'a> {
         let mut out = Vec::new();
         for gust in 0..self.of_gust.len() {
             for (key, y) in self.histories(gust, x) {
+                if self.unweighed(key) {
+                    continue;
+                }
                 for (s, v) in self.violation(key, &y, x).into_iter().enumerate() {
                     if v > VIOLATION && !self.active[gust].contains(&(key, s)) {
                         out.push((v, gust, key, s));
@@ -651,7 +660,7 @@ impl<'a> Program<'a> {
         let plant = self.problem.plant;
         let dt = plant.dt_s();
         // A strip's epigraph is a peak magnitude: never below 0, before any of its rows.
-        for j in 0..self.problem.hinge.nrows() {
+        for j in 0..self.problem.hinges.len() {
             lp.push(
                 Sense::AtMost,
                 vec![(self.index.hinge + j, -1.0)],
@@ -770,7 +779,8 @@ pub fn solve(
     };
     if solution.is_optimal() {
         let x = &solution.x;
-        let mut hinge = vec![0.0_f64; problem.hinge.nrows()];
+        let mut hinge = vec![0.0_f64; problem.hinges.len()];
+        let first_hinge = 1 + problem.monitors.len();
         for gust in 0..problem.gusts.len() {
             let a = program.of_gust[gust].1;
             for (key, y) in program.histories(gust, x) {
@@ -779,7 +789,11 @@ pub fn solve(
                         outcome.rbm_causal_peak_nm[gust] =
                             Some(problem.rbm_one_g + a.signum() * largest_magnitude(&y));
                     }
-                    Key::Hinge(j) => hinge[j] = hinge[j].max(largest_magnitude(&y)),
+                    Key::Output(c) if c >= first_hinge => {
+                        let one_g = problem.hinges[c - first_hinge].one_g;
+                        let peak = y.iter().fold(0.0_f64, |m, v| m.max((one_g + v).abs()));
+                        hinge[c - first_hinge] = hinge[c - first_hinge].max(peak);
+                    }
                     _ => {}
                 }
             }

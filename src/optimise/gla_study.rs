@@ -26,6 +26,8 @@ use crate::gust::modal::Freedom;
 use crate::gust::response::SECTIONS;
 use crate::gust::response::TransferFunctions;
 use crate::gust::sensors::Sensor;
+use crate::movables::SurfacePanels;
+use crate::movables::hinge::{HingeLoad, panels_aft_of};
 use crate::trim::{EnvelopeStation, FlightPointSetup, Manoeuvre, TrimSetup, trim};
 use faer::c64;
 use rayon::prelude::*;
@@ -55,6 +57,9 @@ pub struct Traces {
 #[derive(Debug, Clone)]
 pub struct GlaPointOutcome {
     pub stations: Stations,
+    /// The starboard strips' hinge channels (the order of each bound's strip peaks).
+    pub hinges: Vec<gla::HingeChannel>,
+    pub hinge_load: HingeLoad,
     /// Per station, the C_defl interval (the HQ budgets).
     pub budgets: Vec<[f64; 2]>,
     pub cases: Vec<GlaCase>,
@@ -122,6 +127,9 @@ pub struct GlaFlightPoint<'a> {
     tables: FlightPointTables<'a>,
     /// `[Fz, Mx, My]` of every envelope station at 1 g.
     sections: Vec<f64>,
+    /// The 1 g trim's `dcp` on every panel (for the hinge moments under `total`).
+    one_g_dcp: Vec<f64>,
+    hinge_load: HingeLoad,
     monitored: Vec<usize>,
     pub gusts: Vec<Gust>,
     /// Seconds to factor the tables.
@@ -138,7 +146,8 @@ pub struct RegionBounds {
     /// when the spec names sensors.
     pub plant: Option<Plant>,
     pub monitors: Vec<gla::Monitor>,
-    pub hinge: faer::Mat<f64>,
+    /// The strips' hinge moments as channels of `transfer`.
+    pub hinges: Vec<gla::HingeChannel>,
     pub budgets: Vec<[f64; 2]>,
     pub transfer: TransferFunctions,
     pub outcomes: Vec<GlaOutcome>,
@@ -148,21 +157,25 @@ pub struct RegionBounds {
 }
 
 impl<'a> GlaFlightPoint<'a> {
+    /// The flight point's tables, with the `dcp` of the panels a movable of chord fraction up
+    /// to `c_mov_max` on `panels` can cover, for hinge moments counting `hinge_load`.
     pub fn new(
         setup: &'a TrimSetup,
         point: &FlightPointSetup,
         envelope: &[EnvelopeStation],
         spec: &GlaSpec,
+        (panels, c_mov_max, hinge_load): (&SurfacePanels, f64, HingeLoad),
     ) -> Result<Self, OptimiseError> {
         let n = point.index + 1;
         let clock = std::time::Instant::now();
-        let tables = FlightPointTables::new(
+        let tables = FlightPointTables::with_hinge_panels(
             &setup.flexible,
             &setup.mass,
             setup.aircraft.reference.chord,
             &point.flight,
             Freedom::Flexible,
             &DEFAULT_REDUCED_FREQUENCIES,
+            &panels_aft_of(panels, c_mov_max),
         )
         .map_err(|e| OptimiseError::GustResponse(n, e))?;
         let tables_s = clock.elapsed().as_secs_f64();
@@ -188,6 +201,8 @@ impl<'a> GlaFlightPoint<'a> {
         Ok(Self {
             tables,
             sections,
+            one_g_dcp: one_g.dcp_symmetric,
+            hinge_load,
             // C_loads at every station of the envelope unless the spec names some: a
             // schedule that unloads the root may load the span outboard, and a channel costs
             // its columns only once it binds (`gla::Responses`).
@@ -228,27 +243,55 @@ impl<'a> GlaFlightPoint<'a> {
             .map(|s| s.parse::<Sensor>())
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
+        let hinge_rows: Vec<Vec<(usize, f64)>> =
+            model.strips.iter().map(|s| s.weights.clone()).collect();
         let transfer = self
             .tables
-            .transfer_with_sensors(&controls, &sensors)
+            .transfer_with_sensors(&controls, &sensors, &hinge_rows)
             .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
+        let hinges: Vec<gla::HingeChannel> = model
+            .strips
+            .iter()
+            .enumerate()
+            .map(|(j, strip)| gla::HingeChannel {
+                channel: transfer.hinge_channel(j),
+                y_m: strip.y,
+                one_g: match self.hinge_load {
+                    HingeLoad::Total => strip
+                        .weights
+                        .iter()
+                        .map(|&(panel, w)| w * self.one_g_dcp[panel])
+                        .sum(),
+                    HingeLoad::Control => 0.0,
+                },
+            })
+            .collect();
         let monitors = gla::monitors(&self.monitored, envelope, &self.sections);
         let plant = (!sensors.is_empty()).then(|| {
             let channels: Vec<usize> = std::iter::once(RBM_CHANNEL)
                 .chain(monitors.iter().map(|m| m.channel))
+                .chain(hinges.iter().map(|h| h.channel))
                 .collect();
             let shortest = spec
                 .gradients_m
                 .iter()
                 .copied()
                 .fold(f64::INFINITY, f64::min);
-            Plant::of_transfer(&transfer, &channels, shortest)
+            let plant = Plant::of_transfer(&transfer, &channels, shortest);
+            let first_hinge = 1 + monitors.len();
+            match self.hinge_load {
+                HingeLoad::Control => {
+                    plant.without_gust_part(first_hinge..first_hinge + hinges.len())
+                }
+                HingeLoad::Total => plant,
+            }
         });
         let transfer_s = clock.elapsed().as_secs_f64();
         let budgets = stations.budgets(budgets);
         let glapoint = GlaPoint {
             transfer: &transfer,
-            hinge: stations.hinge(model),
+            hinges: hinges.clone(),
+            hinge_load: self.hinge_load,
             budgets: budgets.clone(),
             rbm_channel: RBM_CHANNEL,
             rbm_one_g: self.rbm_one_g_nm(),
@@ -284,12 +327,11 @@ impl<'a> GlaFlightPoint<'a> {
                 .collect::<Result<_, _>>()?
         };
         let bounds_s = clock.elapsed().as_secs_f64();
-        let hinge = glapoint.hinge.clone();
         Ok(RegionBounds {
+            hinges,
             stations,
             plant,
             monitors,
-            hinge,
             budgets,
             transfer,
             outcomes,
@@ -309,12 +351,18 @@ pub fn run_point(
     record: &(dyn Fn(&str, &LpSolver, &Solution) + Sync),
 ) -> Result<GlaPointOutcome, OptimiseError> {
     let GlaInputs { setup, model, .. } = *inputs;
-    let at = GlaFlightPoint::new(setup, inputs.point, inputs.envelope, spec)?;
+    let at = GlaFlightPoint::new(
+        setup,
+        inputs.point,
+        inputs.envelope,
+        spec,
+        (&model.panels, model.spline.region.c_mov, model.hinge_load()),
+    )?;
     let RegionBounds {
         stations,
         plant,
         monitors,
-        hinge,
+        hinges,
         budgets,
         transfer,
         outcomes: bounds,
@@ -337,7 +385,7 @@ pub fn run_point(
             CausalParts {
                 monitors,
                 budgets: budgets.clone(),
-                hinge,
+                hinges: hinges.clone(),
                 hinge_scale_nm: inputs.hinge_scale_nm,
             },
             spec,
@@ -412,6 +460,8 @@ pub fn run_point(
         .collect();
     Ok(GlaPointOutcome {
         stations,
+        hinges,
+        hinge_load: model.hinge_load(),
         budgets,
         cases,
         law,
@@ -427,7 +477,7 @@ pub fn run_point(
 struct CausalParts {
     monitors: Vec<gla::Monitor>,
     budgets: Vec<[f64; 2]>,
-    hinge: faer::Mat<f64>,
+    hinges: Vec<gla::HingeChannel>,
     hinge_scale_nm: f64,
 }
 
@@ -452,7 +502,7 @@ fn causal_at(
         monitors: parts.monitors,
         budgets: parts.budgets,
         rate_per_s: spec.downwash_rate_per_s,
-        hinge: parts.hinge,
+        hinges: parts.hinges,
         hinge_scale_nm: parts.hinge_scale_nm,
         weights: Weights {
             hinge: spec.weights[0],

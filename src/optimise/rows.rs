@@ -6,6 +6,7 @@
 //! weights; and how the outputs of a trim become those rows.
 
 use crate::geometry::Side;
+use crate::movables::hinge::starboard_strip_weights;
 use crate::movables::{BasisMatrix, SurfacePanels};
 use crate::trim::setup::ALPHA;
 use crate::trim::{FlightPointSetup, Outputs, TrimSetup};
@@ -74,27 +75,16 @@ pub(super) fn hinge_strips(
     c_mov: f64,
     point: &FlightPointSetup,
 ) -> Vec<HingeStrip> {
-    let lattice = setup.lattice();
-    let hinge_fraction = 1.0 - c_mov;
-    let mut strips: Vec<HingeStrip> = Vec::new();
-    for row in &basis.rows {
-        let strip = &panels.strips[row.strip];
-        if strip.side != Side::Right {
-            continue;
-        }
-        let arm = (row.load_chord_fraction - hinge_fraction) * strip.chord;
-        let weight = row.coverage * point.flight.q_pa * lattice.panels[row.panel].area * arm;
-        match strips.iter_mut().find(|s| s.strip == row.strip) {
-            Some(s) => s.weights.push((row.panel, weight)),
-            None => strips.push(HingeStrip {
-                strip: row.strip,
-                y: strip.y,
-                weights: vec![(row.panel, weight)],
-            }),
-        }
-    }
-    strips.sort_by(|a, b| a.y.total_cmp(&b.y));
-    strips
+    let area: Vec<f64> = setup.lattice().panels.iter().map(|p| p.area).collect();
+    let q = point.flight.q_pa;
+    starboard_strip_weights(basis, panels, 1.0 - c_mov, &area)
+        .into_iter()
+        .map(|s| HingeStrip {
+            strip: s.strip,
+            y: s.y,
+            weights: s.weights.into_iter().map(|(p, w)| (p, q * w)).collect(),
+        })
+        .collect()
 }
 
 /// Row `r` of the model's first rows (resultants, then the starboard stations' loads) in a

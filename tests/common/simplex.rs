@@ -108,6 +108,48 @@ fn indices(value: &serde_json::Value) -> Vec<usize> {
 /// Reads clarabel's JSON problem (`min q'x` s.t. `Ax + s = b`, `s` in zero then non-negative
 /// cones; `P` must be empty) and solves it with the simplex.
 pub fn solve_json(text: &str, file: &str) -> Simplex {
+    let (q, rows) = read_json(text, file);
+    solve(&q, rows, file)
+}
+
+/// [`solve_json`] through the problem's dual, `max -b'y` s.t. `A'y = -q`, `y >= 0` on the
+/// inequality rows (free on the equalities): by strong duality its optimum is the primal's,
+/// and a program of many rows over few variables has a dual whose basis is the variables'
+/// count (the GLA programs: thousands of dense rows over a few hundred knots). The value
+/// returned is the primal's optimum, `-min b'y`.
+pub fn solve_json_dual(text: &str, file: &str) -> Simplex {
+    let (q, rows) = read_json(text, file);
+    let b: Vec<f64> = rows.iter().map(|r| r.rhs).collect();
+    let mut dual: Vec<SimplexRow> = q
+        .iter()
+        .map(|&c| SimplexRow {
+            terms: Vec::new(),
+            equal: true,
+            rhs: -c,
+        })
+        .collect();
+    for (i, row) in rows.iter().enumerate() {
+        for &(j, a) in &row.terms {
+            dual[j].terms.push((i, a));
+        }
+        if !row.equal {
+            dual.push(SimplexRow {
+                terms: vec![(i, -1.0)],
+                equal: false,
+                rhs: 0.0,
+            });
+        }
+    }
+    match solve(&b, dual, file) {
+        Simplex::Optimal(v) => Simplex::Optimal(-v),
+        // A dual without a feasible point is a primal without a bounded optimum, and back.
+        Simplex::Infeasible => Simplex::Unbounded,
+        Simplex::Unbounded => Simplex::Infeasible,
+    }
+}
+
+/// The objective and the rows of clarabel's JSON problem.
+fn read_json(text: &str, file: &str) -> (Vec<f64>, Vec<SimplexRow>) {
     let data: serde_json::Value =
         serde_json::from_str(text).unwrap_or_else(|e| panic!("{file}: {e}"));
     assert!(
@@ -153,5 +195,5 @@ pub fn solve_json(text: &str, file: &str) -> Simplex {
             rows[rowval[k]].terms.push((j, nzval[k]));
         }
     }
-    solve(&q, rows, file)
+    (q, rows)
 }

@@ -58,11 +58,15 @@ impl Context<'_> {
                 Some(done) => done,
                 None => {
                     if let (Some(spec), None) = (&self.sweep.spec.gla, &gust_tables) {
+                        // The tables hold the pressures of every panel the deepest region
+                        // covers (its hinge moments).
+                        let deepest = regions.iter().map(|(_, r)| r.c_mov).fold(0.0, f64::max);
                         gust_tables = Some(GlaFlightPoint::new(
                             &self.setup,
                             point,
                             &self.envelope,
                             spec,
+                            (&self.panels, deepest, self.sweep.spec.hinge_load),
                         )?);
                     }
                     let solved: Vec<Vec<Option<Row>>> = chunk
