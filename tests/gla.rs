@@ -228,6 +228,69 @@ fn the_hinge_term_is_every_strips_peak_from_a_forward_response() {
     }
 }
 
+/// Under `hinge_load = "total"` a strip's hinge moment counts the 1 g trim's load: on the
+/// outboard region its 1 g part in `hinge.csv` is the steady hinge moment that `downwash trim
+/// --manoeuvre M0 --hinge-load total` gives the same strip (its own trim and its own sum over
+/// the movable's panels, `Movable::hinge_moments`), to 1e-9; and the clean gust's peak holds
+/// it.
+#[test]
+fn the_total_hinge_load_starts_from_the_trims_steady_hinge_moments() {
+    let study = run(
+        "gla_total",
+        &[
+            OUTBOARD,
+            (
+                "chordwise = \"rigid\"",
+                "chordwise = \"rigid\"\nhinge_load = \"total\"",
+            ),
+        ],
+    );
+    let mut net = String::from("i,l,value\n");
+    for i in 0..4 {
+        for l in 0..4 {
+            net.push_str(&format!("{i},{l},0.0\n"));
+        }
+    }
+    let net = study.scratch.file("zero_net.csv", &net);
+    let trimmed = common::json(&[
+        "trim",
+        &format!("{ROOT}/sweeps/aircraft/uharw.toml"),
+        "--flight-point",
+        "8",
+        "--manoeuvre",
+        "M0",
+        "--region",
+        "y1=0.7,y2=1.0,c_mov=0.2,dy_cp=3.0",
+        "--control-points",
+        &net,
+        "--hinge-load",
+        "total",
+        "--json",
+    ]);
+    let steady: Vec<(f64, f64)> = trimmed["hinge_moment_strips"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["side"] == "right")
+        .map(|s| (s["y"].as_f64().unwrap(), s["m"].as_f64().unwrap()))
+        .collect();
+    let strips = read_csv(&study.scratch.0.join("out/hinge.csv"));
+    let up: Vec<_> = strips.iter().filter(|s| s["direction"] == "up").collect();
+    assert_eq!(up.len(), steady.len(), "one row per starboard strip");
+    let largest = steady.iter().fold(0.0_f64, |m, (_, v)| m.max(v.abs()));
+    assert!(largest > 0.0);
+    for (row, (y, m)) in up.iter().zip(&steady) {
+        assert_eq!(row["hinge_load"], "total");
+        common::assert_close(number(row, "y_m"), *y, 1e-12, "the strip's mid-span");
+        assert!(
+            (number(row, "one_g_nm") - m).abs() <= 1e-9 * largest,
+            "strip at y {y}: hinge.csv's 1 g moment {} against downwash trim's {m}",
+            row["one_g_nm"]
+        );
+        assert!(number(row, "clean_peak_nm") >= m.abs() * (1.0 - 1e-12));
+    }
+}
+
 #[test]
 fn a_program_stopped_by_the_round_limit_is_not_called_optimal() {
     // One round solves the starting rows only (the RBM at the knots); between the knots the

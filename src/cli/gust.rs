@@ -11,6 +11,12 @@
 //! critical gust is the one with the largest `|peak_rbm_nm|` (the largest `|peak_dn_z|` for a
 //! model without a structure). Histories are written from the gust's arrival at the foremost
 //! panel until 4 s after it has left the tail.
+//!
+//! With `--region` and `--schedule` the region's starboard strips' hinge moments are channels
+//! too (issue 34, section 3: the whole unsteady pressure on each strip's movable panels,
+//! [`crate::gust::response`]); the JSON gives each strip's peak over the samples, of the whole
+//! pressure and of the schedule's own (what `downwash gla` counts under `hinge_load =
+//! "control"`).
 
 use super::trim::{explain, flight_point_flag};
 use super::{emit, finite_json};
