@@ -396,6 +396,16 @@ impl TransferFunctions {
         }
     }
 
+    /// Drops the gust's part of `channels` (a hinge moment that counts the control's own load,
+    /// `hinge_load = "control"`): their responses are then the controls' alone.
+    pub fn without_gust_part(&mut self, channels: &[usize]) {
+        for &c in channels {
+            for b in 0..self.transfer.ncols() {
+                self.transfer[(c, b)] = c64::new(0.0, 0.0);
+            }
+        }
+    }
+
     /// The channel of hinge row `h` of [`Self::with_sensors`]'s `hinges`.
     pub fn hinge_channel(&self, h: usize) -> usize {
         SECTIONS + 3 * self.n_stations + h

@@ -47,12 +47,13 @@
 //! (`coverage q A r`, as the steady Eqs. 11-12 weigh them), from the DLM tables' panel rows,
 //! under the spec's `hinge_load` as in the steady problems: `total` counts the gust's, the
 //! motion's and the control's pressures over the 1 g trim's; `control` only the control's own,
-//! with its unsteady and elastic response (the control's columns). The hinge term is
+//! with its unsteady and elastic response (the control's columns: the caller drops the
+//! channels' gust part, [`TransferFunctions::without_gust_part`]). The hinge term is
 //! `MLA_WINGS * sum_j max_t |M_j(t)| / M_beta,max` (the strip-wise peak over every sample of
 //! the window, both wings), with epigraph rows `|M_j(t_s)| <= t_j` taken in lazily as the RBM's
 //! are (at most [`HINGE_ROWS_PER_ROUND`] per strip and round). A strip's hat columns are many
-//! (every station, every knot) and wanted only for the rows of a round, so they are built for
-//! those rows and dropped: its histories between rounds come from forward responses.
+//! (every station, every knot), so they are kept only over the delays the schedule's span
+//! needs (`Responses`), and its histories come from forward responses.
 //!
 //! **Convergence.** The knots set N. A schedule that cancels a gust must change as fast as the
 //! gust does, so while the gust is on the aircraft the knots follow its length `2 H / V`
@@ -72,7 +73,6 @@ use super::affine::AffineModel;
 use super::lp::{Engine, Family, Lp, LpSolver, Sense, Solution, Status, default_engine};
 use super::problem::{Chordwise, HINGE_UNIT_NM, MLA_WINGS, Weights};
 use crate::gust::response::{ControlColumns, SECTIONS, Schedule, TransferFunctions};
-use crate::movables::hinge::HingeLoad;
 use crate::trim::EnvelopeStation;
 
 /// The default knot spacing of the schedules [s] (module docs).
@@ -223,9 +223,9 @@ pub struct GlaPoint<'a> {
     pub stations: Stations,
     /// Per schedule, the C_defl interval (the HQ budgets of Eq. 16).
     pub budgets: Vec<[f64; 2]>,
-    /// The starboard strips' hinge moments, and what load they count.
+    /// The starboard strips' hinge moments (the channel of strip `j` is the program's channel
+    /// `1 + monitors.len() + j`, [`Self::strip_of`]).
     pub hinges: Vec<HingeChannel>,
-    pub hinge_load: HingeLoad,
     /// The root bending moment's channel and 1 g value.
     pub rbm_channel: usize,
     pub rbm_one_g: f64,
@@ -241,6 +241,14 @@ pub struct GlaPoint<'a> {
     pub weights: Weights,
     /// Rounds of lazy rows before the program is reported not converged.
     pub max_rounds: usize,
+}
+
+impl GlaPoint<'_> {
+    /// The strip whose hinge moment is the program's channel `c` (0 the RBM, then the
+    /// monitors, then the strips), if it is one.
+    pub fn strip_of(&self, c: usize) -> Option<usize> {
+        c.checked_sub(1 + self.monitors.len())
+    }
 }
 
 /// One gust: its gradient and its signed design velocity (negative: a down gust).
@@ -443,17 +451,10 @@ impl Responses {
         let mut channels = vec![point.rbm_channel];
         channels.extend(point.monitors.iter().map(|mo| mo.channel));
         channels.extend(point.hinges.iter().map(|h| h.channel));
-        let mut clean =
+        let clean =
             point
                 .transfer
                 .channels_with(gust.gradient_m, gust.amplitude_m_s, None, &channels);
-        let first_hinge = 1 + point.monitors.len();
-        if point.hinge_load == HingeLoad::Control {
-            // The control's own load: the gust's and the motion's pressures do not count.
-            for history in clean.iter_mut().skip(first_hinge) {
-                history.iter_mut().for_each(|v| *v = 0.0);
-            }
-        }
         let mut shapes: Vec<[usize; 2]> = Vec::new();
         let shape = (1..=knots.free())
             .map(|k| {
@@ -469,7 +470,7 @@ impl Responses {
             samples: clean[0].len(),
             hats: vec![None; channels.len()],
             first_delay: vec![0; channels.len()],
-            first_hinge,
+            first_hinge: 1 + point.monitors.len(),
             last_knot: *knots.at.last().unwrap_or(&0),
             channels,
             clean,
@@ -742,33 +743,15 @@ impl Block {
     }
 
     /// The histories of the program's channels `cs` (indices into its channels) under
-    /// `schedule`, from one forward response each, as the program counts them: a hinge
-    /// channel under `hinge_load = "control"` without the gust's part.
+    /// `schedule`, from one forward response each.
     fn forward(&self, point: &GlaPoint, schedule: &Schedule, cs: &[usize]) -> Vec<Vec<f64>> {
-        let first_hinge = 1 + point.monitors.len();
-        let own_only = |c: usize| c >= first_hinge && point.hinge_load == HingeLoad::Control;
-        let part = |own: bool| -> Vec<usize> {
-            cs.iter().copied().filter(|&c| own_only(c) == own).collect()
-        };
-        let run = |subset: &[usize], amplitude: f64| {
-            let channels: Vec<usize> = subset.iter().map(|&c| self.responses.channels[c]).collect();
-            point
-                .transfer
-                .channels_with(self.gust.gradient_m, amplitude, Some(schedule), &channels)
-        };
-        let (gusty, own) = (part(false), part(true));
-        let mut with_gust = run(&gusty, self.gust.amplitude_m_s).into_iter();
-        let mut without = run(&own, 0.0).into_iter();
-        cs.iter()
-            .map(|&c| {
-                if own_only(c) {
-                    without.next()
-                } else {
-                    with_gust.next()
-                }
-                .unwrap_or_default()
-            })
-            .collect()
+        let channels: Vec<usize> = cs.iter().map(|&c| self.responses.channels[c]).collect();
+        point.transfer.channels_with(
+            self.gust.gradient_m,
+            self.gust.amplitude_m_s,
+            Some(schedule),
+            &channels,
+        )
     }
 
     /// The rows of every `(channel, sample)` of `keys` not yet in.
@@ -835,7 +818,7 @@ fn sample_rows(
                 format!("{tag}|RBM| / |RBM_clean| at t {time:.4} s"),
             );
         }
-    } else if c <= point.monitors.len() {
+    } else if point.strip_of(c).is_none() {
         let monitor = &point.monitors[c - 1];
         let base = monitor.one_g + clean;
         let [lo, hi] = monitor.bounds;
@@ -846,7 +829,7 @@ fn sample_rows(
             &format!("{tag}{} - clean part at t {time:.4} s", monitor.name),
         );
     } else {
-        let j = c - 1 - point.monitors.len();
+        let j = point.strip_of(c).expect("a strip's channel");
         let base = point.hinges[j].one_g + clean;
         let terms = responses.terms(point, index, (c, s), 1.0);
         for sign in [1.0, -1.0] {
@@ -882,8 +865,8 @@ fn violation(
     if c == 0 {
         let r = x[index.rbm];
         y.iter().map(|v| v.abs() / rbm_scale - r).collect()
-    } else if c > point.monitors.len() {
-        let j = c - 1 - point.monitors.len();
+    } else if point.strip_of(c).is_some() {
+        let j = point.strip_of(c).expect("a strip's channel");
         let (one_g, t) = (
             point.hinges[j].one_g,
             x[index.hinge.start + j] * HINGE_UNIT_NM,
@@ -910,7 +893,7 @@ fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(us
     let (index, active) = (&block.index, &block.active);
     let mut out = Vec::new();
     for (c, y) in block.increments(point, x).iter().enumerate() {
-        if c > point.monitors.len() && point.weights.hinge == 0.0 {
+        if point.strip_of(c).is_some() && point.weights.hinge == 0.0 {
             // Without a hinge term a strip's epigraph is free: its rows would bind nothing.
             continue;
         }
@@ -918,13 +901,13 @@ fn broken(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> Vec<(us
         // A strip's epigraph binds at its one largest sample: no near rows.
         let near = if c == 0 {
             -NEAR * x[index.rbm]
-        } else if c > point.monitors.len() {
+        } else if point.strip_of(c).is_some() {
             0.0
         } else {
             -NEAR_LOADS
         };
         let peaks = violation_peaks(&violation, near, |s| active.contains(&(c, s)));
-        let most = if c > point.monitors.len() {
+        let most = if point.strip_of(c).is_some() {
             HINGE_ROWS_PER_ROUND
         } else {
             ROWS_PER_ROUND
@@ -966,7 +949,7 @@ fn breaches(point: &GlaPoint, block: &Block, x: &[f64], rbm_scale: f64) -> (usiz
     let mut count = 0;
     let mut worst = 0.0_f64;
     for (c, y) in block.increments(point, x).iter().enumerate() {
-        if c > point.monitors.len() && point.weights.hinge == 0.0 {
+        if point.strip_of(c).is_some() && point.weights.hinge == 0.0 {
             continue;
         }
         let violations = violation(point, &block.index, c, y, x, rbm_scale);

@@ -32,8 +32,9 @@
 //! combination of its input's past, so its downwash and rate stay within the command's
 //! bounds); and the strips' hinge moments, outputs of the plant like the RBM (the whole
 //! unsteady pressure on each strip's movable panels, [`super::gla`]'s "Hinge moment": under
-//! `hinge_load = "control"` the plant's hinge outputs carry no gust part, so the program
-//! counts the control's own load through `P_zu Q P_yw w` alone).
+//! `hinge_load = "control"` the transfer functions' hinge channels carry no gust part,
+//! [`TransferFunctions::without_gust_part`], so the program counts the control's own load
+//! through `P_zu Q P_yw w` alone).
 //!
 //! **Checks** ([`CausalOutcome`]): the realised controller `K` closed around the open-loop
 //! transfer functions per bin, `y = (I - P_yu K)^-1 P_yw w`, a path that never forms the
@@ -82,18 +83,14 @@ pub struct Plant {
     pub sensor_control: Vec<Vec<Vec<c64>>>,
 }
 
-impl Plant {
-    /// The plant with no gust part in outputs `outputs` (a hinge moment that counts the
-    /// control's own load, `hinge_load = "control"`).
-    pub fn without_gust_part(mut self, outputs: std::ops::Range<usize>) -> Self {
-        for c in outputs {
-            self.output_gust[c]
-                .iter_mut()
-                .for_each(|v| *v = c64::new(0.0, 0.0));
-        }
-        self
+impl CausalProblem<'_> {
+    /// The strip whose hinge moment is the plant's output `c`, if it is one.
+    fn strip_of(&self, c: usize) -> Option<usize> {
+        c.checked_sub(1 + self.monitors.len())
     }
+}
 
+impl Plant {
     /// The plant of `transfer` (built with sensors) with outputs `channels`, on the sample
     /// grid of its shortest gust `gradient_m`.
     pub fn of_transfer(transfer: &TransferFunctions, channels: &[usize], gradient_m: f64) -> Self {
@@ -169,7 +166,7 @@ pub struct CausalProblem<'a> {
     pub budgets: Vec<[f64; 2]>,
     pub rate_per_s: f64,
     /// The strips' hinge moments: strip `j` is the plant's output `1 + monitors.len() + j`
-    /// (with no gust part under `hinge_load = "control"`, [`Plant::without_gust_part`]).
+    /// ([`Self::strip_of`]).
     pub hinges: Vec<HingeChannel>,
     pub hinge_scale_nm: f64,
     pub weights: Weights,
@@ -428,8 +425,8 @@ impl<'a> Program<'a> {
                     );
                 }
             }
-            Key::Output(c) if c > p.monitors.len() => {
-                let j = c - 1 - p.monitors.len();
+            Key::Output(c) if p.strip_of(c).is_some() => {
+                let j = p.strip_of(c).expect("a strip's output");
                 let (clean, terms) = self.output_terms(gust, c, n);
                 let base = p.hinges[j].one_g + clean;
                 for sign in [1.0, -1.0] {
@@ -551,7 +548,7 @@ impl<'a> Program<'a> {
     /// epigraph is free, and its rows would bind nothing.
     fn unweighed(&self, key: Key) -> bool {
         let p = self.problem;
-        matches!(key, Key::Output(c) if c > p.monitors.len()) && p.weights.hinge == 0.0
+        matches!(key, Key::Output(c) if p.strip_of(c).is_some()) && p.weights.hinge == 0.0
     }
 
     /// A family's violation at every sample, as a fraction of its row's scale.
@@ -562,8 +559,8 @@ impl<'a> Program<'a> {
                 let r = x[self.index.rbm];
                 y.iter().map(|v| v.abs() / self.scale - r).collect()
             }
-            Key::Output(c) if c > p.monitors.len() => {
-                let j = c - 1 - p.monitors.len();
+            Key::Output(c) if p.strip_of(c).is_some() => {
+                let j = p.strip_of(c).expect("a strip's output");
                 let (one_g, t) = (p.hinges[j].one_g, x[self.index.hinge + j] * HINGE_UNIT_NM);
                 let scale = (p.hinge_scale_nm / (MLA_WINGS * p.hinges.len() as f64)).max(1.0);
                 y.iter().map(|v| ((one_g + v).abs() - t) / scale).collect()
@@ -780,7 +777,6 @@ pub fn solve(
     if solution.is_optimal() {
         let x = &solution.x;
         let mut hinge = vec![0.0_f64; problem.hinges.len()];
-        let first_hinge = 1 + problem.monitors.len();
         for gust in 0..problem.gusts.len() {
             let a = program.of_gust[gust].1;
             for (key, y) in program.histories(gust, x) {
@@ -789,10 +785,11 @@ pub fn solve(
                         outcome.rbm_causal_peak_nm[gust] =
                             Some(problem.rbm_one_g + a.signum() * largest_magnitude(&y));
                     }
-                    Key::Output(c) if c >= first_hinge => {
-                        let one_g = problem.hinges[c - first_hinge].one_g;
+                    Key::Output(c) if problem.strip_of(c).is_some() => {
+                        let j = problem.strip_of(c).expect("a strip's output");
+                        let one_g = problem.hinges[j].one_g;
                         let peak = y.iter().fold(0.0_f64, |m, v| m.max((one_g + v).abs()));
-                        hinge[c - first_hinge] = hinge[c - first_hinge].max(peak);
+                        hinge[j] = hinge[j].max(peak);
                     }
                     _ => {}
                 }

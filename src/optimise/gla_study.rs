@@ -245,7 +245,7 @@ impl<'a> GlaFlightPoint<'a> {
             .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
         let hinge_rows: Vec<Vec<(usize, f64)>> =
             model.strips.iter().map(|s| s.weights.clone()).collect();
-        let transfer = self
+        let mut transfer = self
             .tables
             .transfer_with_sensors(&controls, &sensors, &hinge_rows)
             .map_err(|e| OptimiseError::Sensor(self.index + 1, e))?;
@@ -266,6 +266,12 @@ impl<'a> GlaFlightPoint<'a> {
                 },
             })
             .collect();
+        if self.hinge_load == HingeLoad::Control {
+            // The control's own load: the gust's and the motion's pressures do not count, in
+            // the preview program, the causal plant and the reported peaks alike.
+            let channels: Vec<usize> = hinges.iter().map(|h| h.channel).collect();
+            transfer.without_gust_part(&channels);
+        }
         let monitors = gla::monitors(&self.monitored, envelope, &self.sections);
         let plant = (!sensors.is_empty()).then(|| {
             let channels: Vec<usize> = std::iter::once(RBM_CHANNEL)
@@ -277,21 +283,13 @@ impl<'a> GlaFlightPoint<'a> {
                 .iter()
                 .copied()
                 .fold(f64::INFINITY, f64::min);
-            let plant = Plant::of_transfer(&transfer, &channels, shortest);
-            let first_hinge = 1 + monitors.len();
-            match self.hinge_load {
-                HingeLoad::Control => {
-                    plant.without_gust_part(first_hinge..first_hinge + hinges.len())
-                }
-                HingeLoad::Total => plant,
-            }
+            Plant::of_transfer(&transfer, &channels, shortest)
         });
         let transfer_s = clock.elapsed().as_secs_f64();
         let budgets = stations.budgets(budgets);
         let glapoint = GlaPoint {
             transfer: &transfer,
             hinges: hinges.clone(),
-            hinge_load: self.hinge_load,
             budgets: budgets.clone(),
             rbm_channel: RBM_CHANNEL,
             rbm_one_g: self.rbm_one_g_nm(),
