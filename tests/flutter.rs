@@ -164,6 +164,7 @@ fn the_pk_flutter_point_of_theodorsens_typical_section_is_the_k_methods() {
             ..PkSettings::default()
         },
         feedback: None,
+        control: None,
     };
     let speeds: Vec<f64> = (1..=50).map(|i| 0.05 * i as f64).collect();
     let sweep = problem.sweep(&speeds).unwrap();
@@ -229,6 +230,7 @@ fn two_uncoupled_modes_whose_frequencies_cross_keep_their_names() {
         density_kg_m3: &density,
         settings: PkSettings::default(),
         feedback: None,
+        control: None,
     };
     let speeds: Vec<f64> = (1..=40).map(|i| 0.1 * i as f64).collect();
     let sweep = problem.sweep(&speeds).unwrap();
@@ -296,6 +298,7 @@ fn the_flutter_speed_is_the_lowest_crossing_even_within_one_interval() {
         density_kg_m3: &density,
         settings: PkSettings::default(),
         feedback: None,
+        control: None,
     };
     let speeds: Vec<f64> = (1..=30).map(|i| 0.05 * i as f64).collect();
     let sweep = problem.sweep(&speeds).unwrap();
@@ -465,6 +468,7 @@ q_pa = {q}
                 ..PkSettings::default()
             },
             feedback: None,
+            control: None,
         };
         let sweep = problem.sweep(&speeds).unwrap();
         let highest_k = sweep
@@ -677,6 +681,7 @@ fn the_goland_wing_flutters_where_goland_says_and_the_dlm_within_the_tip_relief(
         density_kg_m3: &density,
         settings: PkSettings::default(),
         feedback: None,
+        control: None,
     };
     let speeds: Vec<f64> = (0..=24).map(|i| 100.0 + 5.0 * f64::from(i)).collect();
     let sweep = problem.sweep(&speeds).unwrap();
@@ -1017,6 +1022,7 @@ fn a_zero_controller_is_the_open_loop_and_a_rate_gain_moves_flutter_as_the_deter
             density_kg_m3: density,
             settings,
             feedback,
+            control: None,
         }
     }
     let open = problem(&case, &density, settings, None);

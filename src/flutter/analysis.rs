@@ -20,11 +20,13 @@
 //! number's, and the density is one value for every speed (the flight point's, or the ISA's at
 //! an altitude).
 
-use super::{Crossing, DlmForces, Feedback, FlutterError, PkProblem, PkSettings, Structure, Sweep};
+use super::control::{ControlLoop, DlmMovables};
+use super::{Crossing, DlmForces, FlutterError, PkProblem, PkSettings, Structure, Sweep};
 use crate::aero::{AeroError, Symmetry};
 use crate::aeroelastic::FlexibleAircraft;
 use crate::gust::gaf::{AeroTables, DEFAULT_REDUCED_FREQUENCIES};
 use crate::gust::modal::{Freedom, ModalError, ModalModel};
+use crate::gust::response::ControlColumns;
 use crate::model::Mass;
 
 /// A model's coordinates and their DLM tables at one Mach number (module docs).
@@ -237,13 +239,20 @@ impl FlutterModel {
         self.analyse_with(speeds_m_s, density_kg_m3, settings, None)
     }
 
-    /// [`Self::analyse`] with a controller's loop closed around the coordinates.
+    /// The forces of downwash inputs `controls` (columns on the lattice's panels) on the
+    /// coordinates, for a [`ControlLoop`].
+    pub fn movables(&self, controls: &ControlColumns) -> DlmMovables<'_> {
+        DlmMovables::new(&self.tables, self.modal.len(), controls, self.semi_chord_m)
+    }
+
+    /// [`Self::analyse`] with `control`'s loop closed around the coordinates (`None`: the
+    /// open loop). Its tracks follow the structure's.
     pub fn analyse_with(
         &self,
         speeds_m_s: &[f64],
         density_kg_m3: f64,
         settings: PkSettings,
-        feedback: Option<&dyn Feedback>,
+        control: Option<&ControlLoop>,
     ) -> Result<FlutterAnalysis, FlutterModelError> {
         let structure = self.structure();
         let forces = self.forces();
@@ -253,7 +262,8 @@ impl FlutterModel {
             aero: &forces,
             density_kg_m3: &density,
             settings,
-            feedback,
+            feedback: None,
+            control,
         };
         let sweep = problem.sweep(speeds_m_s)?;
         let k_max = self.tables.max_reduced_frequency();

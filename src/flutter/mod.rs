@@ -33,19 +33,25 @@
 //! **Tracking.** Each root is followed from speed to speed by its eigenvector: a mode's root
 //! at the next speed is the one whose coordinates correlate best with its last (the modal
 //! assurance criterion, MAC), not the one of the same rank in frequency, so two modes whose
-//! frequencies cross keep their names ([`PkProblem::sweep`]).
+//! frequencies cross keep their names ([`PkProblem::sweep`]). With a controller in the loop
+//! the controller's states are a second block, correlated on its own, and a candidate whose
+//! left eigenvector is orthogonal to the start (no part of it) is passed over
+//! ([`ControlLoop`]'s docs say why).
 //!
-//! **The closed loop.** A controller's [`Feedback`] adds its generalised forces at
-//! `p = i omega` of each root, split as the aerodynamic ones are: the in-phase part a
-//! stiffness, the quadrature part a damping. A zero controller leaves every root as it was,
-//! bit for bit, and a rate gain on one coordinate of the typical section moves the flutter
-//! point to the root of the flutter determinant written out by hand (`tests/flutter.rs`).
-//! At `g = 0` the split is exact, so an oscillating root's closed-loop crossing is right
-//! whatever the controller; away from it, a controller whose forces grow with `p` (GLA's
-//! load-factor law feeds back an acceleration, `p^2`) is misread on a root without frequency,
-//! where `omega = 0` leaves nothing of it. Such a controller belongs in the state vector, its
-//! lag and its sensor's `p^2` exact in `p`, with only its movables' aerodynamic forces taken at
-//! `k`; that is how GLA's laws will be closed in the loop.
+//! **The closed loop.** A controller enters in one of two forms. In state space
+//! ([`ControlLoop`], `src/flutter/control.rs`): its states join the p-k state
+//! vector, its lag and its sensors' accelerations exact in `p`, its movables' DLM forces taken
+//! at `k` as the motion's are; GLA's load-factor law is closed this way
+//! ([`ControlLoop::load_factor_law`]), and at a closed-loop crossing the loop's return
+//! difference from the gust response's transfer functions vanishes (`tests/flutter_loop.rs`).
+//! As forces at `p = i omega` ([`Feedback`], Nastran's aeroservoelastic PK with the
+//! controller's transfer functions on the imaginary axis), split as the aerodynamic ones are:
+//! the in-phase part a stiffness, the quadrature part a damping. A zero controller leaves
+//! every root as it was, bit for bit, and a rate gain on one coordinate of the typical section
+//! moves the flutter point to the root of the flutter determinant written out by hand
+//! (`tests/flutter.rs`). At `g = 0` that split is exact, but away from it a controller whose
+//! forces grow with `p` (an acceleration, `p^2`) is misread on a root without frequency, where
+//! `omega = 0` leaves nothing of it: such a controller belongs in the state vector.
 //!
 //! **Crossings.** The flutter speed is the lowest speed at which a root with a frequency turns
 //! from damped to undamped (`g` through 0 from below), divergence the same for a root without
@@ -60,6 +66,7 @@
 //! and its divergence against `downwash divergence`.
 
 mod analysis;
+mod control;
 mod dlm;
 mod pk;
 
@@ -67,6 +74,7 @@ pub use analysis::{
     FlutterAnalysis, FlutterModel, FlutterModelError, MAX_REDUCED_FREQUENCY, default_speeds,
     reduced_frequencies_to, sweep_at,
 };
+pub use control::{ControlLoop, DlmMovables, MovableForces};
 pub use dlm::DlmForces;
 pub use pk::{
     Crossing, Feedback, FlutterError, GeneralisedAero, PkProblem, PkRoot, PkSettings, Structure,

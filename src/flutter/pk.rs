@@ -1,6 +1,7 @@
 //! The p-k iteration, the tracking of roots over a speed sweep and the crossings (module docs
 //! of [`super`]).
 
+use super::control::ControlLoop;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, c64};
 
@@ -61,7 +62,8 @@ pub struct PkRoot {
     /// Nastran's `g = 2 Re(p) / Im(p)`; for a root without frequency `2 Re(p) b / U`.
     pub damping_g: f64,
     pub frequency_hz: f64,
-    /// The coordinates of the root's eigenvector.
+    /// The root's eigenvector in the state `[x, x', z]`: the coordinates, their velocities,
+    /// then the controller's states.
     pub vector: Vec<c64>,
     /// Whether the iteration settled on one `k` ([`PkSettings::k_tolerance`]). A root that did
     /// not is the iterate closest to consistent: where a pair turns from oscillating to real
@@ -85,6 +87,10 @@ pub enum FlutterError {
         iterations: usize,
         k: f64,
     },
+    #[error(
+        "the controller's matrices do not fit one another, the coordinates or its movables' forces"
+    )]
+    Controller,
     #[error("the speeds must be positive, finite and increasing (found {found})")]
     Speeds { found: String },
 }
@@ -93,6 +99,14 @@ pub enum FlutterError {
 /// before it only relaxes ([`PkProblem::roots`]).
 const SECANT_AFTER: usize = 3;
 const RELAXED_AFTER: usize = 40;
+
+/// An eigenvalue of the p-k equation at one `k`, with its right and left eigenvectors in the
+/// state `[x, x', z]`.
+struct Candidate {
+    p: c64,
+    right: Vec<c64>,
+    left: Vec<c64>,
+}
 
 /// The modal assurance criterion of two complex vectors, `|a^H b|^2 / (|a|^2 |b|^2)`.
 fn mac(a: &[c64], b: &[c64]) -> f64 {
@@ -125,6 +139,8 @@ pub struct PkProblem<'a> {
     pub settings: PkSettings,
     /// `None`: the open loop.
     pub feedback: Option<&'a dyn Feedback>,
+    /// A controller in the state vector ([`super::control`]); `None`: none.
+    pub control: Option<&'a ControlLoop<'a>>,
 }
 
 /// The roots of one mode over a sweep, in the sweep's order of speeds.
@@ -171,23 +187,33 @@ impl PkProblem<'_> {
         self.structure.mass.nrows()
     }
 
-    /// The eigenvalues with `Im(p) >= 0` and their coordinates, of the p-k equation with the
-    /// aerodynamics of `k` at `speed_m_s`.
-    fn eigen(&self, speed_m_s: f64, k: f64) -> Result<Vec<(c64, Vec<c64>)>, FlutterError> {
+    /// The eigenvalues with `Im(p) >= 0` and their right and left vectors, of the p-k
+    /// equation with the aerodynamics of `k` at `speed_m_s`.
+    fn eigen(&self, speed_m_s: f64, k: f64) -> Result<Vec<Candidate>, FlutterError> {
         let n = self.size();
         let s = self.structure;
+        let square = |m: &Mat<f64>| m.nrows() == n && m.ncols() == n;
+        if !(square(&s.mass) && square(&s.damping) && square(&s.stiffness)) {
+            return Err(FlutterError::Mass);
+        }
         let b = self.aero.semi_chord_m();
         let q = 0.5 * (self.density_kg_m3)(speed_m_s) * speed_m_s * speed_m_s;
         // Below the floor, the stiffness is that of `k` itself (the steady forces at k = 0)
         // and the damping `Q_I / k` that of the floor, its limit.
         let k_damping = k.max(self.settings.k_floor);
+        let in_phase_and_quadrature = |forces: &dyn Fn(f64) -> Mat<c64>| {
+            let in_phase = forces(k);
+            let quadrature = if k >= k_damping {
+                in_phase.clone()
+            } else {
+                forces(k_damping)
+            };
+            (in_phase, quadrature)
+        };
         let (in_phase, quadrature) = if q == 0.0 {
             (Mat::zeros(n, n), Mat::zeros(n, n))
-        } else if k >= k_damping {
-            let forces = self.aero.forces(k);
-            (forces.clone(), forces)
         } else {
-            (self.aero.forces(k), self.aero.forces(k_damping))
+            in_phase_and_quadrature(&|k| self.aero.forces(k))
         };
         let mut stiffness =
             Mat::from_fn(n, n, |i, j| s.stiffness[(i, j)] - q * in_phase[(i, j)].re);
@@ -197,14 +223,9 @@ impl PkProblem<'_> {
         if let Some(feedback) = self.feedback {
             // As the aerodynamic forces: the in-phase part a stiffness, the quadrature part a
             // damping at the root's frequency (the floor's below it).
-            let omega = k * speed_m_s / b;
             let omega_damping = k_damping * speed_m_s / b;
-            let in_phase = feedback.forces(speed_m_s, omega);
-            let quadrature = if k >= k_damping {
-                in_phase.clone()
-            } else {
-                feedback.forces(speed_m_s, omega_damping)
-            };
+            let (in_phase, quadrature) =
+                in_phase_and_quadrature(&|k| feedback.forces(speed_m_s, k * speed_m_s / b));
             if in_phase.nrows() != n || in_phase.ncols() != n {
                 return Err(FlutterError::Mass);
             }
@@ -215,30 +236,109 @@ impl PkProblem<'_> {
                 }
             }
         }
-        let square = |m: &Mat<f64>| m.nrows() == n && m.ncols() == n;
-        if !(square(&s.mass) && square(&s.damping) && square(&s.stiffness)) {
+        // `E [x''; z'] = R [x; x'; z]` (the controller's states z: super::control).
+        let states = self.control.map_or(0, ControlLoop::states);
+        let (rows, columns) = (n + states, 2 * n + states);
+        let mut lhs = Mat::<f64>::zeros(rows, rows);
+        let mut rhs = Mat::<f64>::zeros(rows, columns);
+        for i in 0..n {
+            for j in 0..n {
+                lhs[(i, j)] = s.mass[(i, j)];
+                rhs[(i, j)] = -stiffness[(i, j)];
+                rhs[(i, n + j)] = -damping[(i, j)];
+            }
+        }
+        if let Some(control) = self.control {
+            let (in_phase, quadrature) = in_phase_and_quadrature(&|k| control.movables.forces(k));
+            if !control.fits(n, &in_phase) {
+                return Err(FlutterError::Controller);
+            }
+            let c = &control.output;
+            let rate_scale = q * b / (speed_m_s * k_damping);
+            for i in 0..n {
+                for z in 0..states {
+                    let (mut on_state, mut on_rate) = (0.0, 0.0);
+                    for u in 0..c.nrows() {
+                        on_state += in_phase[(i, u)].re * c[(u, z)];
+                        on_rate += quadrature[(i, u)].im * c[(u, z)];
+                    }
+                    rhs[(i, 2 * n + z)] = q * on_state;
+                    lhs[(i, n + z)] = -rate_scale * on_rate;
+                }
+            }
+            let sensed = |map: &Mat<f64>| &control.input * map;
+            let (on_x, on_v, on_a) = (
+                sensed(&control.displacement),
+                sensed(&control.velocity),
+                sensed(&control.acceleration),
+            );
+            for z in 0..states {
+                lhs[(n + z, n + z)] = 1.0;
+                for j in 0..n {
+                    lhs[(n + z, j)] = -on_a[(z, j)];
+                    rhs[(n + z, j)] = on_x[(z, j)];
+                    rhs[(n + z, n + j)] = on_v[(z, j)];
+                }
+                for w in 0..states {
+                    rhs[(n + z, 2 * n + w)] = control.dynamics[(z, w)];
+                }
+            }
+        }
+        let solved = lhs.partial_piv_lu().solve(&rhs);
+        if solved.has_nan() {
             return Err(FlutterError::Mass);
         }
-        let lu = s.mass.partial_piv_lu();
-        let (m_k, m_b) = (lu.solve(&stiffness), lu.solve(&damping));
-        if m_k.has_nan() || m_b.has_nan() {
-            return Err(FlutterError::Mass);
-        }
-        let state = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-            (true, true) => 0.0,
-            (true, false) => f64::from(u8::from(j - n == i)),
-            (false, true) => -m_k[(i - n, j)],
-            (false, false) => -m_b[(i - n, j - n)],
+        // Rows: x' (the identity on x'), then x'' and z' as solved.
+        let state = Mat::from_fn(columns, columns, |i, j| {
+            if i < n {
+                f64::from(u8::from(j == n + i))
+            } else {
+                solved[(i - n, j)]
+            }
         });
         let eigen = state
             .eigen()
             .map_err(|_| FlutterError::Eigen { speed_m_s })?;
         let values = eigen.S().column_vector();
         let vectors = eigen.U();
-        Ok((0..2 * n)
+        // The left eigenvectors are the rows of V^-1, conjugated.
+        let rows_of_inverse = vectors
+            .partial_piv_lu()
+            .solve(Mat::<c64>::identity(columns, columns));
+        Ok((0..columns)
             .filter(|&r| values[r].im >= -1e-12 * values[r].norm().max(1.0))
-            .map(|r| (values[r], (0..n).map(|i| vectors[(i, r)]).collect()))
+            .map(|r| Candidate {
+                p: values[r],
+                right: (0..columns).map(|i| vectors[(i, r)]).collect(),
+                left: (0..columns)
+                    .map(|i| rows_of_inverse[(r, i)].conj())
+                    .collect(),
+            })
             .collect())
+    }
+
+    /// How alike a candidate's vector is to a start's, both in the state `[x, x', z]`: the mean
+    /// of the MACs of the coordinates and of the controller's states, over the blocks the
+    /// start has (a block that is round-off, as a decoupled controller's states in a
+    /// structural root, or the coordinates of a controller's root in vacuo, is left out). The
+    /// velocities `p x` are left out: they would tell apart the two real roots a pair splits
+    /// into, which share one shape. Each block counts on its own, whatever its phase against
+    /// the other: a controller's lag near a real structural root has coordinates that are
+    /// mostly that root's, forced near its resonance, whose sign flips as the two pass each
+    /// other, and only its states tell them apart.
+    fn correlation(&self, candidate: &[c64], start: &[c64]) -> f64 {
+        let n = self.size();
+        let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let (x, z) = (&start[..n], &start[2 * n..]);
+        let (size_x, size_z) = (norm(x), norm(z));
+        let mut blocks = Vec::with_capacity(2);
+        if size_x > 1e-12 * size_z {
+            blocks.push(mac(&candidate[..n], x));
+        }
+        if size_z > 1e-12 * size_x {
+            blocks.push(mac(&candidate[2 * n..], z));
+        }
+        blocks.iter().sum::<f64>() / blocks.len().max(1) as f64
     }
 
     /// The root of `p` at `speed_m_s` as it is reported.
@@ -282,20 +382,38 @@ impl PkProblem<'_> {
         let mut closest: Option<(f64, PkRoot)> = None;
         for iteration in 0..self.settings.max_iterations {
             let candidates = self.eigen(speed_m_s, k)?;
+            // A candidate whose left eigenvector is orthogonal to the start is no part of it,
+            // however alike their right vectors: a controller's lag, decoupled from the
+            // structure, has a vector that near a real structural root is that root's, forced
+            // near its resonance, but a left vector on the controller's states alone.
+            let participation: Vec<f64> = candidates
+                .iter()
+                .map(|c| mac(&c.left, &start.vector))
+                .collect();
+            let most = participation.iter().copied().fold(0.0, f64::max);
             let correlation: Vec<f64> = candidates
                 .iter()
-                .map(|(_, v)| mac(v, &start.vector))
+                .zip(&participation)
+                .map(|(c, &part)| {
+                    if part > 1e-12 * most {
+                        self.correlation(&c.right, &start.vector)
+                    } else {
+                        f64::NEG_INFINITY
+                    }
+                })
                 .collect();
             let best = correlation
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max);
-            let Some((p, vector)) = candidates
+            let Some(Candidate {
+                p, right: vector, ..
+            }) = candidates
                 .into_iter()
                 .zip(&correlation)
                 .filter(|(_, c)| **c >= best - 1e-6)
                 .map(|(candidate, _)| candidate)
-                .max_by(|a, b| a.0.re.total_cmp(&b.0.re))
+                .max_by(|a, b| a.p.re.total_cmp(&b.p.re))
             else {
                 return Err(FlutterError::Eigen { speed_m_s });
             };
@@ -340,10 +458,13 @@ impl PkProblem<'_> {
     }
 
     /// The undamped in-vacuo roots, one per coordinate in order of frequency: the eigenpairs
-    /// of `M^-1 K`, `p = i omega` (a rigid coordinate has `omega = 0`, once). Every track
-    /// starts from one.
+    /// of `M^-1 K`, `p = i omega` (a rigid coordinate has `omega = 0`, once); then the
+    /// controller's own roots, the eigenvalues of its `A` with `Im >= 0`. Every track starts
+    /// from one.
     fn in_vacuo(&self, speed_m_s: f64) -> Result<Vec<PkRoot>, FlutterError> {
         let s = self.structure;
+        let n = self.size();
+        let states = self.control.map_or(0, ControlLoop::states);
         let dynamic = s.mass.partial_piv_lu().solve(&s.stiffness);
         if dynamic.has_nan() {
             return Err(FlutterError::Mass);
@@ -353,14 +474,38 @@ impl PkProblem<'_> {
             .map_err(|_| FlutterError::Eigen { speed_m_s })?;
         let values = eigen.S().column_vector();
         let vectors = eigen.U();
-        let mut roots: Vec<PkRoot> = (0..self.size())
+        let zero = c64::new(0.0, 0.0);
+        let mut roots: Vec<PkRoot> = (0..n)
             .map(|r| {
                 let omega = values[r].re.max(0.0).sqrt();
-                let vector = (0..self.size()).map(|i| vectors[(i, r)]).collect();
+                let shape: Vec<c64> = (0..n).map(|i| vectors[(i, r)]).collect();
+                let rate = c64::new(0.0, omega);
+                let vector = shape
+                    .iter()
+                    .copied()
+                    .chain(shape.iter().map(|x| x * rate))
+                    .chain(std::iter::repeat_n(zero, states))
+                    .collect();
                 self.root(speed_m_s, c64::new(0.0, omega), vector)
             })
             .collect();
         roots.sort_by(|a, b| a.p.im.total_cmp(&b.p.im));
+        if let Some(control) = self.control {
+            let own = control
+                .dynamics
+                .eigen()
+                .map_err(|_| FlutterError::Eigen { speed_m_s })?;
+            let (values, vectors) = (own.S().column_vector(), own.U());
+            for r in 0..states {
+                if values[r].im < -1e-12 * values[r].norm().max(1.0) {
+                    continue;
+                }
+                let vector = std::iter::repeat_n(zero, 2 * n)
+                    .chain((0..states).map(|i| vectors[(i, r)]))
+                    .collect();
+                roots.push(self.root(speed_m_s, values[r], vector));
+            }
+        }
         Ok(roots)
     }
 
@@ -489,6 +634,7 @@ mod tests {
             density_kg_m3: &density,
             settings: PkSettings::default(),
             feedback: None,
+            control: None,
         };
         let sweep = problem.sweep(&[1.0]).unwrap();
         let root = &sweep.tracks[0].roots[0];

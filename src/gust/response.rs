@@ -129,6 +129,12 @@ pub struct TransferFunctions {
     pub n_hinges: usize,
 }
 
+/// From the foremost to the aftmost collocation point of `flexible`'s lattice [m].
+fn extent_m(flexible: &FlexibleAircraft) -> f64 {
+    let xs = flexible.lattice.panels.iter().map(|p| p.k.x);
+    xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
+}
+
 /// One strip's hinge moment in the tables' panel rows: `M = sum w dcp_r` over its `(row, w)`,
 /// `w` in N m per unit `dcp` (`coverage q A r`, as [`crate::movables::hinge`] weighs a panel).
 pub type HingeRow = Vec<(usize, f64)>;
@@ -211,14 +217,7 @@ impl TransferFunctions {
         sensors: &[SensorRow],
         hinges: &[HingeRow],
     ) -> Self {
-        let n = modal.len();
-        let lattice = &flexible.lattice;
-        let n_panels = lattice.len();
-        let n_controls = controls.n_controls();
-        let extent = {
-            let xs = lattice.panels.iter().map(|p| p.k.x);
-            xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
-        };
+        let extent = extent_m(flexible);
         let passage = (extent + 2.0 * super::cs25::GRADIENT_MAX_M) / speed_m_s;
         let window_s = WINDOW_S.max(8.0 * passage);
         let d_omega = TAU / window_s;
@@ -233,6 +232,55 @@ impl TransferFunctions {
                 }
             })
             .collect();
+        Self::solve(
+            flexible,
+            modal,
+            tables,
+            [c_ref, speed_m_s, q_pa, window_s, extent],
+            controls,
+            (sensors, hinges),
+            omega,
+        )
+    }
+
+    /// The transfer functions of [`Self::with_controls`] at the angular frequencies `omega`
+    /// [rad/s] instead of the FFT's bins (bin `b` is `omega[b]`): for evaluating the response
+    /// where a caller needs it, as at a flutter point ([`crate::flutter`]). Their histories
+    /// mean nothing, as the bins are not the window's.
+    pub fn at_frequencies(
+        flexible: &FlexibleAircraft,
+        modal: &ModalModel,
+        tables: &AeroTables,
+        [c_ref, speed_m_s, q_pa]: [f64; 3],
+        controls: &ControlColumns,
+        omega: Vec<f64>,
+    ) -> Self {
+        Self::solve(
+            flexible,
+            modal,
+            tables,
+            [c_ref, speed_m_s, q_pa, WINDOW_S, extent_m(flexible)],
+            controls,
+            (&[], &[]),
+            omega,
+        )
+    }
+
+    /// The solve of [`Self::with_sensors`] at the frequencies `omega`.
+    fn solve(
+        flexible: &FlexibleAircraft,
+        modal: &ModalModel,
+        tables: &AeroTables,
+        [c_ref, speed_m_s, q_pa, window_s, extent]: [f64; 5],
+        controls: &ControlColumns,
+        (sensors, hinges): (&[SensorRow], &[HingeRow]),
+        omega: Vec<f64>,
+    ) -> Self {
+        let n = modal.len();
+        let lattice = &flexible.lattice;
+        let n_panels = lattice.len();
+        let n_controls = controls.n_controls();
+        let n_bins = omega.len();
         let reduced = |w: f64| w * c_ref / (2.0 * speed_m_s);
         let weights: Vec<Vec<(usize, f64)>> =
             omega.iter().map(|&w| tables.weights(reduced(w))).collect();
