@@ -39,7 +39,7 @@ struct Case {
 
 fn case() -> Case {
     let text = std::fs::read_to_string(GOLAND).unwrap()
-        + "\n[mass]\ntotal = 2000.0\ncg = [0.6, 0.0, 0.0]\npitch_inertia = 5000.0\n";
+        + "\n[mass]\ntotal = 2000.0\ncg = [0.3, 0.0, 0.0]\npitch_inertia = 5000.0\n";
     let aircraft = downwash::model::Aircraft::from_toml(&text, "free_goland.toml").unwrap();
     let flexible = FlexibleAircraft::new(&aircraft, false).unwrap();
     let speeds_m_s: Vec<f64> = (0..31).map(|i| 60.0 + 7.0 * f64::from(i)).collect();
@@ -194,4 +194,75 @@ fn a_law_with_zero_gain_leaves_the_open_loop_and_adds_its_lags_root() {
     assert_eq!(open.flutter.map(|c| c.mode), closed.flutter.map(|c| c.mode));
     let (a, b) = (open.flutter.unwrap(), closed.flutter.unwrap());
     common::assert_close(b.velocity_m_s, a.velocity_m_s, 1e-9, "the flutter speed");
+}
+
+/// The law's first instability against the gust response's own test of stability: the
+/// periodic response in the frequency domain ([`downwash::gust::controller::Tuning::respond`])
+/// is causal (quiet before the gust arrives) while every closed-loop root decays, and turns
+/// acausal when one grows, as it runs backwards through the window. Just below the p-k's
+/// lowest closed-loop instability the response is causal and just above it is not (10 %
+/// either side of a flutter point, 3 % of a divergence), for a small gain, whose instability is the wing's flutter, and a larger one, whose
+/// is the law's own lag turning into a growing real root (divergence of the controller's
+/// track: no track of the structure would see it).
+#[test]
+fn the_laws_first_instability_is_where_the_gust_response_stops_being_causal() {
+    use downwash::gust::controller::Tuning;
+    use downwash::gust::response::LIFT_N;
+    let case = case();
+    let modal = &case.model.modal;
+    let rows = output_rows(&case.flexible, modal, &[]);
+    let tables = AeroTables::compute(
+        &case.flexible.lattice,
+        MACH,
+        CHORD_M,
+        &case.model.tables.reduced_frequencies,
+        &rows,
+        modal,
+    )
+    .unwrap();
+    let causal_at = |law: Law, speed_m_s: f64| {
+        let q = 0.5 * DENSITY_KG_M3 * speed_m_s * speed_m_s;
+        let transfer = TransferFunctions::with_controls(
+            &case.flexible,
+            modal,
+            &tables,
+            CHORD_M,
+            speed_m_s,
+            q,
+            &case.controls,
+        );
+        let tuning = Tuning {
+            transfer: &transfer,
+            shape: vec![1.0],
+            budgets: vec![[-1.0, 1.0]],
+            rate_per_s: 1e3,
+            rbm_channel: LIFT_N,
+            rbm_one_g: 0.0,
+            gusts: vec![(30.0, 10.0)],
+        };
+        tuning.respond(law, 30.0, 10.0).causal
+    };
+    let neutral = PkSettings::default().neutral_g;
+    // A flutter root just past its crossing grows slowly (g of order 1e-3 at 3 % past it) and
+    // its backwards growth stays under the causality test's 1e-2 of the response; the law's
+    // real root grows fast.
+    for (gain, kind, bracket) in [(0.01, "flutter", 0.1), (0.05, "divergence", 0.03)] {
+        let law = Law { gain, lag_s: 0.05 };
+        let closed = analyse(&case, Some(law));
+        assert_eq!(closed.sweep.undamped_at_first_speed(neutral), None);
+        let (speed, found) = match (closed.flutter, closed.divergence) {
+            (Some(f), Some(d)) if d.velocity_m_s < f.velocity_m_s => (d.velocity_m_s, "divergence"),
+            (Some(f), _) => (f.velocity_m_s, "flutter"),
+            (None, Some(d)) => (d.velocity_m_s, "divergence"),
+            (None, None) => panic!("gain {gain}: no instability in the sweep"),
+        };
+        let (below, above) = ((1.0 - bracket) * speed, (1.0 + bracket) * speed);
+        let (quiet, loud) = (causal_at(law, below), causal_at(law, above));
+        common::say(&format!(
+            "gain {gain}: {found} at {speed:.2} m/s; gust response causal at {below:.1} m/s {quiet}, at {above:.1} m/s {loud}"
+        ));
+        assert_eq!(found, kind, "gain {gain}");
+        assert!(quiet, "gain {gain}: stable below");
+        assert!(!loud, "gain {gain}: unstable above");
+    }
 }

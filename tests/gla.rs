@@ -37,6 +37,13 @@ struct Study {
     rows: Vec<HashMap<String, String>>,
 }
 
+/// The program's own status: what precedes the tuned law's flag, "; law unstable below 1.15
+/// V_D", when `downwash gla` adds it.
+fn lp_status(row: &HashMap<String, String>) -> &str {
+    let status = row["status"].as_str();
+    status.split("; law ").next().unwrap_or(status)
+}
+
 fn number(row: &HashMap<String, String>, key: &str) -> f64 {
     row[key]
         .parse()
@@ -111,7 +118,7 @@ fn every_schedule_resimulates_to_its_programs_peak_within_the_limits() {
     let study = study();
     assert_eq!(study.rows.len(), 2, "one row per gust sign");
     for row in &study.rows {
-        assert_eq!(row["status"], "optimal", "{row:?}");
+        assert_eq!(lp_status(row), "optimal", "{row:?}");
         assert_eq!(row["surface"], "flaperon", "the spec's surface");
         let bound = number(row, "rbm_preview_peak_nm");
         // The study's own forward response of the whole schedule.
@@ -301,7 +308,7 @@ fn a_program_stopped_by_the_round_limit_is_not_called_optimal() {
     );
     assert_eq!(study.rows.len(), 2, "one row per gust sign");
     for row in &study.rows {
-        let status = &row["status"];
+        let status = lp_status(row);
         let detail = status
             .strip_prefix("not converged (")
             .and_then(|s| s.strip_suffix(" of its bound)"))
@@ -374,6 +381,55 @@ fn the_load_factor_law_reduces_the_increment_and_the_gap_is_the_difference() {
     }
 }
 
+/// Issue 35 §3: the tuned law's stability in the p-k sweep at its flight point, against the
+/// tuner's own test. The tuner keeps only a law whose periodic gust response is causal at the
+/// flight point's speed, which it is only while every closed-loop root decays there; so the
+/// law's first instability in the p-k sweep, with its lag and load-factor sensor in the state
+/// vector, must lie above that speed. The flag follows the verdict: a law unstable below
+/// 1.15 V_D (V_D = 1.25 V_C at this cruise point) marks every row of its flight point, and
+/// the open loop's first instability is past the law's.
+#[test]
+fn the_tuned_laws_flutter_speed_lies_above_the_speed_it_was_tuned_stable_at() {
+    let study = study();
+    let controllers = read_csv(&study.scratch.0.join("out/controller.csv"));
+    assert_eq!(controllers.len(), 1, "{controllers:?}");
+    let law = &controllers[0];
+    let clearance = number(law, "clearance_m_s");
+    let speed = clearance / (1.15 * 1.25);
+    // Flight point 8: Mach 0.78 at 9,144 m (ISA: 228.71 K, a = 303.17 m/s).
+    common::assert_close(speed, 0.78 * 303.17, 1e-4, "flight point 8's speed");
+    let unstable = number(law, "law_instability_m_s");
+    common::say(&format!(
+        "fp 8 (V {speed:.1} m/s): the law is unstable from {unstable:.1} m/s; {}",
+        law["law_stability"]
+    ));
+    assert!(unstable > speed, "{law:?}");
+    let open = &law["open_loop_instability_m_s"];
+    assert!(
+        open.is_empty() || open.parse::<f64>().unwrap() > unstable,
+        "{law:?}"
+    );
+    let clear = law["law_stability"].ends_with(": clear");
+    assert!(
+        clear || law["law_stability"].ends_with(": NOT CLEAR"),
+        "{law:?}"
+    );
+    assert_eq!(clear, unstable > clearance, "{law:?}");
+    for row in &study.rows {
+        assert_eq!(
+            row["status"].ends_with("; law unstable below 1.15 V_D"),
+            !clear,
+            "{row:?}"
+        );
+        common::assert_close(
+            number(row, "law_instability_m_s"),
+            unstable,
+            1e-12,
+            "results.csv's instability",
+        );
+    }
+}
+
 /// Every program written agrees with microlp's simplex on its dual (strong duality: a program
 /// of many dense rows over fewer knots has a dual whose basis is the knots'), on the outboard
 /// 30 % of the span ([`OUTBOARD`]).
@@ -424,7 +480,7 @@ fn the_worst_mode_without_a_hinge_term_is_the_larger_of_the_gusts_alone() {
     let envelope = |rows: &[HashMap<String, String>]| {
         rows.iter()
             .map(|r| {
-                assert_eq!(r["status"], "optimal", "{r:?}");
+                assert_eq!(lp_status(r), "optimal", "{r:?}");
                 (number(r, "rbm_preview_peak_nm") - one_g).abs()
             })
             .fold(0.0, f64::max)

@@ -160,12 +160,7 @@ fn flutter_margins(aircraft: &Aircraft, text: &mut String) -> anyhow::Result<()>
     }
     let verdict = |analysis: &FlutterAnalysis, required: f64| -> String {
         let neutral = PkSettings::default().neutral_g;
-        if let Some(mode) = analysis
-            .sweep
-            .tracks
-            .iter()
-            .position(|t| t.roots.first().is_some_and(|r| r.damping_g > neutral))
-        {
+        if let Some(mode) = analysis.sweep.undamped_at_first_speed(neutral) {
             return format!(
                 "mode {} is undamped from the sweep's first speed, {:.1} m/s: NOT CLEAR",
                 mode + 1,

@@ -8,7 +8,12 @@
 //!   and binding families, and the schedule's file;
 //! - `schedules/fp{n}_h{H}_{up|down}.csv`: `time_s,i,l,value`, the control net's format with
 //!   the knot's time, every control point of every knot;
-//! - `controller.csv`: the tuned law per flight point;
+//! - `controller.csv`: the tuned law per flight point, with its stability: the lowest flutter
+//!   or divergence of the p-k sweep at the flight point (a quarter to twice its speed), open
+//!   loop and with the law in the loop, against CS-25.629's 1.15 V_D
+//!   ([`crate::optimise::gla_flutter`]); a law that is not clear marks every row of its flight
+//!   point in `results.csv` (`status` gains "; law unstable below 1.15 V_D", so the row is not
+//!   `optimal`);
 //! - `hinge.csv`, one row per flight point, gust and starboard strip: the strip's peak hinge
 //!   moment from the unsteady pressures on its movable panels under the spec's `hinge_load`,
 //!   clean (the gust alone; 0 under `control`) and under the bound's schedule;
@@ -78,6 +83,9 @@ pub struct GlaRow {
     pub causal_status: String,
     /// The causal controller closed around the open-loop transfer functions by `u = K y`.
     pub rbm_causal_resimulated_peak_nm: Option<f64>,
+    /// The lowest flutter or divergence speed with the tuned law in the loop, within the
+    /// flight point's sweep (controller.csv says more) [m/s].
+    pub law_instability_m_s: Option<f64>,
     pub hinge_peak_nm: Option<f64>,
     pub region: String,
     /// The spec's `surface` (GLA deflects it alike on both wings: a flaperon's flap part).
@@ -115,6 +123,49 @@ struct ControllerRow {
     factor_s: f64,
     bounds_s: f64,
     tuning_s: f64,
+    /// The lowest flutter or divergence of the p-k sweep at the flight point, open loop and
+    /// with the law in the loop, and CS-25.629's 1.15 V_D (crate::optimise::gla_flutter).
+    open_loop_instability_m_s: Option<f64>,
+    law_instability_m_s: Option<f64>,
+    law_instability_hz: Option<f64>,
+    clearance_m_s: Option<f64>,
+    /// `clear`, `NOT CLEAR`, or why it was not computed.
+    law_stability: String,
+    flutter_s: Option<f64>,
+}
+
+/// The law's stability in words, and whether it is clear (`None`: not computed).
+fn law_stability(gla: &GlaPointOutcome) -> (String, Option<bool>) {
+    use crate::optimise::gla_flutter::Instability;
+    let words = |i: Option<Instability>, structural: usize, highest: f64| match i {
+        Some(i) => format!(
+            "{} at {:.1} m/s ({:.2} Hz, {})",
+            i.kind,
+            i.velocity_m_s,
+            i.frequency_hz,
+            if i.mode < structural {
+                format!("mode {}", i.mode + 1)
+            } else {
+                "the law's own root".to_string()
+            }
+        ),
+        None => format!("none up to {highest:.1} m/s"),
+    };
+    match &gla.law_flutter {
+        None => ("no law".to_string(), None),
+        Some(Err(e)) => (format!("not computed: {e}"), None),
+        Some(Ok(f)) => {
+            let clear = f.clear();
+            let text = format!(
+                "{} against 1.15 V_D = {:.1} m/s with the law in the loop ({} open loop): {}",
+                words(f.closed_loop, f.structural_modes, f.highest_speed_m_s),
+                f.clearance_m_s,
+                words(f.open_loop, f.structural_modes, f.highest_speed_m_s),
+                if clear { "clear" } else { "NOT CLEAR" }
+            );
+            (text, Some(clear))
+        }
+    }
 }
 
 pub fn run(args: &GlaArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
@@ -151,6 +202,12 @@ pub fn run(args: &GlaArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         writeln!(out, "{n} problems written to {}", d.display())?;
     }
     print_table(out, &rows)?;
+    for point in &result.points {
+        if let Some(gla) = &point.gla {
+            let (text, _) = law_stability(gla);
+            writeln!(out, "  fp {:>2} law stability: {text}", point.flight_point)?;
+        }
+    }
     writeln!(
         out,
         "results, schedules and figures written to {} ({:.1} s)",
@@ -210,8 +267,15 @@ pub fn write_gla(
                 });
             }
         }
+        let (stability, clear) = law_stability(gla);
+        let flutter = gla.law_flutter.as_ref().and_then(|f| f.as_ref().ok());
         for (g, case) in gla.cases.iter().enumerate() {
             let mut row = case_row(folder, point, gla, case, &region, &loaded.spec.surface)?;
+            row.law_instability_m_s = flutter.and_then(|f| f.closed_loop.map(|i| i.velocity_m_s));
+            if clear == Some(false) {
+                // A law that is unstable within the envelope's margin is no answer.
+                row.status += "; law unstable below 1.15 V_D";
+            }
             if let Some(causal) = &gla.causal {
                 let o = &causal.outcome;
                 row.causal_status = PointOutcome::status(Some(&o.solution));
@@ -242,6 +306,12 @@ pub fn write_gla(
             factor_s: gla.factor_s,
             bounds_s: gla.bounds_s,
             tuning_s: gla.tuning_s,
+            open_loop_instability_m_s: flutter.and_then(|f| f.open_loop.map(|i| i.velocity_m_s)),
+            law_instability_m_s: flutter.and_then(|f| f.closed_loop.map(|i| i.velocity_m_s)),
+            law_instability_hz: flutter.and_then(|f| f.closed_loop.map(|i| i.frequency_hz)),
+            clearance_m_s: flutter.map(|f| f.clearance_m_s),
+            law_stability: stability,
+            flutter_s: flutter.map(|f| f.tables_s + f.sweeps_s),
         });
         write_figures(folder, lattice, point, gla)?;
     }
@@ -269,6 +339,7 @@ fn unsolved_row(n: usize, h: f64, region: &str, surface: &str, point: &PointOutc
         reduction_causal_pct: None,
         causal_status: String::new(),
         rbm_causal_resimulated_peak_nm: None,
+        law_instability_m_s: None,
         hinge_peak_nm: None,
         region: region.to_string(),
         surface: surface.to_string(),
@@ -332,6 +403,7 @@ fn case_row(
         reduction_causal_pct: None,
         causal_status: String::new(),
         rbm_causal_resimulated_peak_nm: None,
+        law_instability_m_s: None,
         hinge_peak_nm: b.hinge_peak_nm,
         region: region.to_string(),
         surface: surface.to_string(),

@@ -167,6 +167,34 @@ pub struct Sweep {
     pub tracks: Vec<Track>,
     /// Each track's in-vacuo frequency [Hz], where it starts.
     pub in_vacuo_hz: Vec<f64>,
+    /// Per speed, the damping `g` of the least stable real root, tracked or not (`-inf`: no
+    /// real root), and that root: what divergence is read from ([`PkProblem::divergence`]).
+    pub real_damping_g: Vec<f64>,
+    pub real_root: Vec<c64>,
+}
+
+impl Sweep {
+    /// The first track whose root is undamped at the sweep's first speed, or where a real root
+    /// no track follows is, the track nearest it; `None` when every root is damped there.
+    pub fn undamped_at_first_speed(&self, neutral_g: f64) -> Option<usize> {
+        self.tracks
+            .iter()
+            .position(|t| t.roots.first().is_some_and(|r| r.damping_g > neutral_g))
+            .or_else(|| {
+                let g = *self.real_damping_g.first()?;
+                (g > neutral_g).then(|| self.nearest_track(0, self.real_root[0]))
+            })
+    }
+
+    /// The track whose root at speed `i` lies nearest `p`.
+    pub fn nearest_track(&self, i: usize, p: c64) -> usize {
+        self.tracks
+            .iter()
+            .enumerate()
+            .filter_map(|(m, t)| Some((m, (t.roots.get(i)?.p - p).norm())))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(0, |(m, _)| m)
+    }
 }
 
 /// A root's damping crossing zero from below.
@@ -339,6 +367,20 @@ impl PkProblem<'_> {
             blocks.push(mac(&candidate[2 * n..], z));
         }
         blocks.iter().sum::<f64>() / blocks.len().max(1) as f64
+    }
+
+    /// The least stable real root at `speed_m_s`, `(g, p)` with `g = 2 Re(p) b / U`; `g` is
+    /// `-inf` where there is none. Every real root is consistent at `k = 0`, so the real
+    /// eigenvalues of that one problem are all of them, whatever the tracks follow.
+    fn least_stable_real(&self, speed_m_s: f64) -> Result<(f64, c64), FlutterError> {
+        let b = self.aero.semi_chord_m();
+        Ok(self
+            .eigen(speed_m_s, 0.0)?
+            .into_iter()
+            .filter(|c| c.p.im.abs() <= 1e-9 * c.p.norm())
+            .map(|c| (2.0 * c.p.re * b / speed_m_s, c.p))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap_or((f64::NEG_INFINITY, c64::new(0.0, 0.0))))
     }
 
     /// The root of `p` at `speed_m_s` as it is reported.
@@ -524,33 +566,35 @@ impl PkProblem<'_> {
         let mut last = self.in_vacuo(speeds_m_s[0])?;
         let in_vacuo_hz = last.iter().map(|r| r.frequency_hz).collect();
         let mut tracks = vec![Track::default(); last.len()];
+        let (mut real_damping_g, mut real_root) = (Vec::new(), Vec::new());
         for &speed in speeds_m_s {
             last = self.roots(speed, &last)?;
             for (track, root) in tracks.iter_mut().zip(&last) {
                 track.roots.push(root.clone());
             }
+            let (g, p) = self.least_stable_real(speed)?;
+            real_damping_g.push(g);
+            real_root.push(p);
         }
         Ok(Sweep {
             speeds_m_s: speeds_m_s.to_vec(),
             tracks,
             in_vacuo_hz,
+            real_damping_g,
+            real_root,
         })
     }
 
-    /// The lowest speed of `sweep` at which a root with a frequency (`with_frequency`) or
-    /// without one turns undamped, refined by bisection.
-    fn crossing(
-        &self,
-        sweep: &Sweep,
-        with_frequency: bool,
-    ) -> Result<Option<Crossing>, FlutterError> {
+    /// The flutter crossing of `sweep`: the lowest speed at which a root with a frequency turns
+    /// undamped, refined by bisection; `None` when none does within it.
+    pub fn flutter(&self, sweep: &Sweep) -> Result<Option<Crossing>, FlutterError> {
         let mut found: Option<Crossing> = None;
         for (mode, track) in sweep.tracks.iter().enumerate() {
             let interval = track.roots.windows(2).position(|w| {
                 let oscillates = w[1].k > self.settings.k_floor;
                 w[0].damping_g <= self.settings.neutral_g
                     && w[1].damping_g > self.settings.neutral_g
-                    && oscillates == with_frequency
+                    && oscillates
             });
             let Some(i) = interval else { continue };
             if found.is_some_and(|f| f.velocity_m_s <= sweep.speeds_m_s[i]) {
@@ -589,16 +633,48 @@ impl PkProblem<'_> {
         Ok(found)
     }
 
-    /// The flutter crossing of `sweep`: the lowest speed at which a root with a frequency turns
-    /// undamped; `None` when none does within it.
-    pub fn flutter(&self, sweep: &Sweep) -> Result<Option<Crossing>, FlutterError> {
-        self.crossing(sweep, true)
-    }
-
-    /// The divergence crossing of `sweep`: the lowest speed at which a root without a
-    /// frequency turns undamped; `None` when none does within it.
+    /// The divergence crossing of `sweep`: the lowest speed at which a real root turns
+    /// undamped, from [`Sweep::real_damping_g`] and refined by bisection on the speed (every
+    /// real root, tracked or not: a track that follows a pair until it splits follows one of
+    /// the two real roots, and a controller can drive another one unstable); `None` when none
+    /// does within it. Its mode is the track whose root lies nearest the diverging one.
     pub fn divergence(&self, sweep: &Sweep) -> Result<Option<Crossing>, FlutterError> {
-        self.crossing(sweep, false)
+        let neutral = self.settings.neutral_g;
+        let g = &sweep.real_damping_g;
+        let Some(i) = g.windows(2).position(|w| w[0] <= neutral && w[1] > neutral) else {
+            return Ok(None);
+        };
+        let (mut lo, mut hi) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
+        let (mut g_lo, mut g_hi) = (g[i], g[i + 1]);
+        let mut p_hi = self.least_stable_real(hi)?.1;
+        while hi - lo > self.settings.speed_tolerance * hi {
+            let mid = 0.5 * (lo + hi);
+            let (g_mid, p_mid) = self.least_stable_real(mid)?;
+            if g_mid <= 0.0 {
+                (lo, g_lo) = (mid, g_mid);
+            } else {
+                (hi, g_hi, p_hi) = (mid, g_mid, p_mid);
+            }
+        }
+        let share = if g_hi > g_lo && g_lo.is_finite() {
+            -g_lo / (g_hi - g_lo)
+        } else {
+            0.5
+        };
+        let nearest = sweep.nearest_track(i + 1, p_hi);
+        let (u0, u1) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
+        let slope = if g[i].is_finite() {
+            (g[i + 1] - g[i]) / (u1 - u0)
+        } else {
+            f64::NAN
+        };
+        Ok(Some(Crossing {
+            velocity_m_s: lo + share * (hi - lo),
+            frequency_hz: 0.0,
+            mode: nearest,
+            slope,
+            settled: true,
+        }))
     }
 }
 

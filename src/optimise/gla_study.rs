@@ -15,6 +15,7 @@ use super::OptimiseError;
 use super::affine::AffineModel;
 use super::gla::{self, GlaOutcome, GlaPoint, Gust, Stations};
 use super::gla_causal::{self, CausalOutcome, CausalProblem, Design, Plant, Realised};
+use super::gla_flutter::{LawFlutter, law_flutter};
 use super::lp::{LpSolver, Solution};
 use super::problem::{Chordwise, Weights};
 use super::spec::GlaSpec;
@@ -64,6 +65,12 @@ pub struct GlaPointOutcome {
     pub budgets: Vec<[f64; 2]>,
     pub cases: Vec<GlaCase>,
     pub law: Option<Law>,
+    /// Per station, the law's spanwise share ([`crate::gust::controller`]).
+    pub law_shape: Vec<f64>,
+    /// The law's stability in the p-k sweep at the flight point ([`super::gla_flutter`]), when
+    /// there is a law and the study asked for it (`downwash gla` does; the sweep's exact stage
+    /// does not); an error's text where the sweep failed.
+    pub law_flutter: Option<Result<LawFlutter, String>>,
     /// The best causal controller from the spec's sensors, when it names any.
     pub causal: Option<CausalResult>,
     /// Seconds to factor the gust response (its tables, then the region's controls), to solve
@@ -423,7 +430,8 @@ impl<'a> GlaFlightPoint<'a> {
 /// The root bending moment's channel (the first station's `Mx`).
 const RBM_CHANNEL: usize = SECTIONS + 1;
 
-/// GLA at one flight point; `record` sees every program solved last (one per gust).
+/// GLA at one flight point, with the tuned law's stability ([`super::gla_flutter`]); `record`
+/// sees every program solved last (one per gust).
 pub fn run_point(
     inputs: &GlaInputs,
     spec: &GlaSpec,
@@ -437,7 +445,20 @@ pub fn run_point(
         spec,
         (&model.panels, model.spline.region.c_mov, model.hinge_load()),
     )?;
-    at.study(&inputs.region, spec, record)
+    let mut outcome = at.study(&inputs.region, spec, record)?;
+    if let Some(law) = outcome.law {
+        outcome.law_flutter = Some(
+            law_flutter(
+                inputs.setup,
+                inputs.point,
+                model,
+                &outcome.stations,
+                (law, &outcome.law_shape),
+            )
+            .map_err(|e| e.to_string()),
+        );
+    }
+    Ok(outcome)
 }
 
 impl GlaFlightPoint<'_> {
@@ -517,6 +538,7 @@ impl GlaFlightPoint<'_> {
                 .collect(),
         };
         let law = tuning.tune().map(|(law, _)| law);
+        let law_shape = tuning.shape.clone();
         let cases = bounds
             .into_iter()
             .map(|bound| {
@@ -553,6 +575,8 @@ impl GlaFlightPoint<'_> {
             budgets,
             cases,
             law,
+            law_shape,
+            law_flutter: None,
             causal,
             factor_s,
             controls_s: transfer_s,

@@ -13,6 +13,7 @@ pub mod affine;
 pub mod export;
 pub mod gla;
 pub mod gla_causal;
+pub mod gla_flutter;
 pub mod gla_study;
 pub mod lp;
 pub mod operator;
