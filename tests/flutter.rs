@@ -1235,3 +1235,120 @@ fn the_antisymmetric_modes_interlace_the_clamped_ones_and_tend_to_them() {
         Err(downwash::structure::dynamics::ModesError::RollBody { .. })
     ));
 }
+
+/// Issue 35 §1's matched point: every speed at sea level, its density and the Mach number
+/// `U / a`, against the Mach-only sweep, a path with one table and no interpolation in Mach.
+/// A matched flutter point is a fixed point of the Mach-only sweep: the Mach-only sweep at the
+/// matched point's own Mach number flutters at the same speed and frequency (1e-4 and 1e-3:
+/// the matched tables are 0.05 apart in Mach, interpolated by a cubic). Halving the Mach step
+/// moves the matched speed by under 1e-3. A matched sweep past Mach 0.95 is refused.
+#[test]
+fn a_matched_points_flutter_is_a_fixed_point_of_the_mach_only_sweep() {
+    use downwash::flutter::{matched_sweep_at, speed_of_sound_m_s};
+    use downwash::gust::modal::Freedom;
+    let matched = common::json(&[
+        "flutter",
+        GOLAND,
+        "--symmetry",
+        "clamped",
+        "--matched",
+        "--mach",
+        "0.3",
+        "--altitude-m",
+        "0",
+        "--velocities",
+        "100:200:21",
+        "--json",
+    ]);
+    assert_eq!(matched["matching"], "matched-point");
+    let machs: Vec<f64> = matched["table_machs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_f64().unwrap())
+        .collect();
+    let sound = speed_of_sound_m_s(0.0);
+    common::assert_close(machs[0], 100.0 / sound, 1e-12, "the first table's Mach");
+    common::assert_close(*machs.last().unwrap(), 200.0 / sound, 1e-12, "the last's");
+    assert!(
+        machs
+            .windows(2)
+            .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.05 + 1e-12)
+    );
+    let (u_m, f_m) = (
+        matched["flutter"]["velocity_m_s"].as_f64().unwrap(),
+        matched["flutter"]["frequency_hz"].as_f64().unwrap(),
+    );
+    let mach = format!("{}", u_m / sound);
+    let fixed = goland_mach_only(&mach);
+    common::say(&format!(
+        "Goland at sea level: matched {u_m:.4} m/s at {f_m:.4} Hz; Mach-only at Mach {mach}: {:.4} m/s at {:.4} Hz",
+        fixed.0, fixed.1
+    ));
+    common::assert_close(
+        fixed.0,
+        u_m,
+        1e-4,
+        "the Mach-only speed at the matched Mach",
+    );
+    common::assert_close(fixed.1, f_m, 1e-3, "and its frequency");
+    // Mach matters here: at Mach 0.3 the frequency is 3 % higher.
+    let at_03 = goland_mach_only("0.3");
+    assert!((at_03.1 / f_m - 1.0).abs() > 0.01, "{at_03:?}");
+    let aircraft = goland();
+    let flexible = downwash::aeroelastic::FlexibleAircraft::new(&aircraft, false).unwrap();
+    let speeds: Vec<f64> = (0..21).map(|i| 100.0 + 5.0 * f64::from(i)).collect();
+    let fine = matched_sweep_at(
+        &flexible,
+        None,
+        1.8288,
+        0.0,
+        Freedom::Clamped,
+        40.0,
+        &speeds,
+        0.025,
+    )
+    .unwrap()
+    .2
+    .flutter
+    .unwrap();
+    common::assert_close(fine.velocity_m_s, u_m, 1e-3, "half the Mach step");
+    common::assert_input_error(
+        &[
+            "flutter",
+            GOLAND,
+            "--symmetry",
+            "clamped",
+            "--matched",
+            "--mach",
+            "0.3",
+            "--altitude-m",
+            "0",
+            "--velocities",
+            "100:400:11",
+        ],
+        &["--velocities", "subsonic"],
+    );
+}
+
+/// The clamped Goland wing's flutter speed and frequency at sea level and Mach `mach`, Mach
+/// only, from 100 to 200 m/s.
+fn goland_mach_only(mach: &str) -> (f64, f64) {
+    let value = common::json(&[
+        "flutter",
+        GOLAND,
+        "--symmetry",
+        "clamped",
+        "--mach",
+        mach,
+        "--altitude-m",
+        "0",
+        "--velocities",
+        "100:200:21",
+        "--json",
+    ]);
+    (
+        value["flutter"]["velocity_m_s"].as_f64().unwrap(),
+        value["flutter"]["frequency_hz"].as_f64().unwrap(),
+    )
+}

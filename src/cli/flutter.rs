@@ -4,12 +4,18 @@
 //!
 //! The Mach number and the density are a flight point's (`--flight-point`, the first by
 //! default) or the ISA's at `--altitude-m` with `--mach`: the sweep is matched in Mach only,
-//! as Nastran's PK. Without `--velocities` the speeds run from a quarter to twice the
-//! condition's own true air speed, 40 of them.
+//! as Nastran's PK. With `--matched` it is a matched point instead: every speed at the
+//! condition's altitude, with the ISA's density there and the Mach number `U / a`
+//! ([`crate::flutter::matched_sweep_at`]). Without `--velocities` the speeds run from a quarter
+//! to twice the condition's own true air speed, 40 of them (a matched point's stop at Mach
+//! 0.95).
 
 use super::trim::{flexible_aircraft, flight_point_flag};
 use super::{emit, finite_json};
-use crate::flutter::{FlutterModelError, default_speeds, sweep_at};
+use crate::flutter::{
+    FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH, default_speeds, matched_sweep_at,
+    speed_of_sound_m_s, sweep_at,
+};
 use crate::gust::cs25;
 use crate::gust::modal::{Freedom, ModalError};
 use crate::model::InputError;
@@ -33,6 +39,11 @@ pub struct FlutterArgs {
     /// The speeds `FIRST:LAST:COUNT` [m/s, true air speed], evenly spaced.
     #[arg(long)]
     pub velocities: Option<String>,
+    /// A matched point: every speed flown at the condition's ISA altitude, its density and the
+    /// Mach number `U / a` (tables every 0.05 in Mach, up to Mach 0.95), instead of one Mach
+    /// number and density for all.
+    #[arg(long)]
+    pub matched: bool,
     /// `clamped` (the wing on a wall), `sym` (the free aircraft's symmetric modes, which need
     /// `[mass] pitch_inertia`) or `anti` (its antisymmetric modes with the roll, which need
     /// `[mass] roll_inertia`).
@@ -98,7 +109,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     }
     let (aircraft, flexible) = flexible_aircraft(&args.model, "a flutter analysis")?;
     let file = args.model.display().to_string();
-    let (mach, density, speed, condition) = match (args.mach, args.altitude_m) {
+    let (mach, density, speed, condition, altitude_m) = match (args.mach, args.altitude_m) {
         (Some(mach), Some(altitude_m)) => {
             let mach = super::mach_flag(mach)?;
             if !(-1000.0..=20000.0).contains(&altitude_m) {
@@ -120,6 +131,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
                 cs25::isa_density(altitude_m),
                 point.speed_m_s(),
                 format!("ISA {altitude_m} m"),
+                altitude_m,
             )
         }
         _ => {
@@ -127,14 +139,25 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
             let point = &aircraft.flight_points[n - 1];
             (
                 point.mach,
-                cs25::density(point),
+                if args.matched {
+                    cs25::isa_density(point.altitude_m)
+                } else {
+                    cs25::density(point)
+                },
                 point.speed_m_s(),
                 format!("flight point {n}"),
+                point.altitude_m,
             )
         }
     };
     let speeds = match &args.velocities {
         Some(text) => velocities_flag(text)?,
+        None if speed > 0.0 && args.matched => {
+            let top = (2.0 * speed).min(MAX_MATCHED_MACH * speed_of_sound_m_s(altitude_m));
+            (0..40)
+                .map(|i| 0.25 * speed + (top - 0.25 * speed) * f64::from(i) / 39.0)
+                .collect()
+        }
         None if speed > 0.0 => default_speeds(speed),
         None => {
             return Err(InputError::flag(
@@ -180,6 +203,12 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
             FlutterModelError::Modal(ModalError::Modes(ModesError::RigidBody { .. })) => {
                 InputError::new(&file, "mass.pitch_inertia", "(too small)", e.to_string()).into()
             }
+            FlutterModelError::Supersonic { .. } => InputError::flag(
+                "--velocities",
+                format!("{:.4}", speeds.last().copied().unwrap_or(0.0)),
+                format!("{e}: end the matched sweep at a lower speed"),
+            )
+            .into(),
             FlutterModelError::BeyondTable { .. } => InputError::flag(
                 "--velocities",
                 format!("{:.4}", speeds[0]),
@@ -189,17 +218,36 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
             other => InputError::new(&file, "structure", "(flutter)", other.to_string()).into(),
         }
     };
-    let (model, analysis) = sweep_at(
-        &flexible,
-        aircraft.mass.as_ref(),
-        c_ref,
-        mach,
-        density,
-        freedom,
-        args.max_frequency_hz,
-        &speeds,
-    )
-    .map_err(explain)?;
+    let (model, table_machs, analysis) = if args.matched {
+        let (model, more, analysis) = matched_sweep_at(
+            &flexible,
+            aircraft.mass.as_ref(),
+            c_ref,
+            altitude_m,
+            freedom,
+            args.max_frequency_hz,
+            &speeds,
+            MATCHED_MACH_STEP,
+        )
+        .map_err(explain)?;
+        let machs = std::iter::once(model.mach)
+            .chain(more.iter().map(|(m, _)| *m))
+            .collect();
+        (model, machs, analysis)
+    } else {
+        let (model, analysis) = sweep_at(
+            &flexible,
+            aircraft.mass.as_ref(),
+            c_ref,
+            mach,
+            density,
+            freedom,
+            args.max_frequency_hz,
+            &speeds,
+        )
+        .map_err(explain)?;
+        (model, vec![mach], analysis)
+    };
     let case = FlutterCase {
         model: file.clone(),
         symmetry: match freedom {
@@ -209,8 +257,14 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
         }
         .into(),
         condition,
-        matching: "mach-only".into(),
+        matching: if args.matched {
+            "matched-point"
+        } else {
+            "mach-only"
+        }
+        .into(),
         mach,
+        table_machs,
         density_kg_m3: density,
         max_reduced_frequency: model.tables.max_reduced_frequency(),
     };
@@ -250,11 +304,17 @@ fn table(
     let case = &document.case;
     writeln!(
         out,
-        "{}: p-k flutter, {} ({}, Mach {}, {:.4} kg/m^3), {} modes, {} speeds from {:.1} to {:.1} m/s",
+        "{}: p-k flutter, {} ({}, {}, {:.4} kg/m^3), {} modes, {} speeds from {:.1} to {:.1} m/s",
         case.model,
         case.symmetry,
         case.condition,
-        case.mach,
+        match (case.table_machs.first(), case.table_machs.last()) {
+            (Some(first), Some(last)) if case.matching == "matched-point" => format!(
+                "matched point, Mach {first:.3} to {last:.3} in {} tables",
+                case.table_machs.len()
+            ),
+            _ => format!("Mach {}", case.mach),
+        },
         case.density_kg_m3,
         document.modes.len(),
         document.modes.first().map_or(0, |m| m.velocity_m_s.len()),

@@ -16,12 +16,22 @@
 //! the table's end rather than read the clamped last value. `tests/flutter.rs` checks that
 //! halving every interval of the table moves the Goland wing's flutter point by under 1e-3.
 //!
-//! **Density.** The sweep is matched in Mach only, as Nastran's PK: the tables are one Mach
-//! number's, and the density is one value for every speed (the flight point's, or the ISA's at
-//! an altitude).
+//! **Density and Mach.** A sweep is matched in Mach only, as Nastran's PK ([`sweep_at`]): the
+//! tables are one Mach number's, and the density is one value for every speed (the flight
+//! point's, or the ISA's at an altitude). A matched point ([`matched_sweep_at`]) flies every
+//! speed at one ISA altitude: its density is the altitude's and its Mach number `U / a`, so the
+//! tables are built at Mach numbers [`MATCHED_MACH_STEP`] apart over the sweep's range, on one
+//! set of coordinates and one `k` grid, and interpolated in Mach by the Lagrange cubic
+//! ([`MatchedDlmForces`]). The DLM is a subsonic method, so a matched sweep stops at
+//! [`MAX_MATCHED_MACH`]. `tests/flutter.rs` checks that a matched point's flutter speed is a
+//! fixed point of the Mach-only sweep (the Mach-only sweep at the matched flutter point's own
+//! Mach number flutters there) and that halving the Mach step moves it by under 1e-3.
 
 use super::control::{ControlLoop, DlmMovables};
-use super::{Crossing, DlmForces, FlutterError, PkProblem, PkSettings, Structure, Sweep};
+use super::{
+    Crossing, DlmForces, FlutterError, GeneralisedAero, MatchedDlmForces, PkProblem, PkSettings,
+    Structure, Sweep,
+};
 use crate::aero::{AeroError, Symmetry};
 use crate::aeroelastic::FlexibleAircraft;
 use crate::gust::gaf::{AeroTables, DEFAULT_REDUCED_FREQUENCIES};
@@ -61,6 +71,10 @@ pub enum FlutterModelError {
     )]
     TooHighReducedFrequency { needed: f64 },
     #[error(
+        "a matched sweep reaches Mach {mach:.4}, past the DLM's subsonic limit of {MAX_MATCHED_MACH}"
+    )]
+    Supersonic { mach: f64 },
+    #[error(
         "mode {mode}'s root at {speed_m_s:.4} m/s has k = {k:.4}, past the table's end at k = {k_max:.4}"
     )]
     BeyondTable {
@@ -69,6 +83,77 @@ pub enum FlutterModelError {
         k: f64,
         k_max: f64,
     },
+}
+
+/// The spacing of a matched point's tables in Mach (module docs): on the Goland wing at sea
+/// level, halving it moves the flutter speed by under 1e-3 (`tests/flutter.rs`).
+pub const MATCHED_MACH_STEP: f64 = 0.05;
+
+/// The highest Mach number a matched sweep reaches: the DLM is subsonic.
+pub const MAX_MATCHED_MACH: f64 = 0.95;
+
+/// A matched point's tables beyond its model's own, `(Mach, tables)`.
+pub type MachTables = Vec<(f64, AeroTables)>;
+
+/// The Mach numbers of a matched point's tables from `first` to `last`, evenly spaced at most
+/// `step` apart (two at least).
+pub fn matched_machs(first: f64, last: f64, step: f64) -> Vec<f64> {
+    let intervals = (((last - first) / step).ceil() as usize).max(1);
+    (0..=intervals)
+        .map(|i| first + (last - first) * i as f64 / intervals as f64)
+        .collect()
+}
+
+/// A matched point's model and sweep: [`FlutterModel::for_sweep`] at the first speed's Mach
+/// number, its tables at [`matched_machs`] over the sweep's Mach numbers at the ISA altitude
+/// `altitude_m` (spaced at most `mach_step`), and [`FlutterModel::analyse_matched`]. Refused
+/// where a speed's Mach number passes [`MAX_MATCHED_MACH`].
+#[allow(clippy::too_many_arguments)]
+pub fn matched_sweep_at(
+    flexible: &FlexibleAircraft,
+    mass: Option<&Mass>,
+    c_ref: f64,
+    altitude_m: f64,
+    freedom: Freedom,
+    max_frequency_hz: f64,
+    speeds_m_s: &[f64],
+    mach_step: f64,
+) -> Result<(FlutterModel, MachTables, FlutterAnalysis), FlutterModelError> {
+    let sound = speed_of_sound_m_s(altitude_m);
+    let (first, last) = (
+        speeds_m_s.first().copied().unwrap_or(f64::NAN) / sound,
+        speeds_m_s.last().copied().unwrap_or(f64::NAN) / sound,
+    );
+    if last.is_nan() || last > MAX_MATCHED_MACH {
+        return Err(FlutterModelError::Supersonic { mach: last });
+    }
+    let machs = matched_machs(first, last, mach_step);
+    let model = FlutterModel::for_sweep(
+        flexible,
+        mass,
+        c_ref,
+        machs[0],
+        freedom,
+        max_frequency_hz,
+        speeds_m_s,
+    )?;
+    let mut tables = Vec::with_capacity(machs.len() - 1);
+    for &mach in &machs[1..] {
+        tables.push((mach, model.tables_at(flexible, c_ref, mach)?));
+    }
+    let analysis = model.analyse_matched(speeds_m_s, altitude_m, &tables, PkSettings::default())?;
+    Ok((model, tables, analysis))
+}
+
+/// The ISA's speed of sound at `altitude_m` [m/s].
+pub fn speed_of_sound_m_s(altitude_m: f64) -> f64 {
+    crate::model::FlightPoint {
+        mach: 1.0,
+        altitude_m,
+        q_pa: 1.0,
+        design_speed: Default::default(),
+    }
+    .speed_of_sound_m_s()
 }
 
 /// The highest reduced frequency a flutter table is built to: at 25 % steps from k = 2, 15
@@ -254,13 +339,73 @@ impl FlutterModel {
         settings: PkSettings,
         control: Option<&ControlLoop>,
     ) -> Result<FlutterAnalysis, FlutterModelError> {
-        let structure = self.structure();
         let forces = self.forces();
         let density = move |_: f64| density_kg_m3;
+        self.analyse_problem(speeds_m_s, &forces, &density, settings, control)
+    }
+
+    /// The tables of these coordinates on the same `k` grid at another Mach number `mach`
+    /// (for a matched point).
+    pub fn tables_at(
+        &self,
+        flexible: &FlexibleAircraft,
+        c_ref: f64,
+        mach: f64,
+    ) -> Result<AeroTables, FlutterModelError> {
+        let symmetry = if self.modal.freedom == Freedom::Antisymmetric {
+            Symmetry::Antisymmetric
+        } else {
+            Symmetry::Symmetric
+        };
+        Ok(AeroTables::compute_with(
+            &flexible.lattice,
+            mach,
+            c_ref,
+            &self.tables.reduced_frequencies,
+            &self.modal.force,
+            &self.modal,
+            symmetry,
+        )?)
+    }
+
+    /// The matched point's sweep at `speeds_m_s` at the ISA altitude `altitude_m`: its density
+    /// at every speed, and the Mach number `U / a` between this model's tables (at
+    /// [`Self::mach`]) and `more` (module docs).
+    pub fn analyse_matched(
+        &self,
+        speeds_m_s: &[f64],
+        altitude_m: f64,
+        more: &[(f64, AeroTables)],
+        settings: PkSettings,
+    ) -> Result<FlutterAnalysis, FlutterModelError> {
+        let mut tables: Vec<(f64, &AeroTables)> = std::iter::once((self.mach, &self.tables))
+            .chain(more.iter().map(|(m, t)| (*m, t)))
+            .collect();
+        tables.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let forces = MatchedDlmForces {
+            tables,
+            coordinates: self.modal.len(),
+            semi_chord_m: self.semi_chord_m,
+            speed_of_sound_m_s: speed_of_sound_m_s(altitude_m),
+        };
+        let density = crate::gust::cs25::isa_density(altitude_m);
+        let density = move |_: f64| density;
+        self.analyse_problem(speeds_m_s, &forces, &density, settings, None)
+    }
+
+    fn analyse_problem(
+        &self,
+        speeds_m_s: &[f64],
+        forces: &dyn GeneralisedAero,
+        density: &(dyn Fn(f64) -> f64 + Sync),
+        settings: PkSettings,
+        control: Option<&ControlLoop>,
+    ) -> Result<FlutterAnalysis, FlutterModelError> {
+        let structure = self.structure();
         let problem = PkProblem {
             structure: &structure,
-            aero: &forces,
-            density_kg_m3: &density,
+            aero: forces,
+            density_kg_m3: density,
             settings,
             feedback: None,
             control,

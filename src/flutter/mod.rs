@@ -71,11 +71,12 @@ mod dlm;
 mod pk;
 
 pub use analysis::{
-    FlutterAnalysis, FlutterModel, FlutterModelError, MAX_REDUCED_FREQUENCY, default_speeds,
-    reduced_frequencies_to, sweep_at,
+    FlutterAnalysis, FlutterModel, FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH,
+    MAX_REDUCED_FREQUENCY, default_speeds, matched_machs, matched_sweep_at, reduced_frequencies_to,
+    speed_of_sound_m_s, sweep_at,
 };
 pub use control::{ControlLoop, DlmMovables, MovableForces};
-pub use dlm::DlmForces;
+pub use dlm::{DlmForces, MatchedDlmForces};
 pub use pk::{
     Crossing, Feedback, FlutterError, GeneralisedAero, PkProblem, PkRoot, PkSettings, Structure,
     Sweep, Track,

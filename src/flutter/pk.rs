@@ -18,6 +18,12 @@ pub trait GeneralisedAero: Sync {
     /// `Q(k)`, `n x n`: the generalised forces per unit coordinate and unit dynamic pressure at
     /// the reduced frequency `k = omega b / U`.
     fn forces(&self, k: f64) -> Mat<c64>;
+    /// `Q(k)` at true air speed `speed_m_s`: [`Self::forces`], unless the forces depend on the
+    /// speed too (a matched point's Mach number, [`super::MatchedDlmForces`]).
+    fn forces_at(&self, speed_m_s: f64, k: f64) -> Mat<c64> {
+        let _ = speed_m_s;
+        self.forces(k)
+    }
     /// The reference semi-chord `b` of `k` [m].
     fn semi_chord_m(&self) -> f64;
 }
@@ -241,7 +247,7 @@ impl PkProblem<'_> {
         let (in_phase, quadrature) = if q == 0.0 {
             (Mat::zeros(n, n), Mat::zeros(n, n))
         } else {
-            in_phase_and_quadrature(&|k| self.aero.forces(k))
+            in_phase_and_quadrature(&|k| self.aero.forces_at(speed_m_s, k))
         };
         let mut stiffness =
             Mat::from_fn(n, n, |i, j| s.stiffness[(i, j)] - q * in_phase[(i, j)].re);
@@ -663,10 +669,14 @@ impl PkProblem<'_> {
         };
         let nearest = sweep.nearest_track(i + 1, p_hi);
         let (u0, u1) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
+        // Over the sweep's interval; over the last bracket where the lower speed had no real
+        // root (a pair that splits into a growing one).
         let slope = if g[i].is_finite() {
             (g[i + 1] - g[i]) / (u1 - u0)
+        } else if g_lo.is_finite() {
+            (g_hi - g_lo) / (hi - lo)
         } else {
-            f64::NAN
+            0.0
         };
         Ok(Some(Crossing {
             velocity_m_s: lo + share * (hi - lo),

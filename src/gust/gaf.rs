@@ -50,6 +50,28 @@ pub const DEFAULT_REDUCED_FREQUENCIES: [f64; 20] = [
 /// frequencies (k = 0 is the steady matrix) take two passes.
 const FREQUENCIES_PER_ASSEMBLY: usize = 10;
 
+/// The weights of the Lagrange polynomial through the (up to) four points of the increasing
+/// `grid` nearest `x` (three at the ends; `x` clamped to the grid): `f(x) = sum w_i f(grid_i)`.
+pub fn lagrange_weights(grid: &[f64], x: f64) -> Vec<(usize, f64)> {
+    let n = grid.len();
+    if n == 1 {
+        return vec![(0, 1.0)];
+    }
+    let x = x.clamp(grid[0], grid[n - 1]);
+    let interval = grid.windows(2).position(|w| x <= w[1]).unwrap_or(n - 2);
+    let first = interval.saturating_sub(1);
+    let last = (interval + 2).min(n - 1);
+    (first..=last)
+        .map(|i| {
+            let w = (first..=last)
+                .filter(|&j| j != i)
+                .map(|j| (x - grid[j]) / (grid[i] - grid[j]))
+                .product::<f64>();
+            (i, w)
+        })
+        .collect()
+}
+
 /// The aerodynamic tables of one Mach number (module docs).
 pub struct AeroTables {
     pub reduced_frequencies: Vec<f64>,
@@ -160,24 +182,7 @@ impl AeroTables {
     /// Lagrange weights of the (up to) four tabulated points nearest `k` (module docs);
     /// `k` is clamped to the table.
     pub fn weights(&self, k: f64) -> Vec<(usize, f64)> {
-        let grid = &self.reduced_frequencies;
-        let n = grid.len();
-        if n == 1 {
-            return vec![(0, 1.0)];
-        }
-        let k = k.clamp(grid[0], grid[n - 1]);
-        let interval = grid.windows(2).position(|w| k <= w[1]).unwrap_or(n - 2);
-        let first = interval.saturating_sub(1);
-        let last = (interval + 2).min(n - 1);
-        (first..=last)
-            .map(|i| {
-                let w = (first..=last)
-                    .filter(|&j| j != i)
-                    .map(|j| (k - grid[j]) / (grid[i] - grid[j]))
-                    .product::<f64>();
-                (i, w)
-            })
-            .collect()
+        lagrange_weights(&self.reduced_frequencies, k)
     }
 
     /// `(P slope, P heave)` with the interpolation weights of [`Self::weights`].

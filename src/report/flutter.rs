@@ -24,9 +24,13 @@ pub struct FlutterCase {
     /// Where the Mach number and density come from: `flight point N` or `ISA H m`.
     pub condition: String,
     /// How the sweep is matched: `mach-only` (Nastran's PK: one Mach number's tables and one
-    /// density at every speed).
+    /// density at every speed) or `matched-point` (every speed at one altitude: its density,
+    /// and the Mach number `U / a` between the tables' Mach numbers).
     pub matching: String,
+    /// The condition's Mach number (a matched point's speeds each have their own).
     pub mach: f64,
+    /// The Mach numbers of the tables.
+    pub table_machs: Vec<f64>,
     pub density_kg_m3: f64,
     /// The tables' last reduced frequency.
     pub max_reduced_frequency: f64,
