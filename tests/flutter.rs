@@ -606,19 +606,7 @@ fn goland() -> downwash::model::Aircraft {
 /// `downwash flutter --json` of the clamped Goland wing at sea level, incompressible, at the
 /// speeds `velocities` (`FIRST:LAST:COUNT`), with `more` flags.
 fn goland_at_sea_level(velocities: &str, more: &[&str]) -> serde_json::Value {
-    let mut args = vec![
-        "flutter",
-        GOLAND,
-        "--symmetry",
-        "clamped",
-        "--mach",
-        "0",
-        "--altitude-m",
-        "0",
-        "--velocities",
-        velocities,
-        "--json",
-    ];
+    let mut args = clamped_goland_at_sea_level("0", velocities, &["--json"]);
     args.extend_from_slice(more);
     common::json(&args)
 }
@@ -1246,20 +1234,11 @@ fn the_antisymmetric_modes_interlace_the_clamped_ones_and_tend_to_them() {
 fn a_matched_points_flutter_is_a_fixed_point_of_the_mach_only_sweep() {
     use downwash::flutter::{matched_sweep_at, speed_of_sound_m_s};
     use downwash::gust::modal::Freedom;
-    let matched = common::json(&[
-        "flutter",
-        GOLAND,
-        "--symmetry",
-        "clamped",
-        "--matched",
-        "--mach",
+    let matched = common::json(&clamped_goland_at_sea_level(
         "0.3",
-        "--altitude-m",
-        "0",
-        "--velocities",
         "100:200:21",
-        "--json",
-    ]);
+        &["--matched", "--json"],
+    ));
     assert_eq!(matched["matching"], "matched-point");
     let machs: Vec<f64> = matched["table_machs"]
         .as_array()
@@ -1314,27 +1293,19 @@ fn a_matched_points_flutter_is_a_fixed_point_of_the_mach_only_sweep() {
     .unwrap();
     common::assert_close(fine.velocity_m_s, u_m, 1e-3, "half the Mach step");
     common::assert_input_error(
-        &[
-            "flutter",
-            GOLAND,
-            "--symmetry",
-            "clamped",
-            "--matched",
-            "--mach",
-            "0.3",
-            "--altitude-m",
-            "0",
-            "--velocities",
-            "100:400:11",
-        ],
+        &clamped_goland_at_sea_level("0.3", "100:400:11", &["--matched"]),
         &["--velocities", "subsonic"],
     );
 }
 
-/// The clamped Goland wing's flutter speed and frequency at sea level and Mach `mach`, Mach
-/// only, from 100 to 200 m/s.
-fn goland_mach_only(mach: &str) -> (f64, f64) {
-    let value = common::json(&[
+/// `downwash flutter`'s arguments for the clamped Goland wing at sea level at Mach `mach` and
+/// the speeds `velocities`, with `more`.
+fn clamped_goland_at_sea_level<'a>(
+    mach: &'a str,
+    velocities: &'a str,
+    more: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![
         "flutter",
         GOLAND,
         "--symmetry",
@@ -1344,9 +1315,20 @@ fn goland_mach_only(mach: &str) -> (f64, f64) {
         "--altitude-m",
         "0",
         "--velocities",
+        velocities,
+    ];
+    args.extend_from_slice(more);
+    args
+}
+
+/// The clamped Goland wing's flutter speed and frequency at sea level and Mach `mach`, Mach
+/// only, from 100 to 200 m/s.
+fn goland_mach_only(mach: &str) -> (f64, f64) {
+    let value = common::json(&clamped_goland_at_sea_level(
+        mach,
         "100:200:21",
-        "--json",
-    ]);
+        &["--json"],
+    ));
     (
         value["flutter"]["velocity_m_s"].as_f64().unwrap(),
         value["flutter"]["frequency_hz"].as_f64().unwrap(),

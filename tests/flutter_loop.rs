@@ -84,13 +84,12 @@ fn analyse(case: &Case, law: Option<Law>) -> FlutterAnalysis {
         .unwrap()
 }
 
-/// `1 - L(i omega)` at `speed_m_s`, `L = C(i omega) T(i omega)` with the law's
-/// `C = -K / (1 + i omega tau)` and `T` the load factor's transfer function from the movable,
-/// from the gust response (its own DLM table, on the gust's output rows).
-fn return_difference(case: &Case, law: Law, speed_m_s: f64, omega: f64) -> c64 {
+/// The gust response's own DLM table of the case's coordinates: a fresh solve, on the gust's
+/// output rows, at the flutter tables' `k`.
+fn gust_tables(case: &Case) -> AeroTables {
     let modal = &case.model.modal;
     let rows = output_rows(&case.flexible, modal, &[]);
-    let tables = AeroTables::compute(
+    AeroTables::compute(
         &case.flexible.lattice,
         MACH,
         CHORD_M,
@@ -98,7 +97,15 @@ fn return_difference(case: &Case, law: Law, speed_m_s: f64, omega: f64) -> c64 {
         &rows,
         modal,
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// `1 - L(i omega)` at `speed_m_s`, `L = C(i omega) T(i omega)` with the law's
+/// `C = -K / (1 + i omega tau)` and `T` the load factor's transfer function from the movable,
+/// from the gust response (its own DLM table, on the gust's output rows).
+fn return_difference(case: &Case, law: Law, speed_m_s: f64, omega: f64) -> c64 {
+    let modal = &case.model.modal;
+    let tables = gust_tables(case);
     let q = 0.5 * DENSITY_KG_M3 * speed_m_s * speed_m_s;
     let transfer = TransferFunctions::at_frequencies(
         &case.flexible,
@@ -210,16 +217,7 @@ fn the_laws_first_instability_is_where_the_gust_response_stops_being_causal() {
     use downwash::gust::response::LIFT_N;
     let case = case();
     let modal = &case.model.modal;
-    let rows = output_rows(&case.flexible, modal, &[]);
-    let tables = AeroTables::compute(
-        &case.flexible.lattice,
-        MACH,
-        CHORD_M,
-        &case.model.tables.reduced_frequencies,
-        &rows,
-        modal,
-    )
-    .unwrap();
+    let tables = gust_tables(&case);
     let causal_at = |law: Law, speed_m_s: f64| {
         let q = 0.5 * DENSITY_KG_M3 * speed_m_s * speed_m_s;
         let transfer = TransferFunctions::with_controls(

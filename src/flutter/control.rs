@@ -66,7 +66,7 @@ impl<'a> ControlLoop<'a> {
 
     /// Whether every matrix fits `coordinates` coordinates and the movables' forces at `k`
     /// (`forces`, from the caller) fit the inputs.
-    pub(super) fn fits(&self, coordinates: usize, forces: &Mat<c64>) -> bool {
+    fn fits(&self, coordinates: usize, forces: &Mat<c64>) -> bool {
         let (states, sensors, inputs) = (
             self.dynamics.nrows(),
             self.input.ncols(),
@@ -81,6 +81,56 @@ impl<'a> ControlLoop<'a> {
                 .all(|s| s.nrows() == sensors && s.ncols() == coordinates)
             && forces.nrows() == coordinates
             && forces.ncols() == inputs
+    }
+
+    /// Writes the loop's terms into the p-k system `lhs [x''; z'] = rhs [x; x'; z]` of
+    /// `coordinates` coordinates (module docs), whose structural blocks the caller has filled:
+    /// the movables' forces `(in-phase, quadrature)` at the root's `k`, at dynamic pressure
+    /// `q`, their rate term scaled by `rate_scale = q b / (U k)`. False where the matrices do
+    /// not fit.
+    pub(super) fn close_around(
+        &self,
+        coordinates: usize,
+        (in_phase, quadrature): &(Mat<c64>, Mat<c64>),
+        [q, rate_scale]: [f64; 2],
+        lhs: &mut Mat<f64>,
+        rhs: &mut Mat<f64>,
+    ) -> bool {
+        let n = coordinates;
+        let states = self.states();
+        if !self.fits(n, in_phase) || !self.fits(n, quadrature) {
+            return false;
+        }
+        let c = &self.output;
+        for i in 0..n {
+            for z in 0..states {
+                let (mut on_state, mut on_rate) = (0.0, 0.0);
+                for u in 0..c.nrows() {
+                    on_state += in_phase[(i, u)].re * c[(u, z)];
+                    on_rate += quadrature[(i, u)].im * c[(u, z)];
+                }
+                rhs[(i, 2 * n + z)] = q * on_state;
+                lhs[(i, n + z)] = -rate_scale * on_rate;
+            }
+        }
+        let sensed = |map: &Mat<f64>| &self.input * map;
+        let (on_x, on_v, on_a) = (
+            sensed(&self.displacement),
+            sensed(&self.velocity),
+            sensed(&self.acceleration),
+        );
+        for z in 0..states {
+            lhs[(n + z, n + z)] = 1.0;
+            for j in 0..n {
+                lhs[(n + z, j)] = -on_a[(z, j)];
+                rhs[(n + z, j)] = on_x[(z, j)];
+                rhs[(n + z, n + j)] = on_v[(z, j)];
+            }
+            for w in 0..states {
+                rhs[(n + z, 2 * n + w)] = self.dynamics[(z, w)];
+            }
+        }
+        true
     }
 
     /// GLA's load-factor law ([`crate::gust::controller`]) on coordinates whose CG plunge is

@@ -67,6 +67,7 @@
 
 mod analysis;
 mod control;
+mod crossing;
 mod dlm;
 mod pk;
 
@@ -76,8 +77,8 @@ pub use analysis::{
     speed_of_sound_m_s, sweep_at,
 };
 pub use control::{ControlLoop, DlmMovables, MovableForces};
+pub use crossing::Crossing;
 pub use dlm::{DlmForces, MatchedDlmForces};
 pub use pk::{
-    Crossing, Feedback, FlutterError, GeneralisedAero, PkProblem, PkRoot, PkSettings, Structure,
-    Sweep, Track,
+    Feedback, FlutterError, GeneralisedAero, PkProblem, PkRoot, PkSettings, Structure, Sweep, Track,
 };

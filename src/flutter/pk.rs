@@ -203,19 +203,6 @@ impl Sweep {
     }
 }
 
-/// A root's damping crossing zero from below.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Crossing {
-    pub velocity_m_s: f64,
-    pub frequency_hz: f64,
-    /// The index of the track that crosses.
-    pub mode: usize,
-    /// `dg/dU` over the sweep's interval that holds the crossing [s/m].
-    pub slope: f64,
-    /// Whether both roots that bracket it settled on their `k` ([`PkRoot::settled`]).
-    pub settled: bool,
-}
-
 impl PkProblem<'_> {
     fn size(&self) -> usize {
         self.structure.mass.nrows()
@@ -283,39 +270,10 @@ impl PkProblem<'_> {
             }
         }
         if let Some(control) = self.control {
-            let (in_phase, quadrature) = in_phase_and_quadrature(&|k| control.movables.forces(k));
-            if !control.fits(n, &in_phase) {
-                return Err(FlutterError::Controller);
-            }
-            let c = &control.output;
+            let forces = in_phase_and_quadrature(&|k| control.movables.forces(k));
             let rate_scale = q * b / (speed_m_s * k_damping);
-            for i in 0..n {
-                for z in 0..states {
-                    let (mut on_state, mut on_rate) = (0.0, 0.0);
-                    for u in 0..c.nrows() {
-                        on_state += in_phase[(i, u)].re * c[(u, z)];
-                        on_rate += quadrature[(i, u)].im * c[(u, z)];
-                    }
-                    rhs[(i, 2 * n + z)] = q * on_state;
-                    lhs[(i, n + z)] = -rate_scale * on_rate;
-                }
-            }
-            let sensed = |map: &Mat<f64>| &control.input * map;
-            let (on_x, on_v, on_a) = (
-                sensed(&control.displacement),
-                sensed(&control.velocity),
-                sensed(&control.acceleration),
-            );
-            for z in 0..states {
-                lhs[(n + z, n + z)] = 1.0;
-                for j in 0..n {
-                    lhs[(n + z, j)] = -on_a[(z, j)];
-                    rhs[(n + z, j)] = on_x[(z, j)];
-                    rhs[(n + z, n + j)] = on_v[(z, j)];
-                }
-                for w in 0..states {
-                    rhs[(n + z, 2 * n + w)] = control.dynamics[(z, w)];
-                }
+            if !control.close_around(n, &forces, [q, rate_scale], &mut lhs, &mut rhs) {
+                return Err(FlutterError::Controller);
             }
         }
         let solved = lhs.partial_piv_lu().solve(&rhs);
@@ -378,7 +336,7 @@ impl PkProblem<'_> {
     /// The least stable real root at `speed_m_s`, `(g, p)` with `g = 2 Re(p) b / U`; `g` is
     /// `-inf` where there is none. Every real root is consistent at `k = 0`, so the real
     /// eigenvalues of that one problem are all of them, whatever the tracks follow.
-    fn least_stable_real(&self, speed_m_s: f64) -> Result<(f64, c64), FlutterError> {
+    pub(super) fn least_stable_real(&self, speed_m_s: f64) -> Result<(f64, c64), FlutterError> {
         let b = self.aero.semi_chord_m();
         Ok(self
             .eigen(speed_m_s, 0.0)?
@@ -424,7 +382,12 @@ impl PkProblem<'_> {
     /// candidates correlate alike with the start (the two real roots a pair splits into at
     /// divergence have one vector), the less stable one is taken, so that no divergence is
     /// missed.
-    fn root_of(&self, mode: usize, speed_m_s: f64, start: &PkRoot) -> Result<PkRoot, FlutterError> {
+    pub(super) fn root_of(
+        &self,
+        mode: usize,
+        speed_m_s: f64,
+        start: &PkRoot,
+    ) -> Result<PkRoot, FlutterError> {
         let mut k = start.k;
         let mut last: Option<(f64, f64)> = None;
         let mut closest: Option<(f64, PkRoot)> = None;
@@ -589,102 +552,6 @@ impl PkProblem<'_> {
             real_damping_g,
             real_root,
         })
-    }
-
-    /// The flutter crossing of `sweep`: the lowest speed at which a root with a frequency turns
-    /// undamped, refined by bisection; `None` when none does within it.
-    pub fn flutter(&self, sweep: &Sweep) -> Result<Option<Crossing>, FlutterError> {
-        let mut found: Option<Crossing> = None;
-        for (mode, track) in sweep.tracks.iter().enumerate() {
-            let interval = track.roots.windows(2).position(|w| {
-                let oscillates = w[1].k > self.settings.k_floor;
-                w[0].damping_g <= self.settings.neutral_g
-                    && w[1].damping_g > self.settings.neutral_g
-                    && oscillates
-            });
-            let Some(i) = interval else { continue };
-            if found.is_some_and(|f| f.velocity_m_s <= sweep.speeds_m_s[i]) {
-                continue;
-            }
-            let (mut lo, mut hi) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
-            let (mut low_root, mut high_root) =
-                (track.roots[i].clone(), track.roots[i + 1].clone());
-            while hi - lo > self.settings.speed_tolerance * hi {
-                let mid = 0.5 * (lo + hi);
-                let root = self.root_of(mode, mid, &low_root)?;
-                if root.damping_g <= 0.0 {
-                    (lo, low_root) = (mid, root);
-                } else {
-                    (hi, high_root) = (mid, root);
-                }
-            }
-            // The zero of g between the last bracket's ends.
-            let (g0, g1) = (low_root.damping_g, high_root.damping_g);
-            let share = if g1 > g0 { -g0 / (g1 - g0) } else { 0.5 };
-            let velocity_m_s = lo + share * (hi - lo);
-            let frequency_hz =
-                low_root.frequency_hz + share * (high_root.frequency_hz - low_root.frequency_hz);
-            if found.is_some_and(|f| f.velocity_m_s <= velocity_m_s) {
-                continue;
-            }
-            let (u0, u1) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
-            found = Some(Crossing {
-                velocity_m_s,
-                frequency_hz,
-                mode,
-                slope: (track.roots[i + 1].damping_g - track.roots[i].damping_g) / (u1 - u0),
-                settled: low_root.settled && high_root.settled,
-            });
-        }
-        Ok(found)
-    }
-
-    /// The divergence crossing of `sweep`: the lowest speed at which a real root turns
-    /// undamped, from [`Sweep::real_damping_g`] and refined by bisection on the speed (every
-    /// real root, tracked or not: a track that follows a pair until it splits follows one of
-    /// the two real roots, and a controller can drive another one unstable); `None` when none
-    /// does within it. Its mode is the track whose root lies nearest the diverging one.
-    pub fn divergence(&self, sweep: &Sweep) -> Result<Option<Crossing>, FlutterError> {
-        let neutral = self.settings.neutral_g;
-        let g = &sweep.real_damping_g;
-        let Some(i) = g.windows(2).position(|w| w[0] <= neutral && w[1] > neutral) else {
-            return Ok(None);
-        };
-        let (mut lo, mut hi) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
-        let (mut g_lo, mut g_hi) = (g[i], g[i + 1]);
-        let mut p_hi = self.least_stable_real(hi)?.1;
-        while hi - lo > self.settings.speed_tolerance * hi {
-            let mid = 0.5 * (lo + hi);
-            let (g_mid, p_mid) = self.least_stable_real(mid)?;
-            if g_mid <= 0.0 {
-                (lo, g_lo) = (mid, g_mid);
-            } else {
-                (hi, g_hi, p_hi) = (mid, g_mid, p_mid);
-            }
-        }
-        let share = if g_hi > g_lo && g_lo.is_finite() {
-            -g_lo / (g_hi - g_lo)
-        } else {
-            0.5
-        };
-        let nearest = sweep.nearest_track(i + 1, p_hi);
-        let (u0, u1) = (sweep.speeds_m_s[i], sweep.speeds_m_s[i + 1]);
-        // Over the sweep's interval; over the last bracket where the lower speed had no real
-        // root (a pair that splits into a growing one).
-        let slope = if g[i].is_finite() {
-            (g[i + 1] - g[i]) / (u1 - u0)
-        } else if g_lo.is_finite() {
-            (g_hi - g_lo) / (hi - lo)
-        } else {
-            0.0
-        };
-        Ok(Some(Crossing {
-            velocity_m_s: lo + share * (hi - lo),
-            frequency_hz: 0.0,
-            mode: nearest,
-            slope,
-            settled: true,
-        }))
     }
 }
 
