@@ -196,7 +196,7 @@ fn flutter_margins(aircraft: &Aircraft, text: &mut String) -> anyhow::Result<()>
     for i in dives {
         let point = &aircraft.flight_points[i];
         let v_d = point.speed_m_s();
-        let required = 1.15 * v_d;
+        let required = crate::optimise::gla_flutter::FLUTTER_MARGIN * v_d;
         for &freedom in &freedoms {
             write!(
                 text,

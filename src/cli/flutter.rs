@@ -13,8 +13,8 @@
 use super::trim::{flexible_aircraft, flight_point_flag};
 use super::{emit, finite_json};
 use crate::flutter::{
-    FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH, default_speeds, matched_sweep_at,
-    speed_of_sound_m_s, sweep_at,
+    FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH, default_speeds, default_speeds_below,
+    matched_sweep_at, speed_of_sound_m_s, sweep_at,
 };
 use crate::gust::cs25;
 use crate::gust::modal::{Freedom, ModalError};
@@ -153,10 +153,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     let speeds = match &args.velocities {
         Some(text) => velocities_flag(text)?,
         None if speed > 0.0 && args.matched => {
-            let top = (2.0 * speed).min(MAX_MATCHED_MACH * speed_of_sound_m_s(altitude_m));
-            (0..40)
-                .map(|i| 0.25 * speed + (top - 0.25 * speed) * f64::from(i) / 39.0)
-                .collect()
+            default_speeds_below(speed, MAX_MATCHED_MACH * speed_of_sound_m_s(altitude_m))
         }
         None if speed > 0.0 => default_speeds(speed),
         None => {

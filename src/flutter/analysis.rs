@@ -174,8 +174,15 @@ pub fn reduced_frequencies_to(k_max: f64) -> Vec<f64> {
 
 /// The default sweep of a condition flown at `speed_m_s`: 40 speeds from a quarter to twice it.
 pub fn default_speeds(speed_m_s: f64) -> Vec<f64> {
+    default_speeds_below(speed_m_s, f64::INFINITY)
+}
+
+/// [`default_speeds`] ending at `top_m_s` where that is below twice the speed (a matched
+/// point's subsonic limit).
+pub fn default_speeds_below(speed_m_s: f64, top_m_s: f64) -> Vec<f64> {
+    let (first, last) = (0.25 * speed_m_s, (2.0 * speed_m_s).min(top_m_s));
     (0..40)
-        .map(|i| speed_m_s * (0.25 + 1.75 * f64::from(i) / 39.0))
+        .map(|i| first + (last - first) * f64::from(i) / 39.0)
         .collect()
 }
 
@@ -203,6 +210,31 @@ pub fn sweep_at(
     )?;
     let analysis = model.analyse(speeds_m_s, density_kg_m3, PkSettings::default())?;
     Ok((model, analysis))
+}
+
+/// The DLM tables of `modal`'s coordinates at `mach` on `reduced_frequencies`, with the
+/// images of their symmetry (antisymmetric for [`Freedom::Antisymmetric`]).
+fn tables_of(
+    modal: &ModalModel,
+    flexible: &FlexibleAircraft,
+    c_ref: f64,
+    mach: f64,
+    reduced_frequencies: &[f64],
+) -> Result<AeroTables, FlutterModelError> {
+    let symmetry = if modal.freedom == Freedom::Antisymmetric {
+        Symmetry::Antisymmetric
+    } else {
+        Symmetry::Symmetric
+    };
+    Ok(AeroTables::compute_with(
+        &flexible.lattice,
+        mach,
+        c_ref,
+        reduced_frequencies,
+        &modal.force,
+        modal,
+        symmetry,
+    )?)
 }
 
 impl FlutterModel {
@@ -236,20 +268,7 @@ impl FlutterModel {
         if modal.is_empty() {
             return Err(FlutterModelError::NoModes { max_frequency_hz });
         }
-        let symmetry = if freedom == Freedom::Antisymmetric {
-            Symmetry::Antisymmetric
-        } else {
-            Symmetry::Symmetric
-        };
-        let tables = AeroTables::compute_with(
-            &flexible.lattice,
-            mach,
-            c_ref,
-            reduced_frequencies,
-            &modal.force,
-            &modal,
-            symmetry,
-        )?;
+        let tables = tables_of(&modal, flexible, c_ref, mach, reduced_frequencies)?;
         Ok(Self {
             modal,
             tables,
@@ -352,20 +371,13 @@ impl FlutterModel {
         c_ref: f64,
         mach: f64,
     ) -> Result<AeroTables, FlutterModelError> {
-        let symmetry = if self.modal.freedom == Freedom::Antisymmetric {
-            Symmetry::Antisymmetric
-        } else {
-            Symmetry::Symmetric
-        };
-        Ok(AeroTables::compute_with(
-            &flexible.lattice,
-            mach,
-            c_ref,
-            &self.tables.reduced_frequencies,
-            &self.modal.force,
+        tables_of(
             &self.modal,
-            symmetry,
-        )?)
+            flexible,
+            c_ref,
+            mach,
+            &self.tables.reduced_frequencies,
+        )
     }
 
     /// The matched point's sweep at `speeds_m_s` at the ISA altitude `altitude_m`: its density

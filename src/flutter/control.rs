@@ -18,7 +18,7 @@
 //! solved for `[x'', z']` at each `k` ([`super::PkProblem`]). On the flutter boundary
 //! (`p = i omega`) every term is exact, so the closed loop's characteristic equation
 //! `det(Z(i omega)) (1 - L(i omega)) = 0` holds at the crossing, `L` the loop's transfer
-//! function: `tests/flutter.rs` takes `L` from the gust response's transfer functions at the
+//! function: `tests/flutter_loop.rs` takes `L` from the gust response's transfer functions at the
 //! crossing and finds `|1 - L|` at round-off. Off it, the controller's own lag and the
 //! acceleration it reads stay exact even for a root with no frequency, where a controller taken
 //! as forces at `p = i omega` ([`super::Feedback`]) loses them.

@@ -73,8 +73,8 @@ mod pk;
 
 pub use analysis::{
     FlutterAnalysis, FlutterModel, FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH,
-    MAX_REDUCED_FREQUENCY, default_speeds, matched_machs, matched_sweep_at, reduced_frequencies_to,
-    speed_of_sound_m_s, sweep_at,
+    MAX_REDUCED_FREQUENCY, default_speeds, default_speeds_below, matched_machs, matched_sweep_at,
+    reduced_frequencies_to, speed_of_sound_m_s, sweep_at,
 };
 pub use control::{ControlLoop, DlmMovables, MovableForces};
 pub use crossing::Crossing;
