@@ -1334,3 +1334,44 @@ fn goland_mach_only(mach: &str) -> (f64, f64) {
         value["flutter"]["frequency_hz"].as_f64().unwrap(),
     )
 }
+
+/// No two of the structure's tracks follow one root (`PkProblem::roots`), on the reference
+/// aircraft at flight point 8, where the 5.84 Hz and 8.64 Hz modes' tracks met on one root
+/// from 314 m/s before they were kept apart: the twist mode's root, turning real, went
+/// unfollowed. Two tracks on one root have the same damping and frequency at that speed.
+#[test]
+fn no_two_tracks_of_the_reference_aircraft_follow_one_root() {
+    let model = format!("{}/sweeps/aircraft/uharw.toml", env!("CARGO_MANIFEST_DIR"));
+    let flutter = common::json(&["flutter", &model, "--flight-point", "8", "--json"]);
+    let modes = flutter["modes"].as_array().unwrap();
+    let series = |mode: &serde_json::Value, key: &str| -> Vec<f64> {
+        mode[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let tracks: Vec<(Vec<f64>, Vec<f64>)> = modes
+        .iter()
+        .map(|m| (series(m, "damping_g"), series(m, "frequency_hz")))
+        .collect();
+    let speeds = series(&modes[0], "velocity_m_s");
+    assert!(tracks.len() >= 12, "the modes to 40 Hz: {}", tracks.len());
+    for (i, speed) in speeds.iter().enumerate() {
+        for a in 0..tracks.len() {
+            for b in a + 1..tracks.len() {
+                let (ga, fa) = (tracks[a].0[i], tracks[a].1[i]);
+                let (gb, fb) = (tracks[b].0[i], tracks[b].1[i]);
+                let same = (ga - gb).abs() <= 1e-6 * ga.abs().max(1e-3)
+                    && (fa - fb).abs() <= 1e-6 * fa.abs().max(1e-3);
+                assert!(
+                    !same,
+                    "modes {} and {} on one root at {speed:.1} m/s (g {ga}, {fb} Hz)",
+                    a + 1,
+                    b + 1
+                );
+            }
+        }
+    }
+}

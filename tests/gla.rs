@@ -382,10 +382,10 @@ fn the_load_factor_law_reduces_the_increment_and_the_gap_is_the_difference() {
 }
 
 /// Issue 35 §3: the tuned law's stability in the p-k sweep at its flight point, against the
-/// tuner's own test. The tuner keeps only a law whose periodic gust response is causal at the
-/// flight point's speed, which it is only while every closed-loop root decays there; so the
-/// law's first instability in the p-k sweep, with its lag and load-factor sensor in the state
-/// vector, must lie above that speed. The flag follows the verdict: a law unstable below
+/// tuner's own tests. The tuner keeps only a law whose return difference does not wind around
+/// the origin (Nyquist), with a disk margin of 0.5, at the flight point's speed; so the law's
+/// first instability in the p-k sweep, with its lag and load-factor sensor in the state
+/// vector, a path that shares only the DLM tables, must lie above that speed. The flag follows the verdict: a law unstable below
 /// 1.15 V_D (V_D = 1.25 V_C at this cruise point) marks every row of its flight point, and
 /// the open loop's first instability is past the law's.
 #[test]
@@ -576,7 +576,8 @@ fn the_worst_mode_lies_between_the_gusts_alone_and_their_sum() {
 /// builds them through its own region, operator and flight-point context (one hinge scale,
 /// tables factored once for every region), where `downwash gla` builds them directly: for
 /// the paper region the two give the same programs, so the same design-gust numbers (1e-6),
-/// and a shorter region reduces the increment by less. Both runs leave the hinge term out
+/// and the outboard half of the span reduces the increment by less (the inboard half cannot
+/// keep the tip's stations within C_loads in this gust). Both runs leave the hinge term out
 /// (`w_hinge = 0`) and take the CG's accelerometer with 4 taps, which keeps the sweep's two
 /// causal programs to seconds; the hinge columns are still every strip's peak.
 #[test]
@@ -593,7 +594,7 @@ fn a_sweep_with_gla_gives_every_region_the_three_answers_of_gla() {
     let scratch = Scratch::new("gla-sweep");
     let spec = format!(
         "aircraft = \"{ROOT}/sweeps/aircraft/uharw.toml\"\nflight_points = [8]\n\
-         [regions]\ny1 = [0.0]\ny2 = [0.5, 1.0]\nc_mov = [0.2]\ndy_cp = 3.0\n\
+         [regions]\ny1 = [0.0, 0.5]\ny2 = [1.0]\nc_mov = [0.2]\ndy_cp = 3.0\n\
          [hq]\nroll_rate_deg_s = 15.0\n[limits]\nalpha_deg = 10.0\nelevator_deg = 15.0\n\
          [mla]\nload_factor = 2.5\nweights = [[1.0, 1.0]]\n[screening]\ntop_k = 2\n\
          [refinement]\nsqp = false\n[outputs]\ndiscretise_k_max = 0\nmaps = false\n\
@@ -614,12 +615,12 @@ fn a_sweep_with_gla_gives_every_region_the_three_answers_of_gla() {
     assert_eq!(exact.len(), 2, "both regions solved exactly");
     let full = exact
         .iter()
-        .find(|r| r["y2"] == "1.0")
+        .find(|r| r["y1"] == "0.0")
         .expect("the paper region");
     let short = exact
         .iter()
-        .find(|r| r["y2"] == "0.5")
-        .expect("the short region");
+        .find(|r| r["y1"] == "0.5")
+        .expect("the outboard half");
     for r in [full, short] {
         assert_eq!(r["gust_status"], "optimal", "{r:?}");
         assert_eq!(r["gust_causal_status"], "optimal", "{r:?}");
@@ -655,7 +656,7 @@ fn a_sweep_with_gla_gives_every_region_the_three_answers_of_gla() {
     );
     assert!(
         reduction(short, "preview") < reduction(full, "preview"),
-        "half the span alleviates less: {} against {}",
+        "the outboard half alleviates less: {} against {}",
         short["gust_reduction_preview_pct"],
         full["gust_reduction_preview_pct"]
     );

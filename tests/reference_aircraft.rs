@@ -13,7 +13,7 @@ use downwash::structure::Structure;
 use downwash::trim::{Manoeuvre, TrimSetup, trim};
 
 /// The wingbox of sweeps/aircraft/uharw.toml's comment, recomputed.
-fn wingbox(eta: f64) -> [f64; 5] {
+fn wingbox(eta: f64) -> [f64; 7] {
     let (e, g, rho, thickness_ratio) = (110e9, 6e9, 1580.0, 0.15);
     let piecewise = |root: f64, strut: f64, tip: f64| {
         if eta <= 0.5 {
@@ -32,8 +32,16 @@ fn wingbox(eta: f64) -> [f64; 5] {
     let ei_chord = e * (2.0 * ts * w.powi(3) / 12.0 + 2.0 * h * tw * (w / 2.0).powi(2));
     let gj = g * 4.0 * (w * h).powi(2) / (2.0 * w / ts + 2.0 * h / tw);
     let ea = e * (2.0 * w * ts + 2.0 * h * tw);
-    let mass = 1.5 * rho * (2.0 * w * ts + 2.0 * h * tw) + 14.0 * c;
-    [ei_flap, ei_chord, gj, ea, mass]
+    let box_density = 1.5 * rho;
+    let secondary = 14.0 * c;
+    let mass = box_density * (2.0 * w * ts + 2.0 * h * tw) + secondary;
+    // The box's centroid is on the elastic axis; the secondary mass spreads over the chord.
+    let torsion_inertia = box_density
+        * (2.0 * ts * w * (w * w / 12.0 + h * h / 4.0)
+            + 2.0 * tw * h * (w * w / 4.0 + h * h / 12.0))
+        + secondary * c * c * (1.0 / 12.0 + 0.1f64.powi(2));
+    let cg_offset = secondary * 0.1 * c / mass;
+    [ei_flap, ei_chord, gj, ea, mass, torsion_inertia, cg_offset]
 }
 
 #[test]
@@ -47,6 +55,8 @@ fn beam_stations_follow_the_stated_wingbox() {
             station.gj,
             station.ea,
             station.mass_per_length,
+            station.torsion_inertia_per_length,
+            station.cg_offset,
         ];
         for (a, e) in actual.iter().zip(expected) {
             // The file gives five significant digits.
@@ -154,4 +164,34 @@ fn pull_up_tip_deflection_is_5_to_15_percent_of_the_semi_span() {
             fraction
         );
     }
+}
+
+#[test]
+fn roll_inertia_is_the_wings_beam_plus_the_rest_at_the_stated_radius() {
+    let aircraft = reference_aircraft().unwrap();
+    let mass = aircraft.mass.as_ref().unwrap();
+    let stations = &aircraft.structure.as_ref().unwrap().stations;
+    // The elastic axis at 40 % chord, from the root's and the tip's leading edges and chords.
+    let semi_span: f64 = 31.0;
+    let axis_sweep = ((29.663 + 0.4 * 1.66 - 14.0 - 0.4 * 3.3) / semi_span).atan();
+    let mass_per_length = |eta: f64| {
+        let upper = stations.iter().position(|s| s.eta >= eta).unwrap().max(1);
+        let (a, b) = (&stations[upper - 1], &stations[upper]);
+        a.mass_per_length
+            + (b.mass_per_length - a.mass_per_length) * (eta - a.eta) / (b.eta - a.eta)
+    };
+    // Trapezoidal sums over one half; the mass is per length of the swept beam.
+    let n = 3100;
+    let (mut half_mass, mut half_inertia) = (0.0, 0.0);
+    for i in 0..=n {
+        let y = semi_span * i as f64 / n as f64;
+        let end = if i == 0 || i == n { 0.5 } else { 1.0 };
+        let dm = end * semi_span / n as f64 / axis_sweep.cos() * mass_per_length(y / semi_span);
+        half_mass += dm;
+        half_inertia += dm * y * y;
+    }
+    let rest = mass.total - 2.0 * half_mass;
+    let expected = 2.0 * half_inertia + rest * 1.6f64.powi(2);
+    // The file gives three significant digits.
+    assert_close(mass.roll_inertia.unwrap(), expected, 5e-3, "roll_inertia");
 }

@@ -426,33 +426,48 @@ fn the_free_aircrafts_symmetric_modes_are_the_free_free_beams() {
 
 /// The consistent mass matrix moved rigidly holds the wing's rigid-body mass exactly (a rigid
 /// motion is linear along each element, which the shape functions reproduce): on the
-/// reference aircraft's swept, tapered, strut-braced wing, and with torsional inertia on a
+/// reference aircraft's swept, tapered, strut-braced wing, and with torsional inertia and a CG offset on a
 /// straight one, the plunge mass, the static moment and the pitch inertia about a point equal
-/// the direct integrals over the elements' line masses (`int m ds`, `-int m dx ds`,
-/// `int m (dx^2 + dz^2) ds + int J (e1.y)^2 ds`), computed here from the node positions alone.
+/// the direct integrals over the elements' line masses at their sections' centres of gravity
+/// (`int m ds`, `-int m dx ds`, `int m (dx^2 + dz^2) ds + int (J - m e^2) (e1.y)^2 ds`, with
+/// `J` about the axis and `e` the CG's distance aft of it across the element), computed here
+/// from the node positions alone.
 #[test]
 fn the_mass_matrix_holds_the_wings_rigid_body_mass_by_direct_integration() {
     let reference = downwash::model::reference_aircraft().unwrap();
     let cases = [
         (Structure::new(&reference, false).unwrap(), [22.3, 0.0, 0.0]),
-        (massive_wing(20.0, 31, [50.0, 2.0, 0.0]), [-1.0, 0.0, 0.5]),
+        (massive_wing(20.0, 31, [50.0, 2.0, 0.1]), [-1.0, 0.0, 0.5]),
     ];
     for (structure, cg) in cases {
         let beam = &structure.beams[0];
         let (mut mass, mut moment, mut inertia) = (0.0, 0.0, 0.0);
         for e in &beam.elements {
             let (a, b) = (beam.nodes[e.nodes[0]], beam.nodes[e.nodes[1]]);
-            let (m, l) = (e.mass_per_length, e.length);
-            let (xa, xb) = (a.x - cg[0], b.x - cg[0]);
-            let (za, zb) = (a.z - cg[2], b.z - cg[2]);
+            let (m, l, offset) = (e.mass_per_length, e.length, e.cg_offset);
+            // `cg_offset` is measured along x, so the section across the element has its
+            // centre of gravity at `offset (x - (x . e1) e1)`: `offset cos(sweep)` aft of the
+            // axis on a swept one.
+            let along = [(b.x - a.x) / l, (b.y - a.y) / l, (b.z - a.z) / l];
+            let aft = [
+                1.0 - along[0] * along[0],
+                -along[0] * along[1],
+                -along[0] * along[2],
+            ];
+            let across = offset * aft.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let (dx, dz) = (offset * aft[0], offset * aft[2]);
+            let (xa, xb) = (a.x - cg[0] + dx, b.x - cg[0] + dx);
+            let (za, zb) = (a.z - cg[2] + dz, b.z - cg[2] + dz);
             // Integrals of a linear function and of its square along the element.
             let linear = |fa: f64, fb: f64| l * (fa + fb) / 2.0;
             let square = |fa: f64, fb: f64| l * (fa * fa + fa * fb + fb * fb) / 3.0;
-            let along_y = (b.y - a.y) / l;
+            // The section's own inertia about its centre of gravity, turned by the pitch's
+            // part along the element (the torsional inertia is about the axis).
+            let own_inertia = e.torsion_inertia_per_length - m * across * across;
             mass += m * l;
             moment -= m * linear(xa, xb);
-            inertia += m * (square(xa, xb) + square(za, zb))
-                + e.torsion_inertia_per_length * l * along_y * along_y;
+            inertia +=
+                m * (square(xa, xb) + square(za, zb)) + own_inertia * l * along[1] * along[1];
         }
         let got = structure.wing_rigid_mass(cg);
         for (what, value, expected) in [

@@ -36,7 +36,12 @@
 //! frequencies cross keep their names ([`PkProblem::sweep`]). With a controller in the loop
 //! the controller's states are a second block, correlated on its own, and a candidate whose
 //! left eigenvector is orthogonal to the start (no part of it) is passed over
-//! ([`ControlLoop`]'s docs say why).
+//! ([`ControlLoop`]'s docs say why). No two of the structure's tracks end on one root: the
+//! one that correlates less with it iterates again with that root barred
+//! ([`PkProblem::roots`]); on the reference aircraft a twist mode's root, turning real, went
+//! unfollowed otherwise (`tests/flutter.rs`). The controller's tracks may still share one, as
+//! one state correlates fully with any candidate; every real root is read at `k = 0` in any
+//! case.
 //!
 //! **The closed loop.** A controller enters in one of two forms. In state space
 //! ([`ControlLoop`], `src/flutter/control.rs`): its states join the p-k state

@@ -106,6 +106,10 @@ pub enum FlutterError {
 const SECANT_AFTER: usize = 3;
 const RELAXED_AFTER: usize = 40;
 
+/// Two tracks' roots closer than this, relative to their size (and alike in shape), are one
+/// root ([`PkProblem::roots`]); the k iteration's own tolerance is far tighter.
+const SAME_ROOT: f64 = 1e-4;
+
 /// An eigenvalue of the p-k equation at one `k`, with its right and left eigenvectors in the
 /// state `[x, x', z]`.
 struct Candidate {
@@ -369,25 +373,74 @@ impl PkProblem<'_> {
 
     /// The consistent root at `speed_m_s` of each root in `starts` (one per mode, from the
     /// last speed): its `k` iterated until the root that correlates best with the start's
-    /// vector has that `k`.
+    /// vector has that `k`. No two of the structure's tracks end on one root: where two do,
+    /// the one that correlates less with it iterates again with that root barred, so that no
+    /// root is lost from the sweep (a root no track follows could flutter unseen).
     pub fn roots(&self, speed_m_s: f64, starts: &[PkRoot]) -> Result<Vec<PkRoot>, FlutterError> {
-        starts
+        let mut roots = starts
             .iter()
             .enumerate()
             .map(|(mode, start)| self.root_of(mode, speed_m_s, start))
-            .collect()
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut barred: Vec<Vec<Vec<c64>>> = vec![Vec::new(); roots.len()];
+        // Each pass settles one shared root; a track moved on may meet another, so the passes
+        // are bounded by the number of pairs a track can meet.
+        for _ in 0..roots.len() * roots.len() {
+            let Some((keep, give)) = self.shared_root(&roots, starts) else {
+                break;
+            };
+            barred[give].push(roots[keep].vector.clone());
+            match self.root_avoiding(give, speed_m_s, &starts[give], &barred[give])? {
+                Some(root) => roots[give] = root,
+                // Every candidate is another track's: the mode keeps the shared root.
+                None => break,
+            }
+        }
+        Ok(roots)
     }
 
-    /// Mode `mode`'s consistent root at `speed_m_s` from `start` ([`Self::roots`]). Where two
-    /// candidates correlate alike with the start (the two real roots a pair splits into at
-    /// divergence have one vector), the less stable one is taken, so that no divergence is
-    /// missed.
+    /// Two of the structure's tracks on one root, `(keep, give)`: the one whose start
+    /// correlates better with it keeps it. The controller's tracks are left out: with one
+    /// state, every candidate that moves it correlates fully with its start, so the
+    /// correlation cannot say which root is the controller's (a real one is seen at `k = 0`
+    /// in any case, [`Self::least_stable_real`]).
+    fn shared_root(&self, roots: &[PkRoot], starts: &[PkRoot]) -> Option<(usize, usize)> {
+        let structural = self.size().min(roots.len());
+        for a in 0..structural {
+            for b in a + 1..structural {
+                let (ra, rb) = (&roots[a], &roots[b]);
+                let scale = ra.p.norm().max(rb.p.norm()).max(f64::MIN_POSITIVE);
+                if (ra.p - rb.p).norm() <= SAME_ROOT * scale && mac(&ra.vector, &rb.vector) > 0.99 {
+                    let (fit_a, fit_b) = (
+                        self.correlation(&ra.vector, &starts[a].vector),
+                        self.correlation(&rb.vector, &starts[b].vector),
+                    );
+                    return Some(if fit_a >= fit_b { (a, b) } else { (b, a) });
+                }
+            }
+        }
+        None
+    }
+
     pub(super) fn root_of(
         &self,
         mode: usize,
         speed_m_s: f64,
         start: &PkRoot,
     ) -> Result<PkRoot, FlutterError> {
+        self.root_avoiding(mode, speed_m_s, start, &[])?
+            .ok_or(FlutterError::Eigen { speed_m_s })
+    }
+
+    /// [`Self::root_of`], passing over every candidate that correlates better with one of the
+    /// `barred` roots' vectors than with the start: `None` when none is left.
+    fn root_avoiding(
+        &self,
+        mode: usize,
+        speed_m_s: f64,
+        start: &PkRoot,
+        barred: &[Vec<c64>],
+    ) -> Result<Option<PkRoot>, FlutterError> {
         let mut k = start.k;
         let mut last: Option<(f64, f64)> = None;
         let mut closest: Option<(f64, PkRoot)> = None;
@@ -406,8 +459,12 @@ impl PkProblem<'_> {
                 .iter()
                 .zip(&participation)
                 .map(|(c, &part)| {
-                    if part > 1e-12 * most {
-                        self.correlation(&c.right, &start.vector)
+                    let fit = self.correlation(&c.right, &start.vector);
+                    let taken = barred
+                        .iter()
+                        .any(|other| self.correlation(&c.right, other) > fit);
+                    if part > 1e-12 * most && !taken {
+                        fit
                     } else {
                         f64::NEG_INFINITY
                     }
@@ -426,11 +483,11 @@ impl PkProblem<'_> {
                 .map(|(candidate, _)| candidate)
                 .max_by(|a, b| a.p.re.total_cmp(&b.p.re))
             else {
-                return Err(FlutterError::Eigen { speed_m_s });
+                return Ok(None);
             };
             let root = self.root(speed_m_s, p, vector);
             if (root.k - k).abs() <= self.settings.k_tolerance * k.max(1.0) {
-                return Ok(root);
+                return Ok(Some(root));
             }
             // The plain step `k <- k(p)` converges linearly, slowly where a root is heavily
             // damped (its k barely feeds back); after a few plain steps the secant on
@@ -455,10 +512,10 @@ impl PkProblem<'_> {
             k = next;
         }
         match closest {
-            Some((_, root)) => Ok(PkRoot {
+            Some((_, root)) => Ok(Some(PkRoot {
                 settled: false,
                 ..root
-            }),
+            })),
             None => Err(FlutterError::NotConsistent {
                 mode,
                 speed_m_s,

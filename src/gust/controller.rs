@@ -11,9 +11,20 @@
 //! **Closed loop.** The law is linear and time-invariant, so the loop closes per frequency on
 //! the open-loop transfer functions of [`super::response`]: `dn_z = T_nz,gust W / (1 - L)`,
 //! `L = C sum_g shape_g T_nz,g`, `C = -K / (1 + i omega tau)`; every other channel follows by
-//! linearity. The periodic window turns an unstable loop into a response before the gust
-//! arrives (the growing part, run backwards); a law is refused when the last eighth of the
-//! window (the time just before arrival) holds more than 1e-3 of a history's largest value.
+//! linearity. A law is kept only when its loop is stable at the flight point's speed, by two
+//! tests that see different things:
+//! - **Nyquist.** The open loop is stable at the flight point (its gust response is causal),
+//!   so the closed loop is stable exactly when the return difference `1 - L(i omega)` does not
+//!   wind around the origin over the frequency axis ([`encirclements`]). This sees every mode
+//!   the loop reaches, whether a gust excites it or not: a law that destabilises a 13 Hz wing
+//!   mode, which a 50 m gust hardly excites, fails here (found on the reference aircraft once
+//!   its sections had torsional inertia; the p-k sweep with the law in the loop,
+//!   `optimise::gla_flutter`, agreed). The law must also keep the disk margin
+//!   [`DISK_MARGIN`]: `|1 - L|` at least 0.5 at every bin.
+//! - **Causality.** The periodic window turns an unstable loop into a response before the gust
+//!   arrives (the growing part, run backwards); a law is refused when the last eighth of the
+//!   window (the time just before arrival) holds more than 1e-2 of a history's spread. It
+//!   sees only what the gust excites and the command and RBM show.
 //!
 //! **Limits.** A law is admissible when, for every gust of the study, each station's downwash
 //! stays within its C_defl interval (the HQ budgets of Eq. 16) and changes at most at the
@@ -37,6 +48,13 @@ const GAIN_FRACTIONS: [f64; 7] = [0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 1.0];
 /// The largest gain searched [downwash per unit load factor].
 const GAIN_MAX: f64 = 10.0;
 
+/// The least distance of the return difference `1 - L(i omega)` from the origin a law must
+/// keep: a disk margin of 0.5 lets the loop's gain change by -3.5 to +6 dB, or its phase by 29
+/// deg, without instability (6 dB being MIL-F-9490D's gain margin for flight controls). Without
+/// it the tuner, which takes the largest admissible gain's best fraction, keeps laws at the
+/// edge of stability at the flight point's speed.
+pub const DISK_MARGIN: f64 = 0.5;
+
 /// The fraction of a history's spread allowed before the gust arrives.
 const CAUSALITY: f64 = 1e-2;
 
@@ -57,8 +75,25 @@ pub struct LawResponse {
     /// `u[g][s]`.
     pub downwash: Vec<Vec<f64>>,
     pub dt_s: f64,
-    /// Whether the response is causal (the loop is stable).
+    /// Whether the response is causal (quiet before the gust arrives).
     pub causal: bool,
+    /// Whether the loop is stable by Nyquist's criterion on its return difference, with the
+    /// disk margin [`DISK_MARGIN`] (module docs).
+    pub stable: bool,
+}
+
+/// How many times `1 - L(i omega)`, sampled from `omega = 0` up, winds clockwise around the
+/// origin over the whole axis: by Nyquist's criterion, the closed loop's roots in the right
+/// half plane when the open loop has none. It is twice the phase change over the positive
+/// half, which conjugate symmetry gives; a sample step of the phase is taken as its principal value, so the bins must resolve
+/// every resonance, which the window's 1/32 Hz spacing does for the damped modes). The loop is
+/// taken to be closed beyond the last bin (`|L| < 1` there: the law's lag rolls it off).
+pub fn encirclements(return_difference: &[c64]) -> i64 {
+    let turned: f64 = return_difference
+        .windows(2)
+        .map(|w| (w[1] / w[0]).arg())
+        .sum();
+    (-2.0 * turned / std::f64::consts::TAU).round() as i64
 }
 
 /// The gusts and limits a law is tuned for.
@@ -84,6 +119,7 @@ impl Tuning<'_> {
         let n_bins = t.omega.len();
         let mut command = vec![c64::new(0.0, 0.0); n_bins];
         let mut rbm = vec![c64::new(0.0, 0.0); n_bins];
+        let mut return_difference = Vec::with_capacity(n_bins);
         for b in 0..n_bins {
             let w = t.omega[b];
             let gust = gust_spectrum(w, duration, amplitude_m_s);
@@ -92,7 +128,8 @@ impl Tuning<'_> {
                 .map(|g| t.control_at(g, DN_Z, b) * self.shape[g])
                 .sum::<c64>()
                 * c;
-            let nz = t.at(DN_Z, b) * gust / (c64::new(1.0, 0.0) - loop_nz);
+            return_difference.push(c64::new(1.0, 0.0) - loop_nz);
+            let nz = t.at(DN_Z, b) * gust / return_difference[b];
             command[b] = c * nz;
             let controlled: c64 = (0..t.n_controls())
                 .map(|g| t.control_at(g, self.rbm_channel, b) * self.shape[g])
@@ -114,6 +151,10 @@ impl Tuning<'_> {
         };
         let quiet = |y: &[f64]| spread(&y[before..]) <= CAUSALITY * spread(y);
         let causal = quiet(&signal) && quiet(&rbm_increment);
+        let disk_margin = return_difference
+            .iter()
+            .fold(f64::INFINITY, |m, d| m.min(d.norm()));
+        let stable = encirclements(&return_difference) == 0 && disk_margin >= DISK_MARGIN;
         let increment =
             amplitude_m_s.signum() * rbm_increment.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let rbm_nm: Vec<f64> = rbm_increment.iter().map(|v| v + self.rbm_one_g).collect();
@@ -127,12 +168,14 @@ impl Tuning<'_> {
                 .collect(),
             dt_s: dt,
             causal,
+            stable,
         }
     }
 
     /// Whether a response keeps every station within its budget and rate.
     fn admissible(&self, response: &LawResponse) -> bool {
         response.causal
+            && response.stable
             && response
                 .downwash
                 .iter()
@@ -190,5 +233,33 @@ impl Tuning<'_> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `L(s) = -K / (1 + s)^3` closes to `(1 + s)^3 + K = 0`, which Routh-Hurwitz says is
+    /// stable exactly for `K < 8` (`3 * 3 > 1 + K`); past it a pair of roots crosses into the
+    /// right half plane, which the return difference winds around twice.
+    #[test]
+    fn the_return_difference_winds_around_the_origin_exactly_when_routh_hurwitz_says_unstable() {
+        let winding = |gain: f64| {
+            let return_difference: Vec<c64> = (0..200_000)
+                .map(|b| {
+                    let s = c64::new(0.0, 1e-3 * b as f64);
+                    let lag = c64::new(1.0, 0.0) + s;
+                    c64::new(1.0, 0.0) + gain / (lag * lag * lag)
+                })
+                .collect();
+            encirclements(&return_difference)
+        };
+        for gain in [0.5, 4.0, 7.9] {
+            assert_eq!(winding(gain), 0, "K = {gain}");
+        }
+        for gain in [8.1, 20.0, 100.0] {
+            assert_eq!(winding(gain), 2, "K = {gain}");
+        }
     }
 }

@@ -140,7 +140,9 @@ pub struct BeamStation {
     #[serde(default)]
     pub torsion_inertia_per_length: f64,
     /// The section's centre of gravity aft of the elastic axis [m] (modes only; default 0): it
-    /// couples plunge and twist in the mass matrix.
+    /// couples plunge and twist in the mass matrix. Measured along x, as the chord is: on an
+    /// axis swept by `L` the section across it has its centre of gravity `cg_offset cos L`
+    /// from the axis.
     #[serde(default)]
     pub cg_offset: f64,
 }
