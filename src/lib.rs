@@ -1,6 +1,8 @@
 //! `downwash`: continuous B-spline movables on flexible wings.
 //!
-//! The library behind the `downwash` command. Layers, lowest first (DESIGN.md §3): [`model`]
+//! The library behind the `downwash` command. The map of the code (data flow, what each
+//! folder owns, the invariants, where each of the paper's equations lives) is `ARCHITECTURE.md`
+//! at the repository's top. Layers, lowest first: [`model`]
 //! (the aircraft description) and [`geometry`]; [`aero`] (the steady vortex lattice and the
 //! doublet lattice) and [`structure`] (beam, strut, spline, modes, section loads);
 //! [`aeroelastic`] (flexible operator per flight point); [`trim`] (manoeuvres, trim, limit

@@ -124,3 +124,43 @@ fn the_readme_figures_of_the_paper_study_are_what_a_fresh_run_draws() {
         }
     }
 }
+
+/// ARCHITECTURE.md is the map of the code, so it must not name what is gone: every file or
+/// folder it names in backticks (`aero/dlm.rs` under `src/`, `kernels/pdhg.wgsl`,
+/// `tests/layers.rs`) exists, and its code map has a row for every folder under `src/`.
+#[test]
+fn the_architecture_document_names_only_what_exists_and_maps_every_folder() {
+    let text = std::fs::read_to_string(format!("{ROOT}/ARCHITECTURE.md")).unwrap();
+    let named: Vec<&str> = text
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|t| {
+            !t.contains(' ')
+                && (t.ends_with(".rs") || t.ends_with(".wgsl") || t.ends_with(".toml"))
+                && !t.starts_with("../")
+        })
+        .collect();
+    assert!(named.len() > 40, "the paths it names: {named:?}");
+    let missing: Vec<&&str> = named
+        .iter()
+        .filter(|path| {
+            !std::path::Path::new(&format!("{ROOT}/{path}")).exists()
+                && !std::path::Path::new(&format!("{ROOT}/src/{path}")).exists()
+        })
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "ARCHITECTURE.md names missing files: {missing:?}"
+    );
+    for entry in std::fs::read_dir(format!("{ROOT}/src")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            let folder = format!("`src/{}/`", path.file_name().unwrap().to_string_lossy());
+            assert!(
+                text.contains(&folder),
+                "the code map has no row for {folder}"
+            );
+        }
+    }
+}
