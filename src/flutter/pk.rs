@@ -422,6 +422,10 @@ impl PkProblem<'_> {
         None
     }
 
+    /// Mode `mode`'s consistent root at `speed_m_s` from `start` ([`Self::roots`]). Where two
+    /// candidates correlate alike with the start (the two real roots a pair splits into at
+    /// divergence have one vector), the less stable one is taken, so that no divergence is
+    /// missed.
     pub(super) fn root_of(
         &self,
         mode: usize,
