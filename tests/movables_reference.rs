@@ -437,3 +437,67 @@ fn the_rate_term_is_the_camber_line_s_motion() {
     }
     assert!(partial_chord > 0, "the hinge cuts panels");
 }
+
+/// The outline of a region on a swept, tapered wing is the planform's closed form: the hinge
+/// line at `le(y) + (1 - c_mov) c(y)` from `y1` to `y2` and the trailing edge `le(y) + c(y)`
+/// back, with `le = 0.4 y` and `c = 3 - 0.2 y` on a 10 m span.
+#[test]
+fn a_region_outline_follows_the_hinge_line_and_the_trailing_edge() {
+    let text = r#"
+[reference]
+area = 20.0
+chord = 2.0
+span = 20.0
+moment_point = [0.0, 0.0, 0.0]
+[[surface]]
+name = "wing"
+n_chord = 4
+[[surface.section]]
+leading_edge = [0.0, 0.0, 0.0]
+chord = 3.0
+n_span = 10
+[[surface.section]]
+leading_edge = [4.0, 10.0, 0.0]
+chord = 1.0
+"#;
+    let aircraft = Aircraft::from_toml(text, "tapered").unwrap();
+    let lattice = Lattice::half(&aircraft).unwrap();
+    let panels = SurfacePanels::new(&lattice, 0);
+    let region = Region {
+        y1: 0.25,
+        y2: 0.8,
+        c_mov: 0.3,
+        dy_cp: 1.0,
+    };
+    let outline = panels.region_outline(&region);
+    let (le, chord) = (|y: f64| 0.4 * y, |y: f64| 3.0 - 0.2 * y);
+    let hinge = |y: f64| le(y) + 0.7 * chord(y);
+    let edge = |y: f64| le(y) + chord(y);
+    let n = outline.len();
+    assert!(n >= 4 && n % 2 == 0, "{n} points");
+    let close = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() + (a[1] - b[1]).abs() <= 1e-9;
+    assert!(close(outline[0], [hinge(2.5), 2.5]), "{:?}", outline[0]);
+    assert!(
+        close(outline[n / 2 - 1], [hinge(8.0), 8.0]),
+        "{:?}",
+        outline[n / 2 - 1]
+    );
+    assert!(
+        close(outline[n / 2], [edge(8.0), 8.0]),
+        "{:?}",
+        outline[n / 2]
+    );
+    assert!(
+        close(outline[n - 1], [edge(2.5), 2.5]),
+        "{:?}",
+        outline[n - 1]
+    );
+    for (k, [x, y]) in outline.iter().copied().enumerate() {
+        let expected = if k < n / 2 { hinge(y) } else { edge(y) };
+        assert!(
+            (x - expected).abs() <= 1e-9,
+            "point {k}: x {x} at y {y}, expected {expected}"
+        );
+        assert!((2.5 - 1e-9..=8.0 + 1e-9).contains(&y), "point {k}: y {y}");
+    }
+}

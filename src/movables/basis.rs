@@ -10,7 +10,7 @@
 
 use super::MovableError;
 use super::knots::MAX_DEGREE;
-use super::region::SplineSurface;
+use super::region::{Region, SplineSurface};
 use crate::aero::Lattice;
 use crate::geometry::Side;
 
@@ -83,6 +83,51 @@ impl SurfacePanels {
             n_lattice_panels: lattice.len(),
             strips,
         }
+    }
+
+    /// The outline of `region` on the starboard wing seen from above, as `[x, y]` points [m]:
+    /// along the hinge line (`1 - c_mov` of the chord) from `y1` to `y2`, then back along the
+    /// trailing edge. Between the strips' mid-spans the spanwise position, the leading edge and
+    /// the chord are interpolated linearly in the span fraction (exact on a straight-tapered
+    /// segment), and beyond the end strips extrapolated from the two nearest. For figures: the
+    /// basis itself weights panels by their exact coverage.
+    pub fn region_outline(&self, region: &Region) -> Vec<[f64; 2]> {
+        let stations: Vec<(f64, [f64; 3])> = self
+            .strips
+            .iter()
+            .filter(|s| s.side == Side::Right)
+            .map(|s| (0.5 * (s.eta[0] + s.eta[1]), [s.y, s.le_x, s.chord]))
+            .collect();
+        let at = |eta: f64| -> [f64; 3] {
+            if stations.len() < 2 {
+                return stations.first().map_or([0.0; 3], |s| s.1);
+            }
+            let k = stations
+                .iter()
+                .position(|s| s.0 > eta)
+                .unwrap_or(stations.len())
+                .clamp(1, stations.len() - 1);
+            let ((e0, a), (e1, b)) = (stations[k - 1], stations[k]);
+            let t = (eta - e0) / (e1 - e0);
+            [0, 1, 2].map(|i| a[i] + t * (b[i] - a[i]))
+        };
+        let mut etas = vec![region.y1];
+        etas.extend(
+            stations
+                .iter()
+                .map(|s| s.0)
+                .filter(|&e| e > region.y1 && e < region.y2),
+        );
+        etas.push(region.y2);
+        let hinge = etas.iter().map(|&eta| {
+            let [y, le, chord] = at(eta);
+            [le + (1.0 - region.c_mov) * chord, y]
+        });
+        let trailing_edge = etas.iter().rev().map(|&eta| {
+            let [y, le, chord] = at(eta);
+            [le + chord, y]
+        });
+        hinge.chain(trailing_edge).collect()
     }
 }
 

@@ -87,11 +87,12 @@ impl Frame {
     fn axes(&self, mut document: Document) -> Document {
         let base = self.top + self.height() + 10.0;
         document = document.add(segment((self.left, base), (self.left + self.width(), base)));
-        for t in plot::ticks(self.y[0], self.y[1]) {
-            let (px, _) = self.page([self.x[0], t]);
+        let span_ticks = plot::ticks(self.y[0], self.y[1]);
+        for (t, label) in span_ticks.iter().zip(plot::tick_labels(&span_ticks)) {
+            let (px, _) = self.page([self.x[0], *t]);
             document = document
                 .add(segment((px, base), (px, base + 5.0)))
-                .add(label_at(plot::label(t), (px, base + 18.0), 11.0, "middle"));
+                .add(label_at(label, (px, base + 18.0), 11.0, "middle"));
         }
         let middle = (self.left + 0.5 * self.width(), base + 38.0);
         document = document.add(label_at(
@@ -102,16 +103,12 @@ impl Frame {
         ));
         let side = self.left - 10.0;
         document = document.add(segment((side, self.top), (side, self.top + self.height())));
-        for t in plot::ticks(self.x[0], self.x[1]) {
-            let (_, py) = self.page([t, self.y[0]]);
+        let chord_ticks = plot::ticks(self.x[0], self.x[1]);
+        for (t, label) in chord_ticks.iter().zip(plot::tick_labels(&chord_ticks)) {
+            let (_, py) = self.page([*t, self.y[0]]);
             document = document
                 .add(segment((side - 5.0, py), (side, py)))
-                .add(label_at(
-                    plot::label(t),
-                    (side - 8.0, py + 4.0),
-                    11.0,
-                    "end",
-                ));
+                .add(label_at(label, (side - 8.0, py + 4.0), 11.0, "end"));
         }
         let centre = self.top + 0.5 * self.height();
         document.add(
@@ -185,6 +182,34 @@ pub fn downwash_map(
     outline: &[[[f64; 2]; 4]],
     patches: &[PanelPatch],
 ) -> Result<String, finite::NonFinite> {
+    let pane = MapPane {
+        heading: String::new(),
+        patches: patches.to_vec(),
+    };
+    downwash_maps(title, outline, &[], &[pane])
+}
+
+/// One map of a figure of several over the same planform: its heading and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPane {
+    pub heading: String,
+    pub patches: Vec<PanelPatch>,
+}
+
+/// Page units between one pane's frame and the next's: its axes below it and the next one's
+/// heading above that.
+const PANE_GAP: f64 = 90.0;
+
+/// Maps of several downwash distributions over one planform, stacked down the page, each
+/// with its heading, its axes and its own colour scale (a roll net's downwash and a pull-up
+/// net's differ in size), and `region` (a polygon in `[x, y]`, empty for none) outlined in
+/// black on each. Otherwise as [`downwash_map`].
+pub fn downwash_maps(
+    title: &str,
+    outline: &[[[f64; 2]; 4]],
+    region: &[[f64; 2]],
+    panes: &[MapPane],
+) -> Result<String, finite::NonFinite> {
     let corners = |what: &str, k: usize, c: &[[f64; 2]; 4]| {
         finite::check_all(c.iter().flatten().copied(), || {
             format!("{what} {k} corners")
@@ -193,26 +218,34 @@ pub fn downwash_map(
     for (k, c) in outline.iter().enumerate() {
         corners("outline panel", k, c)?;
     }
-    for (k, patch) in patches.iter().enumerate() {
-        corners("panel", k, &patch.corners)?;
-        if !patch.w.is_finite() {
-            return Err(finite::NonFinite {
-                path: format!("panel {k} downwash"),
-                value: patch.w,
-            });
+    finite::check_all(region.iter().flatten().copied(), || {
+        "region outline".to_string()
+    })?;
+    for pane in panes {
+        for (k, patch) in pane.patches.iter().enumerate() {
+            corners("panel", k, &patch.corners)?;
+            if !patch.w.is_finite() {
+                return Err(finite::NonFinite {
+                    path: format!("panel {k} downwash"),
+                    value: patch.w,
+                });
+            }
         }
     }
     let (mut x, mut y) = (
         [f64::INFINITY, f64::NEG_INFINITY],
         [f64::INFINITY, f64::NEG_INFINITY],
     );
-    for corners in outline.iter().chain(patches.iter().map(|p| &p.corners)) {
+    let every_patch = panes
+        .iter()
+        .flat_map(|p| p.patches.iter().map(|p| &p.corners));
+    for corners in outline.iter().chain(every_patch) {
         for [cx, cy] in corners {
             x = [x[0].min(*cx), x[1].max(*cx)];
             y = [y[0].min(*cy), y[1].max(*cy)];
         }
     }
-    let frame = Frame {
+    let first = Frame {
         left: 70.0,
         top: 50.0,
         scale: 900.0 / (y[1] - y[0]).max(1e-9),
@@ -220,9 +253,40 @@ pub fn downwash_map(
         y,
     };
     let (right, bottom) = (150.0, 60.0);
-    let points = |corners: &[[f64; 2]; 4]| {
+    let pitch = first.height() + PANE_GAP;
+    let page_w = first.left + first.width() + right;
+    let page_h = first.top + first.height() + bottom + pitch * panes.len().saturating_sub(1) as f64;
+    let mut document = Document::new()
+        .set("viewBox", (0.0, 0.0, page_w, page_h))
+        .set("font-family", "sans-serif")
+        .add(label_at(
+            title.to_string(),
+            (first.left, 22.0),
+            14.0,
+            "start",
+        ));
+    for (k, pane) in panes.iter().enumerate() {
+        let frame = Frame {
+            top: first.top + pitch * k as f64,
+            ..first
+        };
+        document = map_pane(document, &frame, outline, region, pane, page_h - bottom);
+    }
+    Ok(document.to_string())
+}
+
+/// One pane of [`downwash_maps`] in `frame`: heading, planform, values, region, axes and
+/// colour scale (no taller than the page's `floor`).
+fn map_pane(
+    mut document: Document,
+    frame: &Frame,
+    outline: &[[[f64; 2]; 4]],
+    region: &[[f64; 2]],
+    pane: &MapPane,
+    floor: f64,
+) -> Document {
+    let points = |corners: &mut dyn Iterator<Item = &[f64; 2]>| {
         corners
-            .iter()
             .map(|c| {
                 let (px, py) = frame.page(*c);
                 format!("{px:.2},{py:.2}")
@@ -230,42 +294,46 @@ pub fn downwash_map(
             .collect::<Vec<_>>()
             .join(" ")
     };
-    let w_scale = patches.iter().map(|p| p.w.abs()).fold(0.0, f64::max);
-    let (page_w, page_h) = (
-        frame.left + frame.width() + right,
-        frame.top + frame.height() + bottom,
-    );
-    let mut document = Document::new()
-        .set("viewBox", (0.0, 0.0, page_w, page_h))
-        .set("font-family", "sans-serif")
-        .add(label_at(
-            title.to_string(),
-            (frame.left, 22.0),
-            14.0,
+    if !pane.heading.is_empty() {
+        document = document.add(label_at(
+            pane.heading.clone(),
+            (frame.left, frame.top - 10.0),
+            12.0,
             "start",
         ));
+    }
     for corners in outline {
         document = document.add(
             Polygon::new()
-                .set("points", points(corners))
+                .set("points", points(&mut corners.iter()))
                 .set("fill", "none")
                 .set("stroke", "#c0c0c0")
                 .set("stroke-width", 0.5),
         );
     }
-    for patch in patches {
+    let w_scale = pane.patches.iter().map(|p| p.w.abs()).fold(0.0, f64::max);
+    for patch in &pane.patches {
         document = document.add(
             Polygon::new()
-                .set("points", points(&patch.corners))
+                .set("points", points(&mut patch.corners.iter()))
                 .set("fill", colour(patch.w, w_scale))
                 .set("stroke", "#808080")
                 .set("stroke-width", 0.3),
         );
     }
+    if !region.is_empty() {
+        document = document.add(
+            Polygon::new()
+                .set("points", points(&mut region.iter()))
+                .set("fill", "none")
+                .set("stroke", "black")
+                .set("stroke-width", 1.5),
+        );
+    }
     document = frame.axes(document);
-    let bar_height = 160.0_f64.min(page_h - frame.top - bottom).max(60.0);
+    let bar_height = 160.0_f64.min(floor - frame.top).max(60.0);
     let bar = (frame.left + frame.width() + 40.0, frame.top);
-    Ok(colour_scale(document, bar, bar_height, w_scale).to_string())
+    colour_scale(document, bar, bar_height, w_scale)
 }
 
 #[cfg(test)]
@@ -299,6 +367,56 @@ mod tests {
     }
 
     #[test]
+    fn stacked_maps_have_each_its_heading_and_colour_scale_and_the_region_on_each() {
+        let square = |y: f64| [[0.0, y], [1.0, y], [1.0, y + 1.0], [0.0, y + 1.0]];
+        let pane = |heading: &str, w: f64| MapPane {
+            heading: heading.to_string(),
+            patches: vec![PanelPatch {
+                corners: square(0.0),
+                w,
+            }],
+        };
+        let region = [[0.5, 0.2], [0.5, 0.8], [1.0, 0.8], [1.0, 0.2]];
+        let svg = downwash_maps(
+            "fp 8, a case",
+            &[square(0.0), square(1.0)],
+            &region,
+            &[pane("roll (HQ) net", 0.5), pane("pull-up (MLA) net", -0.02)],
+        )
+        .unwrap();
+        let labels = texts(&svg);
+        for needle in [
+            "roll (HQ) net",
+            "pull-up (MLA) net",
+            "+0.5",
+            "-0.5",
+            "+0.02",
+            "-0.02",
+        ] {
+            assert!(
+                labels.iter().any(|l| l == needle),
+                "no {needle:?} in {labels:?}"
+            );
+        }
+        // The region's outline on both maps, one pane's height plus the gap apart (1 m at
+        // 450 page units a metre: the 2 m span fills 900).
+        let outlines: Vec<&str> = svg
+            .split("<polygon")
+            .filter(|p| p.contains("stroke=\"black\""))
+            .collect();
+        assert_eq!(outlines.len(), 2, "{svg}");
+        let all = polygons(&svg);
+        let drawn: Vec<&Vec<[f64; 2]>> = all.iter().filter(|p| p.len() == 4).collect();
+        let first_corner = |k: usize| drawn[k][0];
+        let (upper, lower) = (first_corner(3), first_corner(7));
+        assert!(
+            (lower[1] - upper[1] - (450.0 + PANE_GAP)).abs() < 1e-6,
+            "{upper:?} {lower:?}"
+        );
+        assert!((upper[1] - (50.0 + 0.5 * 450.0)).abs() < 1e-6, "{upper:?}");
+    }
+
+    #[test]
     fn a_downwash_map_has_axes_a_centred_colour_scale_and_true_proportions() {
         // Two square 1 m panels side by side along the span, one down, one up.
         let square = |y: f64| [[0.0, y], [1.0, y], [1.0, y + 1.0], [0.0, y + 1.0]];
@@ -324,8 +442,8 @@ mod tests {
             assert!(svg.contains(needle), "no {needle:?}");
         }
         let labels = texts(&svg);
-        // Tick labels on both axes (y runs 0..2 m, x 0..1 m) and the scale's zero.
-        for tick in ["0", "1", "2"] {
+        // Tick labels on both axes (y runs 0..2 m, x 0..1 m), one format to an axis.
+        for tick in ["0.0", "1.0", "2.0", "0.2"] {
             assert!(
                 labels.iter().any(|t| t == tick),
                 "no label {tick} in {labels:?}"

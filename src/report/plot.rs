@@ -49,6 +49,8 @@ pub(crate) fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
+/// One value alone (a colour scale's end): scientific at 1e5 and above or below 1e-3, else
+/// fixed to four decimals with trailing zeros dropped.
 pub(crate) fn label(value: f64) -> String {
     if value != 0.0 && (value.abs() >= 1e5 || value.abs() < 1e-3) {
         format!("{value:.1e}")
@@ -56,6 +58,39 @@ pub(crate) fn label(value: f64) -> String {
         let text = format!("{value:.4}");
         text.trim_end_matches('0').trim_end_matches('.').to_string()
     }
+}
+
+/// The labels of one axis's ticks, all in one format, so that a reader compares like with
+/// like: scientific (`5.0e4`, `1.0e5`) where any tick is at least 1e5 or below 1e-3 in
+/// magnitude, else fixed; and in either format with the fewest decimals, shared by all, that
+/// tell every tick apart and show each to four significant decimals.
+pub(crate) fn tick_labels(ticks: &[f64]) -> Vec<String> {
+    let scientific = ticks
+        .iter()
+        .any(|v| *v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3));
+    let format = |v: f64, decimals: usize| {
+        if scientific {
+            format!("{v:.decimals$e}")
+        } else {
+            format!("{v:.decimals$}")
+        }
+    };
+    let exact = |v: f64, decimals: usize| {
+        let text = format(v, decimals);
+        let back: f64 = text.parse().unwrap_or(f64::NAN);
+        (back - v).abs() <= 1e-9 * v.abs().max(1e-300)
+    };
+    let decimals = (if scientific { 1 } else { 0 }..=4)
+        .find(|&d| {
+            let labels: Vec<String> = ticks.iter().map(|v| format(*v, d)).collect();
+            let distinct = labels
+                .iter()
+                .enumerate()
+                .all(|(k, l)| !labels[..k].contains(l));
+            distinct && ticks.iter().all(|v| exact(*v, d))
+        })
+        .unwrap_or(4);
+    ticks.iter().map(|v| format(*v, decimals)).collect()
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -105,7 +140,8 @@ fn axes(mut doc: Document, plot: &Plot, [x0, x1, y0, y1]: [f64; 4]) -> Document 
     let (w, h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
     let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * w;
     let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * h;
-    for t in ticks(x0, x1) {
+    let x_ticks = ticks(x0, x1);
+    for (t, label) in x_ticks.iter().copied().zip(tick_labels(&x_ticks)) {
         doc = doc
             .add(
                 Line::new()
@@ -115,9 +151,10 @@ fn axes(mut doc: Document, plot: &Plot, [x0, x1, y0, y1]: [f64; 4]) -> Document 
                     .set("y2", TOP + h + 5.0)
                     .set("stroke", "#000"),
             )
-            .add(text(&label(t), px(t), TOP + h + 18.0, 11.0, "middle"));
+            .add(text(&label, px(t), TOP + h + 18.0, 11.0, "middle"));
     }
-    for t in ticks(y0, y1) {
+    let y_ticks = ticks(y0, y1);
+    for (t, label) in y_ticks.iter().copied().zip(tick_labels(&y_ticks)) {
         doc = doc
             .add(
                 Line::new()
@@ -135,7 +172,7 @@ fn axes(mut doc: Document, plot: &Plot, [x0, x1, y0, y1]: [f64; 4]) -> Document 
                     .set("y2", py(t))
                     .set("stroke", "#e0e0e0"),
             )
-            .add(text(&label(t), LEFT - 8.0, py(t) + 4.0, 11.0, "end"));
+            .add(text(&label, LEFT - 8.0, py(t) + 4.0, 11.0, "end"));
     }
     doc = doc
         .add(text(
@@ -240,4 +277,31 @@ pub fn line_plot(plot: &Plot) -> Result<String, super::finite::NonFinite> {
         ));
     }
     Ok(doc.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_axis_has_one_tick_format() {
+        // A hinge-moment axis from 0 to 1.6e5 N m: 50000 beside 1.0e5 was the mixed format.
+        assert_eq!(
+            tick_labels(&ticks(0.0, 1.6e5)),
+            ["0.0e0", "5.0e4", "1.0e5", "1.5e5"]
+        );
+        assert_eq!(
+            tick_labels(&ticks(0.0, 2.0)),
+            ["0.0", "0.5", "1.0", "1.5", "2.0"]
+        );
+        assert_eq!(tick_labels(&ticks(-20.0, 10.0)), ["-20", "-10", "0", "10"]);
+        assert_eq!(
+            tick_labels(&[1.0e5, 1.25e5, 1.5e5]),
+            ["1.00e5", "1.25e5", "1.50e5"]
+        );
+        assert_eq!(
+            tick_labels(&[0.0, 0.0005, 0.001]),
+            ["0.0e0", "5.0e-4", "1.0e-3"]
+        );
+    }
 }

@@ -131,8 +131,9 @@ fn assert_every_line_has_a_legend_key(name: &str, svg: &str, labels: &[Label]) {
     );
 }
 
-/// A downwash map: `y [m]` along the bottom and `x [m]` down the side with equal metres, the
-/// leading edge (small x) up, and a colour scale `+a, 0, -a`.
+/// A downwash map (or several, stacked): `y [m]` along the bottom and `x [m]` down the side
+/// with equal metres, the leading edge (small x) up, and for each map a colour scale
+/// `+a, 0, -a`.
 fn assert_a_true_map(name: &str, labels: &[Label]) {
     let axis = |unit: &str| {
         assert!(
@@ -152,9 +153,13 @@ fn assert_a_true_map(name: &str, labels: &[Label]) {
         .filter(|l| l.anchor == "end")
         .filter_map(|l| Some((number(&l.content)?, l.y)))
         .collect();
+    // A figure of several maps repeats its axes on each: the first map's ticks are the first
+    // run of rising values.
     let page_per_metre = |ticks: &[(f64, f64)], what: &str| {
-        let (first, last) = (ticks.first().unwrap(), ticks.last().unwrap());
+        let run = 1 + ticks.windows(2).take_while(|w| w[1].0 > w[0].0).count();
+        let ticks = &ticks[..run.min(ticks.len())];
         assert!(ticks.len() >= 2, "{name}: {} {what} ticks", ticks.len());
+        let (first, last) = (ticks.first().unwrap(), ticks.last().unwrap());
         (last.1 - first.1) / (last.0 - first.0)
     };
     let (across, down) = (
@@ -175,8 +180,12 @@ fn assert_a_true_map(name: &str, labels: &[Label]) {
         .filter_map(|l| number(&l.content))
         .collect();
     assert!(
-        scale.len() == 3 && scale[1] == 0.0 && scale[0] == -scale[2] && scale[0] >= 0.0,
-        "{name}: the colour scale {scale:?} is not centred on zero"
+        !scale.is_empty()
+            && scale.len() % 3 == 0
+            && scale
+                .chunks(3)
+                .all(|s| s[1] == 0.0 && s[0] == -s[2] && s[0] >= 0.0),
+        "{name}: the colour scales {scale:?} are not each centred on zero"
     );
     assert!(
         labels.iter().any(|l| l.content.contains("red down")),
