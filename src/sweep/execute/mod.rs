@@ -43,12 +43,14 @@ mod exact;
 mod layout;
 mod refine;
 mod report;
+mod roll;
 mod screen;
 
 pub use super::row::{GustRow, Row, Stage};
 pub use exact::exact_order;
 pub use layout::{ActiveSets, DATA_STEP, LayoutOutputs, LayoutProbe, Outputs, Sensitivity, Slope};
 pub use report::{best_exact, pareto, pareto_gust};
+pub use roll::roll_states;
 
 use super::SweepError;
 use super::candidates::Shard;
