@@ -1,19 +1,23 @@
 //! `downwash field`, the movable options of `downwash trim`, and `downwash discretise`: flags and
-//! files in, the library's movables ([`crate::movables`]) in between, text, JSON and SVG out.
+//! files in, the library's movables ([`crate::movables`]) in between, text out; the JSON and
+//! the map come from [`crate::report::movables`], a recorded case is rebuilt by
+//! [`crate::movables::rebuild`].
 
 use super::{emit, int_flag, output_path};
 use crate::aero::Lattice;
 use crate::model::{Aircraft, InputError};
 use crate::movables::discretise::{Discretisation, discretise};
 use crate::movables::hinge::HingeLoad;
+use crate::movables::rebuild::{read_case, rebuild};
 use crate::movables::{
     Movable, MovableCase, MovableError, MovableKind, Region, SplineSurface, SurfacePanels,
     SurfaceSpec, lifting_surface, nets, within_limits,
 };
-use crate::report::{PanelPatch, downwash_map};
-use crate::trim::{Manoeuvre, TrimSetup};
+use crate::report::movables::{basis_json, field_json, field_plot};
 use clap::Args;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+pub use crate::report::movables::region_map;
 
 /// The movable options shared by `field` and `trim`.
 #[derive(Debug, Clone, Args)]
@@ -205,33 +209,7 @@ fn write_basis(
         spline_from_args(aircraft, lattice, &args.movable, region_text, &file)?;
     let basis = crate::movables::BasisMatrix::build(&spline, &panels)
         .map_err(|e| movable_error(&args.movable, region_text, e))?;
-    let rows: Vec<serde_json::Value> = basis
-        .rows
-        .iter()
-        .map(|r| {
-            let range = r.start as usize..r.end as usize;
-            serde_json::json!({
-                "panel": r.panel,
-                "coverage": r.coverage,
-                "u": r.u,
-                "v": r.v,
-                "columns": &basis.columns[range.clone()],
-                "values": &basis.values[range],
-            })
-        })
-        .collect();
-    let value = serde_json::json!({
-        "region": spline.region,
-        "lifting_surface": name,
-        "n_panels": lattice.len(),
-        "degree_u": spline.knots_u.degree,
-        "degree_v": spline.knots_v.degree,
-        "n_ctrl_u": spline.n_ctrl_u(),
-        "n_ctrl_v": spline.n_ctrl_v(),
-        "knots_u": spline.knots_u.knots,
-        "knots_v": spline.knots_v.knots,
-        "rows": rows,
-    });
+    let value = basis_json(&spline, &name, lattice.len(), &basis);
     writeln!(out, "{}", super::finite_json(&value, "field --basis")?)?;
     Ok(())
 }
@@ -263,72 +241,11 @@ pub fn run_field(args: &FieldArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         .as_ref()
         .map(|l| within_limits(l, &movable.nets));
     if args.json {
-        let panels: Vec<serde_json::Value> = movable
-            .basis
-            .rows
-            .iter()
-            .map(|r| serde_json::json!({"index": r.panel, "u": r.u, "v": r.v, "coverage": r.coverage, "w": w[r.panel]}))
-            .collect();
-        let s = &movable.spline;
-        let value = serde_json::json!({
-            "region": movable.region,
-            "surface": movable.nets.kind(),
-            "degree_u": s.knots_u.degree,
-            "degree_v": s.knots_v.degree,
-            "n_ctrl_u": s.n_ctrl_u(),
-            "n_ctrl_v": s.n_ctrl_v(),
-            "knots_u": s.knots_u.knots,
-            "knots_v": s.knots_v.knots,
-            "within_limits": within,
-            "panels": panels,
-        });
+        let value = field_json(&movable, &w, within);
         writeln!(out, "{}", super::finite_json(&value, "field")?)?;
         return Ok(());
     }
     print_field(args, &movable, &w, within, out)
-}
-
-fn field_plot(
-    lattice: &Lattice,
-    movable: &Movable,
-    w: &[f64],
-) -> Result<String, crate::report::finite::NonFinite> {
-    let title = format!("downwash, region {}", movable.region);
-    let rows: Vec<f64> = movable.basis.rows.iter().map(|r| w[r.panel]).collect();
-    region_map(
-        &title,
-        lattice,
-        movable.panels.surface,
-        &movable.basis,
-        &rows,
-    )
-}
-
-/// The downwash map of a region: the lifting surface `surface` outlined and each basis row's
-/// panel coloured by `row_values` (one per row of `basis`).
-pub(super) fn region_map(
-    title: &str,
-    lattice: &Lattice,
-    surface: usize,
-    basis: &crate::movables::BasisMatrix,
-    row_values: &[f64],
-) -> Result<String, crate::report::finite::NonFinite> {
-    let outline: Vec<[[f64; 2]; 4]> = lattice
-        .panels
-        .iter()
-        .filter(|p| p.surface == surface)
-        .map(|p| p.corners.map(|c| [c.x, c.y]))
-        .collect();
-    let patches: Vec<PanelPatch> = basis
-        .rows
-        .iter()
-        .zip(row_values)
-        .map(|(r, w)| PanelPatch {
-            corners: lattice.panels[r.panel].corners.map(|c| [c.x, c.y]),
-            w: *w,
-        })
-        .collect();
-    downwash_map(title, &outline, &patches)
 }
 
 fn print_field(
@@ -370,106 +287,6 @@ fn print_field(
         writeln!(out, "  plot written to {}", path.display())?;
     }
     Ok(())
-}
-
-/// The model a result records: relative to the result file's folder, else as written (relative
-/// to the working directory, or absolute).
-fn recorded_model(result: &Path, recorded: &Path) -> Result<PathBuf, InputError> {
-    let beside = result
-        .parent()
-        .map_or_else(|| recorded.to_path_buf(), |dir| dir.join(recorded));
-    if beside.is_file() {
-        return Ok(beside);
-    }
-    if recorded.is_file() {
-        return Ok(recorded.to_path_buf());
-    }
-    Err(InputError::new(
-        result.display().to_string(),
-        "movable.model",
-        recorded.display(),
-        format!(
-            "no such model file, neither beside the result ({}) nor from the working directory",
-            beside.display()
-        ),
-    ))
-}
-
-/// Reads the `movable` record of a `trim --region --json` result.
-fn read_case(path: &Path) -> Result<MovableCase, InputError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::file(path, format!("cannot read: {e}")))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| InputError::file(path, format!("not JSON: {e}")))?;
-    serde_json::from_value(value.get("movable").cloned().unwrap_or_default()).map_err(|e| {
-        InputError::new(
-            &file,
-            "movable",
-            "",
-            format!("not a result of `downwash trim --region ... --json`: {e}"),
-        )
-    })
-}
-
-/// Rebuilds the recorded case: the trim set-up, its flight point and manoeuvre, and the movable.
-fn rebuild(
-    path: &Path,
-    case: &MovableCase,
-) -> anyhow::Result<(TrimSetup, usize, Manoeuvre, Movable)> {
-    let file = path.display().to_string();
-    let model = recorded_model(path, &case.model)?;
-    let aircraft = Aircraft::from_file(&model)?;
-    let model_file = model.display().to_string();
-    let setup = TrimSetup::new(&aircraft, &model_file, case.full, case.rigid)?;
-    let manoeuvre = Manoeuvre::parse(&case.manoeuvre, case.roll_rate_deg_s.map(f64::to_radians))
-        .ok_or_else(|| {
-            InputError::new(
-                &file,
-                "movable.manoeuvre",
-                &case.manoeuvre,
-                "unknown manoeuvre",
-            )
-        })?;
-    if case.flight_point == 0 || case.flight_point > aircraft.flight_points.len() {
-        return Err(InputError::new(
-            &file,
-            "movable.flight_point",
-            case.flight_point,
-            format!(
-                "{model_file} has {} flight points, counted from 1",
-                aircraft.flight_points.len()
-            ),
-        )
-        .into());
-    }
-    let (surface, _) = lifting_surface(
-        &aircraft,
-        Some(&case.lifting_surface),
-        &file,
-        "movable.lifting_surface",
-    )?;
-    let panels = SurfacePanels::new(setup.lattice(), surface);
-    let region_error =
-        |e: MovableError| InputError::new(&file, "movable.region", case.region, e.to_string());
-    let spline = SplineSurface::new(case.region, case.spec.unwrap_or_default(), panels.span_m)
-        .map_err(region_error)?;
-    let movable = Movable::new(spline, panels, case.nets.clone()).map_err(|e| match e {
-        MovableError::NetSize {
-            part,
-            values,
-            control_points,
-        } => InputError::new(
-            &file,
-            format!("movable.nets.{part}"),
-            format!("{values} values"),
-            format!(
-                "the region on {model_file} has {control_points} control points (has the model changed since the trim?)"
-            ),
-        ),
-        other => region_error(other),
-    })?;
-    Ok((setup, case.flight_point, manoeuvre, movable))
 }
 
 /// Re-trims a recorded case with K = 1..=k_max rigid movables and reports what each costs.

@@ -12,6 +12,7 @@ pub mod hinge;
 pub mod knots;
 pub mod movable;
 pub mod nets;
+pub mod rebuild;
 pub mod region;
 pub mod surfaces;
 

@@ -10,6 +10,11 @@
 pub mod finite;
 pub mod flutter;
 pub mod folder;
+pub mod gla;
+pub mod gla_causal;
+pub mod movables;
+pub mod optimise;
+pub mod output;
 pub mod plot;
 pub mod study;
 pub mod sweep;
