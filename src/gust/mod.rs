@@ -6,12 +6,14 @@
 //!
 //! The layer sits above `aeroelastic` and below `optimise`; [`cs25`] needs the model alone.
 
+pub mod cases;
 pub mod controller;
 pub mod cs25;
 pub mod envelope;
 pub mod gaf;
 pub mod modal;
 pub mod response;
+pub mod schedule_csv;
 pub mod sensors;
 
 use crate::aero::AeroError;

@@ -12,6 +12,7 @@ pub mod flutter;
 pub mod folder;
 pub mod gla;
 pub mod gla_causal;
+pub mod gust;
 pub mod movables;
 pub mod optimise;
 pub mod output;
