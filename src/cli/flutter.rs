@@ -19,7 +19,7 @@ use crate::flutter::{
 use crate::gust::cs25;
 use crate::gust::modal::{Freedom, ModalError};
 use crate::model::InputError;
-use crate::report::flutter::{FlutterCase, csv_rows, figures, json};
+use crate::report::flutter::{FlutterCase, json};
 use crate::structure::dynamics::ModesError;
 use std::path::PathBuf;
 
@@ -109,47 +109,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     }
     let (aircraft, flexible) = flexible_aircraft(&args.model, "a flutter analysis")?;
     let file = args.model.display().to_string();
-    let (mach, density, speed, condition, altitude_m) = match (args.mach, args.altitude_m) {
-        (Some(mach), Some(altitude_m)) => {
-            let mach = super::mach_flag(mach)?;
-            if !(-1000.0..=20000.0).contains(&altitude_m) {
-                return Err(InputError::flag(
-                    "--altitude-m",
-                    altitude_m,
-                    "must lie in the ISA's -1000 to 20000 m",
-                )
-                .into());
-            }
-            let point = crate::model::FlightPoint {
-                mach,
-                altitude_m,
-                q_pa: 1.0,
-                design_speed: Default::default(),
-            };
-            (
-                mach,
-                cs25::isa_density(altitude_m),
-                point.speed_m_s(),
-                format!("ISA {altitude_m} m"),
-                altitude_m,
-            )
-        }
-        _ => {
-            let n = flight_point_flag(args.flight_point.unwrap_or(1), &aircraft)?;
-            let point = &aircraft.flight_points[n - 1];
-            (
-                point.mach,
-                if args.matched {
-                    cs25::isa_density(point.altitude_m)
-                } else {
-                    cs25::density(point)
-                },
-                point.speed_m_s(),
-                format!("flight point {n}"),
-                point.altitude_m,
-            )
-        }
-    };
+    let (mach, density, speed, condition, altitude_m) = condition_flags(args, &aircraft)?;
     let speeds = match &args.velocities {
         Some(text) => velocities_flag(text)?,
         None if speed > 0.0 && args.matched => {
@@ -166,55 +126,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
         }
     };
     let c_ref = aircraft.reference.chord;
-    let explain = |e: FlutterModelError| -> anyhow::Error {
-        match e {
-            FlutterModelError::Modal(ModalError::NoRollInertia) => InputError::new(
-                &file,
-                "mass.roll_inertia",
-                "(missing)",
-                "the free aircraft's antisymmetric modes need [mass] total, cg and roll_inertia; or give --symmetry clamped",
-            )
-            .into(),
-            FlutterModelError::Modal(ModalError::NoPitchInertia) => InputError::new(
-                &file,
-                "mass.pitch_inertia",
-                "(missing)",
-                "the free aircraft's symmetric modes need [mass] total, cg and pitch_inertia; or give --symmetry clamped",
-            )
-            .into(),
-            FlutterModelError::NoModes { .. } => InputError::flag(
-                "--max-frequency-hz",
-                args.max_frequency_hz,
-                e.to_string(),
-            )
-            .into(),
-            FlutterModelError::TooHighReducedFrequency { .. } => InputError::flag(
-                "--velocities",
-                format!("{:.4e}", speeds[0]),
-                format!("{e}: start the sweep at a higher speed, or lower --max-frequency-hz"),
-            )
-            .into(),
-            FlutterModelError::Modal(ModalError::Modes(ModesError::RollBody { .. })) => {
-                InputError::new(&file, "mass.roll_inertia", "(too small)", e.to_string()).into()
-            }
-            FlutterModelError::Modal(ModalError::Modes(ModesError::RigidBody { .. })) => {
-                InputError::new(&file, "mass.pitch_inertia", "(too small)", e.to_string()).into()
-            }
-            FlutterModelError::Supersonic { .. } => InputError::flag(
-                "--velocities",
-                format!("{:.4}", speeds.last().copied().unwrap_or(0.0)),
-                format!("{e}: end the matched sweep at a lower speed"),
-            )
-            .into(),
-            FlutterModelError::BeyondTable { .. } => InputError::flag(
-                "--velocities",
-                format!("{:.4}", speeds[0]),
-                format!("{e}: start the sweep at a higher speed"),
-            )
-            .into(),
-            other => InputError::new(&file, "structure", "(flutter)", other.to_string()).into(),
-        }
-    };
+    let explain = |e: FlutterModelError| explain(e, &file, args, &speeds);
     let (model, table_machs, analysis) = if args.matched {
         let (model, more, analysis) = matched_sweep_at(
             &flexible,
@@ -269,7 +181,7 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     let mut text = finite_json(&document, "flutter")?;
     text.push('\n');
     if let Some(folder) = &args.out {
-        write_folder(folder, &text, &case, &analysis)?;
+        crate::report::flutter::write_folder(folder, &text, &case, &analysis)?;
     }
     if args.json {
         return emit(None, "--out", &text, out);
@@ -277,21 +189,104 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     table(&document, out)
 }
 
-fn write_folder(
-    folder: &std::path::Path,
-    text: &str,
-    case: &FlutterCase,
-    analysis: &crate::flutter::FlutterAnalysis,
-) -> anyhow::Result<()> {
-    use super::optimise::{folder_error, write_csv};
-    std::fs::create_dir_all(folder).map_err(|e| folder_error(folder, e))?;
-    let [v_g, v_f] = figures(case, analysis).map_err(super::not_written(folder.display()))?;
-    write_csv(&folder.join("flutter.csv"), &csv_rows(analysis), "flutter")?;
-    for (name, content) in [("flutter.json", text), ("v_g.svg", &v_g), ("v_f.svg", &v_f)] {
-        let path = folder.join(name);
-        std::fs::write(&path, content).map_err(|e| folder_error(&path, e))?;
+/// The condition of the sweep: its Mach number, density, true air speed, name and altitude,
+/// from `--mach` and `--altitude-m` or from a flight point.
+fn condition_flags(
+    args: &FlutterArgs,
+    aircraft: &crate::model::Aircraft,
+) -> anyhow::Result<(f64, f64, f64, String, f64)> {
+    Ok(match (args.mach, args.altitude_m) {
+        (Some(mach), Some(altitude_m)) => {
+            let mach = super::mach_flag(mach)?;
+            if !(-1000.0..=20000.0).contains(&altitude_m) {
+                return Err(InputError::flag(
+                    "--altitude-m",
+                    altitude_m,
+                    "must lie in the ISA's -1000 to 20000 m",
+                )
+                .into());
+            }
+            let point = crate::model::FlightPoint {
+                mach,
+                altitude_m,
+                q_pa: 1.0,
+                design_speed: Default::default(),
+            };
+            (
+                mach,
+                cs25::isa_density(altitude_m),
+                point.speed_m_s(),
+                format!("ISA {altitude_m} m"),
+                altitude_m,
+            )
+        }
+        _ => {
+            let n = flight_point_flag(args.flight_point.unwrap_or(1), &aircraft)?;
+            let point = &aircraft.flight_points[n - 1];
+            (
+                point.mach,
+                if args.matched {
+                    cs25::isa_density(point.altitude_m)
+                } else {
+                    cs25::density(point)
+                },
+                point.speed_m_s(),
+                format!("flight point {n}"),
+                point.altitude_m,
+            )
+        }
+    })
+}
+
+/// A failure of the flutter model as bad input where the model or the flags are at fault.
+fn explain(e: FlutterModelError, file: &str, args: &FlutterArgs, speeds: &[f64]) -> anyhow::Error {
+    match e {
+        FlutterModelError::Modal(ModalError::NoRollInertia) => InputError::new(
+            file,
+            "mass.roll_inertia",
+            "(missing)",
+            "the free aircraft's antisymmetric modes need [mass] total, cg and roll_inertia; or give --symmetry clamped",
+        )
+        .into(),
+        FlutterModelError::Modal(ModalError::NoPitchInertia) => InputError::new(
+            file,
+            "mass.pitch_inertia",
+            "(missing)",
+            "the free aircraft's symmetric modes need [mass] total, cg and pitch_inertia; or give --symmetry clamped",
+        )
+        .into(),
+        FlutterModelError::NoModes { .. } => InputError::flag(
+            "--max-frequency-hz",
+            args.max_frequency_hz,
+            e.to_string(),
+        )
+        .into(),
+        FlutterModelError::TooHighReducedFrequency { .. } => InputError::flag(
+            "--velocities",
+            format!("{:.4e}", speeds[0]),
+            format!("{e}: start the sweep at a higher speed, or lower --max-frequency-hz"),
+        )
+        .into(),
+        FlutterModelError::Modal(ModalError::Modes(ModesError::RollBody { .. })) => {
+            InputError::new(file, "mass.roll_inertia", "(too small)", e.to_string()).into()
+        }
+        FlutterModelError::Modal(ModalError::Modes(ModesError::RigidBody { .. })) => {
+            InputError::new(file, "mass.pitch_inertia", "(too small)", e.to_string()).into()
+        }
+        FlutterModelError::Supersonic { .. } => InputError::flag(
+            "--velocities",
+            format!("{:.4}", speeds.last().copied().unwrap_or(0.0)),
+            format!("{e}: end the matched sweep at a lower speed"),
+        )
+        .into(),
+        FlutterModelError::BeyondTable { .. } => InputError::flag(
+            "--velocities",
+            format!("{:.4}", speeds[0]),
+            format!("{e}: start the sweep at a higher speed"),
+        )
+        .into(),
+        other => InputError::new(file, "structure", "(flutter)", other.to_string()).into(),
     }
-    Ok(())
 }
 
 fn table(

@@ -8,6 +8,7 @@ use crate::gust::envelope::widen_with_gusts;
 use crate::gust::modal::Freedom;
 use crate::model::{Aircraft, InputError};
 use crate::movables::{Movable, MovableCase, SurfaceSpec, hinge};
+use crate::report::trim::{envelope_csv, model_relative_to, trim_json};
 use crate::trim::{EnvelopeStation, Manoeuvre, TrimError, TrimResult, TrimSetup, limit_loads};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -177,18 +178,6 @@ fn manoeuvre_flag(name: &str, roll_rate_deg_s: Option<f64>) -> Result<Manoeuvre,
     })
 }
 
-/// The model's path as `trim --out` records it: relative to the result file's folder.
-fn model_relative_to(model: &Path, out: Option<&PathBuf>) -> PathBuf {
-    let Some(out) = out else {
-        return model.to_path_buf();
-    };
-    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-    let folder = absolute(out)
-        .parent()
-        .map_or_else(|| PathBuf::from("/"), Path::to_path_buf);
-    pathdiff::diff_paths(absolute(model), folder).unwrap_or_else(|| absolute(model))
-}
-
 pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let manoeuvre = manoeuvre_flag(&args.manoeuvre, args.roll_rate_deg_s)?;
     if let Some(path) = &args.out {
@@ -206,19 +195,11 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
     let result = crate::trim::trim_with(&setup, &point, manoeuvre, extra.as_ref())
         .map_err(|e| explain(e, &args.model, Some(n)))?;
     if args.json || args.out.is_some() {
-        let mut value = serde_json::to_value(&result)?;
-        if let Some((m, surface_name)) = &movable {
-            let strips = m.hinge_moments(
-                &setup,
-                &result,
-                args.movable.hinge_load(),
-                extra.as_ref().expect("the movable's outputs"),
-            );
-            value["hinge_load"] = args.movable.hinge_load().name().into();
-            value["hinge_moment_total"] = hinge::total(&strips).into();
-            value["hinge_moment_strips"] = serde_json::to_value(&strips)?;
+        let recorded = model_relative_to(&args.model, args.out.as_ref());
+        let movable = movable.as_ref().map(|(m, surface_name)| {
+            let extra = extra.as_ref().expect("the movable's outputs");
             let case = MovableCase {
-                model: model_relative_to(&args.model, args.out.as_ref()),
+                model: recorded,
                 flight_point: n,
                 manoeuvre: manoeuvre.id().to_string(),
                 roll_rate_deg_s: args.roll_rate_deg_s,
@@ -233,8 +214,9 @@ pub fn run_trim(args: &TrimArgs, out: &mut dyn std::io::Write) -> anyhow::Result
                 }),
                 nets: m.nets.clone(),
             };
-            value["movable"] = serde_json::to_value(case)?;
-        }
+            (m, extra, case)
+        });
+        let value = trim_json(&setup, &result, args.movable.hinge_load(), movable)?;
         let text = finite_json(&value, "trim")? + "\n";
         if let Some(path) = &args.out {
             emit(Some(path), "--out", &text, out)?;
@@ -433,34 +415,6 @@ fn gust_sized(envelope: &[EnvelopeStation]) -> String {
         "gusts size {total} of {} bounds:\n{text}",
         6 * envelope.len()
     )
-}
-
-fn envelope_csv(envelope: &[EnvelopeStation]) -> anyhow::Result<String> {
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    writer.write_record([
-        "eta",
-        "y_m",
-        "fz_min_n",
-        "fz_max_n",
-        "mx_min_nm",
-        "mx_max_nm",
-        "my_min_nm",
-        "my_max_nm",
-        "fz_min_case",
-        "fz_max_case",
-        "mx_min_case",
-        "mx_max_case",
-        "my_min_case",
-        "my_max_case",
-    ])?;
-    for s in envelope {
-        let bounds = [&s.fz[0], &s.fz[1], &s.mx[0], &s.mx[1], &s.my[0], &s.my[1]];
-        let mut record = vec![format!("{:.6e}", s.eta), format!("{:.6e}", s.y)];
-        record.extend(bounds.iter().map(|b| format!("{:.6e}", b.value)));
-        record.extend(bounds.iter().map(|b| b.case.clone()));
-        writer.write_record(&record)?;
-    }
-    Ok(String::from_utf8(writer.into_inner()?)?)
 }
 
 /// The flexible aircraft of a model file that must have a structure.

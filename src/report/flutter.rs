@@ -212,3 +212,22 @@ pub fn figures(case: &FlutterCase, analysis: &FlutterAnalysis) -> Result<[String
     })?;
     Ok([v_g, v_f])
 }
+
+/// Writes `flutter.json` (the JSON `text`), `flutter.csv`, `v_g.svg` and `v_f.svg` into
+/// `folder`, created.
+pub fn write_folder(
+    folder: &std::path::Path,
+    text: &str,
+    case: &FlutterCase,
+    analysis: &crate::flutter::FlutterAnalysis,
+) -> anyhow::Result<()> {
+    use super::output::{folder_error, not_written, write_csv};
+    std::fs::create_dir_all(folder).map_err(|e| folder_error(folder, e))?;
+    let [v_g, v_f] = figures(case, analysis).map_err(not_written(folder.display()))?;
+    write_csv(&folder.join("flutter.csv"), &csv_rows(analysis), "flutter")?;
+    for (name, content) in [("flutter.json", text), ("v_g.svg", &v_g), ("v_f.svg", &v_f)] {
+        let path = folder.join(name);
+        std::fs::write(&path, content).map_err(|e| folder_error(&path, e))?;
+    }
+    Ok(())
+}

@@ -19,6 +19,7 @@ pub mod output;
 pub mod plot;
 pub mod study;
 pub mod sweep;
+pub mod trim;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};
