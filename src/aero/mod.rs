@@ -14,6 +14,7 @@ pub mod aic;
 pub mod analysis;
 pub mod condition;
 pub mod dlm;
+pub mod downwash_csv;
 mod lane_math;
 pub mod lattice;
 pub mod loads;

@@ -5,6 +5,7 @@
 use super::{finite_flag, finite_json, load_lattice, mach_flag};
 use crate::aero::{LatticeModel, steady_analysis};
 use crate::model::InputError;
+use crate::report::aero::oscillatory_json;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -113,57 +114,6 @@ pub fn run(args: &AeroArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
     Ok(())
 }
 
-/// Reads `panel,re,im` rows: every panel once, in order.
-fn read_downwash(path: &std::path::Path, n: usize) -> Result<Vec<faer::c64>, InputError> {
-    let (source, mut reader, headers) = super::open_csv(path)?;
-    if headers.iter().collect::<Vec<_>>() != ["panel", "re", "im"] {
-        return Err(InputError::new(
-            &source,
-            "header",
-            headers.iter().collect::<Vec<_>>().join(","),
-            "must be panel,re,im",
-        ));
-    }
-    let mut w = Vec::with_capacity(n);
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| InputError::new(&source, "row", row, e.to_string()))?;
-        let line = record.position().map_or(row as u64 + 2, |p| p.line());
-        let field = |k: usize, name: &str| -> Result<f64, InputError> {
-            let text = record.get(k).unwrap_or("");
-            text.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    InputError::new(
-                        &source,
-                        format!("line {line} {name}"),
-                        text,
-                        "not a finite number",
-                    )
-                })
-        };
-        let panel = record.get(0).unwrap_or("");
-        if panel.parse::<usize>().ok() != Some(row) {
-            return Err(InputError::new(
-                &source,
-                format!("line {line} panel"),
-                panel,
-                format!("expected panel {row} (every panel once, in mesh order)"),
-            ));
-        }
-        w.push(faer::c64::new(field(1, "re")?, field(2, "im")?));
-    }
-    if w.len() != n {
-        return Err(InputError::new(
-            &source,
-            "panel",
-            w.len(),
-            format!("the lattice has {n} panels"),
-        ));
-    }
-    Ok(w)
-}
-
 /// `--reduced-frequency`: the DLM pressures of a complex downwash, and CL and Cm (complex).
 fn oscillatory(
     args: &AeroArgs,
@@ -171,7 +121,7 @@ fn oscillatory(
     k: f64,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<()> {
-    use crate::aero::{Symmetry, Vec3, dlm, loads};
+    use crate::aero::{Symmetry, dlm};
     if !k.is_finite() || k < 0.0 {
         return Err(
             InputError::flag("--reduced-frequency", k, "must be a finite number >= 0").into(),
@@ -179,7 +129,7 @@ fn oscillatory(
     }
     let (aircraft, lattice) = load_lattice(&args.model, args.full)?;
     let path = args.downwash.as_ref().expect("clap requires --downwash");
-    let w = read_downwash(path, lattice.len())?;
+    let w = crate::aero::downwash_csv::read_downwash(super::open_csv(path)?, lattice.len())?;
     let frequency = 2.0 * k / aircraft.reference.chord;
     let unsteady = dlm::Oscillatory::assemble(
         &lattice,
@@ -202,26 +152,7 @@ fn oscillatory(
             "aero: the pressure of panel {i} is not a finite number; nothing was written (is a receiving point on another box's edge?)"
         );
     }
-    let moment_point = Vec3::from(aircraft.reference.moment_point);
-    let part = |f: fn(&faer::c64) -> f64| {
-        let values: Vec<f64> = dcp.iter().map(f).collect();
-        loads::coefficients(
-            &loads::resultants(&lattice, &values, moment_point, Symmetry::Symmetric),
-            &aircraft.reference,
-        )
-    };
-    let (re, im) = (part(|c| c.re), part(|c| c.im));
-    let value = serde_json::json!({
-        "model": lattice.model,
-        "n_panels": lattice.len(),
-        "mach": mach,
-        "reduced_frequency": k,
-        "omega_over_u_per_m": frequency,
-        "symmetry": "symmetric",
-        "CL": {"re": re.cl, "im": im.cl},
-        "Cm": {"re": re.cm, "im": im.cm},
-        "dcp": dcp.iter().map(|c| serde_json::json!({"re": c.re, "im": c.im})).collect::<Vec<_>>(),
-    });
+    let (value, re, im) = oscillatory_json(&aircraft, &lattice, mach, k, &dcp);
     let value = finite_json(&value, "aero")?;
     if args.json {
         writeln!(out, "{value}")?;

@@ -1,9 +1,9 @@
-//! `downwash mesh`: the lattice as JSON, in the panel order the solvers use.
+//! `downwash mesh`: the lattice as JSON ([`crate::report::mesh`]), in the panel order the
+//! solvers use.
 
 use super::{emit, load_lattice};
-use crate::aero::{Lattice, Side, Vec3};
+use crate::report::mesh::lattice_json;
 use clap::Args;
-use serde::Serialize;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -16,50 +16,6 @@ pub struct MeshArgs {
     /// Write to this file instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-}
-
-#[derive(Serialize)]
-struct MeshJson<'a> {
-    model: crate::aero::LatticeModel,
-    panels: Vec<PanelJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct PanelJson<'a> {
-    surface: &'a str,
-    side: Side,
-    strip: usize,
-    corners: [Vec3; 4],
-    l: Vec3,
-    j: Vec3,
-    k: Vec3,
-    normal: Vec3,
-    area: f64,
-    chord: f64,
-}
-
-pub fn lattice_json(lattice: &Lattice) -> serde_json::Value {
-    let panels = lattice
-        .panels
-        .iter()
-        .map(|p| PanelJson {
-            surface: &lattice.surface_names[p.surface],
-            side: p.side,
-            strip: p.strip,
-            corners: p.corners,
-            l: p.l,
-            j: p.j,
-            k: p.k,
-            normal: p.normal,
-            area: p.area,
-            chord: p.chord,
-        })
-        .collect();
-    serde_json::to_value(MeshJson {
-        model: lattice.model,
-        panels,
-    })
-    .expect("a lattice is plain data")
 }
 
 pub fn run(args: &MeshArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {

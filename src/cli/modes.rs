@@ -2,10 +2,10 @@
 
 use super::{emit, finite_json, int_flag};
 use crate::model::{Aircraft, InputError};
+use crate::report::modes::{ModesJson, modes_json};
 use crate::structure::Structure;
 use crate::structure::dynamics::ModesError;
 use clap::Args;
-use serde::Serialize;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -25,32 +25,6 @@ pub struct ModesArgs {
     /// Write to this file instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-}
-
-#[derive(Serialize)]
-struct ModesJson {
-    clamped: bool,
-    frequencies_hz: Vec<f64>,
-    modes: Vec<ModeJson>,
-}
-
-#[derive(Serialize)]
-struct ModeJson {
-    frequency_hz: f64,
-    /// The free aircraft's `[plunge m, pitch rad]` of the fuselage (absent when clamped).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rigid: Option<[f64; 2]>,
-    /// Starboard beam nodes, root first: `[ux, uy, uz]` [m] and `[rx, ry, rz]` [rad] for unit
-    /// generalised mass; for the free aircraft, relative to the fuselage.
-    nodes: Vec<NodeJson>,
-}
-
-#[derive(Serialize)]
-struct NodeJson {
-    eta: f64,
-    position_m: [f64; 3],
-    translation: [f64; 3],
-    rotation: [f64; 3],
 }
 
 pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
@@ -115,30 +89,7 @@ pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             .map(|m| (m.frequency_hz, Some(m.rigid), m.elastic))
             .collect()
     };
-    let beam = &structure.beams[0];
-    let json = ModesJson {
-        clamped: args.clamped,
-        frequencies_hz: shapes.iter().map(|m| m.0).collect(),
-        modes: shapes
-            .iter()
-            .map(|(frequency_hz, rigid, shape)| ModeJson {
-                frequency_hz: *frequency_hz,
-                rigid: *rigid,
-                nodes: (0..beam.nodes.len())
-                    .map(|node| {
-                        let (t, r) = beam.node_motion(node, shape);
-                        let p = beam.nodes[node];
-                        NodeJson {
-                            eta: beam.eta[node],
-                            position_m: [p.x, p.y, p.z],
-                            translation: [t.x, t.y, t.z],
-                            rotation: [r.x, r.y, r.z],
-                        }
-                    })
-                    .collect(),
-            })
-            .collect(),
-    };
+    let json = modes_json(&structure, args.clamped, &shapes);
     let text = if args.json {
         let mut text = finite_json(&json, "modes")?;
         text.push('\n');

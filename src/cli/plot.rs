@@ -7,9 +7,9 @@
 //! number is an input error naming the file, the line and the column. The figure is
 //! [`crate::report::plot::line_plot`]'s, like every other figure of downwash.
 
-use crate::model::InputError;
+use crate::report::columns::read_columns;
 use crate::report::plot::{Plot, Series, line_plot};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct PlotArgs {
@@ -43,7 +43,7 @@ pub fn run(args: &PlotArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         .collect();
     let columns: Vec<&str> = lines.iter().map(|(column, _)| *column).collect();
     super::output_path(&args.out, "--out")?;
-    let table = read_columns(&args.csv, &args.x, &columns)?;
+    let table = read_columns(super::open_csv(&args.csv)?, &args.x, &columns)?;
     let series = lines
         .iter()
         .zip(table)
@@ -73,59 +73,4 @@ pub fn run(args: &PlotArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", args.out.display()))?;
     writeln!(out, "wrote {}", args.out.display())?;
     Ok(())
-}
-
-/// Per column of `ys`, its `[x, y]` points from the CSV at `path` (rows with an empty `y` cell
-/// left out).
-fn read_columns(path: &Path, x: &str, ys: &[&str]) -> Result<Vec<Vec<[f64; 2]>>, InputError> {
-    let (source, mut reader, headers) = super::open_csv(path)?;
-    let index = |column: &str, flag: &str| {
-        headers.iter().position(|h| h == column).ok_or_else(|| {
-            InputError::flag(
-                flag,
-                column,
-                format!(
-                    "{source} has no such column (it has: {})",
-                    headers.iter().collect::<Vec<_>>().join(", ")
-                ),
-            )
-        })
-    };
-    let x_at = index(x, "--x")?;
-    let y_at = ys
-        .iter()
-        .map(|y| index(y, "--y"))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut out = vec![Vec::new(); ys.len()];
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| InputError::new(&source, "row", row, e.to_string()))?;
-        let line = record.position().map_or(row as u64 + 2, |p| p.line());
-        let number = |k: usize| -> Result<Option<f64>, InputError> {
-            let cell = record.get(k).unwrap_or("");
-            if cell.is_empty() {
-                return Ok(None);
-            }
-            cell.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .map(Some)
-                .ok_or_else(|| {
-                    InputError::new(
-                        &source,
-                        format!("line {line} {}", &headers[k]),
-                        cell,
-                        "not a finite number",
-                    )
-                })
-        };
-        let Some(x_value) = number(x_at)? else {
-            continue;
-        };
-        for (points, &k) in out.iter_mut().zip(&y_at) {
-            if let Some(y_value) = number(k)? {
-                points.push([x_value, y_value]);
-            }
-        }
-    }
-    Ok(out)
 }

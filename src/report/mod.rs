@@ -7,12 +7,16 @@
 //! leading edge is up), red for downward downwash (w > 0, trailing edge down), blue for upward,
 //! the colour's strength in proportion to |w|, with axes in metres and the colour scale.
 
+pub mod aero;
+pub mod columns;
 pub mod finite;
 pub mod flutter;
 pub mod folder;
 pub mod gla;
 pub mod gla_causal;
 pub mod gust;
+pub mod mesh;
+pub mod modes;
 pub mod movables;
 pub mod optimise;
 pub mod output;
