@@ -12,9 +12,9 @@
 
 use super::trim::{flexible_aircraft, flight_point_flag};
 use super::{emit, finite_json};
+use crate::flutter::sweep_case::{Matching, sweep};
 use crate::flutter::{
-    FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH, default_speeds, default_speeds_below,
-    matched_sweep_at, speed_of_sound_m_s, sweep_at,
+    FlutterModelError, MAX_MATCHED_MACH, default_speeds, default_speeds_below, speed_of_sound_m_s,
 };
 use crate::gust::cs25;
 use crate::gust::modal::{Freedom, ModalError};
@@ -125,38 +125,22 @@ pub fn run(args: &FlutterArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
             .into());
         }
     };
-    let c_ref = aircraft.reference.chord;
-    let explain = |e: FlutterModelError| explain(e, &file, args, &speeds);
-    let (model, table_machs, analysis) = if args.matched {
-        let (model, more, analysis) = matched_sweep_at(
-            &flexible,
-            aircraft.mass.as_ref(),
-            c_ref,
-            altitude_m,
-            freedom,
-            args.max_frequency_hz,
-            &speeds,
-            MATCHED_MACH_STEP,
-        )
-        .map_err(explain)?;
-        let machs = std::iter::once(model.mach)
-            .chain(more.iter().map(|(m, _)| *m))
-            .collect();
-        (model, machs, analysis)
+    let matching = if args.matched {
+        Matching::Matched { altitude_m }
     } else {
-        let (model, analysis) = sweep_at(
-            &flexible,
-            aircraft.mass.as_ref(),
-            c_ref,
+        Matching::MachOnly {
             mach,
-            density,
-            freedom,
-            args.max_frequency_hz,
-            &speeds,
-        )
-        .map_err(explain)?;
-        (model, vec![mach], analysis)
+            density_kg_m3: density,
+        }
     };
+    let (model, table_machs, analysis) = sweep(
+        (&flexible, aircraft.mass.as_ref(), aircraft.reference.chord),
+        matching,
+        freedom,
+        args.max_frequency_hz,
+        &speeds,
+    )
+    .map_err(|e| explain(e, &file, args, &speeds))?;
     let case = FlutterCase {
         model: file.clone(),
         symmetry: match freedom {

@@ -75,6 +75,7 @@ mod control;
 mod crossing;
 mod dlm;
 mod pk;
+pub mod sweep_case;
 
 pub use analysis::{
     FlutterAnalysis, FlutterModel, FlutterModelError, MATCHED_MACH_STEP, MAX_MATCHED_MACH,
