@@ -13,7 +13,7 @@ use crate::report::gla::law_stability;
 use clap::Args;
 use std::path::PathBuf;
 
-pub use crate::report::gla::{GlaRow, write_gla, write_schedule};
+pub use crate::report::gla::{GlaRow, write_gla};
 
 #[derive(Debug, Args)]
 pub struct GlaArgs {

@@ -1,6 +1,12 @@
-//! Report writers that need no solver: SVG plots, and the check that no written number is NaN
-//! or infinite ([`finite`]). (CSV and JSON are written where the data is made, with `csv` and
-//! `serde_json`.)
+//! Report writers that need no solver: SVG plots ([`plot`], the downwash map below), the check
+//! that no written number is NaN or infinite ([`finite`]), and what each command writes to its
+//! files or prints as JSON, built from the domain's results: a study's folder ([`optimise`],
+//! [`study`]'s figures), GLA's ([`gla`], [`gla_causal`]), a sweep's fronts ([`sweep`]),
+//! flutter's ([`flutter`]), the gusts' ([`gust`]), a trim's JSON and the envelope's CSV
+//! ([`trim`]), a movable's JSON and map ([`movables`]), the modes ([`modes`]), the lattice
+//! ([`mesh`]), the oscillatory pressures ([`aero`]) and a CSV's columns as a figure's lines
+//! ([`columns`]). [`output`] holds the writing they share; [`folder`] the output folders'
+//! manifest and lock.
 //!
 //! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9, in true
 //! proportion: span to the right, the flight direction up (x aft points down the page, so the
