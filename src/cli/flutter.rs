@@ -205,7 +205,7 @@ fn condition_flags(
             )
         }
         _ => {
-            let n = flight_point_flag(args.flight_point.unwrap_or(1), &aircraft)?;
+            let n = flight_point_flag(args.flight_point.unwrap_or(1), aircraft)?;
             let point = &aircraft.flight_points[n - 1];
             (
                 point.mach,

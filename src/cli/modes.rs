@@ -2,7 +2,7 @@
 
 use super::{emit, finite_json, int_flag};
 use crate::model::{Aircraft, InputError};
-use crate::report::modes::{ModesJson, modes_json};
+use crate::report::modes::{ModeShape, ModesJson, modes_json};
 use crate::structure::Structure;
 use crate::structure::dynamics::ModesError;
 use clap::Args;
@@ -58,7 +58,7 @@ pub fn run(args: &ModesArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         };
         InputError::new(&file, key, value, e.to_string())
     };
-    let shapes: Vec<(f64, Option<[f64; 2]>, Vec<f64>)> = if args.clamped {
+    let shapes: Vec<ModeShape> = if args.clamped {
         structure
             .clamped_modes(count)
             .map_err(explain)?

@@ -30,13 +30,11 @@ pub struct NodeJson {
     pub rotation: [f64; 3],
 }
 
-/// The modes `(frequency [Hz], the fuselage's [plunge, pitch] if free, shape)` of `structure`'s
-/// first beam, node by node.
-pub fn modes_json(
-    structure: &Structure,
-    clamped: bool,
-    shapes: &[(f64, Option<[f64; 2]>, Vec<f64>)],
-) -> ModesJson {
+/// A mode: its frequency [Hz], the fuselage's `[plunge, pitch]` if free, its shape.
+pub type ModeShape = (f64, Option<[f64; 2]>, Vec<f64>);
+
+/// The modes of `structure`'s first beam, node by node.
+pub fn modes_json(structure: &Structure, clamped: bool, shapes: &[ModeShape]) -> ModesJson {
     let beam = &structure.beams[0];
     ModesJson {
         clamped,
