@@ -1,18 +1,35 @@
-//! Report writers that need no solver: SVG plots, and the check that no written number is NaN
-//! or infinite ([`finite`]). (CSV and JSON are written where the data is made, with `csv` and
-//! `serde_json`.)
+//! Report writers that need no solver: SVG plots ([`plot`], the downwash map below), the check
+//! that no written number is NaN or infinite ([`finite`]), and what each command writes to its
+//! files or prints as JSON, built from the domain's results: a study's folder ([`optimise`],
+//! [`study`]'s figures), GLA's ([`gla`], [`gla_causal`]), a sweep's fronts ([`sweep`]),
+//! flutter's ([`flutter`]), the gusts' ([`gust`]), a trim's JSON and the envelope's CSV
+//! ([`trim`]), a movable's JSON and map ([`movables`]), the modes ([`modes`]), the lattice
+//! ([`mesh`]), the oscillatory pressures ([`aero`]) and a CSV's columns as a figure's lines
+//! ([`columns`]). [`output`] holds the writing they share; [`folder`] the output folders'
+//! manifest and lock.
 //!
 //! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9, in true
 //! proportion: span to the right, the flight direction up (x aft points down the page, so the
 //! leading edge is up), red for downward downwash (w > 0, trailing edge down), blue for upward,
 //! the colour's strength in proportion to |w|, with axes in metres and the colour scale.
 
+pub mod aero;
+pub mod columns;
 pub mod finite;
 pub mod flutter;
 pub mod folder;
+pub mod gla;
+pub mod gla_causal;
+pub mod gust;
+pub mod mesh;
+pub mod modes;
+pub mod movables;
+pub mod optimise;
+pub mod output;
 pub mod plot;
 pub mod study;
 pub mod sweep;
+pub mod trim;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};
