@@ -13,9 +13,9 @@
 
 use super::optimise::claim_output;
 use super::sweep::{finish, flight_points, lock, record_inputs, store_error, store_fingerprint};
-use super::sweep_output::{self, RunTimes};
 use crate::model::InputError;
 use crate::report::folder::{self, Manifest};
+use crate::report::sweep_output::{self, RunTimes};
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute;
 use crate::sweep::spec;

@@ -21,14 +21,12 @@ pub mod optimise;
 pub mod plot;
 pub mod schema;
 pub mod sweep;
-pub mod sweep_output;
 pub mod trim;
 
 use crate::aero::Lattice;
 use crate::gust::ResponseError;
 use crate::gust::modal::ModalError;
 use crate::model::{Aircraft, InputError};
-use crate::report::finite::NonFinite;
 use crate::structure::dynamics::ModesError;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -359,10 +357,7 @@ pub(crate) fn open_csv(
     Ok((source, reader, headers))
 }
 
-/// The error for an output `what` refused because it holds the non-finite number `found`.
-pub(crate) fn not_written(what: impl std::fmt::Display) -> impl FnOnce(NonFinite) -> anyhow::Error {
-    move |found| anyhow::anyhow!("{what}: a non-finite number, {found}; not written")
-}
+pub(crate) use crate::report::output::not_written;
 
 /// `value` as JSON text, or an error naming the first non-finite number in it: no output may
 /// hold a NaN or an infinity (JSON would write `null`).

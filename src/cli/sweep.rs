@@ -1,6 +1,6 @@
 //! `downwash sweep SPEC --out DIR`: runs a sweep ([`crate::sweep`]), recording every finished
 //! batch in `DIR/results.sqlite`, then writes its outputs from that store
-//! ([`super::sweep_output`]) and prints the best layout of every weighting.
+//! ([`crate::report::sweep_output`]) and prints the best layout of every weighting.
 //!
 //! **Resuming.** A store's fingerprint keys what its rows depend on, and nothing else: the
 //! spec's and the model's bytes, the shard, this version, and the screen
@@ -11,10 +11,10 @@
 //! ([`folder::Lock`]).
 
 use super::optimise::{claim_output, folder_error};
-use super::sweep_output::{self, RunTimes};
 use crate::backend::select::{self, BackendChoice};
 use crate::model::InputError;
 use crate::report::folder::{self, Manifest};
+use crate::report::sweep_output::{self, RunTimes};
 use crate::sweep::SweepError;
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute;
@@ -333,6 +333,9 @@ pub(super) fn finish(
     if sweep.spec.outputs.maps {
         sweep_output::best_maps(&mut manifest, folder, sweep, &best)?;
     }
-    sweep_output::report(&mut manifest, out, sweep, (&tables, &times), &best, folder)?;
+    let report =
+        sweep_output::write_report(&mut manifest, sweep, (&tables, &times), &best, folder)?;
+    write!(out, "{report}")?;
+    writeln!(out, "wrote {}", folder.join("results.csv").display())?;
     folder::record(folder).map_err(|e| folder_error(folder, e).into())
 }

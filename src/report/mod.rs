@@ -10,9 +10,11 @@
 pub mod finite;
 pub mod flutter;
 pub mod folder;
+pub mod output;
 pub mod plot;
 pub mod study;
 pub mod sweep;
+pub mod sweep_output;
 
 use svg::Document;
 use svg::node::element::{Polygon, Text};

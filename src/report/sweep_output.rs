@@ -8,10 +8,13 @@
 //! memory; only the exact and refined rows (a few per weighting) are held. Every file is
 //! listed in the folder's manifest before it is written ([`Manifest`]), so a kill while the
 //! outputs are written leaves a folder that `--resume` takes back and writes again.
+//!
+//! Nothing here prints: [`write_report`] returns the text of `report.txt`, which the CLI
+//! prints.
 
-use super::optimise::{folder_error, region_text, write_net};
-use crate::report::finite;
-use crate::report::folder::Manifest;
+use super::finite;
+use super::folder::Manifest;
+use super::output::{folder_error, not_written, region_text, write_net};
 use crate::sweep::execute::{self, Row, Stage};
 use crate::sweep::spec::LoadedSweep;
 use crate::sweep::store::{Store, StoreError};
@@ -239,9 +242,7 @@ pub fn write_tables(
             &csv_bytes(&gust, "pareto_gust.csv")?,
         )?;
     }
-    if let Some(svg) =
-        crate::report::sweep::fronts(&pareto).map_err(super::not_written("figures"))?
-    {
+    if let Some(svg) = super::sweep::fronts(&pareto).map_err(not_written("figures"))? {
         write(manifest, "figures/pareto_fronts.svg", svg.as_bytes())?;
     }
     Ok(tables)
@@ -312,10 +313,10 @@ pub fn best_maps(
     sweep: &LoadedSweep,
     best: &Best,
 ) -> anyhow::Result<()> {
+    use super::{PanelPatch, downwash_map};
     use crate::movables::{
         BasisMatrix, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface,
     };
-    use crate::report::{PanelPatch, downwash_map};
     let aircraft = &sweep.aircraft;
     let file = sweep.aircraft_path.display().to_string();
     let lattice =
@@ -357,7 +358,7 @@ pub fn best_maps(
             region_text(&row.region)
         );
         let name = format!("figures/best_fp{n}_w{}.svg", k + 1);
-        let svg = downwash_map(&title, &outline, &patches).map_err(super::not_written(&name))?;
+        let svg = downwash_map(&title, &outline, &patches).map_err(not_written(&name))?;
         manifest
             .write(&name, svg)
             .map_err(|e| folder_error(&folder.join(&name), e))?;
@@ -376,15 +377,15 @@ pub struct RunTimes {
     pub refine_s: f64,
 }
 
-/// The best layout of every flight point and weighting, printed and in `report.txt`.
-pub fn report(
+/// The best layout of every flight point and weighting, written to `report.txt`; returns its
+/// text (for the CLI to print).
+pub fn write_report(
     manifest: &mut Manifest,
-    out: &mut dyn std::io::Write,
     sweep: &LoadedSweep,
     (tables, times): (&Tables, &RunTimes),
     best: &Best,
     folder: &Path,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<String> {
     use std::fmt::Write as _;
     let mut text = String::new();
     writeln!(
@@ -443,7 +444,5 @@ pub fn report(
     manifest
         .write("report.txt", &text)
         .map_err(|e| folder_error(&folder.join("report.txt"), e))?;
-    write!(out, "{text}")?;
-    writeln!(out, "wrote {}", folder.join("results.csv").display())?;
-    Ok(())
+    Ok(text)
 }
