@@ -20,7 +20,7 @@
 use downwash::backend::Backend;
 use downwash::backend::cpu::{CpuBackend, SimdLevel, simplex};
 use downwash::backend::screen::{ITERATIONS, RowKind, ScreenProblem};
-use downwash::cli::bench_backends::{sample_problems, weightings};
+use downwash::bench::backends::{sample_problems, weightings};
 use microlp::{ComparisonOp, OptimizationDirection, Problem, SolveOutcome};
 use std::time::Instant;
 

@@ -30,6 +30,7 @@
 pub mod aero;
 pub mod aeroelastic;
 pub mod backend;
+pub mod bench;
 pub mod cli;
 pub mod flutter;
 pub mod geometry;

@@ -7,7 +7,6 @@
 pub mod aero;
 pub mod bench;
 pub mod bench_backends;
-pub mod bench_flutter;
 pub mod check;
 pub mod flutter;
 pub mod gla;

@@ -1,8 +1,9 @@
-//! `downwash bench flutter`: the reference aircraft's symmetric p-k sweep at flight point 8,
-//! 40 speeds from a quarter to twice its speed over the coordinates up to 40 Hz (issue 35 §4):
-//! the DLM tables on the flutter grid (once), then the sweep with its crossings (median of the
+//! `bench flutter`: the reference aircraft's symmetric p-k sweep at flight point 8, 40 speeds
+//! from a quarter to twice its speed over the coordinates up to 40 Hz (issue 35 §4): the DLM
+//! tables on the flutter grid (once), then the sweep with its crossings (median of the
 //! repeats), and the Goland wing's clamped sweep beside it.
 
+use super::median;
 use crate::aeroelastic::FlexibleAircraft;
 use crate::flutter::{FlutterModel, PkSettings, default_speeds};
 use crate::gust::cs25;
@@ -11,12 +12,13 @@ use crate::model::{Aircraft, reference_aircraft};
 use std::time::Instant;
 
 /// One model's row: the tables' time and size, the sweep's time.
-struct Row {
-    name: &'static str,
-    coordinates: usize,
-    reduced_frequencies: usize,
-    tables_s: f64,
-    sweep_s: f64,
+#[derive(Debug, Clone)]
+pub struct FlutterTiming {
+    pub name: &'static str,
+    pub coordinates: usize,
+    pub reduced_frequencies: usize,
+    pub tables_s: f64,
+    pub sweep_s: f64,
 }
 
 fn time_model(
@@ -25,7 +27,7 @@ fn time_model(
     point: usize,
     freedom: Freedom,
     repeats: usize,
-) -> anyhow::Result<Row> {
+) -> anyhow::Result<FlutterTiming> {
     let flexible = FlexibleAircraft::new(aircraft, false)?;
     let point = &aircraft.flight_points[point];
     let speed = point.speed_m_s();
@@ -48,23 +50,23 @@ fn time_model(
         std::hint::black_box(model.analyse(&speeds, density, PkSettings::default())?);
         samples.push(start.elapsed().as_secs_f64());
     }
-    samples.sort_by(f64::total_cmp);
-    Ok(Row {
+    Ok(FlutterTiming {
         name,
         coordinates: model.modal.len(),
         reduced_frequencies: model.tables.reduced_frequencies.len(),
         tables_s,
-        sweep_s: samples[samples.len() / 2],
+        sweep_s: median(samples),
     })
 }
 
-pub fn run(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+/// The reference aircraft's row, then the Goland wing's; sweeps' medians of `repeats`.
+pub fn time_flutter(repeats: usize) -> anyhow::Result<[FlutterTiming; 2]> {
     let reference = reference_aircraft()?;
     let goland = Aircraft::from_toml(
         include_str!("../../sweeps/aircraft/goland.toml"),
         "sweeps/aircraft/goland.toml",
     )?;
-    let rows = [
+    Ok([
         time_model(
             "reference aircraft, fp 8, symmetric",
             &reference,
@@ -79,27 +81,5 @@ pub fn run(repeats: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             Freedom::Clamped,
             repeats,
         )?,
-    ];
-    writeln!(
-        out,
-        "bench flutter: p-k sweeps of 40 speeds (a quarter to twice the flight point's), modes up to {MAX_MODE_FREQUENCY_HZ} Hz, median of {repeats}, {} rayon threads",
-        rayon::current_num_threads()
-    )?;
-    writeln!(
-        out,
-        "{:<38} {:>11} {:>8} {:>10} {:>10}",
-        "model", "coordinates", "k", "tables s", "sweep s"
-    )?;
-    for r in &rows {
-        writeln!(
-            out,
-            "{:<38} {:>11} {:>8} {:>10.3} {:>10.3}",
-            r.name, r.coordinates, r.reduced_frequencies, r.tables_s, r.sweep_s
-        )?;
-    }
-    writeln!(
-        out,
-        "goal: the reference aircraft's sweep <= 1 s after its tables"
-    )?;
-    Ok(())
+    ])
 }
