@@ -12,14 +12,14 @@
 //! part.
 
 use super::optimise::claim_output;
-use super::sweep::{finish, flight_points, lock, record_inputs, store_error, store_fingerprint};
+use super::sweep::{finish, lock, store_error};
 use crate::model::InputError;
 use crate::report::folder::{self, Manifest};
 use crate::report::sweep_output::{self, RunTimes};
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute;
-use crate::sweep::spec;
-use crate::sweep::store::{Store, StoreError, WORKING_FILES};
+use crate::sweep::merge::ShardsError;
+use crate::sweep::store::{Store, StoreError, WORKING_FILES, flight_points, store_fingerprint};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -91,133 +91,54 @@ pub fn run_export(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Re
     Ok(())
 }
 
-/// What a shard's store says of itself.
-struct ShardStore {
-    folder: PathBuf,
-    store: Store,
-    shard: Shard,
-    screen: String,
-    ran_on: String,
-}
-
-/// `downwash merge DIR... --out DIR`.
-pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+/// Folders that are not the shards of one sweep, as bad input naming the folder at fault
+/// (`out` where a shard is missing).
+fn shards_error(error: ShardsError, out: &Path) -> anyhow::Error {
     let bad = |folder: &Path, why: String| -> anyhow::Error {
         InputError::new("command line", "merge", folder.display(), why).into()
     };
-    let read = |store: &Store, key: &str| store.meta(key).ok().flatten().unwrap_or_default();
-    let mut shards = Vec::new();
-    let mut inputs = None;
-    for folder in &args.folders {
-        let store = Store::existing(folder).map_err(|e| input_folder_error("merge", folder, e))?;
-        let own = read(&store, "inputs");
-        match &inputs {
-            None => inputs = Some(own),
-            Some(first) if *first != own => {
-                return Err(bad(
-                    folder,
-                    "is a sweep of another spec or model than the first folder".into(),
-                ));
-            }
-            Some(_) => {}
-        }
-        if read(&store, "complete") != "true" {
-            return Err(bad(
-                folder,
-                "is not finished: run its shard again with --resume".into(),
-            ));
-        }
-        let shard = Shard::parse(&read(&store, "shard"))?;
-        shards.push(ShardStore {
-            folder: folder.clone(),
-            screen: read(&store, "backend"),
-            ran_on: read(&store, "ran_on"),
-            store,
-            shard,
-        });
-    }
-    let inputs = inputs.unwrap_or_default();
-    let count = shards[0].shard.count;
-    let mut seen = vec![false; count];
-    for s in &shards {
-        if s.shard.count != count || std::mem::replace(&mut seen[s.shard.index], true) {
-            return Err(bad(
-                &s.folder,
-                format!(
-                    "shard {}/{} does not complete the others",
-                    s.shard.index, s.shard.count
-                ),
-            ));
-        }
-    }
-    if let Some(missing) = seen.iter().position(|s| !s) {
-        return Err(bad(
-            &args.out,
-            format!("shard {missing}/{count} is missing"),
-        ));
-    }
-    shards.sort_by_key(|s| s.shard.index);
-    let mut screens: Vec<String> = shards.iter().map(|s| s.screen.clone()).collect();
-    screens.sort();
-    screens.dedup();
-    if screens.len() > 1 && !args.mixed_screens {
-        let which: Vec<String> = shards
-            .iter()
-            .map(|s| format!("{} ({})", s.folder.display(), s.screen))
-            .collect();
-        return Err(InputError::flag(
+    match error {
+        ShardsError::Store { folder, source } => input_folder_error("merge", &folder, source),
+        ShardsError::Refused { folder, why } => bad(&folder, why),
+        e @ ShardsError::Missing { .. } => bad(out, e.to_string()),
+        ShardsError::MixedScreens { first, which } => InputError::flag(
             "merge",
-            shards[0].folder.display(),
+            first.display(),
             format!(
                 "the shards screened with different screens: {}; their scores rank differently, so merge them with --mixed-screens, or screen every shard with one --backend",
                 which.join(", ")
             ),
         )
-        .into());
+        .into(),
+        ShardsError::Input(e) => e.into(),
     }
-    let first = &shards[0].store;
-    let sweep = spec::from_texts(
-        (Path::new(&read(first, "spec")), &read(first, "spec_text")),
-        (
-            Path::new(&read(first, "aircraft")),
-            &read(first, "aircraft_text"),
-        ),
-    )?;
+}
+
+/// `downwash merge DIR... --out DIR`.
+pub fn run_merge(args: &MergeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let shards = crate::sweep::merge::open_shards(&args.folders, args.mixed_screens)
+        .map_err(|e| shards_error(e, &args.out))?;
     let folder = &args.out;
     let _lock = lock(folder, "downwash merge")?;
     claim_output(folder, &WORKING_FILES, args.force)?;
-    let identity = screens.join(" + ");
-    let print = store_fingerprint(&inputs, &identity);
+    let identity = shards.screens.join(" + ");
+    let print = store_fingerprint(&shards.inputs, &identity);
     let mut merged = if args.resume {
         Store::resume(folder, &print)
     } else {
         Store::create(folder, &print)
     }
     .map_err(|e| store_error(folder, e))?;
-    record_inputs(&merged, &sweep, Shard::WHOLE, &identity)?;
-    merged.set_meta("screens", &serde_json::to_string(&screens)?)?;
-    let by_shard: Vec<serde_json::Value> = shards
-        .iter()
-        .map(|s| {
-            serde_json::json!({
-                "shard": format!("{}/{}", s.shard.index, s.shard.count),
-                "screen": s.screen,
-                "ran_on": s.ran_on,
-            })
-        })
-        .collect();
+    merged.record_inputs(&shards.sweep, Shard::WHOLE, &identity)?;
+    merged.set_meta("screens", &serde_json::to_string(&shards.screens)?)?;
+    let by_shard = shards.by_shard();
     merged.set_meta("merged_from", &serde_json::to_string(&by_shard)?)?;
-    let stores: Vec<Store> = shards.into_iter().map(|s| s.store).collect();
+    let count = shards.shards.len();
     let clock = std::time::Instant::now();
-    let journals: Vec<&dyn crate::sweep::store::Journal> = stores
-        .iter()
-        .map(|s| s as &dyn crate::sweep::store::Journal)
-        .collect();
-    let starts = crate::sweep::merge::merge_into(&journals, &sweep, &mut merged)
+    let (sweep, starts) = shards
+        .merge(&mut merged)
         .map_err(|e| input_folder_error("merge", folder, e))?;
     let assemble_s = clock.elapsed().as_secs_f64();
-    drop(journals);
-    drop(stores);
     writeln!(
         out,
         "merged {count} shards into {} in {assemble_s:.1} s; refining the best layouts",

@@ -19,7 +19,9 @@ use crate::sweep::SweepError;
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute;
 use crate::sweep::spec;
-use crate::sweep::store::{Store, StoreError, WORKING_FILES};
+use crate::sweep::store::{
+    Store, StoreError, WORKING_FILES, fingerprint, flight_points, store_fingerprint,
+};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -77,31 +79,6 @@ impl execute::Progress for Bars {
     }
 }
 
-/// What a run's rows depend on: the spec's and the model's text, the shard and this version.
-/// The `inputs` of a shard are this for the whole run, so that shards run on different
-/// machines still merge.
-pub(super) fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> String {
-    use sha2::Digest;
-    let mut hash = sha2::Sha256::new();
-    for text in [&sweep.spec_text, &sweep.aircraft_text] {
-        hash.update((text.len() as u64).to_le_bytes());
-        hash.update(text.as_bytes());
-    }
-    hash.update(format!(
-        "{}/{} {}",
-        shard.index,
-        shard.count,
-        env!("CARGO_PKG_VERSION")
-    ));
-    format!("{:x}", hash.finalize())
-}
-
-/// A store's fingerprint: the inputs' and the screen's ([`select::Selected::identity`]), in
-/// words.
-pub(super) fn store_fingerprint(inputs: &str, identity: &str) -> String {
-    format!("{inputs} ({identity})")
-}
-
 /// A resume with another screen than the run began with is refused by name (the fingerprint
 /// would refuse it too, but could not say why).
 fn refuse_another_screen(folder: &Path, identity: &str) -> anyhow::Result<()> {
@@ -120,42 +97,6 @@ fn refuse_another_screen(folder: &Path, identity: &str) -> anyhow::Result<()> {
         .into()),
         _ => Ok(()),
     }
-}
-
-/// The spec's flight points, counted from 1, in its order.
-pub(super) fn flight_points(sweep: &spec::LoadedSweep) -> Vec<usize> {
-    sweep.flight_points.iter().map(|i| i + 1).collect()
-}
-
-/// Records in `store` what it holds a run of: the inputs (and their text, so that `merge`
-/// needs no file), the screen, the shard and what merging needs.
-pub(super) fn record_inputs(
-    store: &Store,
-    sweep: &spec::LoadedSweep,
-    shard: Shard,
-    identity: &str,
-) -> anyhow::Result<()> {
-    let meta = [
-        ("inputs", fingerprint(sweep, Shard::WHOLE)),
-        ("backend", identity.to_string()),
-        ("shard", format!("{}/{}", shard.index, shard.count)),
-        ("top_k", sweep.top_k().to_string()),
-        (
-            "flight_points",
-            serde_json::to_string(&flight_points(sweep))?,
-        ),
-        ("spec", sweep.path.display().to_string()),
-        ("spec_text", sweep.spec_text.clone()),
-        ("aircraft", sweep.aircraft_path.display().to_string()),
-        ("aircraft_text", sweep.aircraft_text.clone()),
-    ];
-    for (key, value) in &meta {
-        store.set_meta(key, value)?;
-    }
-    if store.meta("screens")?.is_none() {
-        store.set_meta("screens", &serde_json::to_string(&[identity])?)?;
-    }
-    Ok(())
 }
 
 /// A refused output folder is bad input (exit code 2).
@@ -241,7 +182,7 @@ pub fn run_reporting(
         Store::create(folder, &print)
     }
     .map_err(|e| store_error(folder, e))?;
-    record_inputs(&store, &sweep, shard, &identity)?;
+    store.record_inputs(&sweep, shard, &identity)?;
     let bars: Box<dyn execute::Progress> =
         if args.quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             Box::new(execute::Silent)

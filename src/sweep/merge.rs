@@ -13,11 +13,173 @@
 //! chunks of the chosen regions), keeping only a batch's rows and each weighting's best `k`
 //! in memory. A batch the merged journal already holds is not written again, so a merge that
 //! was killed goes on where it stopped, with the same bytes.
+//!
+//! [`open_shards`] first checks that the folders are the finished shards of one sweep that
+//! complete each other, and rebuilds that sweep from the spec's and the model's text their
+//! stores keep (so the merge needs no file of theirs and no path).
 
+use super::candidates::Shard;
 use super::execute::{BATCH, EXACT_BATCH, Row, Stage, best_exact, exact_order};
-use super::spec::LoadedSweep;
-use super::store::{Journal, StoreError};
+use super::spec::{self, LoadedSweep};
+use super::store::{Journal, Store, StoreError};
+use crate::model::InputError;
 use std::collections::{BTreeSet, BinaryHeap, VecDeque};
+use std::path::{Path, PathBuf};
+
+/// A finished shard's store and what it says of itself.
+pub struct ShardStore {
+    pub folder: PathBuf,
+    pub store: Store,
+    pub shard: Shard,
+    /// The screen it ran ([`crate::backend::select::Selected::identity`]).
+    pub screen: String,
+    pub ran_on: String,
+}
+
+/// The finished shards of one sweep, in shard order, that complete each other.
+pub struct Shards {
+    pub shards: Vec<ShardStore>,
+    /// The fingerprint of the inputs they share.
+    pub inputs: String,
+    /// Every screen that took part, sorted, each once.
+    pub screens: Vec<String>,
+    /// The sweep they ran, rebuilt from the texts their stores keep.
+    pub sweep: LoadedSweep,
+}
+
+/// Why folders are not the shards of one sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum ShardsError {
+    /// A folder's store cannot be opened.
+    #[error("{}: {source}", folder.display())]
+    Store { folder: PathBuf, source: StoreError },
+    /// A folder is not a shard that belongs with the others, and why.
+    #[error("{}: {why}", folder.display())]
+    Refused { folder: PathBuf, why: String },
+    #[error("shard {index}/{count} is missing")]
+    Missing { index: usize, count: usize },
+    /// The shards ran different screens (`folder (screen)` each), and mixing was not asked for.
+    #[error("the shards screened with different screens: {}", .which.join(", "))]
+    MixedScreens { first: PathBuf, which: Vec<String> },
+    /// A store's shard or spec does not parse.
+    #[error(transparent)]
+    Input(#[from] InputError),
+}
+
+/// Opens the stores of `folders` and checks them: one spec and model, every shard finished,
+/// each shard of the count once. Shards that ran different screens are refused unless
+/// `mixed_screens`.
+pub fn open_shards(folders: &[PathBuf], mixed_screens: bool) -> Result<Shards, ShardsError> {
+    let refused = |folder: &Path, why: &str| ShardsError::Refused {
+        folder: folder.to_path_buf(),
+        why: why.to_string(),
+    };
+    let read = |store: &Store, key: &str| store.meta(key).ok().flatten().unwrap_or_default();
+    let mut shards = Vec::new();
+    let mut inputs = None;
+    for folder in folders {
+        let store = Store::existing(folder).map_err(|source| ShardsError::Store {
+            folder: folder.clone(),
+            source,
+        })?;
+        let own = read(&store, "inputs");
+        match &inputs {
+            None => inputs = Some(own),
+            Some(first) if *first != own => {
+                return Err(refused(
+                    folder,
+                    "is a sweep of another spec or model than the first folder",
+                ));
+            }
+            Some(_) => {}
+        }
+        if read(&store, "complete") != "true" {
+            return Err(refused(
+                folder,
+                "is not finished: run its shard again with --resume",
+            ));
+        }
+        let shard = Shard::parse(&read(&store, "shard"))?;
+        shards.push(ShardStore {
+            folder: folder.clone(),
+            screen: read(&store, "backend"),
+            ran_on: read(&store, "ran_on"),
+            store,
+            shard,
+        });
+    }
+    let count = shards[0].shard.count;
+    let mut seen = vec![false; count];
+    for s in &shards {
+        if s.shard.count != count || std::mem::replace(&mut seen[s.shard.index], true) {
+            let why = format!(
+                "shard {}/{} does not complete the others",
+                s.shard.index, s.shard.count
+            );
+            return Err(refused(&s.folder, &why));
+        }
+    }
+    if let Some(index) = seen.iter().position(|s| !s) {
+        return Err(ShardsError::Missing { index, count });
+    }
+    shards.sort_by_key(|s| s.shard.index);
+    let mut screens: Vec<String> = shards.iter().map(|s| s.screen.clone()).collect();
+    screens.sort();
+    screens.dedup();
+    if screens.len() > 1 && !mixed_screens {
+        return Err(ShardsError::MixedScreens {
+            first: shards[0].folder.clone(),
+            which: shards
+                .iter()
+                .map(|s| format!("{} ({})", s.folder.display(), s.screen))
+                .collect(),
+        });
+    }
+    let first = &shards[0].store;
+    let sweep = spec::from_texts(
+        (Path::new(&read(first, "spec")), &read(first, "spec_text")),
+        (
+            Path::new(&read(first, "aircraft")),
+            &read(first, "aircraft_text"),
+        ),
+    )?;
+    Ok(Shards {
+        shards,
+        inputs: inputs.unwrap_or_default(),
+        screens,
+        sweep,
+    })
+}
+
+impl Shards {
+    /// Each shard's `shard`, `screen` and `ran_on`, as the merged store and `summary.json`
+    /// list them.
+    pub fn by_shard(&self) -> Vec<serde_json::Value> {
+        self.shards
+            .iter()
+            .map(|s| {
+                serde_json::json!({
+                    "shard": format!("{}/{}", s.shard.index, s.shard.count),
+                    "screen": s.screen,
+                    "ran_on": s.ran_on,
+                })
+            })
+            .collect()
+    }
+
+    /// [`merge_into`] `merged` from these shards' stores, which it closes; returns the sweep
+    /// and where its refinement starts.
+    pub fn merge(self, merged: &mut dyn Journal) -> Result<(LoadedSweep, Starts), StoreError> {
+        let journals: Vec<&dyn Journal> = self
+            .shards
+            .iter()
+            .map(|s| &s.store as &dyn Journal)
+            .collect();
+        let starts = merge_into(&journals, &self.sweep, merged)?;
+        drop(journals);
+        Ok((self.sweep, starts))
+    }
+}
 
 /// The best exact row of every weighting at each flight point (from 1), with the weighting's
 /// index: where the refinement starts.

@@ -11,7 +11,9 @@
 //! refuses a folder started from other inputs. Its `rows` table can be queried with SQL.
 //! [`MemoryJournal`] keeps them in memory (tests, library use).
 
+use super::candidates::Shard;
 use super::row::{GustRow, Row, Stage};
+use super::spec::LoadedSweep;
 use crate::movables::Region;
 use rusqlite::{Connection, OptionalExtension, params};
 use std::collections::HashMap;
@@ -431,6 +433,71 @@ fn row_from(r: &rusqlite::Row, stage: Stage) -> rusqlite::Result<Row> {
             .transpose()?,
         refine_stop: r.get(25)?,
     })
+}
+
+/// What a run's rows depend on: the spec's and the model's text, the shard and this version.
+/// The `inputs` of a shard are this for the whole run, so that shards run on different
+/// machines still merge.
+pub fn fingerprint(sweep: &LoadedSweep, shard: Shard) -> String {
+    use sha2::Digest;
+    let mut hash = sha2::Sha256::new();
+    for text in [&sweep.spec_text, &sweep.aircraft_text] {
+        hash.update((text.len() as u64).to_le_bytes());
+        hash.update(text.as_bytes());
+    }
+    hash.update(format!(
+        "{}/{} {}",
+        shard.index,
+        shard.count,
+        env!("CARGO_PKG_VERSION")
+    ));
+    format!("{:x}", hash.finalize())
+}
+
+/// A store's fingerprint: the inputs' and the screen's
+/// ([`crate::backend::select::Selected::identity`]), in words.
+pub fn store_fingerprint(inputs: &str, identity: &str) -> String {
+    format!("{inputs} ({identity})")
+}
+
+/// The spec's flight points, counted from 1, in its order.
+pub fn flight_points(sweep: &LoadedSweep) -> Vec<usize> {
+    sweep.flight_points.iter().map(|i| i + 1).collect()
+}
+
+/// `value` as the JSON text a meta value holds.
+fn json_text<T: serde::Serialize + ?Sized>(value: &T) -> Result<String, StoreError> {
+    serde_json::to_string(value).map_err(|e| StoreError::Refused(e.to_string()))
+}
+
+impl Store {
+    /// Records what the store holds a run of: the inputs (and their text, so that `merge`
+    /// needs no file), the screen, the shard and what merging needs.
+    pub fn record_inputs(
+        &self,
+        sweep: &LoadedSweep,
+        shard: Shard,
+        identity: &str,
+    ) -> Result<(), StoreError> {
+        let meta = [
+            ("inputs", fingerprint(sweep, Shard::WHOLE)),
+            ("backend", identity.to_string()),
+            ("shard", format!("{}/{}", shard.index, shard.count)),
+            ("top_k", sweep.top_k().to_string()),
+            ("flight_points", json_text(&flight_points(sweep))?),
+            ("spec", sweep.path.display().to_string()),
+            ("spec_text", sweep.spec_text.clone()),
+            ("aircraft", sweep.aircraft_path.display().to_string()),
+            ("aircraft_text", sweep.aircraft_text.clone()),
+        ];
+        for (key, value) in &meta {
+            self.set_meta(key, value)?;
+        }
+        if self.meta("screens")?.is_none() {
+            self.set_meta("screens", &json_text(&[identity])?)?;
+        }
+        Ok(())
+    }
 }
 
 impl Journal for Store {
