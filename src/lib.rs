@@ -10,7 +10,8 @@
 //! [`gust`] (CS-25 gusts, the modal gust response, sensors, the tuned law); [`flutter`] (the
 //! p-k method on any generalised structure and aerodynamic forces); [`optimise`] (HQ, MLA and
 //! GLA as exact programs) and [`backend`] (the screening kernels); [`sweep`] (the layout
-//! sweeper); [`report`] (plots); and [`cli`] (commands, the only layer that prints). Lower
+//! sweeper); [`report`] (plots and output files); [`bench`] (the timed stages of `downwash
+//! bench`); and [`cli`] (commands, the only layer that prints). Lower
 //! layers never import higher ones.
 //!
 //! The rigid lift slope of the built-in reference aircraft, half model with images:

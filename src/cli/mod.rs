@@ -129,7 +129,6 @@ fn run_completions(args: &CompletionsArgs, out: &mut dyn std::io::Write) -> anyh
     Ok(())
 }
 
-/// Runs one command; output goes to `out`.
 /// Sets the process's exact LP engine from `--lp-engine` for `command`.
 pub fn set_lp_engine(lp_engine: LpEngine, command: &Command) -> anyhow::Result<()> {
     // A sweep's results must not depend on the order its programs are solved in (a resumed or
@@ -154,6 +153,7 @@ pub fn set_lp_engine(lp_engine: LpEngine, command: &Command) -> anyhow::Result<(
     Ok(())
 }
 
+/// Runs one command; output goes to `out`.
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     set_lp_engine(cli.lp_engine, &cli.command)?;
     match cli.command {

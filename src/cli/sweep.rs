@@ -2,13 +2,13 @@
 //! batch in `DIR/results.sqlite`, then writes its outputs from that store
 //! ([`crate::report::sweep_output`]) and prints the best layout of every weighting.
 //!
-//! **Resuming.** A store's fingerprint keys what its rows depend on, and nothing else: the
-//! spec's and the model's bytes, the shard, this version, and the screen
-//! ([`select::Selected::identity`]: the backend and its screen, with the SIMD level where the
-//! screen is the CPU's PDHG). The processor's name is not in it, so `--resume` goes on where a
-//! cluster requeues the run on another CPU model. `--resume` on a folder that holds no store
-//! starts one, so that a job script can always ask for it. One run at a time writes a folder
-//! ([`folder::Lock`]).
+//! **Resuming.** A store's fingerprint ([`crate::sweep::store::fingerprint`]) keys what its
+//! rows depend on, and nothing else: the spec's and the model's bytes, the shard, this
+//! version, and the screen ([`select::Selected::identity`]: the backend and its screen, with
+//! the SIMD level where the screen is the CPU's PDHG). The processor's name is not in it, so
+//! `--resume` goes on where a cluster requeues the run on another CPU model. `--resume` on a
+//! folder that holds no store starts one, so that a job script can always ask for it. One run
+//! at a time writes a folder ([`folder::Lock`]).
 
 use super::optimise::{claim_output, folder_error};
 use crate::backend::select::{self, BackendChoice};
