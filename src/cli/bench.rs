@@ -206,33 +206,45 @@ fn bench_optimise(
         rayon::current_num_threads()
     )?;
     writeln!(out, "{:<64} {:>12} {:>12}", "stage", "simplex", "clarabel")?;
-    let sum = |r: &study::StudyResult, f: &dyn Fn(&study::PointOutcome) -> f64| {
-        r.points.iter().map(f).sum::<f64>()
+    let stages = |r: &study::StudyResult| {
+        let sum = |f: fn(&study::PointOutcome) -> f64| r.points.iter().map(f).sum::<f64>();
+        [
+            r.total_s,
+            r.setup_s,
+            r.envelope_s,
+            sum(|p| p.seconds.affine_s),
+            sum(|p| p.seconds.hq_s),
+            sum(|p| p.seconds.mla_s),
+        ]
     };
-    let rows: [(&str, &dyn Fn(&study::StudyResult) -> f64); 6] = [
-        ("whole study, set-ups included (goal <= 0.5 s)", &|r| {
-            r.total_s
-        }),
-        ("  flight-point set-ups (all, in parallel)", &|r| r.setup_s),
-        ("  limit-load envelope from them", &|r| r.envelope_s),
-        ("  affine models (sum over flight points)", &|r| {
-            sum(r, &|p| p.seconds.affine_s)
-        }),
-        ("  HQ, two stages (sum)", &|r| sum(r, &|p| p.seconds.hq_s)),
-        ("  MLA (sum)", &|r| sum(r, &|p| p.seconds.mla_s)),
+    let names = [
+        "whole study, set-ups included (goal <= 0.5 s)",
+        "  flight-point set-ups (all, in parallel)",
+        "  limit-load envelope from them",
+        "  affine models (sum over flight points)",
+        "  HQ, two stages (sum)",
+        "  MLA (sum)",
     ];
-    for (name, f) in rows {
+    let (simplex, clarabel) = (stages(&results[0]), stages(&results[1]));
+    for (k, name) in names.iter().enumerate() {
         writeln!(
             out,
             "{name:<64} {:>9.3} ms {:>9.3} ms",
-            1e3 * f(&results[0]),
-            1e3 * f(&results[1])
+            1e3 * simplex[k],
+            1e3 * clarabel[k]
         )?;
     }
-    let Some(lps) = optimise::time_lps(&loaded, result, repeats)? else {
-        writeln!(out, "no flight point has an MLA optimum: no LP timings")?;
-        return Ok(());
-    };
+    match optimise::time_lps(&loaded, result, repeats)? {
+        Some(lps) => print_lps(&lps, out),
+        None => {
+            writeln!(out, "no flight point has an MLA optimum: no LP timings")?;
+            Ok(())
+        }
+    }
+}
+
+/// `bench optimise`'s LP table: each LP and the exact front, by each engine.
+fn print_lps(lps: &optimise::LpTimings, out: &mut dyn Write) -> anyhow::Result<()> {
     writeln!(
         out,
         "flight point {}: one LP solved cold (the simplex from clarabel's optimum, crossed over); the exact front warm",
