@@ -126,102 +126,56 @@ fn model_report(path: &Path) -> anyhow::Result<String> {
     Ok(text)
 }
 
-/// CS-25.629's freedom from aeroelastic instability up to 1.15 V_D: at each flight point flown
-/// at V_D (`design_speed = "dive"`), the open-loop p-k sweeps of `downwash flutter` at its Mach
-/// and density over its default speeds (a quarter to twice V_D): the free aircraft's
-/// symmetric modes where `[mass]` gives a pitch inertia (else the clamped wing), and its
-/// antisymmetric ones where it gives a roll inertia. The lowest of flutter and divergence is
-/// the margin; a root already undamped at the sweep's first speed fails it.
+/// CS-25.629's freedom from aeroelastic instability up to 1.15 V_D at each flight point flown
+/// at V_D ([`crate::flutter::margin`]), one line per point and freedom.
 fn flutter_margins(aircraft: &Aircraft, text: &mut String) -> anyhow::Result<()> {
-    use crate::flutter::{FlutterAnalysis, PkSettings, default_speeds, sweep_at};
-    use crate::gust::modal::{Freedom, MAX_MODE_FREQUENCY_HZ};
-    let dives: Vec<usize> = (0..aircraft.flight_points.len())
-        .filter(|&i| aircraft.flight_points[i].design_speed == crate::model::DesignSpeed::Dive)
-        .collect();
-    if aircraft.structure.is_none() {
+    use crate::flutter::margin::{Verdict, dive_margins};
+    let factor = crate::optimise::gla_flutter::FLUTTER_MARGIN;
+    let Some(margins) = dive_margins(aircraft, factor)? else {
         return Ok(());
-    }
-    if dives.is_empty() {
+    };
+    if margins.is_empty() {
         writeln!(
             text,
             "  flutter margin: no flight point is flown at V_D (design_speed = \"dive\"), so there is no 1.15 V_D to check"
         )?;
         return Ok(());
     }
-    let flexible = crate::aeroelastic::FlexibleAircraft::new(aircraft, false)?;
-    let mass = aircraft.mass.as_ref();
-    let mut freedoms = vec![if mass.is_some_and(|m| m.pitch_inertia.is_some()) {
-        Freedom::Flexible
-    } else {
-        Freedom::Clamped
-    }];
-    if mass.is_some_and(|m| m.roll_inertia.is_some()) {
-        freedoms.push(Freedom::Antisymmetric);
-    }
-    let verdict = |analysis: &FlutterAnalysis, required: f64| -> String {
-        let neutral = PkSettings::default().neutral_g;
-        if let Some(mode) = analysis.sweep.undamped_at_first_speed(neutral) {
-            return format!(
-                "mode {} is undamped from the sweep's first speed, {:.1} m/s: NOT CLEAR",
-                mode + 1,
-                analysis.sweep.speeds_m_s[0]
-            );
-        }
-        let lowest = [
-            ("flutter", analysis.flutter),
-            ("divergence", analysis.divergence),
-        ]
-        .into_iter()
-        .filter_map(|(name, c)| Some((name, c?)))
-        .min_by(|a, b| a.1.velocity_m_s.total_cmp(&b.1.velocity_m_s));
-        match lowest {
-            Some((name, c)) => format!(
+    for margin in margins {
+        let (v_d, required) = (margin.v_d_m_s, margin.required_m_s);
+        write!(
+            text,
+            "  flutter margin at flight point {} ({}, V_D {v_d:.1} m/s, 1.15 V_D {required:.1} m/s): ",
+            margin.flight_point + 1,
+            margin.freedom.id()
+        )?;
+        match margin.verdict {
+            Verdict::ZeroSpeed => {
+                writeln!(text, "not computed: the point is at Mach 0, so V_D is 0")?
+            }
+            Verdict::Failed(e) => writeln!(text, "not computed: {e}")?,
+            Verdict::UndampedAtFirstSpeed { mode, speed_m_s } => writeln!(
+                text,
+                "mode {} is undamped from the sweep's first speed, {speed_m_s:.1} m/s: NOT CLEAR",
+                mode + 1
+            )?,
+            Verdict::Lowest {
+                name,
+                crossing: c,
+                clear,
+            } => writeln!(
+                text,
                 "{name} at {:.1} m/s ({:.2} Hz, mode {}), {:.3} x 1.15 V_D: {}",
                 c.velocity_m_s,
                 c.frequency_hz,
                 c.mode + 1,
                 c.velocity_m_s / required,
-                if c.velocity_m_s > required {
-                    "clear"
-                } else {
-                    "NOT CLEAR"
-                }
-            ),
-            None => format!(
-                "no flutter or divergence up to {:.1} m/s: clear",
-                analysis.sweep.speeds_m_s.last().copied().unwrap_or(0.0)
-            ),
-        }
-    };
-    for i in dives {
-        let point = &aircraft.flight_points[i];
-        let v_d = point.speed_m_s();
-        let required = crate::optimise::gla_flutter::FLUTTER_MARGIN * v_d;
-        for &freedom in &freedoms {
-            write!(
+                if clear { "clear" } else { "NOT CLEAR" }
+            )?,
+            Verdict::NoneUpTo { speed_m_s } => writeln!(
                 text,
-                "  flutter margin at flight point {} ({}, V_D {v_d:.1} m/s, 1.15 V_D {required:.1} m/s): ",
-                i + 1,
-                freedom.id()
-            )?;
-            if v_d <= 0.0 {
-                writeln!(text, "not computed: the point is at Mach 0, so V_D is 0")?;
-                continue;
-            }
-            let found = sweep_at(
-                &flexible,
-                mass,
-                aircraft.reference.chord,
-                point.mach,
-                cs25::density(point),
-                freedom,
-                MAX_MODE_FREQUENCY_HZ,
-                &default_speeds(v_d),
-            );
-            match found {
-                Ok((_, analysis)) => writeln!(text, "{}", verdict(&analysis, required))?,
-                Err(e) => writeln!(text, "not computed: {e}")?,
-            }
+                "no flutter or divergence up to {speed_m_s:.1} m/s: clear"
+            )?,
         }
     }
     Ok(())

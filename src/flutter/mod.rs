@@ -74,6 +74,7 @@ mod analysis;
 mod control;
 mod crossing;
 mod dlm;
+pub mod margin;
 mod pk;
 
 pub use analysis::{
