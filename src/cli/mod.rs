@@ -7,7 +7,6 @@
 pub mod aero;
 pub mod bench;
 pub mod bench_backends;
-pub mod bench_flutter;
 pub mod check;
 pub mod flutter;
 pub mod gla;
@@ -21,14 +20,12 @@ pub mod optimise;
 pub mod plot;
 pub mod schema;
 pub mod sweep;
-pub mod sweep_output;
 pub mod trim;
 
 use crate::aero::Lattice;
 use crate::gust::ResponseError;
 use crate::gust::modal::ModalError;
 use crate::model::{Aircraft, InputError};
-use crate::report::finite::NonFinite;
 use crate::structure::dynamics::ModesError;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -132,7 +129,6 @@ fn run_completions(args: &CompletionsArgs, out: &mut dyn std::io::Write) -> anyh
     Ok(())
 }
 
-/// Runs one command; output goes to `out`.
 /// Sets the process's exact LP engine from `--lp-engine` for `command`.
 pub fn set_lp_engine(lp_engine: LpEngine, command: &Command) -> anyhow::Result<()> {
     // A sweep's results must not depend on the order its programs are solved in (a resumed or
@@ -157,6 +153,7 @@ pub fn set_lp_engine(lp_engine: LpEngine, command: &Command) -> anyhow::Result<(
     Ok(())
 }
 
+/// Runs one command; output goes to `out`.
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     set_lp_engine(cli.lp_engine, &cli.command)?;
     match cli.command {
@@ -359,24 +356,9 @@ pub(crate) fn open_csv(
     Ok((source, reader, headers))
 }
 
-/// The error for an output `what` refused because it holds the non-finite number `found`.
-pub(crate) fn not_written(what: impl std::fmt::Display) -> impl FnOnce(NonFinite) -> anyhow::Error {
-    move |found| anyhow::anyhow!("{what}: a non-finite number, {found}; not written")
-}
+pub(crate) use crate::report::output::not_written;
 
-/// `value` as JSON text, or an error naming the first non-finite number in it: no output may
-/// hold a NaN or an infinity (JSON would write `null`).
-pub(crate) fn finite_json<T: serde::Serialize + ?Sized>(
-    value: &T,
-    what: &str,
-) -> anyhow::Result<String> {
-    crate::report::finite::check(value).map_err(|found| {
-        anyhow::anyhow!(
-            "{what}: the result holds a non-finite number, {found}; nothing was written"
-        )
-    })?;
-    Ok(serde_json::to_string(value)?)
-}
+pub(crate) use crate::report::output::finite_json;
 
 /// Writes `text` to `path` (whole or not at all: through a temporary file in the same folder,
 /// renamed into place), or to `out` when there is no path.

@@ -12,7 +12,7 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 pub use crate::report::optimise::region_text;
-pub(crate) use crate::report::output::{folder_error, write_csv, write_net};
+pub(crate) use crate::report::output::{folder_error, write_csv};
 
 #[derive(Debug, Args)]
 pub struct OptimiseArgs {

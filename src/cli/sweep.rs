@@ -1,25 +1,27 @@
 //! `downwash sweep SPEC --out DIR`: runs a sweep ([`crate::sweep`]), recording every finished
 //! batch in `DIR/results.sqlite`, then writes its outputs from that store
-//! ([`super::sweep_output`]) and prints the best layout of every weighting.
+//! ([`crate::report::sweep_output`]) and prints the best layout of every weighting.
 //!
-//! **Resuming.** A store's fingerprint keys what its rows depend on, and nothing else: the
-//! spec's and the model's bytes, the shard, this version, and the screen
-//! ([`select::Selected::identity`]: the backend and its screen, with the SIMD level where the
-//! screen is the CPU's PDHG). The processor's name is not in it, so `--resume` goes on where a
-//! cluster requeues the run on another CPU model. `--resume` on a folder that holds no store
-//! starts one, so that a job script can always ask for it. One run at a time writes a folder
-//! ([`folder::Lock`]).
+//! **Resuming.** A store's fingerprint ([`crate::sweep::store::fingerprint`]) keys what its
+//! rows depend on, and nothing else: the spec's and the model's bytes, the shard, this
+//! version, and the screen ([`select::Selected::identity`]: the backend and its screen, with
+//! the SIMD level where the screen is the CPU's PDHG). The processor's name is not in it, so
+//! `--resume` goes on where a cluster requeues the run on another CPU model. `--resume` on a
+//! folder that holds no store starts one, so that a job script can always ask for it. One run
+//! at a time writes a folder ([`folder::Lock`]).
 
 use super::optimise::{claim_output, folder_error};
-use super::sweep_output::{self, RunTimes};
 use crate::backend::select::{self, BackendChoice};
 use crate::model::InputError;
 use crate::report::folder::{self, Manifest};
+use crate::report::sweep_output::{self, RunTimes};
 use crate::sweep::SweepError;
 use crate::sweep::candidates::Shard;
 use crate::sweep::execute;
 use crate::sweep::spec;
-use crate::sweep::store::{Store, StoreError, WORKING_FILES};
+use crate::sweep::store::{
+    Store, StoreError, WORKING_FILES, fingerprint, flight_points, store_fingerprint,
+};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -77,31 +79,6 @@ impl execute::Progress for Bars {
     }
 }
 
-/// What a run's rows depend on: the spec's and the model's text, the shard and this version.
-/// The `inputs` of a shard are this for the whole run, so that shards run on different
-/// machines still merge.
-pub(super) fn fingerprint(sweep: &spec::LoadedSweep, shard: Shard) -> String {
-    use sha2::Digest;
-    let mut hash = sha2::Sha256::new();
-    for text in [&sweep.spec_text, &sweep.aircraft_text] {
-        hash.update((text.len() as u64).to_le_bytes());
-        hash.update(text.as_bytes());
-    }
-    hash.update(format!(
-        "{}/{} {}",
-        shard.index,
-        shard.count,
-        env!("CARGO_PKG_VERSION")
-    ));
-    format!("{:x}", hash.finalize())
-}
-
-/// A store's fingerprint: the inputs' and the screen's ([`select::Selected::identity`]), in
-/// words.
-pub(super) fn store_fingerprint(inputs: &str, identity: &str) -> String {
-    format!("{inputs} ({identity})")
-}
-
 /// A resume with another screen than the run began with is refused by name (the fingerprint
 /// would refuse it too, but could not say why).
 fn refuse_another_screen(folder: &Path, identity: &str) -> anyhow::Result<()> {
@@ -120,42 +97,6 @@ fn refuse_another_screen(folder: &Path, identity: &str) -> anyhow::Result<()> {
         .into()),
         _ => Ok(()),
     }
-}
-
-/// The spec's flight points, counted from 1, in its order.
-pub(super) fn flight_points(sweep: &spec::LoadedSweep) -> Vec<usize> {
-    sweep.flight_points.iter().map(|i| i + 1).collect()
-}
-
-/// Records in `store` what it holds a run of: the inputs (and their text, so that `merge`
-/// needs no file), the screen, the shard and what merging needs.
-pub(super) fn record_inputs(
-    store: &Store,
-    sweep: &spec::LoadedSweep,
-    shard: Shard,
-    identity: &str,
-) -> anyhow::Result<()> {
-    let meta = [
-        ("inputs", fingerprint(sweep, Shard::WHOLE)),
-        ("backend", identity.to_string()),
-        ("shard", format!("{}/{}", shard.index, shard.count)),
-        ("top_k", sweep.top_k().to_string()),
-        (
-            "flight_points",
-            serde_json::to_string(&flight_points(sweep))?,
-        ),
-        ("spec", sweep.path.display().to_string()),
-        ("spec_text", sweep.spec_text.clone()),
-        ("aircraft", sweep.aircraft_path.display().to_string()),
-        ("aircraft_text", sweep.aircraft_text.clone()),
-    ];
-    for (key, value) in &meta {
-        store.set_meta(key, value)?;
-    }
-    if store.meta("screens")?.is_none() {
-        store.set_meta("screens", &serde_json::to_string(&[identity])?)?;
-    }
-    Ok(())
 }
 
 /// A refused output folder is bad input (exit code 2).
@@ -241,7 +182,7 @@ pub fn run_reporting(
         Store::create(folder, &print)
     }
     .map_err(|e| store_error(folder, e))?;
-    record_inputs(&store, &sweep, shard, &identity)?;
+    store.record_inputs(&sweep, shard, &identity)?;
     let bars: Box<dyn execute::Progress> =
         if args.quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             Box::new(execute::Silent)
@@ -333,6 +274,9 @@ pub(super) fn finish(
     if sweep.spec.outputs.maps {
         sweep_output::best_maps(&mut manifest, folder, sweep, &best)?;
     }
-    sweep_output::report(&mut manifest, out, sweep, (&tables, &times), &best, folder)?;
+    let report =
+        sweep_output::write_report(&mut manifest, sweep, (&tables, &times), &best, folder)?;
+    write!(out, "{report}")?;
+    writeln!(out, "wrote {}", folder.join("results.csv").display())?;
     folder::record(folder).map_err(|e| folder_error(folder, e).into())
 }

@@ -1,7 +1,8 @@
 //! Report writers that need no solver: SVG plots ([`plot`], the downwash map below), the check
 //! that no written number is NaN or infinite ([`finite`]), and what each command writes to its
 //! files or prints as JSON, built from the domain's results: a study's folder ([`optimise`],
-//! [`study`]'s figures), GLA's ([`gla`], [`gla_causal`]), a sweep's fronts ([`sweep`]),
+//! [`study`]'s figures), GLA's ([`gla`], [`gla_causal`]), a sweep's fronts ([`sweep`]) and
+//! its files from its store ([`sweep_output`]),
 //! flutter's ([`flutter`]), the gusts' ([`gust`]), a trim's JSON and the envelope's CSV
 //! ([`trim`]), a movable's JSON and map ([`movables`]), the modes ([`modes`]), the lattice
 //! ([`mesh`]), the oscillatory pressures ([`aero`]) and a CSV's columns as a figure's lines
@@ -11,7 +12,9 @@
 //! `downwash_map`: the downwash on the panels seen from above, as the paper's Fig. 9, in true
 //! proportion: span to the right, the flight direction up (x aft points down the page, so the
 //! leading edge is up), red for downward downwash (w > 0, trailing edge down), blue for upward,
-//! the colour's strength in proportion to |w|, with axes in metres and the colour scale.
+//! the colour's strength in proportion to |w|, with axes in metres and the colour scale;
+//! `downwash_maps` stacks several over one planform (a layout's roll net and its pull-up net),
+//! each with its own colour scale, with the movable region outlined.
 
 pub mod aero;
 pub mod columns;
@@ -29,6 +32,7 @@ pub mod output;
 pub mod plot;
 pub mod study;
 pub mod sweep;
+pub mod sweep_output;
 pub mod trim;
 
 use svg::Document;

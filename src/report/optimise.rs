@@ -3,8 +3,8 @@
 //! `binding.csv` (the binding constraints and their duals), `pareto.csv`, `summary.json`, the
 //! figures of [`super::study`], and Table 6 when two specs are compared.
 
+pub use super::output::region_text;
 use super::output::{finite_json, folder_error, not_written, write_csv, write_net};
-use crate::movables::Region;
 use crate::optimise::Solution;
 use crate::optimise::pareto::FrontPoint;
 use crate::optimise::spec::LoadedSpec;
@@ -60,14 +60,6 @@ struct ParetoRow {
     w_rbm: f64,
     epsilon: Option<f64>,
     net: String,
-}
-
-/// The `--region` text of a region.
-pub fn region_text(r: &Region) -> String {
-    format!(
-        "y1={},y2={},c_mov={},dy_cp={}",
-        r.y1, r.y2, r.c_mov, r.dy_cp
-    )
 }
 
 /// Table 6: RBM reduction per flight point of two specs (the first weighting's MLA rows).

@@ -1,13 +1,24 @@
 //! The writing shared by the study commands' folders (`downwash optimise`, `gla`, `flutter`,
-//! `sweep`): a CSV of rows, a control net, a text file, each refused whole if a number in it is
-//! not finite ([`super::finite`]), and the input error of a file that cannot be written (bad
-//! input: exit code 2).
+//! `sweep`): a CSV of rows, a control net (`i,l,value`, which `downwash trim` reads back), a
+//! text file, each refused whole if a number in it is not finite ([`super::finite`]); a region
+//! as its `--region` text; and the input error of a file that cannot be written (bad input:
+//! exit code 2).
 
 use super::finite::NonFinite;
 use crate::model::InputError;
+use crate::movables::Region;
 use serde::Serialize;
 use std::path::Path;
 
+/// The `--region` text of a region.
+pub fn region_text(r: &Region) -> String {
+    format!(
+        "y1={},y2={},c_mov={},dy_cp={}",
+        r.y1, r.y2, r.c_mov, r.dy_cp
+    )
+}
+
+/// A file or folder under `--out` that cannot be written.
 pub(crate) fn folder_error(path: &Path, e: impl std::fmt::Display) -> InputError {
     InputError::new(
         "command line",
