@@ -56,6 +56,6 @@ done
 # figure, where it would squeeze the other lines into a few pixels.
 "$downwash" plot "$table" --x vane_x_m \
   --y "reduction_preview_pct=preview ceiling,reduction_causal_pct=causal: nz_cg and the vane,reduction_nz_cg_pct=causal: nz_cg alone" \
-  --title "At flight point 8, gusts H = 9, 50, 107 m up and down: the causal controller against the vane's position (wing root leading edge at x = 14 m)" \
+  --title "At flight point 8, gusts H = 9, 50, 107 m up and down: the worst gust's RBM increment reduced [%] against the vane's position [m] (wing root leading edge at x = 14 m)" \
   --x-label "vane position, body x [m]" --y-label "worst-gust RBM increment reduced [%]" \
   --out "$out/vane.svg"

@@ -199,13 +199,13 @@ pub fn figures(case: &FlutterCase, analysis: &FlutterAnalysis) -> Result<[String
     let mut frequency = lines(&|r| Some(r.frequency_hz));
     frequency.extend(marks(&|c| c.frequency_hz));
     let v_g = line_plot(&Plot {
-        title: title("V-g"),
+        title: title("V-g, damping g [-] against speed [m/s]"),
         x_label: "true air speed [m/s]".into(),
         y_label: format!("damping g [-] (from {V_G_FLOOR})"),
         series: damping,
     })?;
     let v_f = line_plot(&Plot {
-        title: title("V-f"),
+        title: title("V-f, frequency [Hz] against speed [m/s]"),
         x_label: "true air speed [m/s]".into(),
         y_label: "frequency [Hz]".into(),
         series: frequency,

@@ -409,7 +409,7 @@ fn write_figures(
     let gust = critical.bound.gust;
     let svg = line_plot(&Plot {
         title: format!(
-            "root bending moment, H {} m {} gust, flight point {n} (1 g included)",
+            "root bending moment [N m], H {} m {} gust, flight point {n} (1 g included)",
             gust.gradient_m,
             gust.direction()
         ),
@@ -436,7 +436,7 @@ fn write_figures(
             .collect();
         let svg = line_plot(&Plot {
             title: format!(
-                "bound's schedule per spanwise station, H {} m {}, flight point {n}",
+                "bound's schedule per spanwise station, downwash [rad], H {} m {}, flight point {n}",
                 gust.gradient_m,
                 gust.direction()
             ),
@@ -474,7 +474,9 @@ fn write_figures(
     }
     lines.retain(|s| !s.points.is_empty());
     let svg = line_plot(&Plot {
-        title: format!("peak root bending moment against the gust gradient, flight point {n}"),
+        title: format!(
+            "peak root bending moment [N m] against the gust gradient H [m], flight point {n}"
+        ),
         x_label: "gradient H [m]".into(),
         y_label: "peak root bending moment [N m]".into(),
         series: lines,

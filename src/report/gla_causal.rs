@@ -180,7 +180,7 @@ pub fn write_causal(folder: &Path, n: usize, causal: &CausalResult) -> anyhow::R
         })
         .collect();
     let svg = line_plot(&Plot {
-        title: format!("realised causal controller |K|, flight point {n}"),
+        title: format!("realised causal controller |K| [downwash per sensor unit] against frequency [Hz], flight point {n}"),
         x_label: "frequency [Hz]".into(),
         y_label: "|K| [downwash per sensor unit]".into(),
         series,

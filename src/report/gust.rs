@@ -102,15 +102,14 @@ fn peaks_csv(json: &GustJson) -> anyhow::Result<String> {
 fn figures(json: &GustJson, has_sections: bool) -> anyhow::Result<Vec<(String, String)>> {
     let one_g = json.one_g.as_ref();
     let mut files = Vec::new();
-    let (channel, what, label, offset) = if has_sections {
+    let (channel, label, offset) = if has_sections {
         (
             "rbm",
-            "root bending moment",
             "root bending moment [N m]",
             one_g.map_or(0.0, |g| g.rbm_nm),
         )
     } else {
-        ("dn_z", "load factor", "load factor increment", 0.0)
+        ("dn_z", "load factor increment [-]", 0.0)
     };
     let history = |c: &GustCase| -> Vec<[f64; 2]> {
         let values = if has_sections {
@@ -155,7 +154,7 @@ fn figures(json: &GustJson, has_sections: bool) -> anyhow::Result<Vec<(String, S
         .collect();
     let svg = line_plot(&Plot {
         title: format!(
-            "{what} in CS-25 gusts, flight point {} ({}, 1 g included)",
+            "{label} in CS-25 gusts, flight point {} ({}, 1 g included)",
             json.flight_point, json.freedom
         ),
         x_label: "time [s]".into(),
@@ -191,7 +190,7 @@ fn figures(json: &GustJson, has_sections: bool) -> anyhow::Result<Vec<(String, S
     };
     let svg = line_plot(&Plot {
         title: format!(
-            "peak {what} against the gust gradient, flight point {}",
+            "peak {label} against the gust gradient H [m], flight point {}",
             json.flight_point
         ),
         x_label: "gradient H [m]".into(),

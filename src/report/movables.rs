@@ -70,7 +70,7 @@ pub fn field_json(movable: &Movable, w: &[f64], within: Option<bool>) -> serde_j
 
 /// The downwash map of a movable's downwash `w` (per panel).
 pub fn field_plot(lattice: &Lattice, movable: &Movable, w: &[f64]) -> Result<String, NonFinite> {
-    let title = format!("downwash, region {}", movable.region);
+    let title = format!("downwash w [rad], region {}", movable.region);
     let rows: Vec<f64> = movable.basis.rows.iter().map(|r| w[r.panel]).collect();
     region_map(
         &title,

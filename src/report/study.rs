@@ -230,7 +230,7 @@ impl Collector {
             return;
         };
         let title = format!(
-            "Fig. 9: HQ flaperon downwash, flight point {n}, q {}, p {:.1} deg/s",
+            "Fig. 9: HQ flaperon downwash w [rad], flight point {n}, q {}, p {:.1} deg/s",
             kpa(point),
             t.result.p_deg_s
         );
@@ -280,7 +280,7 @@ impl Collector {
             trim(&result.setup, setup_point, Manoeuvre::PullUp),
         ) {
             let title = format!(
-                "Fig. 13a: MLA downwash, flight point {n}, q {}, RBM -{:.1} %",
+                "Fig. 13a: MLA downwash w [rad], flight point {n}, q {}, RBM -{:.1} %",
                 kpa(point),
                 100.0 * (1.0 - mla.rbm_ratio)
             );
@@ -354,7 +354,7 @@ impl Collector {
                 plot(
                     "fig10_hq_span_loads.svg",
                     format!(
-                        "Fig. 10: HQ span loads, 15 deg/s roll at 1 g, {} (solid: downwash part, dashed: total)",
+                        "Fig. 10: HQ span loads [N/m], 15 deg/s roll at 1 g, {} (solid: downwash part, dashed: total)",
                         flight_points(&self.hq_points)
                     ),
                     "y [m]",
@@ -364,7 +364,7 @@ impl Collector {
                 plot(
                     "fig11_centres_of_pressure.svg",
                     format!(
-                        "Fig. 11: centre of pressure of the HQ downwash loads (starboard), {}",
+                        "Fig. 11: centre of pressure y_cp [m] of the HQ downwash loads (starboard) against q [kPa], {}",
                         flight_points(&self.hq_points)
                     ),
                     "q [kPa]",
@@ -374,7 +374,7 @@ impl Collector {
                 plot(
                     "fig13_mla_span_loads.svg",
                     format!(
-                        "Fig. 13b: MLA span loads at 2.5 g, {} (dashed: clean, solid: with MLA)",
+                        "Fig. 13b: MLA span loads [N/m] at 2.5 g, {} (dashed: clean, solid: with MLA)",
                         flight_points(&self.mla_points)
                     ),
                     "y [m]",
@@ -384,7 +384,7 @@ impl Collector {
                 plot(
                     "fig14_control_effectiveness.svg",
                     format!(
-                        "Fig. 14: control effectiveness (Eq. 17) of the aft chord fraction, {}",
+                        "Fig. 14: control effectiveness epsilon [-] (Eq. 17) of the aft chord fraction, {}",
                         flight_points(&self.effectiveness_points)
                     ),
                     "y [m]",
@@ -394,7 +394,7 @@ impl Collector {
                 plot(
                     "pareto_fronts.svg",
                     format!(
-                        "Exact Pareto fronts: RBM reduction against total hinge moment, {}",
+                        "Exact Pareto fronts: RBM reduction [%] against total hinge moment [N m], {}",
                         flight_points(&front_points)
                     ),
                     "RBM reduction [%]",

@@ -40,7 +40,7 @@ pub fn fronts(front: &[&Row]) -> Result<Option<String>, NonFinite> {
     }
     line_plot(&Plot {
         title: format!(
-            "Sweep: non-dominated layouts, RBM reduction against hinge moment, flight points {}",
+            "Sweep: non-dominated layouts, RBM reduction [%] against hinge moment M_beta,all [N m], flight points {}",
             points
                 .iter()
                 .map(|n| n.to_string())

@@ -306,14 +306,17 @@ fn fixed(value: Option<f64>, decimals: usize) -> String {
     }
 }
 
-/// `figures/best_fp{n}_w{k}.svg`: the downwash of every best layout's MLA net on the lattice.
+/// `figures/best_fp{n}_w{k}.svg`: the downwash of every best layout on the lattice, its roll
+/// (HQ) net above its pull-up (MLA) net, each with its own colour scale, the region outlined.
+/// The journal keeps only the MLA net, so the roll is solved again for the maps
+/// ([`execute::roll_states`]).
 pub fn best_maps(
     manifest: &mut Manifest,
     folder: &Path,
     sweep: &LoadedSweep,
     best: &Best,
 ) -> anyhow::Result<()> {
-    use super::{PanelPatch, downwash_map};
+    use super::{MapPane, PanelPatch, downwash_maps};
     use crate::movables::{
         BasisMatrix, SplineSurface, SurfacePanels, SurfaceSpec, lifting_surface,
     };
@@ -334,31 +337,62 @@ pub fn best_maps(
         .filter(|p| p.surface == surface)
         .map(|p| p.corners.map(|c| [c.x, c.y]))
         .collect();
-    for &(n, k, row) in best {
-        let Some((row, net)) = row.and_then(|r| Some((r, r.net.as_ref()?))) else {
-            continue;
-        };
+    let shown: Vec<(usize, usize, &Row)> = best
+        .iter()
+        .filter_map(|&(n, k, row)| Some((n, k, row.filter(|r| r.net.is_some())?)))
+        .collect();
+    let rows: Vec<&Row> = shown.iter().map(|s| s.2).collect();
+    let rolls = execute::roll_states(sweep, &rows)?;
+    for ((n, k, row), roll) in shown.into_iter().zip(rolls) {
         let spline = SplineSurface::new(row.region, SurfaceSpec::default(), panels.span_m)
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         let basis = BasisMatrix::build(&spline, &panels).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let w = basis.row_downwash(net);
-        let patches: Vec<PanelPatch> = basis
-            .rows
-            .iter()
-            .zip(&w)
-            .map(|(r, w)| PanelPatch {
-                corners: lattice.panels[r.panel].corners.map(|c| [c.x, c.y]),
-                w: *w,
-            })
-            .collect();
+        let patches = |net: &[f64]| -> Vec<PanelPatch> {
+            basis
+                .rows
+                .iter()
+                .zip(basis.row_downwash(net))
+                .map(|(r, w)| PanelPatch {
+                    corners: lattice.panels[r.panel].corners.map(|c| [c.x, c.y]),
+                    w,
+                })
+                .collect()
+        };
+        let mut panes = Vec::new();
+        if let Some(roll) = roll {
+            // The starboard wing's flaperon: its flap net plus its aileron net.
+            let starboard: Vec<f64> = roll
+                .flap
+                .iter()
+                .zip(&roll.aileron)
+                .map(|(f, a)| f + a)
+                .collect();
+            panes.push(MapPane {
+                heading: format!(
+                    "HQ net: the {} deg/s roll at 1 g (flap + aileron, starboard)",
+                    sweep.spec.hq.roll_rate_deg_s
+                ),
+                patches: patches(&starboard),
+            });
+        }
+        panes.push(MapPane {
+            heading: format!(
+                "MLA net: the {} g pull-up, RBM reduced {}",
+                sweep.spec.mla.load_factor,
+                row.rbm_reduction_pct
+                    .map_or("-".to_string(), |r| format!("{r:.1} %"))
+            ),
+            patches: patches(row.net.as_deref().unwrap_or_default()),
+        });
         let title = format!(
-            "best layout, fp {n}, w = [{}, {}]: {}",
+            "Downwash w [rad] of the best layout, fp {n}, w = [{}, {}]: {} (outlined)",
             row.weights[0],
             row.weights[1],
             region_text(&row.region)
         );
         let name = format!("figures/best_fp{n}_w{}.svg", k + 1);
-        let svg = downwash_map(&title, &outline, &patches).map_err(not_written(&name))?;
+        let region = panels.region_outline(&row.region);
+        let svg = downwash_maps(&title, &outline, &region, &panes).map_err(not_written(&name))?;
         manifest
             .write(&name, svg)
             .map_err(|e| folder_error(&folder.join(&name), e))?;

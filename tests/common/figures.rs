@@ -1,7 +1,8 @@
-//! What a reader needs from every figure (issue 11, item 7), read back from the SVG text as a
-//! reader's viewer would draw it: a title naming the flight point or case, axes with units and
-//! tick labels, a legend key for every line, and for a downwash map a colour scale centred on
-//! zero and metres of equal length along both axes with the leading edge up.
+//! What a reader needs from every figure (issue 11, item 7; issue 36), read back from the SVG
+//! text as a reader's viewer would draw it: a title naming the flight point or case and the
+//! units, axes with units and tick labels, a legend key for every line, and for a downwash map
+//! (or several stacked) a colour scale centred on zero for each and metres of equal length along
+//! both axes with the leading edge up.
 
 /// One `<text>` element: its attributes and content.
 struct Label {
@@ -79,6 +80,10 @@ pub fn assert_trustworthy_figure(name: &str, svg: &str) {
             .iter()
             .any(|case| title.contains(case)),
         "{name}: the title {title:?} names no flight point or case"
+    );
+    assert!(
+        title.contains('[') && title.contains(']'),
+        "{name}: the title {title:?} gives no units"
     );
     let with_units = labels
         .iter()
