@@ -338,7 +338,7 @@ fn shards_of_different_screens_merge_only_when_asked() {
 /// since screening that many on 2 cores takes too long), merged by `downwash merge` with a peak
 /// resident memory under 1 GiB (read from `/proc` while it runs). A measurement: minutes and
 /// about 6 GB of disk, so it runs only when asked (`cargo test --release --test campaign --
-/// --ignored`); the README's Sharding section reports it.
+/// --ignored`); the guide's Slurm page (`docs/slurm.md`) reports it.
 #[test]
 #[ignore = "a measurement of minutes and gigabytes; run with --ignored"]
 fn a_merge_of_ten_million_rows_stays_under_a_gigabyte() {

@@ -123,7 +123,7 @@ fn every_lp_of_the_free_chordwise_study_agrees_with_a_simplex() {
         compared.optimal
     );
     // There clarabel may stop at `AlmostSolved` with a gap of 1e-6 of the unit, which the
-    // checks refuse, in either HQ stage (README, "free chordwise control points"): the row
+    // checks refuse, in either HQ stage (docs/tutorial.md, "Free chordwise control points"): the row
     // says so. The MLA is never refused.
     for failed in &compared.failed {
         assert!(failed.contains("_hq_"), "{failed}");

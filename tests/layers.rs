@@ -1,8 +1,10 @@
-//! The module layout of DESIGN.md keeps lower layers from importing higher ones, so no two
+//! The module layout of ARCHITECTURE.md keeps lower layers from importing higher ones, so no two
 //! modules may import each other (a circle of two is how an upward import shows first). The
 //! imports are read from the sources: every `crate::` and `super::` path, in `use` items (with
 //! their brace groups) and inline, resolved to the deepest module it names. A module and its
-//! own ancestors or descendants do not count (a parent declares its children).
+//! own ancestors or descendants do not count (a parent declares its children). The layout
+//! also keeps each file of `src/` to 700 lines and each function to 120, so that a module holds
+//! one concern a reader can take in.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -159,4 +161,108 @@ fn a_circle_of_two_modules_is_found() {
     let found = circles(&root);
     std::fs::remove_dir_all(&root).unwrap();
     assert_eq!(found, ["sweep::execute <-> sweep::store"]);
+}
+
+/// Files and functions of `src/` longer than the layout allows (issue 36: 700 lines a file,
+/// 120 a function), as `path: N lines` and `path:line fn name: N lines`. A function runs from
+/// its `fn` line to the first line after it that is its own indentation and `}` (rustfmt's
+/// layout); declarations without a body and one-line bodies are skipped.
+fn too_long(sources: &BTreeMap<Module, String>, names: &BTreeMap<Module, String>) -> Vec<String> {
+    const FILE_LINES: usize = 700;
+    const FUNCTION_LINES: usize = 120;
+    let mut found = Vec::new();
+    for (module, source) in sources {
+        let path = &names[module];
+        let lines: Vec<&str> = source.lines().collect();
+        if lines.len() > FILE_LINES {
+            found.push(format!("{path}: {} lines", lines.len()));
+        }
+        for (start, line) in lines.iter().enumerate() {
+            let code = line.trim_start();
+            let indent = &line[..line.len() - code.len()];
+            let signature = code
+                .trim_start_matches("pub(crate) ")
+                .trim_start_matches("pub(super) ")
+                .trim_start_matches("pub ")
+                .trim_start_matches("const ")
+                .trim_start_matches("unsafe ");
+            if !signature.starts_with("fn ") {
+                continue;
+            }
+            let Some(open) = (start..lines.len()).find(|&k| {
+                let l = lines[k].trim_end();
+                l.ends_with('{') || l.ends_with(';') || l.ends_with("{}")
+            }) else {
+                continue;
+            };
+            if !lines[open].trim_end().ends_with('{') {
+                continue;
+            }
+            let closing = format!("{indent}}}");
+            if let Some(end) = (open + 1..lines.len()).find(|&k| lines[k] == closing) {
+                let length = end - start + 1;
+                if length > FUNCTION_LINES {
+                    let name = signature[3..].split(['(', '<']).next().unwrap_or("");
+                    found.push(format!("{path}:{} fn {name}: {length} lines", start + 1));
+                }
+            }
+        }
+    }
+    found
+}
+
+/// Every module's file path from the repository's root, for the messages.
+fn file_names(root: &Path) -> BTreeMap<Module, String> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let relative = path.strip_prefix(root).unwrap().with_extension("");
+                let mut parts: Module = relative
+                    .iter()
+                    .map(|p| p.to_string_lossy().into_owned())
+                    .collect();
+                if parts.last().is_some_and(|p| p == "mod") {
+                    parts.pop();
+                }
+                if parts == ["lib"] || parts == ["main"] {
+                    parts.clear();
+                }
+                let shown = path.strip_prefix(root.parent().unwrap()).unwrap();
+                out.insert(parts, shown.display().to_string());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_file_of_src_is_over_700_lines_and_no_function_over_120() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let found = too_long(&modules(&root), &file_names(&root));
+    assert!(found.is_empty(), "too long: {found:#?}");
+}
+
+/// The check can fail: a file of 701 lines and a function of 121 are found, a declaration and
+/// a one-line body are not.
+#[test]
+fn a_long_file_and_a_long_function_are_found() {
+    let body: String = (0..119)
+        .map(|k| format!("    let _x{k} = {k};\n"))
+        .collect();
+    let function = format!("pub(crate) fn long(\n    a: u8,\n) {{\n{body}}}\n");
+    let padding = "// a line\n".repeat(701 - function.lines().count() - 2);
+    let source = format!("{function}fn declared();\nfn short() {{}}\n{padding}");
+    assert_eq!(source.lines().count(), 701);
+    let module: Module = vec!["big".into()];
+    let sources = BTreeMap::from([(module.clone(), source)]);
+    let names = BTreeMap::from([(module, "src/big.rs".to_string())]);
+    assert_eq!(
+        too_long(&sources, &names),
+        ["src/big.rs: 701 lines", "src/big.rs:1 fn long: 123 lines"]
+    );
 }

@@ -357,7 +357,7 @@ fn front_vertices_are_reproduced_by_trim_and_the_figures_are_written() {
 /// The paper's Fig. 11 and §5.1, as trends: the aileron part's centre of pressure moves inboard
 /// as q rises (from 9.9 to 12.8 kPa, where no high-lift downwash is needed), and the flap part
 /// (high lift) is used only at 6.3 kPa and below. `hinge_load = "control"`, the default, gives
-/// both; `"total"` gives neither (README, "Which load the hinge moment counts").
+/// both; `"total"` gives neither (docs/cli.md, "Which load the hinge moment counts").
 #[test]
 fn the_default_hinge_load_reproduces_the_papers_fig_11_trends() {
     let scratch = Scratch::new("optimise-fig11");

@@ -497,7 +497,7 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1);
         let wait_ms = 100 + (state >> 33) % 1500;
-        // As the README's Slurm script: --resume once there is a store to resume.
+        // As the Slurm script of docs/slurm.md: --resume once there is a store to resume.
         let has_store = killed.join("results.sqlite").exists();
         let mut child = sweep(&killed, k > 0 && has_store).spawn().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(wait_ms));

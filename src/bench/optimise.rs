@@ -209,7 +209,7 @@ pub fn gla_spec(spec: &Path) -> Result<LoadedSpec, crate::model::InputError> {
         gla.gradients_m = vec![50.0];
         gla.sign = "up".to_string();
         // The preview program and the law only: the causal program is one LP for every gust
-        // of the table, timed in its own README table.
+        // of the table, timed in its own table of docs/speed.md.
         gla.sensors.clear();
     }
     Ok(loaded)

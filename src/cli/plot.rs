@@ -1,5 +1,5 @@
 //! `downwash plot`: columns of a CSV as lines of an SVG figure, for a study that spans several
-//! runs (the README's figure of the causal controller against the vane's position comes from
+//! runs (the guide's figure of the causal controller against the vane's position comes from
 //! `sweeps/vane_study.sh`, which gathers its runs' `causal.csv` rows into one table).
 //!
 //! Every `--y` column is one line over the `--x` column, its points sorted by x; an empty cell
