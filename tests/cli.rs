@@ -1438,7 +1438,7 @@ fn plot_draws_each_column_over_x_in_order_and_names_bad_cells() {
         "--y",
         "causal=the causal controller,ceiling",
         "--title",
-        "At flight point 8: the reduction against the vane's position",
+        "At flight point 8: the reduction [%] against the vane's position [m]",
         "--x-label",
         "x [m]",
         "--y-label",

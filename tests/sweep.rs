@@ -342,6 +342,33 @@ fn exact_sweep_rows_are_reproduced_by_trim() {
         out.join("figures/pareto_fronts.svg").exists() && figures >= 2,
         "the fronts and the best layouts' maps: {figures} figures"
     );
+    // A best layout's map shows its roll (HQ) net above its pull-up (MLA) net, each with its
+    // colour scale (the figure check above), and its region outlined in black on both.
+    for entry in std::fs::read_dir(out.join("figures")).unwrap() {
+        let path = entry.unwrap().path();
+        if !path.to_string_lossy().contains("best_fp") {
+            continue;
+        }
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let texts = common::figures::texts(&svg);
+        for heading in ["HQ net: the 15 deg/s roll", "MLA net: the 2.5 g pull-up"] {
+            assert!(
+                texts.iter().any(|t| t.starts_with(heading)),
+                "{}: no {heading:?} in {texts:?}",
+                path.display()
+            );
+        }
+        let outlined = svg
+            .split("<polygon")
+            .filter(|p| p.contains("stroke=\"black\""))
+            .count();
+        assert_eq!(
+            outlined,
+            2,
+            "{}: the region outlined {outlined} times",
+            path.display()
+        );
+    }
     assert_eq!(summary["run"]["backend"], "cpu");
     assert!(summary["run"]["candidates_per_s"].as_f64().unwrap() > 0.0);
     // 8 regions x 2 flight points: an HQ screen each, and an MLA screen (both weightings at
