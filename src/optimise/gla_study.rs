@@ -291,7 +291,7 @@ impl<'a> GlaFlightPoint<'a> {
             hinge_load,
             // C_loads at every station of the envelope unless the spec names some: a
             // schedule that unloads the root may load the span outboard, and a channel costs
-            // its columns only once it binds (`gla::Responses`).
+            // its columns only once it binds (`gla::responses::Responses`).
             monitored: match &spec.load_stations {
                 Some(etas) => nearest(envelope, etas),
                 None => (0..envelope.len()).collect(),
