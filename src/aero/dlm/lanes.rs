@@ -5,7 +5,7 @@
 //! For one sending doublet line (and its image) and a vector of receivers:
 //! 1. the receivers in the line's frame, and the quartic's integration weights. Beyond
 //!    [`FAR_FIELD`] half-widths (nearly every pair on an aircraft) the 16-point Gauss-Legendre
-//!    rule of [`super::far_moments`] is folded into the quartic's weights once per line:
+//!    rule of [`super::doublet::far_moments`] is folded into the quartic's weights once per line:
 //!    `g_k = sum_i W_ki / q_i` with `W_ki = w_i e L_k(x_i)` (`L_k` the Lagrange polynomials of
 //!    the quartic's five points, `q_i` the squared distance to the i-th node), one division
 //!    per node instead of the moments and five quartic fits. The few lanes nearer the line
@@ -15,7 +15,7 @@
 //!    fit's exponentials `exp(-p_n u)`, which are powers of the first: with Desmarais'
 //!    `p_n = 2^n b` each is the square of the one before, with Laschka's `p_n = n c` the
 //!    product of the one before and the first, so one [`exp_neg`] serves all twelve);
-//! 3. per frequency, `K1`, `K2` as [`super::KernelGeometry::at`] gives them: both branches of
+//! 3. per frequency, `K1`, `K2` as [`super::kernel::KernelGeometry::at`] gives them: both branches of
 //!    `u1` computed and selected (half the pairs lie behind the sender), two [`sin_cos`].
 //!
 //! Each lane's arithmetic is the same at every width (fused multiply-adds round once anywhere;
@@ -24,10 +24,10 @@
 //! against the scalar [`super::increments`] it agrees to round-off (`tests`: within 1e-12 of
 //! each column's largest entry).
 
-use super::{
-    Approximation, DoubletLine, FAR_FIELD, GAUSS_16, MAX_TERMS, PLANAR, Pair, QUARTIC_POINTS,
-    Receiver, quartic,
+use super::doublet::{
+    DoubletLine, FAR_FIELD, GAUSS_16, PLANAR, Pair, QUARTIC_POINTS, Receiver, quartic,
 };
+use super::kernel::{Approximation, MAX_TERMS};
 use crate::aero::lane_math::{exp_neg, sin_cos};
 use faer::c64;
 use pulp::Simd;
@@ -441,7 +441,7 @@ struct KernelLanes<'a, S: Simd> {
     fit: &'a Fit,
 }
 
-/// [`super::KernelGeometry`] for a vector of points.
+/// [`super::kernel::KernelGeometry`] for a vector of points.
 struct GeometryLanes<S: Simd> {
     x0: S::f64s,
     r1: S::f64s,

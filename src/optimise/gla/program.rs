@@ -18,7 +18,7 @@ pub(super) struct Block {
     /// The largest `|dRBM|` of the clean aircraft in this gust [N m].
     pub(super) clean_increment: f64,
     /// Prefixes its rows' labels in a program of several gusts.
-    pub(super) tag: String,
+    tag: String,
     pub(super) active: std::collections::HashSet<(usize, usize)>,
 }
 
@@ -117,7 +117,7 @@ pub(super) fn program(point: &GlaPoint, gusts: &[Gust]) -> (Lp, Vec<Block>, f64)
 
 impl Block {
     /// C_defl and C_rate.
-    pub(super) fn static_rows(&self, lp: &mut Lp, point: &GlaPoint) {
+    fn static_rows(&self, lp: &mut Lp, point: &GlaPoint) {
         let (index, knots, tag) = (&self.index, &self.knots, &self.tag);
         for g in 0..index.n_schedules {
             let [lo, hi] = point.budgets[g];
@@ -210,7 +210,7 @@ impl Block {
 }
 
 /// The rows one sample of one channel adds: the RBM epigraph (channel 0) or C_loads.
-pub(super) fn sample_rows(
+fn sample_rows(
     lp: &mut Lp,
     point: &GlaPoint,
     block: &Block,

@@ -17,12 +17,12 @@ pub(super) struct Responses {
     pub(super) clean: Vec<Vec<f64>>,
     pub(super) hats: Vec<Option<Vec<Vec<Vec<f64>>>>>,
     /// Per channel: the delay of its hats' first entry (`-L` for a span, 0 for the window).
-    pub(super) first_delay: Vec<isize>,
+    first_delay: Vec<isize>,
     /// The first hinge channel, and the last knot's sample `L`.
     pub(super) first_hinge: usize,
-    pub(super) last_knot: usize,
+    last_knot: usize,
     /// The hat shapes' widths in samples.
-    pub(super) shapes: Vec<[usize; 2]>,
+    shapes: Vec<[usize; 2]>,
     /// Per free knot `k = 1..`, its shape and its sample (`[k - 1]`).
     pub(super) shape: Vec<(usize, usize)>,
     pub(super) samples: usize,
@@ -67,7 +67,7 @@ impl Responses {
         responses
     }
 
-    pub(super) fn is_hinge(&self, c: usize) -> bool {
+    fn is_hinge(&self, c: usize) -> bool {
         c >= self.first_hinge
     }
 

@@ -40,7 +40,7 @@ impl Simplex {
         self.recompute_activity();
     }
 
-    pub(super) fn recompute_activity(&mut self) {
+    fn recompute_activity(&mut self) {
         for (activity, row) in self.activity.iter_mut().zip(&self.rows) {
             *activity = row.times(&self.x);
         }

@@ -92,7 +92,7 @@ impl Simplex {
 
     /// Exact weights for a diagonal basis (a cold start): `B^-T a_r` is `a_r` divided by
     /// the diagonal.
-    pub(super) fn reset_weights(&mut self) {
+    fn reset_weights(&mut self) {
         let n = self.n;
         for (weight, row) in self.weights.iter_mut().zip(&self.rows) {
             *weight = 1.0
@@ -193,7 +193,7 @@ impl Simplex {
 
     /// `slot_of_row` and `boxed` from `slots`, the working costs reset and `B^-1` cleared for
     /// the refactorisation of a new basis.
-    pub(super) fn index_slots(&mut self) {
+    fn index_slots(&mut self) {
         for (s, slot) in self.slots.iter().enumerate() {
             match slot.constraint {
                 Constraint::Row(i) => self.slot_of_row[i] = Some(s),
