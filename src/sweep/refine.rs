@@ -33,10 +33,9 @@
 //! accepted at it (**converged**: no step down to 1e-5 of the span and chord lowers the value
 //! by more than the noise), or the budget of trial layouts was spent (**out of trials**).
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+mod qp;
+
+use qp::{damped_bfgs, qp_step};
 
 /// The number of refined parameters: `y1, y2, c_mov`.
 pub const N: usize = 3;
@@ -230,17 +229,7 @@ pub fn minimise(
     let Some(mut gradient) = objective.gradient(&theta) else {
         return at;
     };
-    let scale = gradient
-        .iter()
-        .map(|d| d.descent().0.powi(2))
-        .sum::<f64>()
-        .sqrt()
-        .max(1e-12)
-        / FIRST_RADIUS;
-    let mut hessian = [[0.0; N]; N];
-    for (k, row) in hessian.iter_mut().enumerate() {
-        row[k] = scale;
-    }
+    let mut hessian = first_hessian(&gradient);
     let mut radius = FIRST_RADIUS;
     let mut bundle: Vec<Plane> = Vec::new();
     // Where the current run of SQP steps began: the pattern step extends the way from it.
@@ -290,14 +279,7 @@ pub fn minimise(
             break;
         }
         let length = step.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
-        let exact: [f64; N] = std::array::from_fn(|k| at.theta[k] + step[k]);
-        // On a grid of 1e-7 where that stays inside: layouts a user can type.
-        let rounded = exact.map(|t| (t * 1e7).round() / 1e7);
-        let trial = if constraints.contains(&rounded) && rounded != at.theta {
-            rounded
-        } else {
-            exact
-        };
+        let trial = trial_of(&at.theta, &step, constraints);
         let step: [f64; N] = std::array::from_fn(|k| trial[k] - at.theta[k]);
         at.trials += 1;
         let trial_value = objective.value(&trial);
@@ -305,14 +287,15 @@ pub fn minimise(
         if actual <= noise {
             // A null step: the trial's slopes cut the model where it promised too much.
             if let Some(slopes) = trial_value.and_then(|_| objective.gradient(&trial)) {
-                if bundle.len() == BUNDLE {
-                    bundle.remove(0);
-                }
-                bundle.push(Plane {
-                    theta: trial,
-                    value: trial_value.unwrap_or_default(),
-                    slopes,
-                });
+                let value = trial_value.unwrap_or_default();
+                keep_plane(
+                    &mut bundle,
+                    Plane {
+                        theta: trial,
+                        value,
+                        slopes,
+                    },
+                );
             }
             radius = length / 2.0;
             continue;
@@ -325,20 +308,70 @@ pub fn minimise(
             at.stop = Stop::NoGradient;
             break;
         };
-        let change: [f64; N] = std::array::from_fn(|k| {
-            let sign = step[k].signum();
-            next[k].towards(sign).unwrap_or(0.0) - gradient[k].towards(sign).unwrap_or(0.0)
-        });
-        damped_bfgs(&mut hessian, &step, &change);
+        damped_bfgs(&mut hessian, &step, &slope_change(&next, &gradient, &step));
         gradient = next;
         bundle.retain(|p| (0..N).all(|k| (p.theta[k] - at.theta[k]).abs() <= LARGEST_RADIUS));
-        if ratio < 0.25 {
-            radius = length / 2.0;
-        } else if ratio > 0.75 && length >= 0.99 * radius {
-            radius = (2.0 * radius).min(LARGEST_RADIUS);
-        }
+        radius = next_radius(radius, ratio, length);
     }
     at
+}
+
+/// The first model of the Hessian: the identity scaled so that the first trust radius is
+/// the gradient's steepest-descent step.
+fn first_hessian(gradient: &Gradient) -> [[f64; N]; N] {
+    let scale = gradient
+        .iter()
+        .map(|d| d.descent().0.powi(2))
+        .sum::<f64>()
+        .sqrt()
+        .max(1e-12)
+        / FIRST_RADIUS;
+    let mut hessian = [[0.0; N]; N];
+    for (k, row) in hessian.iter_mut().enumerate() {
+        row[k] = scale;
+    }
+    hessian
+}
+
+/// The trial layout of `step` from `theta`: on a grid of 1e-7 where that stays inside
+/// (layouts a user can type), `theta + step` otherwise.
+fn trial_of(theta: &[f64; N], step: &[f64; N], constraints: &Constraints) -> [f64; N] {
+    let exact: [f64; N] = std::array::from_fn(|k| theta[k] + step[k]);
+    let rounded = exact.map(|t| (t * 1e7).round() / 1e7);
+    if constraints.contains(&rounded) && rounded != *theta {
+        rounded
+    } else {
+        exact
+    }
+}
+
+/// Keeps the plane of a rejected trial, dropping the oldest beyond [`BUNDLE`].
+fn keep_plane(bundle: &mut Vec<Plane>, plane: Plane) {
+    if bundle.len() == BUNDLE {
+        bundle.remove(0);
+    }
+    bundle.push(plane);
+}
+
+/// The change of each parameter's slope over an accepted `step`, each on the side it moved
+/// to (zero where a side has no value), for the BFGS update.
+fn slope_change(next: &Gradient, gradient: &Gradient, step: &[f64; N]) -> [f64; N] {
+    std::array::from_fn(|k| {
+        let sign = step[k].signum();
+        next[k].towards(sign).unwrap_or(0.0) - gradient[k].towards(sign).unwrap_or(0.0)
+    })
+}
+
+/// The trust radius after a step of `length` whose actual decrease is `ratio` times the
+/// predicted one.
+fn next_radius(radius: f64, ratio: f64, length: f64) -> f64 {
+    if ratio < 0.25 {
+        length / 2.0
+    } else if ratio > 0.75 && length >= 0.99 * radius {
+        (2.0 * radius).min(LARGEST_RADIUS)
+    } else {
+        radius
+    }
 }
 
 /// The pattern step of Hooke and Jeeves (1961) from a stationary `theta`: as far again along
@@ -403,249 +436,6 @@ fn why_stationary(
     } else {
         Stop::Converged
     }
-}
-
-fn dot(a: &[f64; N], b: &[f64; N]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
-}
-
-fn apply(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
-    std::array::from_fn(|i| dot(&m[i], v))
-}
-
-/// The model's linear change along `step`: each parameter's slope on the side it moves to.
-fn model_linear(gradient: &Gradient, step: &[f64; N]) -> f64 {
-    (0..N)
-        .map(|k| {
-            if step[k] == 0.0 {
-                0.0
-            } else {
-                gradient[k].towards(step[k]).unwrap_or(f64::INFINITY) * step[k]
-            }
-        })
-        .sum()
-}
-
-/// Powell's damped BFGS update, which keeps `B` positive definite whatever the curvature.
-fn damped_bfgs(hessian: &mut [[f64; N]; N], step: &[f64; N], change: &[f64; N]) {
-    let bs = apply(hessian, step);
-    let sbs = dot(step, &bs);
-    if sbs <= 0.0 {
-        return;
-    }
-    let sy = dot(step, change);
-    let theta = if sy >= 0.2 * sbs {
-        1.0
-    } else {
-        0.8 * sbs / (sbs - sy)
-    };
-    let r: [f64; N] = std::array::from_fn(|k| theta * change[k] + (1.0 - theta) * bs[k]);
-    let sr = dot(step, &r);
-    if sr <= 0.0 {
-        return;
-    }
-    for i in 0..N {
-        for j in 0..N {
-            hessian[i][j] += r[i] * r[j] / sr - bs[i] * bs[j] / sbs;
-        }
-    }
-}
-
-/// How the QP treats one parameter's slope.
-enum Linear {
-    /// `g d`, either sign.
-    Both(f64),
-    /// A convex kink: `f d+ - b d-`, with `d = d+ - d-`.
-    Split { backward: f64, forward: f64 },
-    /// One side only: `g d` with `d` of sign `sign` (or `d = 0` for sign 0).
-    OneSide(f64, f64),
-}
-
-fn linear(derivative: &Derivative) -> Linear {
-    match *derivative {
-        Derivative::Smooth(g) => Linear::Both(g),
-        Derivative::Kink {
-            backward: Some(b),
-            forward: Some(f),
-        } if b <= f => Linear::Split {
-            backward: b,
-            forward: f,
-        },
-        Derivative::Kink {
-            backward: Some(b),
-            forward: Some(f),
-        } => {
-            // A ridge: both sides descend; the steeper one.
-            if -f >= b {
-                Linear::OneSide(f, 1.0)
-            } else {
-                Linear::OneSide(b, -1.0)
-            }
-        }
-        Derivative::Kink {
-            backward: None,
-            forward: Some(f),
-        } => Linear::OneSide(f, 1.0),
-        Derivative::Kink {
-            backward: Some(b),
-            forward: None,
-        } => Linear::OneSide(b, -1.0),
-        Derivative::Kink { .. } => Linear::OneSide(0.0, 0.0),
-    }
-}
-
-/// The QP step: `min v + d'Bd / 2` with `v` above the model of the slopes here (each
-/// parameter's as [`linear`] treats it) and above every cut `s'd - alpha`, `theta + d`
-/// inside `constraints` and `|d| <= radius`. Returns the step and the decrease the model
-/// promises, `-(v + d'Bd / 2)`.
-fn qp_step(
-    gradient: &Gradient,
-    cuts: &[([f64; N], f64)],
-    hessian: &[[f64; N]; N],
-    theta: &[f64; N],
-    constraints: &Constraints,
-    radius: f64,
-) -> Option<([f64; N], f64)> {
-    let linears: Vec<Linear> = gradient.iter().map(linear).collect();
-    // Variables: d (N), then d+ and d- of each split parameter, then v.
-    let splits: Vec<usize> = (0..N)
-        .filter(|&k| matches!(linears[k], Linear::Split { .. }))
-        .collect();
-    let v = N + 2 * splits.len();
-    let n = v + 1;
-    let mut cost = vec![0.0; n];
-    cost[v] = 1.0;
-    // Upper triangle of B, by columns (only on d).
-    let mut colptr = vec![0];
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for j in 0..n {
-        if j < N {
-            for (i, row) in hessian.iter().enumerate().take(j + 1) {
-                rowval.push(i);
-                nzval.push(0.5 * (row[j] + hessian[j][i]));
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let p = CscMatrix::new(n, n, colptr, rowval, nzval);
-    // Equality rows first (d_k - d+ + d- = 0 per split), then inequalities.
-    let mut rows: Vec<(Vec<(usize, f64)>, f64)> = Vec::new();
-    for (s, &k) in splits.iter().enumerate() {
-        rows.push((vec![(k, 1.0), (N + 2 * s, -1.0), (N + 2 * s + 1, 1.0)], 0.0));
-    }
-    let n_equal = rows.len();
-    // The model here: sum of each parameter's linear part <= v.
-    let mut model = vec![(v, -1.0)];
-    for (k, l) in linears.iter().enumerate() {
-        match *l {
-            Linear::Both(g) | Linear::OneSide(g, _) => model.push((k, g)),
-            Linear::Split { .. } => {}
-        }
-    }
-    for (s, &k) in splits.iter().enumerate() {
-        if let Linear::Split { backward, forward } = linears[k] {
-            model.push((N + 2 * s, forward));
-            model.push((N + 2 * s + 1, -backward));
-        }
-    }
-    rows.push((model, 0.0));
-    for (slopes, alpha) in cuts {
-        let mut cut: Vec<(usize, f64)> = (0..N).map(|k| (k, slopes[k])).collect();
-        cut.push((v, -1.0));
-        rows.push((cut, *alpha));
-    }
-    for (s, _) in splits.iter().enumerate() {
-        for side in [N + 2 * s, N + 2 * s + 1] {
-            rows.push((vec![(side, -1.0)], 0.0));
-            rows.push((vec![(side, 1.0)], radius));
-        }
-    }
-    let boxes: Vec<[f64; 2]> = linears
-        .iter()
-        .enumerate()
-        .map(|(k, l)| {
-            let mut hi = (constraints.upper[k] - theta[k]).min(radius).max(0.0);
-            let mut lo = (constraints.lower[k] - theta[k]).max(-radius).min(0.0);
-            if let Linear::OneSide(_, sign) = *l {
-                if sign <= 0.0 {
-                    hi = 0.0;
-                }
-                if sign >= 0.0 {
-                    lo = 0.0;
-                }
-            }
-            [lo, hi]
-        })
-        .collect();
-    for (k, [lo, hi]) in boxes.iter().enumerate() {
-        rows.push((vec![(k, 1.0)], *hi));
-        rows.push((vec![(k, -1.0)], -lo));
-    }
-    let span = theta[1] - theta[0];
-    rows.push((
-        vec![(0, -1.0), (1, 1.0)],
-        (constraints.span[1] - span).max(0.0),
-    ));
-    rows.push((
-        vec![(0, 1.0), (1, -1.0)],
-        (span - constraints.span[0]).max(0.0),
-    ));
-    let m = rows.len();
-    let mut columns: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
-    for (i, (a, _)) in rows.iter().enumerate() {
-        for &(j, value) in a {
-            columns[j].push((i, value));
-        }
-    }
-    let mut colptr = vec![0];
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for column in &columns {
-        for &(i, value) in column {
-            rowval.push(i);
-            nzval.push(value);
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(m, n, colptr, rowval, nzval);
-    let b: Vec<f64> = rows.iter().map(|(_, b)| *b).collect();
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(1e-14)
-        .tol_gap_rel(1e-10)
-        .build()
-        .ok()?;
-    let cones = [
-        SupportedConeT::ZeroConeT(n_equal),
-        SupportedConeT::NonnegativeConeT(m - n_equal),
-    ];
-    let mut solver = DefaultSolver::new(&p, &cost, &a, &b, &cones, settings).ok()?;
-    solver.solve();
-    if !matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) {
-        return None;
-    }
-    // The interior point stops a hair inside or outside the box: onto it, then towards theta
-    // (inside, and the set is convex) until the span band holds too.
-    let d = &solver.solution.x;
-    let mut step: [f64; N] = std::array::from_fn(|k| d[k].clamp(boxes[k][0], boxes[k][1]));
-    let mut shrink = 1e-9;
-    while !constraints.contains(&std::array::from_fn(|k| theta[k] + step[k])) {
-        if shrink > 0.5 {
-            return Some(([0.0; N], 0.0));
-        }
-        step = step.map(|d| d * (1.0 - shrink));
-        shrink *= 4.0;
-    }
-    // The decrease the model promises for the step as taken (the cuts included).
-    let curvature = 0.5 * dot(&step, &apply(hessian, &step));
-    let here = model_linear(gradient, &step);
-    let cut = cuts
-        .iter()
-        .map(|(slopes, alpha)| dot(slopes, &step) - alpha)
-        .fold(here, f64::max);
-    Some((step, -(cut + curvature)))
 }
 
 #[cfg(test)]
