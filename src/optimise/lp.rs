@@ -254,18 +254,6 @@ impl Lp {
             ..self.clone()
         }
     }
-
-    fn families(&self) -> Vec<Family> {
-        let mut families: Vec<Family> = self
-            .rows
-            .iter()
-            .map(|r| r.family)
-            .filter(|f| f.relaxable())
-            .collect();
-        families.sort();
-        families.dedup();
-        families
-    }
 }
 
 /// What became of a solve.

@@ -134,3 +134,18 @@ fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
         binding,
     })
 }
+
+impl Lp {
+    /// The relaxable families of this program's rows, each once, in order.
+    fn families(&self) -> Vec<Family> {
+        let mut families: Vec<Family> = self
+            .rows
+            .iter()
+            .map(|r| r.family)
+            .filter(|f| f.relaxable())
+            .collect();
+        families.sort();
+        families.dedup();
+        families
+    }
+}
