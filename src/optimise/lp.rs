@@ -40,7 +40,8 @@ mod interior;
 mod vertex;
 
 use check::check;
-use diagnosis::infeasible;
+pub use diagnosis::Relaxation;
+use diagnosis::{diagnose, least_relaxation};
 pub use vertex::{CLEAR, FEASIBLE, Vertex};
 
 /// The largest relative primal residual and duality gap of an accepted optimum.
@@ -312,34 +313,6 @@ impl fmt::Display for Status {
     }
 }
 
-/// The least widening of one family's bounds that makes an infeasible program feasible, the
-/// others held: every row `a'x <= b` of the family becomes `a'x <= b + t s` (an equality
-/// `|a'x - b| <= t s`); the least `t` is a phase-one program's optimum. For C_defl, whose rows
-/// share one unit and whose budgets (Eq. 16) can be 0, `s = 1`: `t` is a downwash. For the
-/// others `s = max(|b|, 1e-3 max |b| over the family)`: `t` is a fraction of each bound as the
-/// row holds it (of the angle-of-attack limit; for a load row, of the envelope value less the
-/// part of the load the variables cannot change, which is what the row's right-hand side is).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Relaxation {
-    pub family: Family,
-    /// The least `t`: a downwash for C_defl, a fraction of each bound otherwise.
-    pub widening: f64,
-    /// The row with the largest share of the phase-one optimum (its multiplier times its
-    /// widening scale): the bound that most needs the widening.
-    pub binding: String,
-}
-
-impl fmt::Display for Relaxation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name = self.family.name();
-        match self.family {
-            Family::Deflection => write!(f, "{name} {:.4} wider", self.widening)?,
-            _ => write!(f, "{name} {:.2} % wider", 100.0 * self.widening)?,
-        }
-        write!(f, " (binding: {})", self.binding)
-    }
-}
-
 /// A binding constraint of an optimum.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Binding {
@@ -461,6 +434,22 @@ impl Solution {
             binding: Vec::new(),
             duals: Vec::new(),
         }
+    }
+}
+
+/// The diagnosed status of an infeasible program.
+fn infeasible(lp: &Lp) -> Status {
+    let culprits = diagnose(lp);
+    let relaxations = culprits
+        .iter()
+        .filter_map(|set| match set.as_slice() {
+            [family] => least_relaxation(lp, *family),
+            _ => None,
+        })
+        .collect();
+    Status::Infeasible {
+        culprits,
+        relaxations,
     }
 }
 

@@ -3,22 +3,36 @@
 //! its bounds that does ([`Relaxation`]).
 
 use super::interior::Clarabel;
-use super::{Engine, Family, Lp, LpSolver, Relaxation, Sense, Status};
+use super::{Engine, Family, Lp, LpSolver, Sense};
 use clarabel::solver::{IPSolver, SolverStatus};
+use serde::Serialize;
+use std::fmt;
 
-/// The diagnosed status of an infeasible program.
-pub(super) fn infeasible(lp: &Lp) -> Status {
-    let culprits = diagnose(lp);
-    let relaxations = culprits
-        .iter()
-        .filter_map(|set| match set.as_slice() {
-            [family] => least_relaxation(lp, *family),
-            _ => None,
-        })
-        .collect();
-    Status::Infeasible {
-        culprits,
-        relaxations,
+/// The least widening of one family's bounds that makes an infeasible program feasible, the
+/// others held: every row `a'x <= b` of the family becomes `a'x <= b + t s` (an equality
+/// `|a'x - b| <= t s`); the least `t` is a phase-one program's optimum. For C_defl, whose rows
+/// share one unit and whose budgets (Eq. 16) can be 0, `s = 1`: `t` is a downwash. For the
+/// others `s = max(|b|, 1e-3 max |b| over the family)`: `t` is a fraction of each bound as the
+/// row holds it (of the angle-of-attack limit; for a load row, of the envelope value less the
+/// part of the load the variables cannot change, which is what the row's right-hand side is).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Relaxation {
+    pub family: Family,
+    /// The least `t`: a downwash for C_defl, a fraction of each bound otherwise.
+    pub widening: f64,
+    /// The row with the largest share of the phase-one optimum (its multiplier times its
+    /// widening scale): the bound that most needs the widening.
+    pub binding: String,
+}
+
+impl fmt::Display for Relaxation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = self.family.name();
+        match self.family {
+            Family::Deflection => write!(f, "{name} {:.4} wider", self.widening)?,
+            _ => write!(f, "{name} {:.2} % wider", 100.0 * self.widening)?,
+        }
+        write!(f, " (binding: {})", self.binding)
     }
 }
 
@@ -38,7 +52,7 @@ fn feasible(lp: &Lp) -> bool {
 }
 
 /// The relaxable families, alone or in pairs, whose removal makes `lp` feasible.
-fn diagnose(lp: &Lp) -> Vec<Vec<Family>> {
+pub(super) fn diagnose(lp: &Lp) -> Vec<Vec<Family>> {
     let families = lp.families();
     let singles: Vec<Vec<Family>> = families
         .iter()
@@ -61,7 +75,7 @@ fn diagnose(lp: &Lp) -> Vec<Vec<Family>> {
 
 /// The least widening of `family`'s bounds that makes `lp` feasible ([`Relaxation`]): the
 /// phase-one program `min t` over `t >= 0` with the family's rows widened by `t s`.
-fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
+pub(super) fn least_relaxation(lp: &Lp, family: Family) -> Option<Relaxation> {
     let largest = lp
         .rows
         .iter()

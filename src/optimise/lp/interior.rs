@@ -4,8 +4,7 @@
 //! units.
 
 use super::check::check;
-use super::diagnosis::infeasible;
-use super::{Lp, Sense, Solution, Status};
+use super::{Lp, Sense, Solution, Status, infeasible};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
