@@ -180,7 +180,7 @@ impl Simplex {
             if self.slot_of_row[i].is_some() {
                 continue;
             }
-            let rate = row.times(&direction);
+            let rate = row.times(direction);
             let slack = row.rhs - self.activity[i];
             if rate > 0.0 {
                 blocking.push((

@@ -357,9 +357,9 @@ struct Edge {
 fn inactive_gradient(rows: &Rows, terms: &[Term], scratch: &Scratch) -> (Vec<f64>, f64) {
     let mut gradient = vec![0.0; rows.n];
     let mut scale = 0.0;
-    for r in 0..rows.m {
+    for (r, term) in terms.iter().enumerate().take(rows.m) {
         if scratch.active_row[r] == usize::MAX {
-            let slope = terms[r].slope(terms[r].segment(scratch.y[r]));
+            let slope = term.slope(term.segment(scratch.y[r]));
             if slope != 0.0 {
                 for (g, k) in gradient.iter_mut().zip(rows.row(r)) {
                     *g += slope * k;
