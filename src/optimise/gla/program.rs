@@ -1,6 +1,7 @@
 //! The GLA program as first built: per gust a [`Block`] (its knots, responses, variables and
-//! the samples whose rows are in), C_defl, C_rate, the hinge epigraphs and the first RBM
-//! rows, and the rows a round takes in.
+//! the samples whose rows are in), C_defl (the HQ budgets of Eq. 16) and C_rate at the knots,
+//! the strips' hinge epigraphs (Eqs. 11-12 over time) and the first RBM rows, and the rows a
+//! round takes in.
 
 use super::responses::Responses;
 use super::{GlaIndex, GlaPoint, Gust, Knots, largest_magnitude};
