@@ -474,7 +474,7 @@ chord = 1.0
     let hinge = |y: f64| le(y) + 0.7 * chord(y);
     let edge = |y: f64| le(y) + chord(y);
     let n = outline.len();
-    assert!(n >= 4 && n % 2 == 0, "{n} points");
+    assert!(n >= 4 && n.is_multiple_of(2), "{n} points");
     let close = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() + (a[1] - b[1]).abs() <= 1e-9;
     assert!(close(outline[0], [hinge(2.5), 2.5]), "{:?}", outline[0]);
     assert!(

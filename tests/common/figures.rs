@@ -186,7 +186,7 @@ fn assert_a_true_map(name: &str, labels: &[Label]) {
         .collect();
     assert!(
         !scale.is_empty()
-            && scale.len() % 3 == 0
+            && scale.len().is_multiple_of(3)
             && scale
                 .chunks(3)
                 .all(|s| s[1] == 0.0 && s[0] == -s[2] && s[0] >= 0.0),
