@@ -25,18 +25,10 @@ fn modules(root: &Path) -> BTreeMap<Module, String> {
             if path.extension().is_none_or(|e| e != "rs") {
                 continue;
             }
-            let relative = path.strip_prefix(root).unwrap().with_extension("");
-            let mut parts: Module = relative
-                .iter()
-                .map(|p| p.to_string_lossy().into_owned())
-                .collect();
-            if parts.last().is_some_and(|p| p == "mod") {
-                parts.pop();
-            }
-            if parts == ["lib"] || parts == ["main"] {
-                parts.clear();
-            }
-            out.insert(parts, std::fs::read_to_string(&path).unwrap());
+            out.insert(
+                module_of(root, &path),
+                std::fs::read_to_string(&path).unwrap(),
+            );
         }
     }
     out
@@ -211,6 +203,23 @@ fn too_long(sources: &BTreeMap<Module, String>, names: &BTreeMap<Module, String>
     found
 }
 
+/// The module a source file of `root` declares: `sweep/execute/mod.rs` is `["sweep",
+/// "execute"]`, `lib.rs` and `main.rs` the crate's root.
+fn module_of(root: &Path, path: &Path) -> Module {
+    let relative = path.strip_prefix(root).unwrap().with_extension("");
+    let mut parts: Module = relative
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    if parts.last().is_some_and(|p| p == "mod") {
+        parts.pop();
+    }
+    if parts == ["lib"] || parts == ["main"] {
+        parts.clear();
+    }
+    parts
+}
+
 /// Every module's file path from the repository's root, for the messages.
 fn file_names(root: &Path) -> BTreeMap<Module, String> {
     let mut out = BTreeMap::new();
@@ -221,19 +230,8 @@ fn file_names(root: &Path) -> BTreeMap<Module, String> {
             if path.is_dir() {
                 stack.push(path);
             } else if path.extension().is_some_and(|e| e == "rs") {
-                let relative = path.strip_prefix(root).unwrap().with_extension("");
-                let mut parts: Module = relative
-                    .iter()
-                    .map(|p| p.to_string_lossy().into_owned())
-                    .collect();
-                if parts.last().is_some_and(|p| p == "mod") {
-                    parts.pop();
-                }
-                if parts == ["lib"] || parts == ["main"] {
-                    parts.clear();
-                }
                 let shown = path.strip_prefix(root.parent().unwrap()).unwrap();
-                out.insert(parts, shown.display().to_string());
+                out.insert(module_of(root, &path), shown.display().to_string());
             }
         }
     }
