@@ -512,7 +512,7 @@ fn write_map(
     let downwash = model.basis.row_downwash(&net);
     let svg = super::movables::region_map(
         &format!(
-            "bound's downwash at t {:.3} s (its largest), flight point {}",
+            "bound's downwash w [rad] at t {:.3} s (its largest), flight point {}",
             schedule.times_s[k], point.flight_point
         ),
         lattice,
