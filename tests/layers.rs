@@ -11,27 +11,34 @@ use std::path::Path;
 
 type Module = Vec<String>;
 
-/// Every module of `src/` by path (`["sweep", "execute"]`), with its source.
-fn modules(root: &Path) -> BTreeMap<Module, String> {
-    let mut out = BTreeMap::new();
+/// Every `.rs` file under `root`.
+fn rust_files(root: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
             if path.is_dir() {
                 stack.push(path);
-                continue;
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
             }
-            if path.extension().is_none_or(|e| e != "rs") {
-                continue;
-            }
-            out.insert(
-                module_of(root, &path),
-                std::fs::read_to_string(&path).unwrap(),
-            );
         }
     }
     out
+}
+
+/// Every module of `src/` by path (`["sweep", "execute"]`), with its source.
+fn modules(root: &Path) -> BTreeMap<Module, String> {
+    rust_files(root)
+        .into_iter()
+        .map(|path| {
+            (
+                module_of(root, &path),
+                std::fs::read_to_string(&path).unwrap(),
+            )
+        })
+        .collect()
 }
 
 /// The `crate::`/`super::` paths in `source` outside comments (doc links are not imports),
@@ -222,20 +229,13 @@ fn module_of(root: &Path, path: &Path) -> Module {
 
 /// Every module's file path from the repository's root, for the messages.
 fn file_names(root: &Path) -> BTreeMap<Module, String> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                let shown = path.strip_prefix(root.parent().unwrap()).unwrap();
-                out.insert(module_of(root, &path), shown.display().to_string());
-            }
-        }
-    }
-    out
+    rust_files(root)
+        .into_iter()
+        .map(|path| {
+            let shown = path.strip_prefix(root.parent().unwrap()).unwrap();
+            (module_of(root, &path), shown.display().to_string())
+        })
+        .collect()
 }
 
 #[test]
